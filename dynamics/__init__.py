@@ -1,0 +1,1 @@
+"""The MuJoCo mode: figure -> MJCF, passive / tracking / inverse dynamics, comparison metrics."""

@@ -1,0 +1,1 @@
+"""The articulated human: joint table, anthropometry, poses, stick / volume / skin geometry, reach."""

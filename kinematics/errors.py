@@ -1,0 +1,138 @@
+"""The project's one exception hierarchy.
+
+Every package raises these for bad input. The base class derives from :class:`ValueError`, so
+callers that already catch ``ValueError`` keep working. A message names where the problem is (a
+file, line, field, key index or joint), the bad value, and what would be valid; the CLI prints it
+on stderr and exits with status 2.
+"""
+
+from __future__ import annotations
+
+import difflib
+from collections.abc import Iterable
+
+import numpy as np
+
+__all__ = [
+    "KinetoscopeError",
+    "ShapeError",
+    "KeyframeError",
+    "UnknownNameError",
+    "LimitError",
+    "SkeletonError",
+    "DataFileError",
+    "SceneError",
+    "SolverError",
+    "SimulationError",
+    "unknown_name",
+    "check_finite",
+    "check_shape",
+]
+
+
+class KinetoscopeError(ValueError):
+    """Base class of every error Kinetoscope raises for bad input or an impossible request."""
+
+
+class ShapeError(KinetoscopeError):
+    """An array has the wrong shape or holds NaN / infinite numbers."""
+
+
+class KeyframeError(KinetoscopeError):
+    """Keys are unsorted, duplicated, non-finite or name an unknown interpolation / easing."""
+
+
+class UnknownNameError(KinetoscopeError):
+    """A joint, DOF, pose, action unit, viseme or option name that does not exist."""
+
+
+class LimitError(KinetoscopeError):
+    """A value lies outside its range of motion or its documented range."""
+
+
+class SkeletonError(KinetoscopeError):
+    """A joint tree is malformed: cycles, unknown parents, duplicate names."""
+
+
+class DataFileError(KinetoscopeError):
+    """A shipped or user data file is missing or malformed (the message names file and line)."""
+
+
+class SceneError(DataFileError):
+    """A scene file is invalid (the message names file, line, field, value and valid choices)."""
+
+
+class SolverError(KinetoscopeError):
+    """A solver was asked for something it cannot do (unknown method, no tasks, bad options)."""
+
+
+class SimulationError(KinetoscopeError):
+    """A simulation diverged or was set up unstably (the message names the joint or the time)."""
+
+
+def unknown_name(kind: str, name: object, valid: Iterable[str], where: str = "") -> UnknownNameError:
+    """Build the error for an unknown name, with a "did you mean" suggestion.
+
+    Parameters
+    ----------
+    kind : str
+        What the name is ("joint", "DOF", "pose", ...).
+    name : object
+        The name that was given.
+    valid : iterable of str
+        The names that exist.
+    where : str, optional
+        A prefix naming the file / field, e.g. ``"scene.yaml:12: keys[3].dof"``.
+
+    Returns
+    -------
+    UnknownNameError
+        The error, ready to raise.
+    """
+    valid = list(valid)
+    close = difflib.get_close_matches(str(name), valid, n=3, cutoff=0.6)
+    hint = f" (did you mean {' or '.join(repr(c) for c in close)}?)" if close else ""
+    listing = ", ".join(valid[:40]) + (", ..." if len(valid) > 40 else "")
+    prefix = f"{where}: " if where else ""
+    return UnknownNameError(f"{prefix}unknown {kind} {name!r}{hint}; valid: {listing}")
+
+
+def check_finite(values, field: str) -> np.ndarray:
+    """Return ``values`` as a float64 array, raising :class:`ShapeError` if any entry is NaN or infinite.
+
+    Parameters
+    ----------
+    values : array_like
+        Numbers to check.
+    field : str
+        Name used in the message ("times", "key 3 value", ...).
+    """
+    arr = np.asarray(values, dtype=np.float64)
+    if not np.all(np.isfinite(arr)):
+        bad = np.argwhere(~np.isfinite(arr))
+        first = tuple(int(i) for i in bad[0]) if arr.ndim else ()
+        raise ShapeError(
+            f"{field}: non-finite value {arr[first] if arr.ndim else arr} at index {first}; "
+            "all values must be finite numbers"
+        )
+    return arr
+
+
+def check_shape(values, trailing: tuple[int, ...], field: str) -> np.ndarray:
+    """Return ``values`` as float64, raising :class:`ShapeError` unless its trailing shape matches.
+
+    Parameters
+    ----------
+    values : array_like
+        The array.
+    trailing : tuple of int
+        Required trailing dimensions, e.g. ``(4,)`` for quaternions or ``(4, 4)`` for transforms.
+    field : str
+        Name used in the message.
+    """
+    arr = np.asarray(values, dtype=np.float64)
+    n = len(trailing)
+    if arr.ndim < n or tuple(arr.shape[arr.ndim - n:]) != tuple(trailing):
+        want = "(..., " + ", ".join(str(t) for t in trailing) + ")"
+        raise ShapeError(f"{field}: shape {arr.shape} is not {want}")
+    return check_finite(arr, field)
