@@ -1,0 +1,234 @@
+"""Forward kinematics of the human: ours (batched, frame-last) against scipy and MuJoCo.
+
+The same 10,000 random in-limit poses of ``figures.human.build()`` (26 joints, 59 DOFs):
+
+* ours: ``Skeleton.fk(poses)`` -> (F, J, 4, 4) world transforms, one call for all frames;
+* scipy: an independent composition of ``scipy.spatial.transform.Rotation`` along the tree, in a
+  Python loop over joints (each step vectorised over all frames), and, on a subset, in a Python
+  loop over poses (one pose at a time, as a per-frame animation loop would);
+* MuJoCo: ``mj_kinematics`` in a Python loop over poses on the MJCF of the same figure
+  (``dynamics.model.build_model``), ``qpos`` precomputed outside the timing; timed bare (set qpos +
+  mj_kinematics) and with the world positions and rotations copied out per pose (the work our call
+  returns).
+
+Every timing is the best of several repeats (the machine is shared). The last line is one JSON
+object. Run: ``python bench/fk.py``.
+"""
+
+from __future__ import annotations
+
+import json
+import platform
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+from scipy.spatial.transform import Rotation
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+
+from figures import human  # noqa: E402
+
+N_POSES = 10_000
+N_PER_POSE = 200  # poses for the slow scipy per-pose loop
+REPEATS = 7
+
+
+def best(fn, repeats=REPEATS) -> float:
+    """Best wall time of ``fn()`` over ``repeats`` runs (seconds)."""
+    times = []
+    for _ in range(repeats):
+        t = time.perf_counter()
+        fn()
+        times.append(time.perf_counter() - t)
+    return min(times)
+
+
+def random_poses(skel, n, seed=0):
+    rng = np.random.default_rng(seed)
+    lo = np.where(np.isfinite(skel.lower), skel.lower, -0.5) + skel.defaults * ~np.isfinite(skel.lower)
+    hi = np.where(np.isfinite(skel.upper), skel.upper, 0.5) + skel.defaults * ~np.isfinite(skel.upper)
+    return rng.uniform(lo, hi, size=(n, skel.n_dofs))
+
+
+def scipy_batched(skel, poses):
+    """World rotations and positions by composing scipy Rotations joint by joint (all frames at once)."""
+    n = len(poses)
+    R, p = [None] * skel.n_joints, [None] * skel.n_joints
+    axes = [[np.array(d.axis) for d in j.dofs] for j in skel.joints]
+    offsets = [np.array(j.offset) for j in skel.joints]
+    for j, jt in enumerate(skel.joints):
+        par = skel.parents[j]
+        if par < 0:
+            Rj, pj = Rotation.identity(n), np.tile(offsets[j], (n, 1))
+        else:
+            Rj, pj = R[par], p[par] + R[par].apply(offsets[j])
+        for d, ax in zip(jt.dofs, axes[j]):
+            q = poses[:, skel.dof_index(f"{jt.name}.{d.name}")][:, None]
+            if d.kind == "translation":
+                pj = pj + Rj.apply(ax * q)
+            else:
+                Rj = Rj * Rotation.from_rotvec(ax * q)
+        R[j], p[j] = Rj, pj
+    return R, p
+
+
+def scipy_per_pose(skel, poses):
+    """The same composition one pose at a time (a per-frame loop)."""
+    axes = [[np.array(d.axis) for d in j.dofs] for j in skel.joints]
+    offsets = [np.array(j.offset) for j in skel.joints]
+    kinds = [[d.kind == "translation" for d in j.dofs] for j in skel.joints]
+    dof_ix = [[skel.dof_index(f"{j.name}.{d.name}") for d in j.dofs] for j in skel.joints]
+    out = np.empty((len(poses), skel.n_joints, 3))
+    for f, q in enumerate(poses):
+        R, p = [None] * skel.n_joints, [None] * skel.n_joints
+        for j in range(skel.n_joints):
+            par = skel.parents[j]
+            if par < 0:
+                Rj, pj = Rotation.identity(), offsets[j].copy()
+            else:
+                Rj, pj = R[par], p[par] + R[par].apply(offsets[j])
+            for ax, tr, k in zip(axes[j], kinds[j], dof_ix[j]):
+                if tr:
+                    pj = pj + Rj.apply(ax * q[k])
+                else:
+                    Rj = Rj * Rotation.from_rotvec(ax * q[k])
+            R[j], p[j] = Rj, pj
+        out[f] = p
+    return out
+
+
+def minimal_mjcf(skel):
+    """A bare MJCF of the same tree (fallback when ``dynamics.model`` is unavailable).
+
+    One body per joint at its offset, one hinge (or slide) per DOF in DOF order, the root's six
+    DOFs as a free joint; tiny masses, no geoms. Returns (xml, to_qpos) where ``to_qpos`` maps our
+    (F, D) poses to (F, nq).
+    """
+    root = skel.joints[0]
+    kids = {j.name: [] for j in skel.joints}
+    for j in skel.joints[1:]:
+        kids[j.parent].append(j)
+
+    def body(j, indent):
+        pad = " " * indent
+        out = [f'{pad}<body name="{j.name}" pos="{" ".join(map(repr, map(float, j.offset)))}">',
+               f'{pad}  <inertial pos="0 0 0" mass="0.1" diaginertia="1e-3 1e-3 1e-3"/>']
+        if j is root:
+            out.append(f'{pad}  <freejoint name="root"/>')
+        else:
+            for d in j.dofs:
+                kind = "hinge" if d.kind == "rotation" else "slide"
+                out.append(f'{pad}  <joint name="{j.name}.{d.name}" type="{kind}" '
+                           f'axis="{" ".join(map(repr, map(float, d.axis)))}"/>')
+        for k in kids[j.name]:
+            out += body(k, indent + 2)
+        out.append(f"{pad}</body>")
+        return out
+
+    xml = "\n".join(['<mujoco model="fk_bench">', "  <worldbody>"] + body(root, 4) + ["  </worldbody>", "</mujoco>"])
+    root_dofs = [skel.dof_index(f"{root.name}.{d.name}") for d in root.dofs]
+    rest = [i for i in range(skel.n_dofs) if i not in root_dofs]
+
+    def to_qpos(poses):
+        poses = np.atleast_2d(poses)
+        t = poses[:, root_dofs[:3]]
+        rots = [Rotation.from_rotvec(np.array(root.dofs[k].axis)[None] * poses[:, root_dofs[k]][:, None])
+                for k in range(3, 6)]
+        quat = (rots[0] * rots[1] * rots[2]).as_quat(scalar_first=True)
+        return np.hstack([t + np.array(root.offset), quat, poses[:, rest]])
+
+    return xml, to_qpos
+
+
+def main() -> dict:
+    fig = human.build(height=1.75, mass=70.0)
+    skel = fig.skeleton
+    poses = random_poses(skel, N_POSES)
+    skel.fk(poses[:100])  # warm up
+
+    t_ours = best(lambda: skel.fk(poses))
+    T = skel.fk(poses)
+
+    t_scipy = best(lambda: scipy_batched(skel, poses), repeats=3)
+    R, p = scipy_batched(skel, poses)
+    err_scipy = max(float(np.abs(T[:, j, :3, 3] - p[j]).max()) for j in range(skel.n_joints))
+    t_scipy_pp = best(lambda: scipy_per_pose(skel, poses[:N_PER_POSE]), repeats=2)
+
+    result = {
+        "bench": "fk",
+        "poses": N_POSES,
+        "joints": skel.n_joints,
+        "dofs": skel.n_dofs,
+        "scipy_batched_us_per_pose": t_scipy / N_POSES * 1e6,
+        "scipy_per_pose_loop_us_per_pose": t_scipy_pp / N_PER_POSE * 1e6,
+        "max_abs_error_vs_scipy_m": err_scipy,
+    }
+    try:
+        import mujoco
+
+        try:  # the project's MJCF of the figure (dynamics developer)
+            from dynamics.model import build_model
+
+            fm = build_model(fig, floor=False, self_collision=False)
+            model, qpos = fm.model, fm.to_qpos(poses)
+            ids = np.array([fm.body_ids[j.name] for j in skel.joints])
+            result["mjcf"] = "dynamics.model.build_model"
+        except Exception as exc:  # noqa: BLE001 - fall back to a bare MJCF of the same tree
+            xml, to_qpos = minimal_mjcf(skel)
+            model, qpos = mujoco.MjModel.from_xml_string(xml), to_qpos(poses)
+            ids = np.array([mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, j.name) for j in skel.joints])
+            result["mjcf"] = f"minimal (dynamics.model unavailable: {type(exc).__name__})"
+        data = mujoco.MjData(model)
+
+        def mj_loop():
+            for f in range(N_POSES):
+                data.qpos[:] = qpos[f]
+                mujoco.mj_kinematics(model, data)
+
+        xpos = np.empty((N_POSES, len(ids), 3))
+        xmat = np.empty((N_POSES, len(ids), 9))
+
+        def mj_loop_copy():
+            for f in range(N_POSES):
+                data.qpos[:] = qpos[f]
+                mujoco.mj_kinematics(model, data)
+                xpos[f] = data.xpos[ids]
+                xmat[f] = data.xmat[ids]
+
+        # interleave ours and MuJoCo so both see the same machine load; best of each
+        t_ours_i, t_mj, t_mj_copy = [], [], []
+        for _ in range(REPEATS):
+            t_ours_i.append(best(lambda: skel.fk(poses), repeats=1))
+            t_mj.append(best(mj_loop, repeats=1))
+            t_mj_copy.append(best(mj_loop_copy, repeats=1))
+        t_ours = min(t_ours, *t_ours_i)
+        t_mj, t_mj_copy = min(t_mj), min(t_mj_copy)
+        err_mj = float(np.abs(xpos - T[..., :3, 3]).max())
+        err_mj_rot = float(np.abs(xmat.reshape(N_POSES, -1, 3, 3) - T[..., :3, :3]).max())
+        result.update({
+            "mujoco_version": mujoco.__version__,
+            "mujoco_nq": int(model.nq),
+            "mujoco_loop_us_per_pose": t_mj / N_POSES * 1e6,
+            "mujoco_loop_copy_us_per_pose": t_mj_copy / N_POSES * 1e6,
+            "max_abs_error_vs_mujoco_m": err_mj,
+            "max_abs_rotation_error_vs_mujoco": err_mj_rot,
+            "speedup_ratio_vs_mujoco": t_mj / t_ours,
+            "speedup_ratio_vs_mujoco_with_copy": t_mj_copy / t_ours,
+        })
+    except ImportError as exc:  # pragma: no cover - mujoco is a runtime dependency
+        result["mujoco_error"] = str(exc)
+    result["ours_us_per_pose"] = t_ours / N_POSES * 1e6
+    result["speedup_ratio_vs_scipy"] = t_scipy / t_ours
+    result["speedup_ratio_vs_scipy_per_pose_loop"] = (t_scipy_pp / N_PER_POSE) / (t_ours / N_POSES)
+    result["python"] = platform.python_version()
+    result["numpy"] = np.__version__
+    return result
+
+
+if __name__ == "__main__":
+    res = main()
+    for k, v in res.items():
+        print(f"{k:40s} {v:.4g}" if isinstance(v, float) else f"{k:40s} {v}")
+    print(json.dumps(res))

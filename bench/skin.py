@@ -1,0 +1,102 @@
+"""Benchmark: skinning a ~20,000-vertex skin over 300 frames, milliseconds per frame.
+
+Ours: ``Skin.deform(world (F, J, 4, 4), method="lbs")`` -- all frames at once, as one dense
+matrix product of the weighted rest points with the stacked skinning matrices. Also reported:
+dual-quaternion skinning (``method="dqs"``).
+
+Peer: the obvious numpy linear blend skinning, frame by frame: blend the four 4x4 skinning
+matrices of every vertex with einsum, then transform the vertex (full 4x4 matrix blending
+per vertex). Same skin, same weights, same world transforms, same run. Target: ours <= 5 ms/frame.
+
+Run ``python bench/skin.py``; the last stdout line is one JSON object.
+"""
+
+from __future__ import annotations
+
+import json
+import time
+
+import numpy as np
+
+from figures import human
+from figures.skin import build_skin
+
+FRAMES = 300
+VERTICES = 20_000
+REPEATS = 5
+
+
+def peer_lbs(world, bind, joints, weights, rest):
+    """Per-frame numpy LBS with full 4x4 matrix blending per vertex (einsum)."""
+    m = world @ np.linalg.inv(bind)  # (F, J, 4, 4) skinning matrices
+    homog = np.concatenate([rest, np.ones((len(rest), 1))], axis=1)
+    out = np.empty((len(world), len(rest), 3))
+    for f in range(len(world)):
+        blended = np.einsum("vk,vkij->vij", weights, m[f][joints])  # (V, 4, 4)
+        out[f] = np.einsum("vij,vj->vi", blended, homog)[:, :3]
+    return out
+
+
+def best_of(fn, repeats=REPEATS):
+    """Best wall time and best CPU time over ``repeats`` runs, and the result.
+
+    The machine is shared: the best run is the least disturbed one, and CPU time (all threads of
+    this process) shows the work done even when other processes take the cores.
+    """
+    best, best_cpu, result = np.inf, np.inf, None
+    for _ in range(repeats):
+        t0, c0 = time.perf_counter(), time.process_time()
+        result = fn()
+        best = min(best, time.perf_counter() - t0)
+        best_cpu = min(best_cpu, time.process_time() - c0)
+    return best, best_cpu, result
+
+
+def main():
+    fig = human.build()
+    t0 = time.perf_counter()
+    skin = build_skin(fig, target_vertices=VERTICES, cache=False)
+    build_s = time.perf_counter() - t0
+    skel = fig.skeleton
+    rng = np.random.default_rng(0)
+    lo = np.where(np.isfinite(skel.lower), skel.lower, -0.5)
+    hi = np.where(np.isfinite(skel.upper), skel.upper, 0.5)
+    poses = rng.uniform(np.maximum(lo, -1.0), np.minimum(hi, 1.0), size=(FRAMES, skel.n_dofs))
+    world = skel.fk(poses)
+
+    ours_s, ours_cpu, ours = best_of(lambda: skin.deform(world, "lbs"))
+    dqs_s, dqs_cpu, _ = best_of(lambda: skin.deform(world, "dqs"))
+    peer_s, peer_cpu, peer = best_of(lambda: peer_lbs(world, skin.bind, skin.joints, skin.weights,
+                                                      np.asarray(skin.vertices)), repeats=3)
+    err = float(np.abs(ours - peer).max())
+
+    ours_ms = 1e3 * ours_s / FRAMES
+    dqs_ms = 1e3 * dqs_s / FRAMES
+    peer_ms = 1e3 * peer_s / FRAMES
+    print(f"skin: {skin.n_vertices} vertices, {len(skin.faces)} triangles, built in {build_s:.2f} s")
+    print(f"frames: {FRAMES}; best of {REPEATS} runs (peer: 3)")
+    cpu = {k: 1e3 * v / FRAMES for k, v in (("ours", ours_cpu), ("dqs", dqs_cpu), ("peer", peer_cpu))}
+    print(f"ours  LBS (all frames at once): {ours_ms:8.3f} ms/frame wall, {cpu['ours']:8.3f} CPU")
+    print(f"ours  DQS (all frames at once): {dqs_ms:8.3f} ms/frame wall, {cpu['dqs']:8.3f} CPU")
+    print(f"peer  LBS (per-frame einsum, 4x4 blending): {peer_ms:8.3f} ms/frame wall, "
+          f"{cpu['peer']:8.3f} CPU")
+    print(f"max |ours - peer| = {err:.2e} m; speed-up {peer_ms / ours_ms:.1f}x; target <= 5 ms/frame")
+    print(json.dumps({
+        "benchmark": "skin",
+        "vertices": int(skin.n_vertices),
+        "frames": FRAMES,
+        "ours_lbs_ms_per_frame": round(ours_ms, 4),
+        "ours_dqs_ms_per_frame": round(dqs_ms, 4),
+        "peer_einsum_lbs_ms_per_frame": round(peer_ms, 4),
+        "ours_lbs_cpu_ms_per_frame": round(cpu["ours"], 4),
+        "ours_dqs_cpu_ms_per_frame": round(cpu["dqs"], 4),
+        "peer_einsum_lbs_cpu_ms_per_frame": round(cpu["peer"], 4),
+        "speedup_ratio": round(peer_ms / ours_ms, 2),
+        "max_abs_difference_m": err,
+        "target_ms_per_frame": 5.0,
+        "meets_target": bool(ours_ms <= 5.0),
+    }))
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,83 @@
+# Kinetoscope's built-in demo (`kinetoscope demo`): 6.5 s at 24 fps.
+# The figure dips (anticipation), waves with its right hand while it smiles and says "hello",
+# blinks, then reaches for the cup on the table with its feet planted, its head looking at the cup.
+name: demo
+description: anticipate, wave, smile and say hello, blink, reach for the cup
+fps: 24
+duration: 6.5
+size: 640x480
+background: white
+
+figure:
+  height: 1.75
+  mass: 70
+  build: average
+  representation: volume
+  color: "#e0b48c"
+
+face:
+  enabled: true
+  blinks: true
+  seed: 3
+  speech:
+    # "hello", ARPAbet: HH AH L OW
+    phonemes:
+      - [1.45, 1.55, HH]
+      - [1.55, 1.68, AH]
+      - [1.68, 1.80, L]
+      - [1.80, 2.10, OW]
+
+props:
+  - {name: table, type: box, position: [0.62, -0.40, 0.0], size: [0.5, 0.6, 0.74], color: "#a47551"}
+  - {name: cup, type: cylinder, position: [0.47, -0.30, 0.74], radius: 0.04, height: 0.10, color: "#3f6fb5"}
+
+keys:
+  # relaxed arms
+  left_shoulder.pivot: [[0, 8]]
+  left_elbow.flexion: [[0, 12]]
+  # anticipation: a small dip of the whole body before the arm goes up
+  left_thigh.flexion:  [[0.4, 0], [0.75, 14], [1.1, 0]]
+  right_thigh.flexion: [[0.4, 0], [0.75, 14], [1.1, 0]]
+  left_knee.flexion:   [[0.4, 0], [0.75, 28], [1.1, 0]]
+  right_knee.flexion:  [[0.4, 0], [0.75, 28], [1.1, 0]]
+  left_ankle.flexion:  [[0.4, 0], [0.75, 14], [1.1, 0]]
+  right_ankle.flexion: [[0.4, 0], [0.75, 14], [1.1, 0]]
+  pelvis.tz:           [[0.4, 0], [0.75, -0.026], [1.1, 0]]
+  # the arm: a counter-move down and back, up, wave, down
+  right_shoulder.pivot:
+    - [0.0, 8]
+    - [0.7, 2]
+    - {time: 1.25, value: 85, interpolation: bezier}
+    - [3.0, 85]
+    - [3.5, 10]
+  right_shoulder.flexion: [[0.0, 0], [0.7, -15], [1.25, 0]]
+  right_shoulder.twist:  [[0.7, 0], [1.25, -80], [3.0, -80], [3.5, 0]]
+  right_elbow.flexion:
+    - [0.0, 12]
+    - [1.25, 90]
+    - [1.55, 60]
+    - [1.85, 105]
+    - [2.15, 60]
+    - [2.45, 105]
+    - [2.75, 80]
+    - [3.5, 15]
+  # the face: neutral, then a smile that stays; an explicit blink besides the automatic ones
+  face.au12: [[0.5, 0.0], {time: 1.2, value: 0.8, easing: sine_in_out}]
+  face.au6:  [[0.5, 0.0], {time: 1.2, value: 0.5, easing: sine_in_out}]
+  face.au45: [[2.55, 0], [2.63, 1], [2.72, 0]]
+
+ik:
+  - {task: pin, effector: left_foot}
+  - {task: pin, effector: right_foot}
+  - {task: reach, effector: right_hand, target: cup, offset: [-0.055, 0.0, 0.0], start: 3.4, blend: 1.2}
+  - {task: look_at, target: cup, start: 3.1, blend: 0.6}
+
+camera:
+  type: fixed
+  position: [3.3, 1.7, 1.45]
+  target: [0.3, -0.2, 0.92]
+  fov: 30
+
+aids:
+  time: true
+  ik_targets: false

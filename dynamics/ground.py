@@ -1,0 +1,56 @@
+"""Where the figure's volumes meet the floor, from our own batched FK (no MuJoCo call per frame)."""
+
+from __future__ import annotations
+
+import numpy as np
+
+__all__ = ["lowest_points", "floor_lift"]
+
+
+def lowest_points(figure, poses) -> np.ndarray:
+    """Lowest world z of every segment volume, for every frame.
+
+    Parameters
+    ----------
+    figure : Figure
+        Its ``segments`` (capsule / sphere / ellipsoid, in joint frames) and ``skeleton``.
+    poses : array_like, shape (F, D) or (D,)
+
+    Returns
+    -------
+    ndarray, shape (F, S) or (S,)
+        Metres, segments in ``figure.segments`` order; negative = below the floor.
+    """
+    p = np.asarray(poses, dtype=float)
+    single = p.ndim == 1
+    sk = figure.skeleton
+    T = sk.fk(np.atleast_2d(p))  # (F, J, 4, 4)
+    segs = list(figure.segments.values())
+    ji = np.array([sk.joint_index(s.joint) for s in segs])
+    start = np.array([np.asarray(s.start, dtype=float) for s in segs])
+    end = np.array([np.asarray(s.end, dtype=float) for s in segs])
+    radius = np.array([float(s.radius) for s in segs])
+    radii = np.array([np.asarray(s.radii, dtype=float) for s in segs])
+    shape = np.array([s.shape for s in segs])
+    Ts = T[:, ji]  # (F, S, 4, 4)
+    R = Ts[..., :3, :3]
+    o = Ts[..., :3, 3]
+    zs = o[..., 2] + np.einsum("fsj,sj->fs", R[:, :, 2, :], start)
+    ze = o[..., 2] + np.einsum("fsj,sj->fs", R[:, :, 2, :], end)
+    zc = 0.5 * (zs + ze)
+    low = np.where(shape == "capsule", np.minimum(zs, ze) - radius, zc - radius)
+    ell = shape == "ellipsoid"
+    if ell.any():
+        low[:, ell] = zc[:, ell] - np.sqrt(np.sum((R[:, ell, 2, :] * radii[ell]) ** 2, axis=-1))
+    return low[0] if single else low
+
+
+def floor_lift(figure, poses) -> float:
+    """Metres to raise the root so that no segment of any frame is below the floor (0 if none is).
+
+    Parameters
+    ----------
+    figure : Figure
+    poses : array_like, shape (F, D) or (D,)
+    """
+    return float(max(0.0, -np.min(lowest_points(figure, poses))))

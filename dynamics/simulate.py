@@ -1,0 +1,414 @@
+"""Running the figure in MuJoCo: a passive ragdoll, physics-tracked playback of a keyframed clip, and
+open-loop replay of inverse-dynamics torques; pushes; stability checks and divergence detection.
+
+Tracking (:func:`track`). Each actuated DOF has a ``<position>`` servo whose target is the
+reference angle at the current step. With ``feedforward=True`` the inverse-dynamics force the
+reference needs besides the servos (``mj_inverse`` with the servos in the model, see
+:mod:`dynamics.inverse`) is added through ``qfrc_applied``: on the reference, the servos and the
+feed-forward together give exactly the reference's next state, and the servos only correct
+deviations. The root is either
+
+* ``"free"``: nothing holds the pelvis; the figure may fall (:attr:`SimulationResult.fell_at` is
+  the first time the pelvis is below ``fall_fraction`` of its reference height), or
+* ``"assisted"`` (default): a documented *root support* - a 6-DOF spring-damper in the free
+  joint's coordinates pulling the pelvis toward the reference pelvis pose (stiffness
+  ``M_ii omega^2``, damping ``2 M_ii omega`` with ``M_ii`` the root rows of the mass matrix at the
+  default pose, ``omega = 2 pi servo_frequency``), plus (with feed-forward) the root residual
+  wrench from inverse dynamics. The support's wrench is recorded every step
+  (:attr:`SimulationResult.root_wrench`, world force and torque): it is the external help the
+  motion needed.
+
+Stability: before any run every servo is checked against the explicit-stiffness bound
+(:meth:`dynamics.model.FigureModel.check_gains`); a violation raises
+:class:`~kinematics.errors.SimulationError` naming the joint, or with ``fix_gains=True`` lowers
+that joint's ``kp``. During the run, every ``CHECK_EVERY`` steps the recorded states are checked
+for NaN / Inf, velocities above ``MAX_SPEED`` and MuJoCo warnings (bad qacc makes MuJoCo reset
+its state); any of them stops the run with a ``SimulationError`` naming the simulated time.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import mujoco
+import numpy as np
+
+from kinematics.errors import LimitError, ShapeError, SimulationError, unknown_name
+
+from .inverse import actuation, inverse_from_qpos, root_wrench_world
+from .reference import sample_reference
+from .results import SimulationResult
+
+__all__ = ["Push", "passive", "track", "replay", "run_steps", "lowest_point", "CHECK_EVERY", "MAX_SPEED"]
+
+#: Steps between divergence checks (the check is vectorised over the recorded block).
+CHECK_EVERY = 200
+#: Any |qvel| above this (rad/s or m/s) counts as divergence.
+MAX_SPEED = 1.0e4
+_FATAL_WARNINGS = ("mjWARN_BADQACC", "mjWARN_BADQVEL", "mjWARN_BADQPOS", "mjWARN_BADCTRL",
+                   "mjWARN_CONTACTFULL", "mjWARN_CNSTRFULL")
+
+
+@dataclass(frozen=True)
+class Push:
+    """A force (and optional torque) on one body, applied at its centre of mass for a while.
+
+    Parameters
+    ----------
+    body : str
+        Joint / body name (``"vertebra_5"``).
+    force : array_like, shape (3,)
+        World-frame force, N.
+    time : float
+        Start, s.
+    duration : float
+        Seconds (rounded to whole steps, at least one).
+    torque : array_like, shape (3,)
+        World-frame torque, N m.
+    """
+
+    body: str
+    force: tuple = (0.0, 0.0, 0.0)
+    time: float = 0.0
+    duration: float = 0.1
+    torque: tuple = (0.0, 0.0, 0.0)
+
+
+def _push_events(fm, pushes: Sequence[Push], n_steps: int, h: float):
+    events: dict[int, list] = {}
+    for i, p in enumerate(pushes):
+        if p.body not in fm.body_ids:
+            raise unknown_name("body", p.body, fm.body_ids, f"pushes[{i}].body")
+        w = np.concatenate([np.asarray(p.force, dtype=float).reshape(-1), np.asarray(p.torque, dtype=float).reshape(-1)])
+        if w.shape != (6,) or not np.all(np.isfinite(w)):
+            raise ShapeError(f"pushes[{i}]: force and torque must be finite 3-vectors, got {p.force!r}, {p.torque!r}")
+        if not (np.isfinite(p.time) and p.time >= 0 and np.isfinite(p.duration) and p.duration > 0):
+            raise LimitError(f"pushes[{i}]: time {p.time!r} s must be >= 0 and duration {p.duration!r} s > 0")
+        k0 = int(round(p.time / h))
+        k1 = k0 + max(1, int(round(p.duration / h)))
+        bid = fm.body_ids[p.body]
+        if k0 < n_steps:
+            events.setdefault(k0, []).append((bid, w))
+            events.setdefault(min(k1, n_steps), []).append((bid, -w))
+    return events
+
+
+def lowest_point(model, data) -> float:
+    """Lowest world z of any geom but the floor at the current kinematics (``mj_kinematics`` done), m."""
+    t = model.geom_type
+    keep = t != mujoco.mjtGeom.mjGEOM_PLANE
+    if not np.any(keep):
+        return float(np.min(data.xpos[1:, 2])) if model.nbody > 1 else 0.0
+    z = data.geom_xpos[keep, 2]
+    R = data.geom_xmat[keep].reshape(-1, 3, 3)
+    size = model.geom_size[keep]
+    tt = t[keep]
+    low = z - size[:, 0]
+    cap = tt == mujoco.mjtGeom.mjGEOM_CAPSULE
+    low[cap] = z[cap] - np.abs(R[cap, 2, 2]) * size[cap, 1] - size[cap, 0]
+    ell = tt == mujoco.mjtGeom.mjGEOM_ELLIPSOID
+    low[ell] = z[ell] - np.sqrt(np.sum((R[ell, 2, :] * size[ell]) ** 2, axis=1))
+    return float(low.min())
+
+
+def _warning_counts(d) -> np.ndarray:
+    return np.array([d.warning[int(getattr(mujoco.mjtWarning, w))].number for w in _FATAL_WARNINGS])
+
+
+def run_steps(fm, n_steps: int, *, ctrl=None, qfrc=None, pushes: Sequence[Push] = (), support=None,
+              mode: str = "run") -> SimulationResult:
+    """Step ``fm.data`` from its current state ``n_steps`` times, recording every state.
+
+    Parameters
+    ----------
+    fm : FigureModel
+        Its ``data`` holds the initial state.
+    n_steps : int
+    ctrl : ndarray, shape (n_steps, A), optional
+        Servo targets per step.
+    qfrc : ndarray, shape (n_steps, nv), optional
+        ``qfrc_applied`` per step.
+    pushes : sequence of Push
+    support : tuple, optional
+        ``(qpos_ref (n_steps, nq), kp (6,), kv (6,))``: the root support spring-damper (see the
+        module notes). Its spring ``kp * (q_ref - q)`` is added to ``qfrc`` every step; its damper
+        must already be in ``model.dof_damping`` (implicit), with ``kv * v_ref`` in ``qfrc``. The
+        total support wrench ``qfrc_root + spring - kv * v`` is recorded.
+    mode : str
+        Label stored in the result.
+
+    Returns
+    -------
+    SimulationResult
+
+    Raises
+    ------
+    SimulationError
+        On NaN / Inf, velocities above ``MAX_SPEED`` or a MuJoCo warning, naming the time.
+    """
+    m, d = fm.model, fm.data
+    n = int(n_steps)
+    if n < 1:
+        raise LimitError(f"n_steps: {n_steps!r} must be at least 1 (check the duration and timestep)")
+    nq, nv, nu, ns = m.nq, m.nv, m.nu, m.nsensordata
+    Q = np.empty((n + 1, nq)); V = np.empty((n + 1, nv)); T = np.empty(n + 1)
+    AF = np.zeros((n + 1, nu)); S = np.zeros((n + 1, ns)); E = np.zeros((n + 1, 2)); C = np.zeros((n + 1, 3))
+    APP = np.zeros((n + 1, nv))
+    W = np.zeros((n + 1, 6)) if support is not None else None
+    if qfrc is not None:
+        APP[:n] = qfrc
+    Q[0] = d.qpos; V[0] = d.qvel; T[0] = d.time
+    events = _push_events(fm, pushes, n, m.opt.timestep)
+    stops = sorted(set(range(0, n, CHECK_EVERY)) | set(k for k in events if k < n) | {n})
+    base = _warning_counts(d)
+    step = mujoco.mj_step
+    qpos, qvel, d_ctrl, d_qfrc = d.qpos, d.qvel, d.ctrl, d.qfrc_applied
+    d_af, d_sens, d_energy, d_com = d.actuator_force, d.sensordata, d.energy, d.subtree_com
+    d_qfrc[:] = 0.0
+    d.xfrc_applied[:] = 0.0
+    if support is not None:
+        qref, skp, skv = support
+        va = fm._free_vadr
+        err = np.zeros(nv)
+        rs = slice(va, va + 6)
+    for a, b in zip(stops[:-1], stops[1:]):
+        for bid, w in events.get(a, ()):
+            d.xfrc_applied[bid] += w
+        for i in range(a, b):
+            if ctrl is not None:
+                d_ctrl[:] = ctrl[i]
+            if support is not None:
+                mujoco.mj_differentiatePos(m, err, 1.0, qpos, qref[i])
+                APP[i, rs] += skp * err[rs]
+                d_qfrc[:] = APP[i]
+            elif qfrc is not None:
+                d_qfrc[:] = qfrc[i]
+            step(m, d)
+            Q[i + 1] = qpos; V[i + 1] = qvel; T[i + 1] = d.time
+            AF[i] = d_af; S[i] = d_sens; E[i] = d_energy; C[i] = d_com[0]
+        _check_block(fm, Q, V, T, a, b, base, d)
+    d_qfrc[:] = 0.0
+    d.xfrc_applied[:] = 0.0
+    mujoco.mj_forward(m, d)
+    AF[n] = d_af; S[n] = d_sens; E[n] = d_energy; C[n] = d_com[0]
+    nb = len(fm.contact_bodies)
+    sens = S[:, :4 * nb].reshape(n + 1, nb, 4)
+    if W is not None:
+        # applied part + the implicit damper's force; the last row has no step; world coordinates
+        rs = slice(fm._free_vadr, fm._free_vadr + 6)
+        gen = APP[:n, rs] - skv * V[:n, rs]
+        W = np.concatenate([root_wrench_world(fm, Q[:n], _as_qfrc(fm, gen)), np.zeros((1, 6))])
+    return SimulationResult(mode=mode, fm=fm, times=T, qpos=Q, qvel=V, actuator_force=AF, applied=APP,
+                            contact_force=-sens[..., 1:], in_contact=sens[..., 0] > 0, energy=E, com=C,
+                            contact_bodies=fm.contact_bodies, root_wrench=W)
+
+
+def _as_qfrc(fm, w6: np.ndarray) -> np.ndarray:
+    out = np.zeros((len(w6), fm.model.nv))
+    out[:, fm._free_vadr:fm._free_vadr + 6] = w6
+    return out
+
+
+def _check_block(fm, Q, V, T, a, b, base, d) -> None:
+    blockq, blockv, blockt = Q[a + 1:b + 1], V[a + 1:b + 1], T[a:b + 1]
+    warn = _warning_counts(d) - base
+    finite = np.isfinite(blockq).all(axis=1) & np.isfinite(blockv).all(axis=1)
+    fast = np.abs(blockv).max(axis=1) > MAX_SPEED
+    reset = np.diff(blockt) <= 0  # MuJoCo resets its state (time -> 0) on bad accelerations
+    bad = ~finite | fast | reset
+    if not bad.any() and not warn.any():
+        return
+    h = fm.model.opt.timestep
+    k = int(np.flatnonzero(bad)[0]) if bad.any() else b - a - 1
+    t = T[a] + (k + 1) * h
+    what = []
+    if warn.any():
+        what.append("MuJoCo warning " + ", ".join(f"{w} x{int(c)}" for w, c in zip(_FATAL_WARNINGS, warn) if c))
+    if not finite[k]:
+        what.append("NaN/Inf in the state")
+    if fast[k]:
+        what.append(f"speed above {MAX_SPEED:g}")
+    prev = V[a + k] if a + k >= 0 else V[0]
+    j = int(np.nanargmax(np.abs(np.where(np.isfinite(prev), prev, np.inf))))
+    name = _dof_of_vadr(fm, j)
+    raise SimulationError(f"simulation diverged at t = {t:.4f} s (step {a + k + 1}): {'; '.join(what)}; "
+                          f"fastest DOF just before: {name!r} at {prev[j]:.4g}; lower the gains or the "
+                          f"timestep ({h:g} s), or soften the input")
+
+
+def _dof_of_vadr(fm, j: int) -> str:
+    hit = np.flatnonzero(fm._vadr == j)
+    if len(hit):
+        return fm.dofs[int(hit[0])]
+    if fm.free_root:
+        return f"{fm.root_name} (free joint, component {j - fm._free_vadr})"
+    return f"dof {j}"
+
+
+def _prepare(fm, fix_gains: bool) -> list:
+    rep = fm.check_gains(fix=fix_gains)
+    return [f"kp lowered to the stability bound at {', '.join(rep.fixed)}"] if rep.fixed else []
+
+
+def passive(fm, pose=None, *, duration: float = 5.0, drop_height: float | None = None, velocity=None,
+            pushes: Sequence[Push] = ()) -> SimulationResult:
+    """A ragdoll under gravity: servos off, joint damping and limits on, onto the floor.
+
+    Parameters
+    ----------
+    fm : FigureModel
+    pose : array_like, shape (D,), optional
+        Start pose (default the skeleton defaults).
+    duration : float
+        Seconds to simulate.
+    drop_height : float, optional
+        If given, the figure is first raised (or lowered) so its lowest geom is this many metres
+        above the floor.
+    velocity : array_like, shape (nv,), optional
+        Initial ``qvel``.
+    pushes : sequence of Push
+
+    Returns
+    -------
+    SimulationResult
+    """
+    h = fm.model.opt.timestep
+    if not np.isfinite(duration) or duration <= 0:
+        raise LimitError(f"duration: {duration!r} s must be a positive number of seconds")
+    fm.reset(pose)
+    if drop_height is not None:
+        if not fm.free_root:
+            raise LimitError("drop_height needs a free root (the figure is fixed to the world)")
+        mujoco.mj_kinematics(fm.model, fm.data)
+        fm.data.qpos[fm._free_qadr + 2] += float(drop_height) - lowest_point(fm.model, fm.data)
+        mujoco.mj_forward(fm.model, fm.data)
+    if velocity is not None:
+        v = np.asarray(velocity, dtype=float)
+        if v.shape != (fm.model.nv,) or not np.all(np.isfinite(v)):
+            raise ShapeError(f"velocity: shape {v.shape} is not a finite ({fm.model.nv},) qvel")
+        fm.data.qvel[:] = v
+    with actuation(fm.model, False):
+        res = run_steps(fm, int(round(duration / h)), pushes=pushes, mode="passive")
+    res.actuator_force[:] = 0.0
+    return res
+
+
+def track(fm, reference, *, fps=None, times=None, duration=None, feedforward: bool = True,
+          root: str = "assisted", pushes: Sequence[Push] = (), fix_gains: bool = False,
+          fall_fraction: float = 0.6) -> SimulationResult:
+    """Physics-driven playback of a keyframed motion by PD servos.
+
+    Parameters
+    ----------
+    fm : FigureModel
+    reference : Clip, array_like (F, D) or mapping
+        See :func:`dynamics.reference.sample_reference`.
+    fps, times, duration : optional
+        Frame timing of an array / mapping reference; seconds to keep.
+    feedforward : bool
+        Add the inverse-dynamics force (see the module notes).
+    root : {"assisted", "free"}
+    pushes : sequence of Push
+    fix_gains : bool
+        Lower unstable servo gains instead of raising.
+    fall_fraction : float
+        The figure has fallen when its pelvis is below this fraction of the reference's height.
+
+    Returns
+    -------
+    SimulationResult
+        ``mode="track"``; ``root_wrench`` for the assisted root; ``fell_at`` for a free root.
+    """
+    roots = ("assisted", "free")
+    if root not in roots:
+        raise unknown_name("root mode", root, roots, "track(root=...)")
+    warnings = _prepare(fm, fix_gains)
+    t, poses = sample_reference(fm, reference, fps=fps, times=times, duration=duration)
+    if len(t) < 2:
+        raise LimitError("reference: the motion is shorter than one timestep")
+    qref = fm.to_qpos(poses)
+    n = len(t) - 1
+    ctrl = qref[:n, fm._act_qadr]
+    m = fm.model
+    support = None
+    old_damping = m.dof_damping.copy()
+    if root == "assisted":
+        if not fm.free_root:
+            raise LimitError("root='assisted' needs a free root; this model's root is fixed")
+        rs = slice(fm._free_vadr, fm._free_vadr + 6)
+        Mdiag = _root_mass_diag(fm)
+        omega = 2.0 * np.pi * fm.servo_frequency
+        kp_s, kv_s = Mdiag * omega ** 2, 2.0 * Mdiag * omega
+        support = (qref, kp_s, kv_s)
+        # the damper is MuJoCo's (implicit under implicitfast, stable for any kv); the spring is
+        # explicit but its sqrt(kp/I) / bound ratio is omega * h / 4 whatever I is
+        m.dof_damping[rs] = kv_s
+    try:
+        with actuation(m, True):
+            if feedforward:
+                vref, _, ff, _ = inverse_from_qpos(fm, qref, actuators=True, ctrl=ctrl)
+            else:
+                vref = fm.qvel_from_qpos(qref, m.opt.timestep)
+        qfrc = np.zeros((n, m.nv))
+        if feedforward:
+            qfrc[:, fm._act_dofadr] = ff[:, fm._act_dofadr]
+        if support is not None:
+            # with feed-forward the root residual includes the damper's kv * v_ref already
+            qfrc[:, rs] = ff[:, rs] if feedforward else kv_s * vref[:n, rs]
+        fm.reset()
+        fm.data.qpos[:] = qref[0]
+        fm.data.qvel[:] = vref[0]
+        mujoco.mj_forward(m, fm.data)
+        res = run_steps(fm, n, ctrl=ctrl, qfrc=qfrc, pushes=pushes, support=support, mode="track")
+    finally:
+        m.dof_damping[:] = old_damping
+    res.warnings.extend(warnings)
+    if fm.free_root and root == "free":
+        z, zr = res.qpos[:, fm._free_qadr + 2], qref[:, fm._free_qadr + 2]
+        down = np.flatnonzero(z < fall_fraction * zr)
+        if len(down):
+            res.fell_at = float(res.times[down[0]])
+            res.warnings.append(f"the figure fell at t = {res.fell_at:.3f} s (pelvis below "
+                                f"{fall_fraction:g} of its reference height)")
+    res.reference_poses = poses
+    return res
+
+
+def _root_mass_diag(fm) -> np.ndarray:
+    d = mujoco.MjData(fm.model)
+    d.qpos[:] = fm.to_qpos(fm.skeleton.defaults)
+    mujoco.mj_forward(fm.model, d)
+    M = np.zeros((fm.model.nv, fm.model.nv))
+    mujoco.mj_fullM(fm.model, d, M)
+    va = fm._free_vadr
+    return np.diag(M)[va:va + 6].copy()
+
+
+def replay(fm, inverse, *, pushes: Sequence[Push] = ()) -> SimulationResult:
+    """Apply an :class:`~dynamics.inverse.InverseResult`'s forces open loop (no feedback).
+
+    The root rows are applied too (the "hand of god"), so with ``invdiscrete`` the run reproduces
+    the reference to round-off (until chaos amplifies it).
+
+    Parameters
+    ----------
+    fm : FigureModel
+    inverse : InverseResult
+    pushes : sequence of Push
+        Disturbances (the replay then departs from the reference).
+
+    Returns
+    -------
+    SimulationResult
+    """
+    fm.reset()
+    fm.data.qpos[:] = inverse.qpos[0]
+    fm.data.qvel[:] = inverse.qvel[0]
+    mujoco.mj_forward(fm.model, fm.data)
+    n = len(inverse.qfrc)
+    ctrl = inverse.qpos[:n, fm._act_qadr] if inverse.actuators else None
+    with actuation(fm.model, inverse.actuators, getattr(inverse, "limits", True)):
+        res = run_steps(fm, n, ctrl=ctrl, qfrc=inverse.qfrc, pushes=pushes, mode="replay")
+    res.reference_poses = inverse.poses
+    return res

@@ -1,0 +1,118 @@
+"""Write a posed figure to OBJ, PLY or GLB through trimesh, atomically.
+
+Files are written under a temporary name in the target's folder and renamed with
+:func:`os.replace` only when complete, so an interrupted export never leaves half a file.
+
+Axes: Kinetoscope is Z-up (+X forward, +Y left); glTF is Y-up. GLB output goes through
+:func:`to_gltf_frame` (the one place the conversion happens): ``(x, y, z) -> (x, z, -y)``, a
+proper rotation of -90 degrees about X, so the figure stands up in glTF viewers and still faces +X.
+OBJ and PLY carry no axis convention and are written in Kinetoscope's Z-up frame.
+"""
+
+from __future__ import annotations
+
+import os
+import tempfile
+from pathlib import Path
+
+import numpy as np
+import trimesh
+
+from kinematics.errors import ShapeError, check_shape, unknown_name
+
+__all__ = ["EXPORT_FORMATS", "ZUP_TO_YUP", "YUP_TO_ZUP", "to_gltf_frame", "from_gltf_frame",
+           "export_mesh", "write_atomic"]
+
+#: File formats :func:`export_mesh` writes (by extension or ``file_type``).
+EXPORT_FORMATS = ("obj", "ply", "glb")
+
+#: (4, 4) rotation taking Kinetoscope's Z-up frame to glTF's Y-up frame: (x, y, z) -> (x, z, -y).
+ZUP_TO_YUP = np.array([[1.0, 0.0, 0.0, 0.0],
+                       [0.0, 0.0, 1.0, 0.0],
+                       [0.0, -1.0, 0.0, 0.0],
+                       [0.0, 0.0, 0.0, 1.0]])
+#: The inverse, glTF Y-up -> Z-up: (x, y, z) -> (x, -z, y).
+YUP_TO_ZUP = ZUP_TO_YUP.T.copy()
+
+
+def to_gltf_frame(points) -> np.ndarray:
+    """Z-up points (..., 3) -> glTF Y-up points (..., 3): ``(x, y, z) -> (x, z, -y)``."""
+    p = check_shape(points, (3,), "points")
+    return np.stack([p[..., 0], p[..., 2], -p[..., 1]], axis=-1)
+
+
+def from_gltf_frame(points) -> np.ndarray:
+    """glTF Y-up points (..., 3) -> Z-up points (..., 3): ``(x, y, z) -> (x, -z, y)``."""
+    p = check_shape(points, (3,), "points")
+    return np.stack([p[..., 0], -p[..., 2], p[..., 1]], axis=-1)
+
+
+def write_atomic(path, data: bytes | str) -> Path:
+    """Write ``data`` to ``path`` through a temporary file in the same folder and ``os.replace``.
+
+    Parameters
+    ----------
+    path : str or Path
+        Destination; its folder must exist.
+    data : bytes or str
+        File contents (str is written as UTF-8).
+
+    Returns
+    -------
+    Path
+        The written path.
+    """
+    path = Path(path)
+    folder = path.parent if str(path.parent) else Path(".")
+    if not folder.is_dir():
+        raise ShapeError(f"path: folder {str(folder)!r} of {str(path)!r} does not exist")
+    if isinstance(data, str):
+        data = data.encode("utf-8")
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".part", dir=folder)
+    try:
+        with os.fdopen(fd, "wb") as fh:
+            fh.write(data)
+            fh.flush()
+            os.fsync(fh.fileno())
+        os.replace(tmp, path)
+    except BaseException:
+        # Leave nothing behind: not the half file, not the temporary.
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+        raise
+    return path
+
+
+def export_mesh(mesh: trimesh.Trimesh, path, file_type: str | None = None) -> Path:
+    """Export a mesh (e.g. a posed figure) to OBJ, PLY or GLB, atomically.
+
+    Parameters
+    ----------
+    mesh : trimesh.Trimesh
+        World-space mesh in Kinetoscope's Z-up frame (``figures.geometry.posed(...)``,
+        ``Skin.posed_mesh(...)``).
+    path : str or Path
+        Output file.
+    file_type : {"obj", "ply", "glb"}, optional
+        Format; taken from the extension when omitted.
+
+    Returns
+    -------
+    Path
+        The written file. GLB vertices are converted to glTF's Y-up frame (:func:`to_gltf_frame`).
+
+    Raises
+    ------
+    UnknownNameError
+        For a format other than obj, ply, glb.
+    """
+    path = Path(path)
+    kind = (file_type or path.suffix.lstrip(".")).lower()
+    if kind not in EXPORT_FORMATS:
+        raise unknown_name("export format", kind, EXPORT_FORMATS, where=f"export {str(path)!r}")
+    if not isinstance(mesh, trimesh.Trimesh):
+        raise ShapeError(f"mesh: {type(mesh).__name__} is not a trimesh.Trimesh")
+    out = mesh
+    if kind == "glb":
+        out = trimesh.Trimesh(to_gltf_frame(mesh.vertices), np.asarray(mesh.faces), process=False)
+    return write_atomic(path, out.export(file_type=kind))

@@ -1,0 +1,299 @@
+"""Collision avoidance: body capsules kept outside obstacles and apart from each other.
+
+The body is a set of capsules (a sphere is a capsule of zero length) fixed on joints; obstacles
+are spheres, boxes, capsules and planes. Every iteration the signed distance of each
+(body, obstacle) and (body, body) pair is measured; pairs closer than ``margin`` become rows of a
+top-priority level asking the pair's separation to grow by ``margin - distance`` along the contact
+normal (``n·(J_a − J_b) Δq = margin − d``). The goal tasks act in the null space of those rows, so
+a hand slides around a box instead of through it. Rows of pairs farther apart than ``margin`` are
+left out, so the constraint is one-sided. Distances are exact for every shape pair (the box
+distance along a segment is convex, so a golden-section search finds its minimum).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..errors import SceneError, ShapeError, check_finite, unknown_name
+
+__all__ = ["Capsule", "Sphere", "Box", "CapsuleObstacle", "Plane", "CollisionModel"]
+
+
+@dataclass
+class Capsule:
+    """A body primitive: segment ``start``-``end`` (joint frame, metres) swept by ``radius``."""
+
+    joint: str
+    start: np.ndarray
+    end: np.ndarray
+    radius: float
+    name: str = ""
+
+
+@dataclass
+class Sphere:
+    """Obstacle: centre (3,) and radius, metres."""
+
+    centre: np.ndarray
+    radius: float
+
+
+@dataclass
+class Box:
+    """Obstacle: centre (3,), half extents (3,) and an optional rotation (3, 3), metres."""
+
+    centre: np.ndarray
+    half_extents: np.ndarray
+    rotation: np.ndarray | None = None
+
+
+@dataclass
+class CapsuleObstacle:
+    """Obstacle: segment ``a``-``b`` (world, metres) swept by ``radius``."""
+
+    a: np.ndarray
+    b: np.ndarray
+    radius: float
+
+
+@dataclass
+class Plane:
+    """Obstacle: the half space behind ``point`` against its unit ``normal`` (e.g. a floor)."""
+
+    point: np.ndarray
+    normal: np.ndarray
+
+
+def _seg_point(a, b, p):
+    """Parameter (F,) of the point of segments a-b (F, 3) nearest p (F, 3)."""
+    ab = b - a
+    den = np.maximum(np.sum(ab * ab, -1), 1e-300)
+    return np.clip(np.sum((p - a) * ab, -1) / den, 0.0, 1.0)
+
+
+def _seg_seg(p1, q1, p2, q2):
+    """Closest-point parameters (s, t) of segments p1-q1 and p2-q2 (Ericson), batched."""
+    d1, d2, r = q1 - p1, q2 - p2, p1 - p2
+    a = np.sum(d1 * d1, -1)
+    e = np.sum(d2 * d2, -1)
+    f = np.sum(d2 * r, -1)
+    c = np.sum(d1 * r, -1)
+    b = np.sum(d1 * d2, -1)
+    den = a * e - b * b
+    s = np.where(den > 1e-14, np.clip((b * f - c * e) / np.where(den > 1e-14, den, 1.0), 0, 1), 0.0)
+    s = np.where(a > 1e-14, s, 0.0)
+    t = np.where(e > 1e-14, (b * s + f) / np.where(e > 1e-14, e, 1.0), 0.0)
+    t_c = np.clip(t, 0, 1)
+    s = np.where(t != t_c, np.where(a > 1e-14, np.clip((b * t_c - c) / np.where(a > 1e-14, a, 1.0), 0, 1), 0.0), s)
+    return s, t_c
+
+
+def _box_sdf(p, box):
+    """Signed distance (F,) of world points to a box and the outward normal (F, 3)."""
+    R = np.eye(3) if box.rotation is None else np.asarray(box.rotation, dtype=float)
+    loc = (p - box.centre) @ R
+    h = box.half_extents
+    q = np.abs(loc) - h
+    outside = np.linalg.norm(np.maximum(q, 0.0), axis=-1)
+    inside = np.minimum(np.max(q, -1), 0.0)
+    d = outside + inside
+    # normal: outside -> from the clamped point; inside -> the nearest face's axis
+    cl = np.clip(loc, -h, h)
+    diff = loc - cl
+    nd = np.linalg.norm(diff, axis=-1, keepdims=True)
+    face = np.argmax(q, -1)
+    n_in = np.zeros_like(loc)
+    n_in[np.arange(len(loc)), face] = np.sign(loc[np.arange(len(loc)), face]) + (loc[np.arange(len(loc)), face] == 0)
+    n_loc = np.where(nd > 1e-12, diff / np.maximum(nd, 1e-300), n_in)
+    return d, n_loc @ R.T
+
+
+def _seg_box(a, b, box, iters=28):
+    """Minimum over the segment of the box SDF (convex along a line): golden-section search,
+    then the better of the bracket and the two ends (for monotone cases)."""
+    lo = np.zeros(len(a))
+    hi = np.ones(len(a))
+    g = (np.sqrt(5) - 1) / 2
+    ab = b - a
+    for _ in range(iters):
+        x1 = hi - g * (hi - lo)
+        x2 = lo + g * (hi - lo)
+        f1 = _box_sdf(a + x1[:, None] * ab, box)[0]
+        f2 = _box_sdf(a + x2[:, None] * ab, box)[0]
+        left = f1 < f2
+        hi = np.where(left, x2, hi)
+        lo = np.where(left, lo, x1)
+    cand = np.stack([np.zeros(len(a)), (lo + hi) / 2, np.ones(len(a))], 1)
+    vals = np.stack([_box_sdf(a + c[:, None] * ab, box)[0] for c in cand.T], 1)
+    s = cand[np.arange(len(a)), np.argmin(vals, 1)]
+    d, n = _box_sdf(a + s[:, None] * ab, box)
+    return s, d, n
+
+
+class CollisionModel:
+    """Body primitives and scene obstacles for :func:`kinematics.ik.solve` (``collision=``).
+
+    Parameters
+    ----------
+    skeleton : Skeleton
+    body : sequence of Capsule
+        Body volumes on joints (``figures.reach.body_capsules(figure)`` builds them from the
+        figure's segments).
+    obstacles : sequence of Sphere, Box, CapsuleObstacle, Plane
+    self_collision : bool
+        Keep non-adjacent body capsules apart too (pairs on the same joint, on parent and child,
+        or already overlapping in the start pose are skipped).
+    margin : float
+        Distance (m) at which a pair starts to push apart.
+    tolerance : float
+        Penetration (m) still counted as collision-free in ``reached``.
+    """
+
+    def __init__(self, skeleton, body, obstacles=(), self_collision=True, margin=0.01,
+                 tolerance=1e-3, start_pose=None):
+        names = list(skeleton.joint_names)
+        self.body = list(body)
+        for i, c in enumerate(self.body):
+            if c.joint not in names:
+                raise unknown_name("joint", c.joint, names, where=f"body[{i}]")
+            c.start = check_finite(c.start, f"body[{i}].start")
+            c.end = check_finite(c.end, f"body[{i}].end")
+            if c.start.shape != (3,) or c.end.shape != (3,) or not c.radius >= 0:
+                raise ShapeError(f"body[{i}]: start/end must be (3,) and radius >= 0")
+        self.obstacles = list(obstacles)
+        for i, o in enumerate(self.obstacles):
+            if not isinstance(o, (Sphere, Box, CapsuleObstacle, Plane)):
+                raise SceneError(f"obstacles[{i}]: {type(o).__name__} is not Sphere, Box, CapsuleObstacle or Plane")
+            for f in ("centre", "half_extents", "a", "b", "point", "normal"):
+                if hasattr(o, f):
+                    setattr(o, f, check_finite(getattr(o, f), f"obstacles[{i}].{f}"))
+            if isinstance(o, Plane):
+                o.normal = o.normal / np.linalg.norm(o.normal)
+        self.margin = float(margin)
+        self.tolerance = float(tolerance)
+        self.joint_idx = [names.index(c.joint) for c in self.body]
+        self.joints = sorted(set(self.joint_idx))
+        parents = np.asarray(skeleton.parents)
+        self.pairs = []
+        if self_collision:
+            pose = skeleton.defaults if start_pose is None else np.asarray(start_pose, dtype=float)
+            seg = self._world_segments(skeleton, pose)
+            for i in range(len(self.body)):
+                for j in range(i + 1, len(self.body)):
+                    ji, jj = self.joint_idx[i], self.joint_idx[j]
+                    if ji == jj or parents[ji] == jj or parents[jj] == ji:
+                        continue
+                    s, t = _seg_seg(seg[i][0][None], seg[i][1][None], seg[j][0][None], seg[j][1][None])
+                    pa = seg[i][0] + s[0] * (seg[i][1] - seg[i][0])
+                    pb = seg[j][0] + t[0] * (seg[j][1] - seg[j][0])
+                    if np.linalg.norm(pa - pb) - self.body[i].radius - self.body[j].radius < self.margin:
+                        continue  # touching already in the start pose (a shoulder and the chest)
+                    self.pairs.append((i, j))
+
+    def _world_segments(self, skeleton, pose):
+        W = np.asarray(skeleton.fk(pose))
+        out = []
+        for c, j in zip(self.body, self.joint_idx):
+            out.append((W[j, :3, :3] @ c.start + W[j, :3, 3], W[j, :3, :3] @ c.end + W[j, :3, 3]))
+        return out
+
+    def distances(self, model, state):
+        """Every pair's signed distance and contact data.
+
+        Returns
+        -------
+        list of tuple
+            ``(d (F,), n (F, 3) from b toward a, body a, local point on a (F, 3), body b or None,
+            local point on b (F, 3) or None)``.
+        """
+        segs = []
+        for c, j in zip(self.body, self.joint_idx):
+            e = model.ext(j)
+            R, t = state.rot[:, e], state.pos[:, e]
+            segs.append((R @ c.start + t, R @ c.end + t, R, t))
+        out = []
+        nb = len(self.body)
+        if self.obstacles and nb:
+            F = state.q.shape[0]
+            A = np.stack([sg[0] for sg in segs], 1).reshape(-1, 3)  # (F * nb, 3)
+            B = np.stack([sg[1] for sg in segs], 1).reshape(-1, 3)
+            rad = np.tile([c.radius for c in self.body], F)
+            Rall = np.stack([sg[2] for sg in segs], 1).reshape(-1, 3, 3)
+            tall = np.stack([sg[3] for sg in segs], 1).reshape(-1, 3)
+            for o in self.obstacles:
+                if isinstance(o, Sphere):
+                    sp = _seg_point(A, B, np.broadcast_to(o.centre, A.shape))
+                    p = A + sp[:, None] * (B - A)
+                    v = p - o.centre
+                    dist = np.linalg.norm(v, axis=-1)
+                    n = v / np.maximum(dist, 1e-12)[:, None]
+                    d = dist - o.radius - rad
+                elif isinstance(o, CapsuleObstacle):
+                    OA = np.broadcast_to(o.a, A.shape)
+                    OB = np.broadcast_to(o.b, A.shape)
+                    sp, u = _seg_seg(A, B, OA, OB)
+                    p = A + sp[:, None] * (B - A)
+                    v = p - (OA + u[:, None] * (OB - OA))
+                    dist = np.linalg.norm(v, axis=-1)
+                    n = v / np.maximum(dist, 1e-12)[:, None]
+                    d = dist - o.radius - rad
+                elif isinstance(o, Plane):
+                    da = (A - o.point) @ o.normal
+                    db = (B - o.point) @ o.normal
+                    sp = np.where(da <= db, 0.0, 1.0)
+                    p = A + sp[:, None] * (B - A)
+                    d = np.minimum(da, db) - rad
+                    n = np.broadcast_to(o.normal, A.shape)
+                else:
+                    sp, dbox, n = _seg_box(A, B, o)
+                    p = A + sp[:, None] * (B - A)
+                    d = dbox - rad
+                local = np.einsum("fji,fj->fi", Rall, p - tall).reshape(F, nb, 3)
+                d = d.reshape(F, nb)
+                n = np.asarray(n).reshape(F, nb, 3)
+                for i in range(nb):
+                    out.append((d[:, i], n[:, i], i, local[:, i], None, None))
+        for i, j in self.pairs:
+            a1, b1, R1, t1 = segs[i]
+            a2, b2, R2, t2 = segs[j]
+            s, u = _seg_seg(a1, b1, a2, b2)
+            p1 = a1 + s[:, None] * (b1 - a1)
+            p2 = a2 + u[:, None] * (b2 - a2)
+            v = p1 - p2
+            dist = np.linalg.norm(v, axis=-1)
+            n = v / np.maximum(dist, 1e-12)[:, None]
+            d = dist - self.body[i].radius - self.body[j].radius
+            out.append((d, n, i, np.einsum("fji,fj->fi", R1, p1 - t1), j,
+                        np.einsum("fji,fj->fi", R2, p2 - t2)))
+        return out
+
+    def penetration(self, model, state) -> np.ndarray:
+        """Deepest penetration (F,) over all pairs, metres (0 when apart)."""
+        pairs = self.distances(model, state)
+        if not pairs:
+            return np.zeros(state.q.shape[0])
+        return np.maximum(0.0, -np.min(np.stack([p[0] for p in pairs], 1), 1))
+
+    def rows(self, model, state):
+        """Top-priority rows for pairs within ``margin``: ``(e (F, r), J (F, r, k), pen (F,))``;
+        ``e`` is None when no pair is near."""
+        F = state.q.shape[0]
+        pairs = self.distances(model, state)
+        pen = np.zeros(F)
+        es, Js = [], []
+        for d, n, i, pl, j, ql in pairs:
+            pen = np.maximum(pen, -d)
+            near = d < self.margin
+            if not near.any():
+                continue
+            Ja = model.point_jacobian(state, self.joint_idx[i], pl)[1]
+            if j is not None:
+                Ja = Ja - model.point_jacobian(state, self.joint_idx[j], ql)[1]
+            row = np.einsum("fi,fik->fk", n, Ja) * near[:, None]
+            es.append(np.where(near, self.margin - d, 0.0))
+            Js.append(row)
+        if not es:
+            return None, None, pen
+        return np.stack(es, 1), np.stack(Js, 1), np.maximum(pen, 0.0)

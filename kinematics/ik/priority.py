@@ -1,0 +1,122 @@
+"""One IK step over priority levels: pseudo-inverse operators and null-space projection.
+
+``Δq = J₁⁺e₁ + N₁(J₂N₁)⁺(e₂ − J₂Δq₁) + ...`` with ``N`` the null-space projector of the levels
+above. The "⁺" is the chosen solver's operator (transpose, pseudo-inverse, damped least squares,
+SDLS); every operator is batched over the leading target axis F with ``np.linalg.solve`` /
+``svd`` on stacks. Locked DOFs (at a limit, from the active set in :mod:`.limits`) are removed
+by zeroing their columns, with their fixed step moved to the right-hand side.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+__all__ = ["OPERATORS", "prioritized_step"]
+
+
+def _dls(J, e, lam2, blocks=None):
+    """Damped least squares ``Jᵀ(JJᵀ + λ²I)⁻¹e`` (or the k×k normal form when rows > cols)."""
+    F, r, k = J.shape
+    if r <= k:
+        A = J @ np.swapaxes(J, 1, 2)
+        A[:, np.arange(r), np.arange(r)] += lam2[:, None]
+        y = np.linalg.solve(A, e[..., None])
+        return (np.swapaxes(J, 1, 2) @ y)[..., 0]
+    Jt = np.swapaxes(J, 1, 2)
+    A = Jt @ J
+    A[:, np.arange(k), np.arange(k)] += lam2[:, None]
+    return np.linalg.solve(A, (Jt @ e[..., None]))[..., 0]
+
+
+def _pinv(J, e, lam2, blocks=None):
+    """Truncated SVD pseudo-inverse (no damping: fast near targets, wild near singularities)."""
+    P = np.linalg.pinv(J, rcond=1e-5)
+    return (P @ e[..., None])[..., 0]
+
+
+def _transpose(J, e, lam2, blocks=None):
+    """Jacobian transpose with the optimal scalar step ``α = <e, JJᵀe> / |JJᵀe|²``."""
+    g = (np.swapaxes(J, 1, 2) @ e[..., None])[..., 0]  # (F, k)
+    Jg = (J @ g[..., None])[..., 0]
+    alpha = np.sum(e * Jg, -1) / np.maximum(np.sum(Jg * Jg, -1), 1e-300)
+    return g * alpha[:, None]
+
+
+def _sdls(J, e, lam2, blocks=None, gamma_max=np.pi / 4):
+    """Selectively damped least squares (Buss & Kim 2005), batched.
+
+    Each singular direction gets its own clamp ``γᵢ = min(1, Nᵢ/Mᵢ) γ_max``: ``Nᵢ`` is the size
+    of the output direction summed over effector blocks, ``Mᵢ`` how far the end effectors move per
+    unit of that direction's joint change. No damping constant to tune.
+    """
+    F, r, k = J.shape
+    U, s, Vt = np.linalg.svd(J, full_matrices=False)  # U (F,r,n), s (F,n), Vt (F,n,k)
+    if blocks is None:
+        blocks = [np.arange(i, min(i + 3, r)) for i in range(0, r, 3)]
+    alpha = np.einsum("frn,fr->fn", U, e)
+    # Nᵢ: sum over blocks of |u_i restricted to the block|
+    Ni = sum(np.linalg.norm(U[:, b, :], axis=1) for b in blocks)  # (F, n)
+    # ρ_lj = |J block l, column j|
+    rho = np.stack([np.linalg.norm(J[:, b, :], axis=1) for b in blocks], 1)  # (F, L, k)
+    rho_sum = rho.sum(1)  # (F, k)
+    ok = s > 1e-9 * np.maximum(s[:, :1], 1e-300)
+    inv_s = np.where(ok, 1.0 / np.where(ok, s, 1.0), 0.0)
+    Mi = inv_s * np.einsum("fnk,fk->fn", np.abs(Vt), rho_sum)
+    gamma = np.minimum(1.0, Ni / np.maximum(Mi, 1e-300)) * gamma_max
+    phi = (inv_s * alpha)[..., None] * Vt  # (F, n, k)
+    mx = np.max(np.abs(phi), axis=-1)
+    phi *= (np.minimum(1.0, gamma / np.maximum(mx, 1e-300)))[..., None]
+    dq = phi.sum(1)
+    mx = np.max(np.abs(dq), axis=-1, keepdims=True)
+    return dq * np.minimum(1.0, gamma_max / np.maximum(mx, 1e-300))
+
+
+OPERATORS = {"dls": _dls, "pinv": _pinv, "transpose": _transpose, "sdls": _sdls}
+
+
+def _null_basis(A, tol=1e-9):
+    """Orthonormal null-space basis of A (F, r, k) as (F, k, k) with zero columns for the
+    directions A uses (fixed shape over targets whatever their rank)."""
+    F, r, k = A.shape
+    _, s, Vt = np.linalg.svd(A, full_matrices=True)
+    null = np.ones((F, k))
+    n = s.shape[1]
+    null[:, :n] = s < tol * np.maximum(s[:, :1], 1e-300)
+    return np.swapaxes(Vt, 1, 2) * null[:, None, :]
+
+
+def prioritized_step(levels, free, fixed, operator, lam2s):
+    """One step for all targets over strict priority levels.
+
+    Lower levels are solved in an orthonormal basis ``Z`` of the higher levels' null space (from
+    an SVD): ``Δq += Z op(J Z, e − J Δq)``. Working in the basis, not with a projector built
+    from a damped pseudo-inverse, keeps the higher levels exactly untouched (to round-off).
+
+    Parameters
+    ----------
+    levels : list of (J (F, r, k), e (F, r), blocks)
+        Row-weighted Jacobians and errors, highest priority first.
+    free : ndarray, shape (F, k) of float (1 free, 0 locked)
+    fixed : ndarray, shape (F, k)
+        Step already decided for locked DOFs (they sit on a bound).
+    operator : callable
+        One of :data:`OPERATORS`.
+    lam2s : list of ndarray (F,)
+        Damping λ² per level.
+
+    Returns
+    -------
+    ndarray, shape (F, k)
+    """
+    dq = fixed.copy()
+    Z = None
+    last = len(levels) - 1
+    for li, (J, e, blocks) in enumerate(levels):
+        r = e - (J @ dq[..., None])[..., 0]
+        A = J * free[:, None, :] if Z is None else J @ Z
+        x = operator(A, r, lam2s[li], blocks)
+        dq = dq + (x if Z is None else (Z @ x[..., None])[..., 0])
+        if li < last:
+            B = _null_basis(A)
+            Z = free[:, :, None] * B if Z is None else Z @ B
+    return dq

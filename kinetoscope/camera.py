@@ -1,0 +1,138 @@
+"""Camera paths: fixed, orbit, follow a point with spring-damper smoothing, look-at.
+
+Every function returns a :class:`kinetoscope.animation.CameraPath` holding one eye position and one
+looked-at point per frame. The follow camera is a critically (or otherwise) damped spring pulled
+toward ``target + offset``; it is integrated exactly for a piecewise-constant input (zero-order
+hold) and run over all frames at once with :func:`scipy.signal.lfilter`, so it is stable at any
+frame rate and has no Python loop over frames.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from scipy import signal
+
+from kinematics.errors import KinetoscopeError
+
+from .animation import CameraPath
+
+__all__ = ["fixed", "orbit", "follow", "look_at", "spring_damper", "frame_points"]
+
+
+def _points(p, n: int, field: str) -> np.ndarray:
+    arr = np.asarray(p, dtype=float)
+    if arr.shape == (3,):
+        return np.broadcast_to(arr, (n, 3)).copy()
+    if arr.shape != (n, 3):
+        raise KinetoscopeError(f"camera {field}: shape {arr.shape} is not (3,) or ({n}, 3)")
+    return arr
+
+
+def fixed(n_frames: int, position, target, up=(0, 0, 1), fov: float = 30.0) -> CameraPath:
+    """A camera that does not move. ``target`` may be (3,) or per frame (F, 3)."""
+    return CameraPath(_points(position, n_frames, "position"), _points(target, n_frames, "target"),
+                      np.asarray(up, float), float(fov))
+
+
+def look_at(n_frames: int, position, target, up=(0, 0, 1), fov: float = 30.0) -> CameraPath:
+    """A camera standing at ``position`` and turning to keep ``target`` (F, 3) in the centre."""
+    return fixed(n_frames, position, target, up, fov)
+
+
+def orbit(times, target, radius: float = 4.0, height: float = 1.4, period: float = 10.0,
+          start_position=None, up=(0, 0, 1), fov: float = 30.0) -> CameraPath:
+    """Circle around ``target`` once per ``period`` seconds at ``radius`` and ``height``.
+
+    Parameters
+    ----------
+    times : ndarray, shape (F,)
+        Seconds.
+    target : array_like, shape (3,) or (F, 3)
+    start_position : array_like, shape (3,), optional
+        Where the orbit starts (its azimuth is used); default: in front-left of the figure.
+    """
+    t = np.asarray(times, dtype=float)
+    tgt = _points(target, len(t), "target")
+    az0 = -0.6
+    if start_position is not None:
+        d = np.asarray(start_position, float) - tgt[0]
+        az0 = float(np.arctan2(d[1], d[0]))
+    az = az0 + 2.0 * np.pi * t / period
+    pos = np.stack([tgt[:, 0] + radius * np.cos(az), tgt[:, 1] + radius * np.sin(az),
+                    np.full_like(t, height)], axis=-1)
+    return CameraPath(pos, tgt, np.asarray(up, float), float(fov))
+
+
+def spring_damper(goal: np.ndarray, dt: float, stiffness: float = 20.0,
+                  damping: float = 1.0) -> np.ndarray:
+    """Smooth a per-frame goal path with a mass-spring-damper, ``x'' = k (g - x) - 2ζ√k x'``.
+
+    The continuous system is discretised exactly under a zero-order hold on the goal and run
+    through :func:`scipy.signal.lfilter` along the frame axis; the state starts at rest on the
+    first goal.
+
+    Parameters
+    ----------
+    goal : ndarray, shape (F, k)
+    dt : float
+        Seconds per frame.
+    stiffness : float
+        k in 1/s² (higher follows more tightly); 0 freezes the camera at the first goal.
+    damping : float
+        Damping ratio ζ (1 = critical: no overshoot).
+
+    Returns
+    -------
+    ndarray, shape (F, k)
+    """
+    g = np.asarray(goal, dtype=float)
+    if stiffness <= 0 or len(g) < 2:
+        return np.broadcast_to(g[:1], g.shape).copy()
+    w = np.sqrt(stiffness)
+    a = np.array([[0.0, 1.0], [-stiffness, -2.0 * damping * w]])
+    b = np.array([[0.0], [stiffness]])
+    c = np.array([[1.0, 0.0]])
+    num, den = signal.ss2tf(*signal.cont2discrete((a, b, c, np.zeros((1, 1))), dt, "zoh")[:4])
+    # run on the offset from the first goal so the rest state is zero
+    delta = g - g[0]
+    out = signal.lfilter(num[0], den, delta, axis=0)
+    return g[0] + out
+
+
+def follow(times, target, offset=(3.2, -2.4, 0.6), stiffness: float = 20.0,
+           damping: float = 1.0, up=(0, 0, 1), fov: float = 30.0) -> CameraPath:
+    """Follow a moving point (a joint's path) with a spring-damper smoothed eye and focus.
+
+    Parameters
+    ----------
+    times : ndarray, shape (F,)
+    target : ndarray, shape (F, 3)
+        The followed point per frame (e.g. the pelvis).
+    offset : array_like, shape (3,)
+        Eye position relative to the followed point.
+    """
+    t = np.asarray(times, dtype=float)
+    tgt = _points(target, len(t), "target")
+    dt = float(np.median(np.diff(t))) if len(t) > 1 else 1.0
+    focal = spring_damper(tgt, dt, stiffness, damping)
+    return CameraPath(focal + np.asarray(offset, float), focal, np.asarray(up, float), float(fov))
+
+
+def frame_points(points: np.ndarray, fov: float = 30.0, direction=(0.8, -0.6, 0.25),
+                 margin: float = 1.15, aspect: float = 4 / 3) -> tuple[np.ndarray, np.ndarray]:
+    """Eye and focal point that fit ``points`` (N, 3) in view from ``direction``.
+
+    Returns
+    -------
+    position, focal : ndarray, shape (3,)
+    """
+    pts = np.asarray(points, dtype=float).reshape(-1, 3)
+    lo, hi = pts.min(axis=0), pts.max(axis=0)
+    centre = 0.5 * (lo + hi)
+    radius = 0.5 * float(np.linalg.norm(hi - lo)) * margin
+    half = np.radians(fov) / 2.0
+    half = min(half, np.arctan(np.tan(half) * aspect))
+    dist = radius / np.sin(half)
+    d = np.asarray(direction, float)
+    d = d / np.linalg.norm(d)
+    return centre + dist * d, centre

@@ -1,0 +1,379 @@
+"""The ``kinetoscope`` command line.
+
+Commands: ``demo``, ``render``, ``view``, ``pose``, ``reach``, ``face``, ``simulate``, ``compare``,
+``curves``, ``validate``, ``info``. Every command has ``--help``; ``--json`` prints a machine-readable
+result on stdout (nothing else goes to stdout then).
+
+Exit status: 0 on success, 2 on bad input (one message on stderr, no traceback: any
+:class:`kinematics.errors.KinetoscopeError`, an unreadable input file, or an argument error), 1 on
+an internal error (one line on stderr; ``KINETOSCOPE_DEBUG=1`` adds the traceback).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import sys
+import traceback
+from collections.abc import Sequence
+from pathlib import Path
+
+from kinematics.errors import KinetoscopeError
+
+__all__ = ["main", "build_parser", "CliUsageError"]
+
+EXIT_OK, EXIT_INTERNAL, EXIT_BAD_INPUT = 0, 1, 2
+
+
+class CliUsageError(KinetoscopeError):
+    """A command-line argument that parsed but makes no sense (bad ``--size``, ``--frames``...)."""
+
+
+class _Parser(argparse.ArgumentParser):
+    """An argparse parser whose errors are one line on stderr and exit status 2."""
+
+    def error(self, message: str):  # noqa: D401 - argparse's signature
+        sys.stderr.write(f"{self.prog}: error: {message} (see {self.prog} --help)\n")
+        raise SystemExit(EXIT_BAD_INPUT)
+
+
+# --------------------------------------------------------------------------------------------
+# Argument helpers
+# --------------------------------------------------------------------------------------------
+
+def _size(text: str) -> tuple[int, int]:
+    try:
+        w, h = (int(v) for v in text.lower().split("x"))
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not WxH (e.g. 640x480)") from None
+    if not (16 <= w <= 7680 and 16 <= h <= 4320):
+        raise argparse.ArgumentTypeError(f"{text!r}: width and height must be within 16..7680 "
+                                         "and 16..4320")
+    return w, h
+
+
+def _frames(text: str) -> tuple[int | None, int | None]:
+    a, sep, b = text.partition(":")
+    try:
+        lo = int(a) if a else None
+        hi = int(b) if b else None
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not A:B frame numbers (e.g. 0:48)") from None
+    if not sep:
+        hi = (lo or 0) + 1
+    if (lo is not None and lo < 0) or (lo is not None and hi is not None and hi <= lo):
+        raise argparse.ArgumentTypeError(f"{text!r}: need 0 <= A < B")
+    return lo, hi
+
+
+def _assignment(text: str) -> tuple[str, float]:
+    name, sep, value = text.partition("=")
+    if not sep or not name:
+        raise argparse.ArgumentTypeError(f"{text!r} is not NAME=VALUE")
+    try:
+        return name.strip(), float(value)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r}: {value!r} is not a number") from None
+
+
+def _positive_int(text: str) -> int:
+    try:
+        v = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a whole number") from None
+    if v < 1:
+        raise argparse.ArgumentTypeError(f"{text!r} must be at least 1")
+    return v
+
+
+def _existing_file(text: str) -> Path:
+    p = Path(text)
+    if not p.is_file():
+        raise argparse.ArgumentTypeError(f"no such file: {text!r}")
+    return p
+
+
+def _add_figure_args(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--height", type=float, default=1.75, help="stature in metres (default 1.75)")
+    p.add_argument("--mass", type=float, default=70.0, help="body mass in kg (default 70)")
+    p.add_argument("--build", default="average", help="slim, average, muscled or heavy")
+    p.add_argument("--representation", default="volume", help="stick, volume or surface")
+
+
+def _add_image_args(p: argparse.ArgumentParser, default_size: str = "640x480") -> None:
+    p.add_argument("-o", "--out", type=Path, help="output image (.png)")
+    p.add_argument("--size", type=_size, default=_size(default_size), help=f"WxH (default {default_size})")
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The argparse tree of every command."""
+    parser = _Parser(prog="kinetoscope", description="Articulated human and face animation: "
+                     "render scenes, pose the figure, reach with IK, drive the face, simulate.")
+    parser.add_argument("--version", action="version", version=_version())
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
+    sub.required = True
+
+    p = sub.add_parser("demo", help="render the built-in demo to DIR/demo.mp4 and DIR/demo.png",
+                       description="Render data/scenes/demo.yaml to DIR/demo.mp4 and a still "
+                       "DIR/demo.png; print both paths.")
+    p.add_argument("--out", type=Path, default=Path("kinetoscope-demo"),
+                   help="output folder (default ./kinetoscope-demo)")
+    p.add_argument("--size", type=_size, help="WxH (default: the scene's, 640x480)")
+    p.add_argument("--fps", type=_positive_int, help="frames per second (default: the scene's)")
+    p.add_argument("--json", action="store_true", help="print {\"video\": ..., \"still\": ...}")
+
+    p = sub.add_parser("render", help="render a scene to PNG / a folder of PNGs / GIF / MP4",
+                       description="Render a scene file. The output kind follows the extension: "
+                       ".png (one frame; with --frames A:B, or a path ending in '/', a folder of "
+                       "frames), .gif, .mp4.")
+    p.add_argument("scene", type=Path, help="scene YAML file")
+    p.add_argument("-o", "--out", type=Path, help="output file (default SCENE.mp4)")
+    p.add_argument("--fps", type=_positive_int, help="frames per second (default: the scene's)")
+    p.add_argument("--size", type=_size, help="WxH (default: the scene's)")
+    p.add_argument("--frames", type=_frames, help="A:B frame range (B excluded)")
+    p.add_argument("--representation", help="override figure.representation")
+    p.add_argument("--json", action="store_true", help="print {\"output\": ..., \"frames\": N}")
+
+    p = sub.add_parser("view", help="interactive viewer (needs a display)",
+                       description="Open a scene in an interactive window with a time slider, "
+                       "play / pause (space) and step (left / right arrows).")
+    p.add_argument("scene", type=Path, help="scene YAML file")
+
+    p = sub.add_parser("pose", help="pose the figure; image and/or joint positions",
+                       description="Pose the figure from the pose library and/or per-DOF angles "
+                       "in degrees; render it (-o) and/or print joint and site positions (--json).")
+    p.add_argument("--pose", help="pose name from the pose library (default: the rest pose)")
+    p.add_argument("--set", type=_assignment, action="append", default=[], metavar="JOINT.DOF=DEG",
+                   help="set one DOF in degrees (metres for pelvis.tx/ty/tz); repeatable")
+    _add_figure_args(p)
+    _add_image_args(p)
+    p.add_argument("--json", action="store_true",
+                   help="print {\"joints\": {name: [x,y,z]}, \"sites\": {...}, \"violations\": [...]}")
+
+    p = sub.add_parser("reach", help="reach a target with an effector (inverse kinematics)",
+                       description="Solve IK for one effector to a world point (metres).")
+    p.add_argument("--effector", required=True, help="effector name (right_hand, left_foot, ...)")
+    p.add_argument("--target", type=float, nargs=3, required=True, metavar=("X", "Y", "Z"),
+                   help="target in metres")
+    p.add_argument("--keep-feet", action="store_true", help="pin both feet where they stand")
+    p.add_argument("--look", action="store_true", help="turn the head to look at the target")
+    p.add_argument("--method", help="IK method (see kinetoscope info)")
+    p.add_argument("--pose", help="start pose name")
+    _add_figure_args(p)
+    _add_image_args(p)
+    p.add_argument("--json", action="store_true", help="print the IK result as JSON")
+
+    p = sub.add_parser("face", help="render the face; landmark positions as JSON",
+                       description="Render the parametric face with an expression, action units "
+                       "(FACS string such as '1+2+5B+26') and parameters; --json prints the "
+                       "landmarks' positions in metres.")
+    p.add_argument("--expression", help="emotion / expression name (happiness, surprise, ...)")
+    p.add_argument("--intensity", type=float, default=1.0, help="expression intensity 0..1")
+    p.add_argument("--au", help="FACS string, e.g. '1+2+5B+26' or 'R12A+R14A'")
+    p.add_argument("--viseme", help="viseme name (Oculus 15 set: sil PP FF TH DD kk CH SS nn RR aa E I O U)")
+    p.add_argument("--set", type=_assignment, action="append", default=[], metavar="NAME=VALUE",
+                   help="set a face parameter; repeatable")
+    _add_image_args(p, "480x480")
+    p.add_argument("--json", action="store_true", help="print {\"landmarks\": {name: [x,y,z]}}")
+
+    p = sub.add_parser("simulate", help="run a scene through MuJoCo (passive or tracking)",
+                       description="Simulate the scene's motion with MuJoCo: passive (a ragdoll "
+                       "from the first frame) or track (PD control following the keys).")
+    p.add_argument("scene", type=Path, help="scene YAML file")
+    p.add_argument("--mode", required=True, choices=("passive", "track"), help="simulation mode")
+    p.add_argument("-o", "--out", type=Path, help="render the simulated motion (.mp4/.gif/.png)")
+    p.add_argument("--size", type=_size, help="WxH (default: the scene's)")
+    p.add_argument("--json", action="store_true", help="print the simulation metrics as JSON")
+
+    p = sub.add_parser("compare", help="keyframed vs physics: metrics, plots, side-by-side video",
+                       description="Track the scene's keyframes with MuJoCo and write "
+                       "DIR/metrics.json, DIR/compare.png (plots) and DIR/compare.mp4 "
+                       "(keyframed and physics side by side).")
+    p.add_argument("scene", type=Path, help="scene YAML file")
+    p.add_argument("-o", "--out", type=Path, required=True, help="output folder")
+    p.add_argument("--size", type=_size, help="WxH of the whole video (default: the scene's)")
+    p.add_argument("--json", action="store_true", help="print the metrics as JSON")
+
+    p = sub.add_parser("curves", help="plot a scene's motion curves",
+                       description="Plot every keyed channel of a scene against time, keys marked.")
+    p.add_argument("scene", type=Path, help="scene YAML file")
+    p.add_argument("-o", "--out", type=Path, required=True, help="output image (.png, .svg, .pdf)")
+
+    p = sub.add_parser("validate", help="check a scene file",
+                       description="Check a scene file; print 'ok' or one error naming the file, "
+                       "line, field, bad value and valid choices (exit 2).")
+    p.add_argument("scene", type=Path, help="scene YAML file")
+    p.add_argument("--json", action="store_true", help="print a summary as JSON")
+
+    p = sub.add_parser("info", help="joints, DOFs, limits, poses, action units, visemes",
+                       description="List the figure's joints, DOFs with limits (degrees), the "
+                       "pose library, effectors, face action units, visemes and the scene schema.")
+    p.add_argument("--json", action="store_true", help="print everything as JSON")
+    p.add_argument("--schema", action="store_true", help="print the scene schema (Markdown)")
+    return parser
+
+
+def _version() -> str:
+    from . import __version__
+    return f"kinetoscope {__version__}"
+
+
+# --------------------------------------------------------------------------------------------
+# Output helpers
+# --------------------------------------------------------------------------------------------
+
+def _emit(args, payload: dict, human: str | None = None) -> None:
+    """Print JSON (``--json``) or the human text."""
+    if getattr(args, "json", False):
+        sys.stdout.write(json.dumps(payload, indent=2, sort_keys=False) + "\n")
+    elif human:
+        sys.stdout.write(human.rstrip("\n") + "\n")
+
+
+def _progress() -> bool:
+    return sys.stderr.isatty()
+
+
+# --------------------------------------------------------------------------------------------
+# Commands
+# --------------------------------------------------------------------------------------------
+
+def _cmd_info(args) -> int:
+    from . import info
+    if args.schema:
+        from .scene_schema import schema_markdown
+        sys.stdout.write(schema_markdown() + "\n")
+        return EXIT_OK
+    data = info.collect()
+    _emit(args, data, info.as_text(data))
+    return EXIT_OK
+
+
+def _cmd_validate(args) -> int:
+    from .scene import load_scene
+    scene = load_scene(args.scene)
+    summary = scene.summary()
+    _emit(args, {"ok": True, **summary}, f"{args.scene}: ok ({summary['frames']} frames at "
+          f"{summary['fps']} fps, {len(summary['channels'])} keyed channels)")
+    return EXIT_OK
+
+
+def _cmd_render(args) -> int:
+    from .render import render_scene
+    from .scene import load_scene
+    scene = load_scene(args.scene)
+    out = args.out or args.scene.with_suffix(".mp4")
+    written = render_scene(scene, out, fps=args.fps, size=args.size, frames=args.frames,
+                           representation=args.representation, progress=_progress())
+    _emit(args, {"output": str(written.path), "frames": written.frames, "fps": written.fps,
+                 "size": list(written.size)}, str(written.path))
+    return EXIT_OK
+
+
+def _cmd_view(args) -> int:
+    from .scene import load_scene
+    from .viewer import view_scene
+    view_scene(load_scene(args.scene))
+    return EXIT_OK
+
+
+def _cmd_demo(args) -> int:
+    from .demo import run_demo
+    paths = run_demo(args.out, size=args.size, fps=args.fps, progress=_progress())
+    _emit(args, {k: str(v) for k, v in paths.items()}, "\n".join(str(v) for v in paths.values()))
+    return EXIT_OK
+
+
+def _cmd_pose(args) -> int:
+    from . import commands
+    result = commands.pose(args)
+    _emit(args, result.payload, result.text)
+    return EXIT_OK
+
+
+def _cmd_reach(args) -> int:
+    from . import commands
+    result = commands.reach(args)
+    _emit(args, result.payload, result.text)
+    return EXIT_OK
+
+
+def _cmd_face(args) -> int:
+    from . import commands
+    result = commands.face(args)
+    _emit(args, result.payload, result.text)
+    return EXIT_OK
+
+
+def _cmd_simulate(args) -> int:
+    from . import commands
+    result = commands.simulate(args)
+    _emit(args, result.payload, result.text)
+    return EXIT_OK
+
+
+def _cmd_compare(args) -> int:
+    from . import commands
+    result = commands.compare(args)
+    _emit(args, result.payload, result.text)
+    return EXIT_OK
+
+
+def _cmd_curves(args) -> int:
+    from . import commands
+    result = commands.curves(args)
+    _emit(args, result.payload, result.text)
+    return EXIT_OK
+
+
+_COMMANDS = {"info": _cmd_info, "validate": _cmd_validate, "render": _cmd_render,
+             "view": _cmd_view, "demo": _cmd_demo, "pose": _cmd_pose, "reach": _cmd_reach,
+             "face": _cmd_face, "simulate": _cmd_simulate, "compare": _cmd_compare,
+             "curves": _cmd_curves}
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Run the CLI.
+
+    Parameters
+    ----------
+    argv : sequence of str, optional
+        Arguments without the program name (default ``sys.argv[1:]``).
+
+    Returns
+    -------
+    int
+        0 on success, 2 on bad input, 1 on an internal error.
+    """
+    parser = build_parser()
+    try:
+        args = parser.parse_args(argv)
+    except SystemExit as exc:  # --help / --version (0) or an argument error (2, already printed)
+        return int(exc.code or 0)
+    try:
+        return _COMMANDS[args.command](args)
+    except KinetoscopeError as exc:
+        sys.stderr.write(f"kinetoscope {args.command}: error: {_one_line(exc)}\n")
+        return EXIT_BAD_INPUT
+    except (FileNotFoundError, IsADirectoryError, PermissionError) as exc:
+        sys.stderr.write(f"kinetoscope {args.command}: error: {exc.strerror}: "
+                         f"{exc.filename!r}\n")
+        return EXIT_BAD_INPUT
+    except KeyboardInterrupt:
+        sys.stderr.write(f"kinetoscope {args.command}: interrupted\n")
+        return 130
+    except Exception as exc:  # noqa: BLE001 - the CLI's last line of defence
+        if os.environ.get("KINETOSCOPE_DEBUG"):
+            traceback.print_exc()
+        sys.stderr.write(f"kinetoscope {args.command}: internal error: {type(exc).__name__}: "
+                         f"{_one_line(exc)} (set KINETOSCOPE_DEBUG=1 for the traceback)\n")
+        return EXIT_INTERNAL
+
+
+def _one_line(exc: BaseException) -> str:
+    return " ".join(str(exc).split("\n")).strip() or type(exc).__name__
+
+
+if __name__ == "__main__":  # pragma: no cover
+    raise SystemExit(main())

@@ -1,0 +1,253 @@
+"""The work behind the CLI's ``pose``, ``reach``, ``face``, ``simulate``, ``compare`` and ``curves``.
+
+Each function takes the parsed arguments and returns a :class:`Result`: the ``--json`` payload
+and the human-readable text. Bad input raises :class:`kinematics.errors.KinetoscopeError`
+(exit status 2); a part that is not installed raises :class:`kinetoscope.parts.MissingPartError`
+(exit status 1).
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from kinematics.errors import KinetoscopeError, unknown_name
+
+from . import parts
+from .scene_schema import BUILDS, REPRESENTATIONS
+
+__all__ = ["Result", "pose", "reach", "face", "simulate", "compare", "curves", "figure_from_args",
+           "face_params_from_args", "LANDMARKS"]
+
+#: Landmarks ``face --json`` always reports (more if the face provides them).
+LANDMARKS = ("mouth_corner_left", "mouth_corner_right", "upper_lip", "lower_lip", "brow_inner_left",
+             "brow_inner_right", "brow_outer_left", "brow_outer_right", "upper_lid_left",
+             "lower_lid_left", "upper_lid_right", "lower_lid_right", "nose_tip", "chin")
+
+
+@dataclass
+class Result:
+    """A command's outcome: ``payload`` for ``--json``, ``text`` for people."""
+
+    payload: dict
+    text: str
+
+
+def _xyz(v) -> list[float]:
+    return [round(float(x), 6) for x in v]
+
+
+def figure_from_args(args):
+    """The figure for ``--height --mass --build`` (validated, with valid choices in errors)."""
+    if args.build not in BUILDS:
+        raise unknown_name("build", args.build, BUILDS, where="--build")
+    if args.representation not in REPRESENTATIONS:
+        raise unknown_name("representation", args.representation, REPRESENTATIONS,
+                           where="--representation")
+    for name, value, lo, hi in (("--height", args.height, 1.0, 2.5), ("--mass", args.mass, 20.0, 250.0)):
+        if not (np.isfinite(value) and lo <= value <= hi):
+            raise KinetoscopeError(f"{name}: {value!r} is out of range; valid: {lo:g}..{hi:g}")
+    return parts.build_figure(float(args.height), float(args.mass), args.build)
+
+
+def _apply_sets(figure, pose: np.ndarray, sets) -> np.ndarray:
+    sk = figure.skeleton
+    out = pose.copy()
+    for name, value in sets:
+        if name not in sk.dofs:
+            raise unknown_name("DOF", name, sk.dofs, where="--set")
+        i = sk.dof_index(name)
+        out[i] = value if sk.dof_is_translation[i] else np.radians(value)
+    return out
+
+
+def _violations(sk, pose: np.ndarray) -> list[dict]:
+    out = []
+    for v in sk.violations(pose[None]):
+        tr = bool(sk.dof_is_translation[sk.dof_index(v.dof)])
+        conv = (lambda x: float(x)) if tr else (lambda x: float(np.degrees(x)))
+        out.append({"dof": v.dof, "value": conv(v.value), "lower": conv(v.lower),
+                    "upper": conv(v.upper), "unit": "m" if tr else "deg"})
+    return out
+
+
+def pose(args) -> Result:
+    """``kinetoscope pose``: joint and site positions, limit violations, optionally a picture."""
+    fig = figure_from_args(args)
+    sk = fig.skeleton
+    base = fig.pose(args.pose) if args.pose else sk.defaults.copy()
+    p = _apply_sets(fig, np.asarray(base, float), args.set)
+    joints = sk.joint_positions(p)
+    sites = sk.site_positions(p)
+    payload = {"joints": {n: _xyz(x) for n, x in zip(sk.joint_names, joints)},
+               "sites": {n: _xyz(x) for n, x in zip(sk.site_names, sites)},
+               "violations": _violations(sk, p)}
+    lines = [f"{len(sk.joint_names)} joints posed"
+             + (f"; {len(payload['violations'])} limit violation(s): "
+                + ", ".join(f"{v['dof']}={v['value']:.1f} outside [{v['lower']:.1f}, {v['upper']:.1f}]"
+                            for v in payload["violations"]) if payload["violations"] else "")]
+    if args.out:
+        from .stills import pose_animation, render_pose
+        path = render_pose(pose_animation(fig, p, args.representation), args.out, args.size)
+        payload["image"] = str(path)
+        lines.append(str(path))
+    return Result(payload, "\n".join(lines))
+
+
+def reach(args) -> Result:
+    """``kinetoscope reach``: whole-body IK to a target; JSON of the issue; optionally a picture."""
+    from .scene_ik import reach as solve_reach
+    fig = figure_from_args(args)
+    start = fig.pose(args.pose) if args.pose else None
+    rep = solve_reach(fig, args.effector, args.target, keep_feet=args.keep_feet, look=args.look,
+                      method=args.method, start_pose=start)
+    payload = {k: rep[k] for k in ("reached", "residual_m", "effector", "iterations", "method",
+                                   "feet_drift_m", "pose")}
+    text = (f"{'reached' if rep['reached'] else 'NOT reached'}: residual {rep['residual_m'] * 1000:.2f} mm "
+            f"after {rep['iterations']} iterations ({rep['method']}); feet drift "
+            f"{rep['feet_drift_m'] * 1000:.2f} mm")
+    if args.out:
+        from .stills import pose_animation, render_pose
+        anim = pose_animation(fig, rep.pose, args.representation, targets=[args.target],
+                              extra_points=[args.target])
+        payload["image"] = str(render_pose(anim, args.out, args.size))
+        text += "\n" + payload["image"]
+    return Result(payload, text)
+
+
+def face_params_from_args(args) -> np.ndarray:
+    """(P,) face parameters from ``--expression --intensity --au --viseme --set``.
+
+    ``--set`` values are in the parameter's unit, degrees for angles (``jaw_rotation=12``).
+    """
+    from .face_track import face_api, preset_values
+    api = face_api()
+    values: dict[str, float] = {}
+    if not 0.0 <= args.intensity <= 1.0:
+        raise KinetoscopeError(f"--intensity: {args.intensity!r} is out of range; valid: 0..1")
+    if args.expression:
+        values.update(preset_values("expression", args.expression, args.intensity))
+    if args.au:
+        for k, v in preset_values("au", args.au, 1.0).items():
+            values[k] = values.get(k, 0.0) + v
+    if args.viseme:
+        values.update(preset_values("viseme", args.viseme, 1.0))
+    info = api.model.param_info
+    user: dict[str, float] = {}
+    for name, value in args.set:
+        key = name[5:] if name.startswith("face.") else name
+        if key not in info:
+            raise unknown_name("face parameter", name, api.model.param_names, where="--set")
+        user[key] = float(np.radians(value)) if info[key].get("unit") == "rad" else float(value)
+    model = api.model
+    # presets may sum past a range (AU strings): clip them; the user's own --set values are
+    # validated by model.params (an out-of-range --set is an error naming the range)
+    clipped = {k: float(np.clip(v, model.lower[model.index(k)], model.upper[model.index(k)]))
+               for k, v in values.items() if k not in user}
+    return model.params({**clipped, **user})
+
+
+def face(args) -> Result:
+    """``kinetoscope face``: landmarks (world, face mounted on the default figure at rest) and a picture."""
+    from .face_track import face_api, mount_transforms
+    api = face_api()
+    params = face_params_from_args(args)
+    fig = parts.build_figure()
+    rest = fig.skeleton.defaults.copy()
+    local = api.deform(params[None])[0]
+    mount = mount_transforms(fig, rest[None])[0]
+    lms = api.landmarks(local, mount)
+    missing = [n for n in LANDMARKS if n not in lms]
+    if missing:
+        raise parts.MissingPartError(f"the face has no landmark(s) {', '.join(missing)}")
+    payload = {"landmarks": {n: _xyz(v) for n, v in lms.items()}}
+    text = f"{len(lms)} landmarks"
+    if args.out:
+        from .stills import face_animation, render_face
+        payload["image"] = str(render_face(face_animation(fig, params), args.out, args.size))
+        text += "\n" + payload["image"]
+    return Result(payload, text)
+
+
+def _scene_motion(path):
+    from .scene import load_scene
+    scene = load_scene(path)
+    times = scene.times()
+    poses, ik = scene.poses(times)
+    return scene, times, poses, ik
+
+
+def simulate(args) -> Result:
+    """``kinetoscope simulate``: MuJoCo passive / track run of a scene; metrics JSON; optional video."""
+    from .physics import metrics, simulate_poses
+    scene, times, poses, ik = _scene_motion(args.scene)
+    run = simulate_poses(scene, times, poses, mode=args.mode)
+    payload = metrics(run)
+    text = (f"{payload['mode']}: {payload['duration_s']:.2f} s, RMS joint error "
+            f"{payload['rms_joint_error_deg']:.2f} deg, floor penetration "
+            f"{payload['max_floor_penetration_m'] * 1000:.1f} mm, "
+            f"{'fell' if payload['fell'] else 'stayed up'}, {payload['realtime_factor']:.1f}x real time")
+    if args.out:
+        from .render import write_animation
+        anim = scene.animation_from_poses(times, run.poses, None, label=args.mode)
+        res = write_animation(anim, args.out, fps=scene.fps, size=args.size or scene.size)
+        payload["output"] = str(res.path)
+        text += "\n" + str(res.path)
+    return Result(payload, text)
+
+
+def compare(args) -> Result:
+    """``kinetoscope compare``: DIR/metrics.json, DIR/compare.png, DIR/compare.mp4 (side by side)."""
+    from .atomic import atomic_path
+    from .physics import metrics, simulate_poses
+    from .render import write_animation
+    scene, times, poses, ik = _scene_motion(args.scene)
+    run = simulate_poses(scene, times, poses, mode="track")
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    report = {"simulate": metrics(run)}
+    try:
+        from dynamics.compare import compare as dyn_compare
+        report["dynamics"] = dyn_compare(run.result).report
+    except ImportError:
+        pass
+    metrics_path = out / "metrics.json"
+    with atomic_path(metrics_path) as tmp:
+        tmp.write_text(json.dumps(report, indent=2, default=_json_default), encoding="utf-8")
+    from . import plots
+    plot_path = plots.plot_compare(times, list(scene.figure.skeleton.dofs), poses, run.poses,
+                                   out / "compare.png")
+    w, h = args.size or scene.size
+    anims = [scene.animation_from_poses(times, poses, ik, label="keyframed"),
+             scene.animation_from_poses(times, run.poses, None, label="physics")]
+    video = write_animation(anims, out / "compare.mp4", fps=scene.fps,
+                            size=(w * 2, h) if args.size is None else (w, h)).path
+    payload = {"metrics": str(metrics_path), "plot": str(plot_path), "video": str(video),
+               **report["simulate"]}
+    return Result(payload, "\n".join([str(metrics_path), str(plot_path), str(video)]))
+
+
+def _json_default(o):
+    if isinstance(o, np.ndarray):
+        return o.tolist()
+    if isinstance(o, (np.floating, np.integer, np.bool_)):
+        return o.item()
+    return str(o)
+
+
+def curves(args) -> Result:
+    """``kinetoscope curves``: every keyed channel of a scene against time, keys marked."""
+    from . import plots
+    from .scene import load_scene
+    scene = load_scene(args.scene)
+    chans = dict(scene.body_channels())
+    for name in scene.face_channel_names():
+        chans[name] = scene._channel(name)
+    if not chans:
+        raise KinetoscopeError(f"{args.scene}: the scene keys no channels (its `keys` section is empty)")
+    t = np.linspace(0.0, scene.duration, max(200, int(scene.duration * 60)))
+    path = plots.plot_curves(chans, args.out, times=t, title=scene.spec["name"] or str(args.scene))
+    return Result({"output": str(path), "channels": list(chans)}, str(path))

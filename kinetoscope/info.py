@@ -1,0 +1,104 @@
+"""``kinetoscope info``: what the installation provides (joints, DOFs, limits, poses, face controls).
+
+Each section comes from the part that owns it; a part that is not installed is reported as such
+under ``"missing"`` instead of failing the whole command.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from . import parts
+from .scene_schema import BUILDS, CAMERA_TYPES, DYNAMICS_MODES, PROP_TYPES, REPRESENTATIONS
+
+__all__ = ["collect", "as_text", "pose_names", "face_vocabulary", "ik_methods"]
+
+
+def pose_names() -> list[str]:
+    """Names in the pose library (``figures.poses`` if it lists them, else ``data/poses/*.yaml``)."""
+    if parts.available("figures.poses"):
+        mod = parts.require("figures.poses")
+        for attr in ("names", "list_poses", "available", "pose_names"):
+            fn = getattr(mod, attr, None)
+            if callable(fn):
+                return sorted(fn())
+            if isinstance(fn, (list, tuple)):
+                return sorted(fn)
+    try:
+        from kinematics.data import data_dir
+        return sorted(p.stem for p in (data_dir() / "poses").glob("*.yaml"))
+    except Exception:  # noqa: BLE001 - no data folder: no poses
+        return []
+
+
+def face_vocabulary() -> dict:
+    """Action units, visemes, emotions and parameters the face offers (empty lists if absent)."""
+    out = {"action_units": [], "visemes": [], "emotions": [], "parameters": []}
+    try:
+        from .face_track import face_api
+        api = face_api()
+    except Exception:  # noqa: BLE001 - the face is optional here
+        return out
+    return {k: list(v) for k, v in api.vocabulary().items()}
+
+
+def ik_methods() -> list[str]:
+    """Solver method names of ``kinematics.ik`` (empty if the solver is absent)."""
+    try:
+        from .scene_ik import methods
+        return list(methods())
+    except Exception:  # noqa: BLE001
+        return []
+
+
+def collect() -> dict:
+    """Everything ``info --json`` prints."""
+    out: dict = {"representations": list(REPRESENTATIONS), "builds": list(BUILDS),
+                 "dynamics_modes": list(DYNAMICS_MODES), "camera_types": list(CAMERA_TYPES),
+                 "prop_types": list(PROP_TYPES), "missing": []}
+    try:
+        fig = parts.build_figure()
+    except parts.MissingPartError as exc:
+        out["missing"].append(str(exc))
+        fig = None
+    if fig is not None:
+        sk = fig.skeleton
+        out["joints"] = [{"name": j.name, "parent": j.parent} for j in sk.joints]
+        out["dofs"] = [{"name": d, "lower_deg": _deg(sk.lower[i], sk.dof_is_translation[i]),
+                        "upper_deg": _deg(sk.upper[i], sk.dof_is_translation[i]),
+                        "unit": "m" if sk.dof_is_translation[i] else "deg"}
+                       for i, d in enumerate(sk.dofs)]
+        out["sites"] = list(sk.site_names)
+        out["effectors"] = dict(fig.effectors)
+        out["chains"] = {k: list(v) for k, v in fig.chains.items()}
+    out["poses"] = pose_names()
+    out.update(face_vocabulary())
+    out["ik_methods"] = ik_methods()
+    return out
+
+
+def _deg(v: float, translation: bool):
+    if not np.isfinite(v):
+        return None
+    return float(v) if translation else round(float(np.degrees(v)), 3)
+
+
+def as_text(data: dict) -> str:
+    """A human-readable listing of :func:`collect`'s result."""
+    lines = []
+    if "dofs" in data:
+        lines.append(f"joints ({len(data['joints'])}): " + ", ".join(j["name"] for j in data["joints"]))
+        lines.append(f"DOFs ({len(data['dofs'])}), limits in degrees (metres for translations):")
+        for d in data["dofs"]:
+            lo = "-inf" if d["lower_deg"] is None else f"{d['lower_deg']:g}"
+            hi = "inf" if d["upper_deg"] is None else f"{d['upper_deg']:g}"
+            lines.append(f"  {d['name']:<26} {lo:>8} .. {hi:<8} {d['unit']}")
+        lines.append("effectors: " + ", ".join(data["effectors"]))
+        lines.append("sites: " + ", ".join(data["sites"]))
+    for key in ("poses", "action_units", "emotions", "visemes", "ik_methods", "representations",
+                "builds", "dynamics_modes", "camera_types", "prop_types"):
+        vals = data.get(key) or []
+        lines.append(f"{key.replace('_', ' ')}: " + (", ".join(str(v) for v in vals) or "(none)"))
+    for m in data.get("missing", []):
+        lines.append(f"missing: {m}")
+    return "\n".join(lines)

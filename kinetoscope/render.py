@@ -1,0 +1,443 @@
+"""Off-screen pyvista rendering of animations to PNG, a folder of PNGs, GIF or MP4.
+
+The renderer builds every actor once; each frame it only sets ``actor.user_matrix`` on the rigid
+segments (and their onion-skin ghosts, joint axes, IK-target and contact markers) and writes new
+vertex positions, in place, into the deformable meshes (skin, face) and the trails. Several
+animations render into side-by-side viewports of one image (keyframed vs physics).
+
+With no ``DISPLAY`` the renderer selects VTK's EGL window (``VTK_DEFAULT_OPENGL_WINDOW``) before
+VTK is loaded, so it works on headless machines. Output files are written under a temporary name
+and renamed when complete (:func:`kinetoscope.atomic.atomic_path`); a progress bar is drawn on
+stderr only when stderr is a terminal.
+
+Examples
+--------
+>>> from kinetoscope.scene import load_scene              # doctest: +SKIP
+>>> from kinetoscope.render import render_scene
+>>> render_scene(load_scene("data/scenes/demo.yaml"), "demo.mp4")
+"""
+
+from __future__ import annotations
+
+import os
+import sys
+from collections.abc import Iterator, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from kinematics.errors import KinetoscopeError
+
+from .animation import Animation
+from .atomic import atomic_path
+
+__all__ = ["Renderer", "RenderResult", "write_animation", "render_scene", "output_kind",
+           "ensure_offscreen", "vertex_normals"]
+
+_VIDEO_EXT = {".mp4": "mp4", ".gif": "gif", ".png": "png"}
+
+
+def ensure_offscreen() -> None:
+    """Choose VTK's EGL window when there is no display (must run before VTK loads)."""
+    if not os.environ.get("DISPLAY") and "vtkmodules.vtkRenderingOpenGL2" not in sys.modules:
+        os.environ.setdefault("VTK_DEFAULT_OPENGL_WINDOW", "vtkEGLRenderWindow")
+
+
+def _pv():
+    ensure_offscreen()
+    import pyvista as pv
+    return pv
+
+
+def output_kind(path: str | os.PathLike, n_frames: int) -> str:
+    """``"png"`` (one image), ``"frames"`` (a folder of PNGs), ``"gif"`` or ``"mp4"``.
+
+    A path ending in a separator, an existing folder, or a path without a suffix is a folder of
+    frames; ``.png`` with more than one frame is also written as a folder (``NAME/frame_00000.png``).
+
+    Raises
+    ------
+    KinetoscopeError
+        For an unsupported extension (the message lists the valid ones).
+    """
+    text = str(path)
+    p = Path(text)
+    if text.endswith(("/", os.sep)) or p.is_dir() or p.suffix == "":
+        return "frames"
+    ext = p.suffix.lower()
+    if ext not in _VIDEO_EXT:
+        raise KinetoscopeError(f"output {text!r}: unsupported extension {ext!r}; valid: "
+                               ".png (a frame), a folder (frames), .gif, .mp4")
+    if ext == ".png" and n_frames > 1:
+        return "frames"
+    return _VIDEO_EXT[ext]
+
+
+def vertex_normals(points: np.ndarray, faces: np.ndarray) -> np.ndarray:
+    """Area-weighted vertex normals, shape (V, 3), vectorised (no loop over vertices)."""
+    tri = points[faces]
+    fn = np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0])
+    n = np.zeros_like(points)
+    idx = faces.ravel()
+    rep = np.repeat(fn, 3, axis=0)
+    for c in range(3):  # three bincounts beat np.add.at by an order of magnitude
+        n[:, c] = np.bincount(idx, weights=rep[:, c], minlength=len(points))
+    norm = np.linalg.norm(n, axis=1, keepdims=True)
+    return n / np.where(norm > 0, norm, 1.0)
+
+
+def _polydata(pv, vertices: np.ndarray, faces: np.ndarray):
+    mesh = pv.PolyData.from_regular_faces(np.ascontiguousarray(vertices, dtype=float),
+                                          np.asarray(faces, dtype=np.int64))
+    mesh.point_data["Normals"] = vertex_normals(mesh.points, np.asarray(faces))
+    mesh.GetPointData().SetActiveNormals("Normals")
+    return mesh
+
+
+def _translation(points: np.ndarray) -> np.ndarray:
+    m = np.broadcast_to(np.eye(4), points.shape[:-1] + (4, 4)).copy()
+    m[..., :3, 3] = points
+    return m
+
+
+@dataclass
+class _Viewport:
+    anim: Animation
+    rigid: list            # (actor, joint)
+    ghosts: list           # (offset, [(actor, joint)])
+    deform: list           # (mesh, track)
+    trails: list           # (mesh, path)
+    axes: list             # (actor, joint)
+    targets: list          # actors, one per IK target
+    contacts: list         # actors, one per contact point
+    time_text: object
+    renderer: object
+
+
+class Renderer:
+    """Render one or more animations side by side, off screen.
+
+    Parameters
+    ----------
+    animations : sequence of Animation
+        One per viewport, left to right; all must have the same number of frames.
+    size : (int, int)
+        Width and height of the whole image in pixels.
+    off_screen : bool
+        Off screen (default); the viewer passes False.
+    """
+
+    def __init__(self, animations: Sequence[Animation], size=(640, 480), off_screen: bool = True):
+        pv = _pv()
+        self.animations = list(animations)
+        if not self.animations:
+            raise KinetoscopeError("nothing to render: no animations given")
+        counts = {a.n_frames for a in self.animations}
+        if len(counts) != 1:
+            raise KinetoscopeError(f"side-by-side animations have different frame counts {sorted(counts)}")
+        self.n_frames = counts.pop()
+        self.size = (int(size[0]), int(size[1]))
+        n = len(self.animations)
+        self.plotter = pv.Plotter(off_screen=off_screen, window_size=self.size,
+                                  shape=(1, n) if n > 1 else (1, 1), border=False)
+        self.viewports = [self._build(i, a) for i, a in enumerate(self.animations)]
+        self._frame = -1
+
+    # -- building (once) -------------------------------------------------------------------
+
+    def _build(self, index: int, anim: Animation) -> _Viewport:
+        pv = _pv()
+        pl = self.plotter
+        pl.subplot(0, index)
+        pl.set_background(anim.background)
+        ren = pl.renderer
+        if anim.floor.get("enabled", True):
+            self._add_floor(anim.floor)
+        rigid_meshes = [(_polydata(pv, p.vertices, p.faces), p) for p in anim.rigid]
+        rigid = [(pl.add_mesh(m, color=p.color, specular=0.25, specular_power=20,
+                              smooth_shading=False, name=f"{index}:{p.name}"), p.joint)
+                 for m, p in rigid_meshes]
+        ghosts = []
+        for k in range(1, anim.aids.onion + 1):
+            for sign in (-1, 1):
+                off = sign * k * anim.aids.onion_step
+                alpha = 0.28 * (1.0 - (k - 1) / max(anim.aids.onion, 1)) + 0.05
+                acts = [(pl.add_mesh(m, color=(0.45, 0.55, 0.85) if sign < 0 else (0.85, 0.5, 0.45),
+                                     opacity=alpha), p.joint) for m, p in rigid_meshes]
+                ghosts.append((off, acts))
+        deform = []
+        for d in anim.deform:
+            mesh = _polydata(pv, d.points[0], d.faces)
+            color = np.asarray(d.color, dtype=float)
+            if color.ndim == 2:
+                mesh.point_data["rgb"] = np.clip(color * 255, 0, 255).astype(np.uint8)
+                pl.add_mesh(mesh, scalars="rgb", rgb=True, specular=0.2, specular_power=15)
+            else:
+                pl.add_mesh(mesh, color=tuple(color), specular=0.2, specular_power=15)
+            deform.append((mesh, d))
+        for prop in anim.props:
+            pl.add_mesh(_polydata(pv, prop.vertices, prop.faces), color=prop.color, specular=0.3)
+        trails = []
+        for name, path in anim.aids.trails.items():
+            line = pv.lines_from_points(np.repeat(path[:1], len(path), axis=0))
+            pl.add_mesh(line, color=(0.9, 0.3, 0.2), line_width=3)
+            trails.append((line, np.asarray(path, float)))
+        fps = anim.fps()
+        for name, path in anim.aids.pcurves.items():
+            path = np.asarray(path, float)
+            pl.add_mesh(pv.lines_from_points(path), color=(0.2, 0.4, 0.8), line_width=2)
+            step = max(1, int(round(anim.aids.pcurve_step * fps)))
+            marks = pv.PolyData(path[::step]).glyph(geom=pv.Sphere(radius=0.012), scale=False,
+                                                    orient=False)
+            pl.add_mesh(marks, color=(0.15, 0.3, 0.7))
+        axes = []
+        for j in anim.aids.axes:
+            for c, col in enumerate(((0.9, 0.1, 0.1), (0.1, 0.7, 0.1), (0.1, 0.2, 0.9))):
+                tip = np.zeros(3)
+                tip[c] = 0.08
+                axes.append((pl.add_mesh(pv.Line((0, 0, 0), tip), color=col, line_width=3), j))
+        targets = []
+        if anim.aids.ik_targets is not None:
+            for _ in range(anim.aids.ik_targets.shape[1]):
+                targets.append(pl.add_mesh(pv.Sphere(radius=0.025), color=(0.95, 0.15, 0.15),
+                                           opacity=0.8))
+        contacts = []
+        if anim.aids.contacts is not None:
+            for _ in range(anim.aids.contacts.shape[1]):
+                contacts.append(pl.add_mesh(pv.Disc(inner=0.0, outer=0.07, c_res=24),
+                                            color=(0.1, 0.7, 0.3)))
+        time_text = None
+        if anim.aids.time:
+            time_text = pl.add_text("", position="upper_left", font_size=9, color="black")
+        if anim.label:
+            pl.add_text(anim.label, position="upper_right", font_size=10, color="black")
+        cam = ren.camera
+        if anim.camera is not None:
+            cam.view_angle = float(anim.camera.fov)
+        return _Viewport(anim, rigid, ghosts, deform, trails, axes, targets, contacts, time_text, ren)
+
+    def _add_floor(self, floor: dict) -> None:
+        pv = _pv()
+        size = float(floor.get("size", 6.0))
+        self.plotter.add_mesh(pv.Plane(center=(0, 0, -0.002), direction=(0, 0, 1), i_size=size,
+                                       j_size=size), color=floor.get("color", (0.85, 0.85, 0.82)),
+                              ambient=0.25, specular=0.0)
+        if floor.get("grid", True):
+            n = int(round(size / 0.5))
+            ticks = np.linspace(-size / 2, size / 2, n + 1)
+            a = np.stack([np.stack([ticks, np.full_like(ticks, -size / 2)], 1),
+                          np.stack([ticks, np.full_like(ticks, size / 2)], 1)], 1)
+            b = a[:, :, ::-1]
+            seg = np.concatenate([a, b])                   # (L, 2, 2) endpoints in the plane
+            pts = np.concatenate([seg, np.zeros(seg.shape[:2] + (1,))], axis=2).reshape(-1, 3)
+            lines = np.hstack([np.full((len(seg), 1), 2), np.arange(2 * len(seg)).reshape(-1, 2)])
+            grid = pv.PolyData(pts, lines=lines.ravel())
+            self.plotter.add_mesh(grid, color=(0.6, 0.6, 0.58), line_width=1)
+
+    # -- per frame (mutate only) -------------------------------------------------------------
+
+    def set_frame(self, i: int) -> None:
+        """Move every actor to frame ``i`` (transforms and points only; nothing is rebuilt)."""
+        if not 0 <= i < self.n_frames:
+            raise KinetoscopeError(f"frame {i} is out of range; valid: 0..{self.n_frames - 1}")
+        for vp in self.viewports:
+            a = vp.anim
+            world = a.world[i]
+            for actor, j in vp.rigid:
+                actor.user_matrix = world[j]
+            for off, acts in vp.ghosts:
+                k = i + off
+                show = 0 <= k < self.n_frames
+                for actor, j in acts:
+                    actor.SetVisibility(show)
+                    if show:
+                        actor.user_matrix = a.world[k][j]
+            for mesh, track in vp.deform:
+                pts = track.points[i]
+                mesh.points[:] = pts
+                mesh.point_data["Normals"][:] = vertex_normals(pts, track.faces)
+                mesh.Modified()
+            for line, path in vp.trails:
+                pts = line.points
+                pts[: i + 1] = path[: i + 1]
+                pts[i + 1:] = path[i]
+                line.Modified()
+            for actor, j in vp.axes:
+                actor.user_matrix = world[j]
+            if vp.targets:
+                tmats = _translation(a.aids.ik_targets[i])
+                for t, actor in enumerate(vp.targets):
+                    on = a.aids.ik_active is None or bool(a.aids.ik_active[i, t])
+                    actor.SetVisibility(on)
+                    actor.user_matrix = tmats[t]
+            if vp.contacts:
+                cm = _translation(a.aids.contacts[i] * np.array([1.0, 1.0, 0.0]) + [0, 0, 0.001])
+                for c, actor in enumerate(vp.contacts):
+                    actor.SetVisibility(bool(a.aids.contact_on[i, c]))
+                    actor.user_matrix = cm[c]
+            if vp.time_text is not None:
+                vp.time_text.SetText(2, f"t = {a.times[i]:5.2f} s   frame {i}")  # 2: upper left
+            if a.camera is not None:
+                cam = vp.renderer.camera
+                cam.position = a.camera.position[i]
+                cam.focal_point = a.camera.focal[i]
+                cam.up = a.camera.up
+                vp.renderer.ResetCameraClippingRange()
+        self._frame = i
+
+    def image(self) -> np.ndarray:
+        """Render the current frame; returns an (H, W, 3) uint8 array."""
+        # pyvista renders by itself only the first time; later frames need an explicit render
+        self.plotter.render()
+        return np.asarray(self.plotter.screenshot(None, return_img=True))[..., :3]
+
+    def frames(self, indices: Sequence[int] | None = None) -> Iterator[np.ndarray]:
+        """Yield rendered images for ``indices`` (default: every frame)."""
+        for i in (range(self.n_frames) if indices is None else indices):
+            self.set_frame(int(i))
+            yield self.image()
+
+    def project(self, points, viewport: int = 0) -> np.ndarray:
+        """Pixel (row, column) of world points (N, 3) in the current frame's camera."""
+        ren = self.viewports[viewport].renderer
+        out = []
+        h = self.size[1]
+        for p in np.asarray(points, float).reshape(-1, 3):
+            ren.SetWorldPoint(*p, 1.0)
+            ren.WorldToDisplay()
+            x, y, _ = ren.GetDisplayPoint()
+            out.append((h - 1 - y, x))
+        return np.asarray(out)
+
+    def close(self) -> None:
+        """Release the window and its GPU resources."""
+        self.plotter.close()
+
+    def __enter__(self) -> "Renderer":
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
+
+
+@dataclass
+class RenderResult:
+    """What :func:`write_animation` wrote."""
+
+    path: Path
+    frames: int
+    fps: float
+    size: tuple
+
+
+class _Progress:
+    def __init__(self, total: int, enabled: bool, label: str):
+        self.total, self.enabled, self.label = total, enabled and total > 1, label
+
+    def update(self, done: int) -> None:
+        if self.enabled:
+            width = 30
+            fill = int(width * done / self.total)
+            sys.stderr.write(f"\r{self.label} [{'#' * fill}{'.' * (width - fill)}] {done}/{self.total}")
+            sys.stderr.flush()
+
+    def close(self) -> None:
+        if self.enabled:
+            sys.stderr.write("\n")
+
+
+def write_animation(animations: Animation | Sequence[Animation], path: str | os.PathLike,
+                    fps: float | None = None, size=(640, 480), frames: tuple | None = None,
+                    progress: bool = False, still: int | None = None) -> RenderResult:
+    """Render animations (side by side) to a file chosen by extension.
+
+    Parameters
+    ----------
+    animations : Animation or sequence of Animation
+    path : str or PathLike
+        ``.png`` (one frame: ``still``, or the only frame), a folder (``frame_00000.png``...),
+        ``.gif``, ``.mp4``.
+    fps : float, optional
+        Playback rate of GIF / MP4; default: the animation's own.
+    size : (int, int)
+        Image size in pixels.
+    frames : (int or None, int or None), optional
+        Frame range ``A:B`` (B excluded).
+    progress : bool
+        Draw a progress bar on stderr.
+    still : int, optional
+        Frame index written for a single ``.png`` when the animation has several frames.
+
+    Returns
+    -------
+    RenderResult
+    """
+    anims = [animations] if isinstance(animations, Animation) else list(animations)
+    n = anims[0].n_frames
+    lo, hi = frames if frames is not None else (None, None)
+    lo = 0 if lo is None else lo
+    hi = n if hi is None else min(hi, n)
+    if lo >= n:
+        raise KinetoscopeError(f"--frames: start {lo} is past the last frame ({n - 1})")
+    indices = list(range(lo, hi))
+    kind = output_kind(path, len(indices) if still is None else 1)
+    if kind == "png" and still is not None:
+        indices = [int(np.clip(still, 0, n - 1))]
+    fps = float(fps or anims[0].fps())
+    out = Path(path)
+    bar = _Progress(len(indices), progress, f"rendering {out.name or out}")
+    with Renderer(anims, size=size) as ren:
+        if kind == "png":
+            import imageio.v3 as iio
+            img = next(ren.frames(indices))
+            with atomic_path(out) as tmp:
+                iio.imwrite(tmp, img, extension=".png")
+        elif kind == "frames":
+            import imageio.v3 as iio
+            folder = out if out.suffix.lower() != ".png" else out.with_suffix("")
+            folder.mkdir(parents=True, exist_ok=True)
+            for done, (i, img) in enumerate(zip(indices, ren.frames(indices)), 1):
+                with atomic_path(folder / f"frame_{i:05d}.png") as tmp:
+                    iio.imwrite(tmp, img, extension=".png")
+                bar.update(done)
+            out = folder
+        elif kind == "gif":
+            import imageio.v3 as iio
+            imgs = []
+            for done, img in enumerate(ren.frames(indices), 1):
+                imgs.append(img)
+                bar.update(done)
+            with atomic_path(out) as tmp:
+                iio.imwrite(tmp, np.stack(imgs), extension=".gif", duration=1000.0 / fps, loop=0)
+        else:
+            import imageio.v2 as iio2
+            with atomic_path(out) as tmp:
+                writer = iio2.get_writer(tmp, format="FFMPEG", mode="I", fps=fps, codec="libx264",
+                                         quality=7, macro_block_size=2,
+                                         ffmpeg_log_level="error", pixelformat="yuv420p")
+                try:
+                    for done, img in enumerate(ren.frames(indices), 1):
+                        writer.append_data(img)
+                        bar.update(done)
+                finally:
+                    writer.close()
+    bar.close()
+    return RenderResult(out, len(indices), fps, tuple(size))
+
+
+def render_scene(scene, path: str | os.PathLike, fps: float | None = None, size=None,
+                 frames: tuple | None = None, representation: str | None = None,
+                 progress: bool = False, still: int | None = None) -> RenderResult:
+    """Evaluate a :class:`kinetoscope.scene.Scene` and write it (see :func:`write_animation`).
+
+    ``fps`` re-samples the scene (more or fewer frames over the same duration); ``size``
+    overrides the scene's ``size``; ``representation`` its ``figure.representation``.
+    A scene whose dynamics mode is ``compare`` renders keyframed and physics side by side.
+    """
+    anims = scene.animations(fps=fps, representation=representation)
+    size = size or scene.size
+    if len(anims) > 1 and size == scene.size:
+        size = (size[0] * len(anims), size[1])
+    return write_animation(anims, path, fps=fps or scene.fps, size=size, frames=frames,
+                           progress=progress, still=still)

@@ -1,0 +1,444 @@
+"""Scenes: a YAML file scripting a shot, evaluated into renderable animations.
+
+:func:`load_scene` reads and validates a scene file (:mod:`kinetoscope.scene_schema` for the
+format; every error names file, line, field, bad value and valid choices), then checks the names
+that need the figure (``joint.dof`` channels, poses, effectors, joints and props referred to).
+:meth:`Scene.animations` evaluates it:
+
+1. body poses (F, D): the base pose, then the pose keys (whole-body poses from the library,
+   interpolated as one vector channel), then the per-DOF keys on top (degrees in the file,
+   radians inside; ``pelvis.tx/ty/tz`` in metres);
+2. the IK tasks over time (reach, look-at, pinned feet), solved on the keyed poses and blended in
+   and out over each task's ``blend`` seconds (:mod:`kinetoscope.scene_ik`);
+3. the face on the head (:mod:`kinetoscope.face_track`): its keyed controls, speech and blinks,
+   deformed per frame and carried by the ``face_mount`` site, scaled by height / 1.75;
+4. optionally physics (:mod:`kinetoscope.physics`): ``passive``, ``track`` or ``compare``
+   (keyframed and physics side by side);
+5. the camera path, props and visual aids.
+
+Examples
+--------
+>>> from kinetoscope.scene import load_scene          # doctest: +SKIP
+>>> scene = load_scene("data/scenes/demo.yaml")
+>>> anim, = scene.animations()
+>>> anim.world.shape                                   # (F, J, 4, 4)
+"""
+
+from __future__ import annotations
+
+from functools import cached_property
+from pathlib import Path
+
+import numpy as np
+
+from kinematics.curves import Channel, Key
+from kinematics.errors import KinetoscopeError, SceneError, unknown_name
+
+from . import camera as cameras
+from . import parts
+from .animation import Aids, Animation, DeformTrack
+from .props import build_prop, prop_point
+from .scene_schema import Located, load_located, validate
+
+__all__ = ["Scene", "load_scene", "load_scene_text", "FOOT_SITES"]
+
+FOOT_SITES = ("left_heel", "left_toe_tip", "right_heel", "right_toe_tip")
+_CONTACT_HEIGHT = 0.015  # metres: a sole point this close to the floor counts as touching it
+
+
+def load_scene(path: str | Path, strict: bool = True) -> "Scene":
+    """Read, validate and name-check a scene file.
+
+    Raises
+    ------
+    SceneError
+        With file, line, field, bad value and valid choices.
+    """
+    p = Path(path)
+    if not p.is_file():
+        raise SceneError(f"{p}: no such scene file")
+    return Scene(load_located(p), p.parent, strict)
+
+
+def load_scene_text(text: str, name: str = "<scene>", base_dir: str | Path = ".",
+                    strict: bool = True) -> "Scene":
+    """Like :func:`load_scene` for YAML text (``name`` is used in messages)."""
+    return Scene(load_located(name, text), Path(base_dir), strict)
+
+
+class Scene:
+    """A validated scene.
+
+    Parameters
+    ----------
+    loc : Located
+        The loaded document with line numbers.
+    base_dir : Path
+        Folder that relative paths in the scene (mesh props, phoneme files) start from.
+    strict : bool
+        If False, parts of the composition that are not installed (IK, face, physics) are
+        skipped and listed in :attr:`missing` instead of raising
+        :class:`kinetoscope.parts.MissingPartError` (the demo renders what exists).
+
+    Attributes
+    ----------
+    spec : dict
+        The normalised scene (see :data:`kinetoscope.scene_schema.SCENE_SCHEMA`).
+    fps : int
+    size : (int, int)
+    duration : float
+        Seconds.
+    """
+
+    def __init__(self, loc: Located, base_dir: Path, strict: bool = True):
+        self.loc = loc
+        self.strict = strict
+        self.missing: list[str] = []   # parts skipped (non-strict evaluation only)
+        self.base_dir = Path(base_dir)
+        self.spec = validate(loc)
+        self.fps = int(self.spec["fps"])
+        self.size = tuple(self.spec["size"])
+        self.duration = float(self.spec["duration"] or self._last_time() or 5.0)
+        self.props = {}
+        for i, pspec in enumerate(self.spec["props"]):
+            prop = build_prop(pspec, self.base_dir, f"{loc.file}:{loc.line(('props', i))}: props[{i}]")
+            self.props[prop.name] = prop
+        self._check_names()
+
+    # -- names and errors ----------------------------------------------------------------
+
+    def error(self, path: tuple, message: str) -> SceneError:
+        """A :class:`SceneError` located at ``path`` in the file."""
+        return self.loc.error(path, message)
+
+    def _wrap(self, path: tuple, exc: KinetoscopeError) -> SceneError:
+        return self.error(path, str(exc))
+
+    def _last_time(self) -> float:
+        times = [k["time"] for ch in self.spec["keys"].values() for k in ch["keys"]]
+        times += [p["time"] for p in self.spec["poses"]]
+        times += [t["end"] for t in self.spec["ik"] if t["end"] is not None]
+        times += [t["start"] + 1.0 for t in self.spec["ik"] if t["end"] is None]
+        times += [ph[1] for ph in self.spec["face"]["speech"]["phonemes"]]
+        return max(times) if times else 0.0
+
+    @cached_property
+    def figure(self):
+        """The figure (``figures.human.build``) with the scene's height, mass and build."""
+        f = self.spec["figure"]
+        return parts.build_figure(f["height"], f["mass"], f["build"])
+
+    def _names_available(self) -> bool:
+        return parts.available("figures.human", "build")
+
+    def _check_names(self) -> None:
+        if not self._names_available():
+            return  # without the body, names are checked when the scene is evaluated
+        sk = self.figure.skeleton
+        for name in self.spec["keys"]:
+            if name.startswith("face."):
+                continue  # checked by the face track (it knows the face's controls)
+            if name not in sk.dofs:
+                raise unknown_name("DOF", name, sk.dofs,
+                                   where=f"{self.loc.file}:{self.loc.line(('keys', name))}: keys")
+        base = self.spec["figure"]["pose"]
+        if base:
+            self._pose_vector(base, ("figure", "pose"))
+        for i, pk in enumerate(self.spec["poses"]):
+            self._pose_vector(pk["pose"], ("poses", i, "pose"))
+        effectors = list(self.figure.effectors)
+        for i, task in enumerate(self.spec["ik"]):
+            if task["effector"] and task["effector"] not in effectors:
+                raise unknown_name("effector", task["effector"], effectors,
+                                   where=f"{self.loc.file}:{self.loc.line(('ik', i, 'effector'))}: ik[{i}].effector")
+            if task["task"] == "pin":
+                continue  # a pin holds the effector where the keyed pose puts it
+            if isinstance(task["target"], str):
+                self._point_name(task["target"], ("ik", i, "target"), allow_joints=False)
+            elif not _is_vec3(task["target"]):
+                raise self.error(("ik", i, "target"), f"{task['target']!r} is not [x, y, z] or "
+                                 f"a prop name; props: {', '.join(self.props) or 'none'}")
+        points = self._point_names()
+        for section in ("trails", "pcurves", "axes"):
+            for i, name in enumerate(self.spec["aids"][section]):
+                valid = sk.joint_names if section == "axes" else points
+                if name not in valid:
+                    raise unknown_name("joint or site" if section != "axes" else "joint", name,
+                                       valid, where=f"{self.loc.file}:"
+                                       f"{self.loc.line(('aids', section, i))}: aids.{section}[{i}]")
+        cam = self.spec["camera"]
+        if cam["type"] == "follow" and cam["joint"] not in sk.joint_names:
+            raise unknown_name("joint", cam["joint"], sk.joint_names,
+                               where=f"{self.loc.file}:{self.loc.line(('camera', 'joint'))}: camera.joint")
+        if isinstance(cam["target"], str):
+            self._point_name(cam["target"], ("camera", "target"), allow_joints=True)
+        elif not _is_vec3(cam["target"]):
+            raise self.error(("camera", "target"), f"{cam['target']!r} is not [x, y, z], a prop "
+                             "or a joint name")
+        gaze = self.spec["face"]["gaze"]
+        if isinstance(gaze, str):
+            self._point_name(gaze, ("face", "gaze"), allow_joints=False)
+
+    def _point_names(self) -> list[str]:
+        sk = self.figure.skeleton
+        return list(sk.joint_names) + list(sk.site_names)
+
+    def _point_name(self, name: str, path: tuple, allow_joints: bool) -> None:
+        if prop_point(self.props, name) is not None:
+            return
+        valid = [*self.props, *(f"{p}.top" for p in self.props)]
+        if allow_joints:
+            if name in self._point_names():
+                return
+            valid += self._point_names()
+        raise unknown_name("prop" + (" or joint" if allow_joints else ""), name, valid,
+                           where=f"{self.loc.file}:{self.loc.line(path)}: {path_text(path)}")
+
+    def _pose_vector(self, name: str, path: tuple) -> np.ndarray:
+        try:
+            return np.asarray(self.figure.pose(name), dtype=float)
+        except KinetoscopeError as exc:
+            raise self._wrap(path, exc) from None
+
+    # -- time ----------------------------------------------------------------------------
+
+    def times(self, fps: float | None = None) -> np.ndarray:
+        """Frame times in seconds, ``i / fps`` for ``i`` in ``0 .. round(duration * fps)``."""
+        fps = float(fps or self.fps)
+        n = max(1, int(round(self.duration * fps)))
+        return np.arange(n) / fps
+
+    # -- channels and poses ----------------------------------------------------------------
+
+    def _channel(self, name: str, scale: float = 1.0, values=None) -> Channel:
+        ch = self.spec["keys"][name]
+        keys = []
+        for i, k in enumerate(ch["keys"]):
+            path = ("keys", name, "keys", i)
+            value = k["value"] if values is None else values[i]
+            if isinstance(value, bool) or not isinstance(value, (int, float, list)):
+                raise self.error(path + ("value",), f"{value!r} is not a number")
+            interp = k["easing"] or k["interpolation"]
+            kw = {"handle_type": "auto_clamped"} if interp == "bezier" else {}
+            try:
+                v = np.asarray(value, dtype=float) * scale
+                keys.append(Key(k["time"], v if v.ndim else float(v), interp,
+                                in_slope=None if k["in_slope"] is None else k["in_slope"] * scale,
+                                out_slope=None if k["out_slope"] is None else k["out_slope"] * scale,
+                                tension=k["tension"], continuity=k["continuity"], bias=k["bias"], **kw))
+            except (KinetoscopeError, ValueError, TypeError) as exc:
+                raise self.error(path, str(exc)) from None
+        try:
+            return Channel(keys, extrapolation=ch["extrapolation"])
+        except KinetoscopeError as exc:
+            raise self._wrap(("keys", name), exc) from None
+
+    def body_channels(self) -> dict[str, Channel]:
+        """``joint.dof`` -> Channel in model units (radians; metres for translations)."""
+        sk = self.figure.skeleton
+        out = {}
+        for name in self.spec["keys"]:
+            if name.startswith("face."):
+                continue
+            idx = sk.dof_index(name)
+            scale = 1.0 if bool(sk.dof_is_translation[idx]) else np.pi / 180.0
+            out[name] = self._channel(name, scale)
+        return out
+
+    def face_channel_names(self) -> list[str]:
+        """Keyed face controls (``face.*`` channel names)."""
+        return [n for n in self.spec["keys"] if n.startswith("face.")]
+
+    def base_pose(self) -> np.ndarray:
+        """The pose everything starts from (figure.pose or the skeleton's defaults), shape (D,)."""
+        name = self.spec["figure"]["pose"]
+        if name:
+            return self._pose_vector(name, ("figure", "pose"))
+        return np.asarray(self.figure.skeleton.defaults, dtype=float).copy()
+
+    def keyed_poses(self, times: np.ndarray) -> np.ndarray:
+        """Body poses from pose keys and per-DOF keys (no IK), shape (F, D), radians / metres."""
+        sk = self.figure.skeleton
+        t = np.asarray(times, float)
+        poses = np.broadcast_to(self.base_pose(), (len(t), sk.n_dofs)).copy()
+        pk = self.spec["poses"]
+        if pk:
+            keys = []
+            for i, k in enumerate(pk):
+                vec = self._pose_vector(k["pose"], ("poses", i, "pose"))
+                interp = k["easing"] or k["interpolation"]
+                kw = {"handle_type": "auto_clamped"} if interp == "bezier" else {}
+                keys.append(Key(k["time"], vec, interp, **kw))
+            poses[:] = Channel(keys)(t)
+        base = self.base_pose()
+        for name, ch in self.body_channels().items():
+            i = sk.dof_index(name)
+            # translations (pelvis.tx/ty/tz) are keyed as offsets from the base pose, so a
+            # scene works for any stature; rotations are absolute angles
+            poses[:, i] = ch(t) + (base[i] if sk.dof_is_translation[i] else 0.0)
+        return poses
+
+    def poses(self, times: np.ndarray) -> tuple[np.ndarray, dict]:
+        """Final body poses (keys, then IK) and the IK report.
+
+        Returns
+        -------
+        poses : ndarray, shape (F, D)
+        ik : dict
+            ``targets`` (F, T, 3), ``active`` (F, T) bool, ``residual_m`` (F, T) (empty arrays
+            without IK tasks).
+        """
+        poses = self.keyed_poses(times)
+        if not self.spec["ik"]:
+            n = len(times)
+            return poses, {"targets": np.zeros((n, 0, 3)), "active": np.zeros((n, 0), bool),
+                           "residual_m": np.zeros((n, 0))}
+        from .scene_ik import apply_ik
+        try:
+            return apply_ik(self, np.asarray(times, float), poses)
+        except parts.MissingPartError as exc:
+            if self.strict:
+                raise
+            self.missing.append(f"IK skipped: {exc}")
+            n = len(times)
+            return poses, {"targets": np.zeros((n, 0, 3)), "active": np.zeros((n, 0), bool),
+                           "residual_m": np.zeros((n, 0))}
+
+    # -- points ---------------------------------------------------------------------------
+
+    def point_path(self, target, times: np.ndarray, world: np.ndarray, poses: np.ndarray) -> np.ndarray:
+        """A target as a per-frame path (F, 3): [x, y, z], a prop point, or a joint / site."""
+        n = len(times)
+        if not isinstance(target, str):
+            return np.broadcast_to(np.asarray(target, float), (n, 3)).copy()
+        p = prop_point(self.props, target)  # a prop's centre, or its top
+        if p is not None:
+            return np.broadcast_to(p, (n, 3)).copy()
+        sk = self.figure.skeleton
+        if target in sk.joint_names:
+            return world[:, sk.joint_index(target), :3, 3].copy()
+        return sk.site_positions(poses, [target])[:, 0]
+
+    # -- evaluation -----------------------------------------------------------------------
+
+    def _camera(self, times, world, poses):
+        c = self.spec["camera"]
+        n = len(times)
+        target = self.point_path(c["target"], times, world, poses)
+        if c["type"] == "orbit":
+            return cameras.orbit(times, target, c["radius"], c["height"], c["period"],
+                                 start_position=c["position"], up=c["up"], fov=c["fov"])
+        if c["type"] == "follow":
+            sk = self.figure.skeleton
+            followed = world[:, sk.joint_index(c["joint"]), :3, 3]
+            return cameras.follow(times, followed, c["offset"], c["stiffness"], c["damping"],
+                                  up=c["up"], fov=c["fov"])
+        return cameras.fixed(n, c["position"], target, c["up"], c["fov"])
+
+    def _aids(self, times, world, poses, ik) -> Aids:
+        a = self.spec["aids"]
+        sk = self.figure.skeleton
+        path = lambda name: self.point_path(name, times, world, poses)  # noqa: E731
+        contacts = contact_on = None
+        if a["contacts"]:
+            names = [s for s in FOOT_SITES if s in sk.site_names]
+            if names:
+                contacts = sk.site_positions(poses, names).reshape(len(times), len(names), 3)
+                contact_on = contacts[..., 2] < _CONTACT_HEIGHT
+        targets = active = None
+        if a["ik_targets"] and ik["targets"].shape[1]:
+            targets, active = ik["targets"], ik["active"]
+        return Aids(trails={n: path(n) for n in a["trails"]},
+                    pcurves={n: path(n) for n in a["pcurves"]}, pcurve_step=a["pcurve_step"],
+                    onion=a["onion"], onion_step=a["onion_step"],
+                    axes=[sk.joint_index(j) for j in a["axes"]],
+                    ik_targets=targets, ik_active=active, contacts=contacts,
+                    contact_on=contact_on, time=a["time"])
+
+    def animation_from_poses(self, times: np.ndarray, poses: np.ndarray, ik: dict | None = None,
+                             representation: str | None = None, label: str = "",
+                             with_face: bool = True) -> Animation:
+        """Build an :class:`Animation` for given body poses (F, D) (the scene's look and aids)."""
+        f = self.spec["figure"]
+        rep = representation or f["representation"]
+        if rep not in ("stick", "volume", "surface"):
+            raise unknown_name("representation", rep, ("stick", "volume", "surface"),
+                               where="representation")
+        fig = self.figure
+        world = fig.skeleton.fk(poses)
+        n = len(times)
+        ik = ik or {"targets": np.zeros((n, 0, 3)), "active": np.zeros((n, 0), bool)}
+        deform = []
+        rigid = []
+        if rep == "surface":
+            faces, pts = parts.skin_track(fig, poses, f["color"])
+            deform.append(DeformTrack("skin", faces, pts, f["color"]))
+        else:
+            rigid = parts.rigid_parts(fig, rep, f["color"], f["joint_color"])
+        extra = {"figure": fig, "face_error": None}
+        if with_face and self.spec["face"]["enabled"]:
+            from .face_track import face_track
+            try:
+                track = face_track(self, times, poses, world)
+            except parts.MissingPartError as exc:
+                if self.strict:
+                    raise
+                track, extra["face_error"] = None, str(exc)
+                self.missing.append(f"face skipped: {exc}")
+            if track is not None:
+                deform.append(track)
+                # the face mesh is a whole head: it replaces the volume figure's head
+                rigid = [r for r in rigid if r.name != "head"]
+        floor = dict(self.spec["floor"])
+        return Animation(np.asarray(times, float), world, rigid, deform,
+                         list(self.props.values()), self._camera(times, world, poses),
+                         self._aids(times, world, poses, ik), floor,
+                         tuple(self.spec["background"]), label, poses, extra)
+
+    def animations(self, fps: float | None = None, representation: str | None = None) -> list[Animation]:
+        """Evaluate the scene: one animation, or two (keyframed, physics) in ``compare`` mode.
+
+        Parameters
+        ----------
+        fps : float, optional
+            Sample rate (default: the scene's).
+        representation : {"stick", "volume", "surface"}, optional
+            Overrides ``figure.representation``.
+        """
+        times = self.times(fps)
+        poses, ik = self.poses(times)
+        mode = self.spec["dynamics"]["mode"]
+        if mode == "off":
+            return [self.animation_from_poses(times, poses, ik, representation)]
+        try:
+            from .physics import simulate_poses
+            sim = simulate_poses(self, times, poses, mode="track" if mode == "compare" else mode)
+        except (ImportError, parts.MissingPartError) as exc:
+            if self.strict:
+                raise parts.MissingPartError(f"dynamics: {exc}") from None
+            self.missing.append(f"physics skipped: {exc}")
+            return [self.animation_from_poses(times, poses, ik, representation)]
+        if mode == "compare":
+            return [self.animation_from_poses(times, poses, ik, representation, "keyframed"),
+                    self.animation_from_poses(times, sim.poses, None, representation, "physics")]
+        return [self.animation_from_poses(times, sim.poses, None, representation, mode)]
+
+    def summary(self) -> dict:
+        """What ``kinetoscope validate --json`` prints."""
+        return {"file": self.loc.file, "fps": self.fps, "duration_s": self.duration,
+                "frames": len(self.times()), "size": list(self.size),
+                "channels": list(self.spec["keys"]), "pose_keys": len(self.spec["poses"]),
+                "ik_tasks": [t["task"] for t in self.spec["ik"]], "props": list(self.props),
+                "dynamics": self.spec["dynamics"]["mode"],
+                "representation": self.spec["figure"]["representation"],
+                "face": bool(self.spec["face"]["enabled"])}
+
+
+def _is_vec3(v) -> bool:
+    return (isinstance(v, list) and len(v) == 3
+            and all(isinstance(x, (int, float)) and not isinstance(x, bool) for x in v))
+
+
+def path_text(path: tuple) -> str:
+    from .scene_schema import path_str
+    return path_str(path)

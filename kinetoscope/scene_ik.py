@@ -1,0 +1,298 @@
+"""IK over time for scenes, and the single reach of ``kinetoscope reach``, on :mod:`kinematics.ik`.
+
+A scene's IK tasks (``reach``, ``look_at``, ``pin``) each have a time window and a ``blend``. At a
+frame, a task's weight ``w`` ramps 0 -> 1 over ``blend`` seconds after ``start`` and back to 0
+before ``end`` (smoothstep). Rather than blending solved poses (which mixes incompatible joint
+configurations), the *targets* are blended: a reach target moves from where the keyed pose puts
+the hand to the task's target as ``w`` grows, and a look-at point from straight ahead of the
+head to the target.
+
+Frames are solved in time order with :func:`kinematics.ik.solve`, each warm-started from the
+previous frame's IK correction (tracking IK: consecutive frames stay in the same joint
+configuration, and each solve takes a few iterations). Pinned feet (held where the keyed pose
+puts them) and reaches share the first priority level; a small posture term toward the keyed
+pose (so the body does not wander in the reach's null space) is the second. A frame whose solve
+leaves a pin or reach more than 2 cm off is retried from the keyed pose and without the posture
+term, and otherwise keeps the previous frame's correction. The look-at is solved afterwards on the neck
+and head DOFs alone, so it can never pull the feet or the hand off their targets.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from kinematics.errors import KinetoscopeError, SolverError, unknown_name
+
+from . import parts
+
+__all__ = ["apply_ik", "reach", "methods", "task_weights", "ReachReport", "FOOT_EFFECTORS"]
+
+FOOT_EFFECTORS = ("left_foot", "right_foot")
+_AHEAD = 1.0  # metres: the neutral look-at point is this far in front of the head
+_ACCEPT_M = 0.02  # metres: a frame's solve is accepted if every body task is this close
+
+
+def _ik():
+    return parts.require("kinematics.ik", "solve", "Position", "Pin", "Aim", "Posture")
+
+
+def methods() -> tuple[str, ...]:
+    """IK method names accepted by ``--method`` and ``ik[].method``."""
+    return tuple(_ik().METHODS)
+
+
+def task_weights(times: np.ndarray, start: float, end: float, blend: float) -> np.ndarray:
+    """Smoothstep ramp 0 -> 1 -> 0 over a task window, shape (F,)."""
+    t = np.asarray(times, float)
+    if blend <= 0:
+        return ((t >= start) & (t <= end)).astype(float)
+    up = np.clip((t - start) / blend, 0.0, 1.0)
+    down = np.clip((end - t) / blend, 0.0, 1.0)
+    u = np.minimum(up, down)
+    return u * u * (3.0 - 2.0 * u)
+
+
+def _head_ahead(figure, poses: np.ndarray) -> np.ndarray:
+    """Point ``_AHEAD`` metres along the head's +X for each pose, shape (F, 3)."""
+    sk = figure.skeleton
+    w = sk.fk(poses)[:, sk.joint_index("head")]
+    return w[:, :3, 3] + _AHEAD * w[:, :3, 0]
+
+
+def apply_ik(scene, times: np.ndarray, poses: np.ndarray) -> tuple[np.ndarray, dict]:
+    """Solve the scene's IK tasks on keyed poses (see the module docstring).
+
+    Parameters
+    ----------
+    scene : kinetoscope.scene.Scene
+    times : ndarray, shape (F,)
+    poses : ndarray, shape (F, D)
+        Keyed poses (radians / metres).
+
+    Returns
+    -------
+    poses : ndarray, shape (F, D)
+    report : dict
+        ``targets`` (F, T, 3) the blended targets (pins: the held point), ``active`` (F, T),
+        ``residual_m`` (F, T) (NaN where a task is inactive).
+    """
+    ik = _ik()
+    fig = scene.figure
+    sk = fig.skeleton
+    tasks = scene.spec["ik"]
+    n, T = len(times), len(tasks)
+    world = sk.fk(poses)
+    weights = np.zeros((n, T))
+    targets = np.zeros((n, T, 3))
+    for i, task in enumerate(tasks):
+        end = scene.duration if task["end"] is None else task["end"]
+        weights[:, i] = task_weights(times, task["start"], end, task["blend"])
+        if task["task"] == "pin":
+            site = fig.effectors[task["effector"]]
+            targets[:, i] = sk.site_positions(poses, [site])[:, 0]
+            weights[:, i] = (weights[:, i] > 0).astype(float)  # a pin is all or nothing
+            continue
+        goal = scene.point_path(task["target"], times, world, poses) + np.asarray(task["offset"])
+        if task["task"] == "reach":
+            start = sk.site_positions(poses, [fig.effectors[task["effector"]]])[:, 0]
+        else:
+            start = _head_ahead(fig, poses)
+        targets[:, i] = start + weights[:, i, None] * (goal - start)
+    active = weights > 0
+    out, residual = _track(ik, fig, tasks, targets, active, poses)
+    return out, {"targets": targets, "active": active, "residual_m": residual}
+
+
+def _method(tasks, which) -> str:
+    named = [tasks[i]["method"] for i in which if tasks[i]["method"]]
+    return named[0] if named else "dls"
+
+
+def _track(ik, fig, tasks, targets, active, poses):
+    """Solve the active frames in time order, each warm-started from the previous solution.
+
+    The IK correction of the previous frame (solved - keyed) is carried over to the next frame's
+    start pose, so consecutive frames land in the same joint configuration (no flips between
+    solutions) and each solve needs only a few iterations. The body (pins and reaches) is solved
+    first; the look-at is then solved on the neck and head alone, so it can never pull the
+    planted feet or the hand off their targets.
+    """
+    sk = fig.skeleton
+    n, T = active.shape
+    out = poses.copy()
+    residual = np.full((n, T), np.nan)
+    body = [i for i, t in enumerate(tasks) if t["task"] != "look_at"]
+    look = [i for i, t in enumerate(tasks) if t["task"] == "look_at"]
+    head_dofs = [d for d in sk.dofs if d.split(".")[0] in ("neck", "head") and not d.endswith(".pivot")]
+    delta = np.zeros(sk.n_dofs)
+    prev_active = False
+    for f in range(n):
+        which = [i for i in body if active[f, i]]
+        solves_body = any(tasks[i]["task"] != "pin" for i in which) or (
+            which and _pins_off(fig, tasks, which, targets[f], out[f]))
+        if which and solves_body:
+            starts = [poses[f] + delta, poses[f]] if prev_active else [poses[f]]
+            best = _solve_body(ik, fig, [tasks[i] for i in which], targets[f][None, which],
+                               poses[f], starts, _method(tasks, which))
+            if best is not None:
+                out[f], err, _ = best
+                delta = out[f] - poses[f]
+                residual[f, which] = err
+            elif prev_active:
+                out[f] = poses[f] + delta
+            prev_active = True
+        else:
+            prev_active = False
+        on = [i for i in look if active[f, i]]
+        if on and head_dofs:
+            i = on[0]
+            aim = ik.Aim(targets[f, i], site=_head_site(fig), tolerance=np.radians(0.5),
+                         name="look_at")
+            res = ik.solve(sk, [aim], pose=out[f], dofs=head_dofs, method="dls", restarts=0)
+            pose = np.asarray(res.pose, float).reshape(-1)
+            if np.all(np.isfinite(pose)):
+                out[f] = pose
+                residual[f, i] = float(np.asarray(res.residuals.get("look_at", np.nan)))
+    return out, residual
+
+
+def _pins_off(fig, tasks, which, targets, pose) -> bool:
+    """Whether any pin in ``which`` is violated by more than 0.1 mm (a solve is needed)."""
+    sk = fig.skeleton
+    for i in which:
+        site = fig.effectors[tasks[i]["effector"]]
+        if np.linalg.norm(sk.site_positions(pose, [site])[0] - targets[i]) > 1e-4:
+            return True
+    return False
+
+
+def _head_site(fig) -> str:
+    site = fig.effectors.get("head", "head_centre")
+    return site if site in fig.skeleton.site_names else "face_mount"
+
+
+def _build_tasks(ik, fig, specs, targets, start_pose, posture: bool = True):
+    """Tasks for one solve: pins and reaches on level 0, a light posture term on level 1."""
+    built = []
+    for spec, tgt in zip(specs, np.moveaxis(targets, 1, 0)):
+        tgt = tgt[0] if len(tgt) == 1 else tgt  # one frame: an unbatched target
+        kind = spec["task"]
+        if kind == "pin":
+            built.append(ik.Pin(site=fig.effectors[spec["effector"]], level=0,
+                                name=f"pin:{spec['effector']}"))
+        elif kind == "reach":
+            built.append(ik.Position(tgt, site=fig.effectors[spec["effector"]], level=0,
+                                     weight=spec["weight"], tolerance=1e-3,
+                                     name=f"reach:{spec['effector']}"))
+        else:
+            built.append(ik.Aim(tgt, site=_head_site(fig), level=0, weight=spec["weight"],
+                                tolerance=np.radians(1.0), name="look_at"))
+    if posture:
+        built.append(ik.Posture(np.asarray(start_pose, float), weight=0.05, level=1))
+    return built
+
+
+def _solve_body(ik, fig, specs, targets, ref_pose, starts, method):
+    """Best body solve over start poses and task variants; (pose, residuals) or None.
+
+    Tried in order until one is accepted (every pin and reach within ``_ACCEPT_M``): each start
+    with the posture term, then without it. Without any accepted solve, the one with the
+    smallest worst residual is returned only if it is finite and within 10 x ``_ACCEPT_M``.
+    """
+    sk = fig.skeleton
+    best, best_err = None, np.inf
+    for posture in (True, False):
+        built = _build_tasks(ik, fig, specs, targets, ref_pose, posture)
+        for start in starts:
+            res = ik.solve(sk, built, pose=sk.clamp(np.asarray(start)[None])[0][0], method=method,
+                           restarts=0)
+            pose = np.asarray(res.pose, float).reshape(-1)
+            err = [float(np.asarray(res.residuals.get(built[k].name, np.inf)))
+                   for k in range(len(specs))]
+            worst = max(err) if err else 0.0
+            if not np.all(np.isfinite(pose)) or not np.isfinite(worst):
+                continue
+            if worst < best_err:
+                best, best_err = (pose, err, int(np.max(res.iterations))), worst
+            if worst < _ACCEPT_M:
+                return best
+    return best if best_err < 10 * _ACCEPT_M else None
+
+
+class ReachReport(dict):
+    """The ``reach --json`` payload (a dict) plus the solved pose as ``.pose`` (D,)."""
+
+    pose: np.ndarray
+
+
+def reach(figure, effector: str, target, keep_feet: bool = False, look: bool = False,
+          method: str | None = None, start_pose: np.ndarray | None = None) -> ReachReport:
+    """Reach one effector to a world point.
+
+    Parameters
+    ----------
+    figure : Figure
+    effector : str
+        Effector name (``figure.effectors``).
+    target : array_like, shape (3,)
+        Metres.
+    keep_feet : bool
+        Pin both feet where they stand.
+    look : bool
+        Turn the head to the target (a lower-priority aim).
+    method : str, optional
+        IK method (default ``dls``).
+    start_pose : ndarray (D,), optional
+
+    Returns
+    -------
+    ReachReport
+        ``reached``, ``residual_m``, ``effector`` (world position reached), ``iterations``,
+        ``method``, ``feet_drift_m`` (largest foot displacement), ``pose`` ({"joint.dof": deg}).
+
+    Raises
+    ------
+    UnknownNameError
+        Unknown effector or method.
+    """
+    ik = _ik()
+    sk = figure.skeleton
+    if effector not in figure.effectors:
+        raise unknown_name("effector", effector, list(figure.effectors), where="--effector")
+    method = method or "dls"
+    if method not in ik.METHODS:
+        raise unknown_name("IK method", method, ik.METHODS, where="--method")
+    tgt = np.asarray(target, float)
+    if tgt.shape != (3,) or not np.all(np.isfinite(tgt)):
+        raise KinetoscopeError(f"--target: {target!r} is not three finite numbers (metres)")
+    pose0 = sk.defaults.copy() if start_pose is None else np.asarray(start_pose, float)
+    specs = [{"task": "reach", "effector": effector, "weight": 1.0}]
+    targets = [tgt]
+    if keep_feet:
+        for foot in FOOT_EFFECTORS:
+            if foot != effector:
+                specs.append({"task": "pin", "effector": foot, "weight": 1.0})
+                targets.append(np.zeros(3))
+    best = _solve_body(ik, figure, specs, np.asarray(targets)[None], pose0, [pose0], method)
+    if best is None:  # nothing acceptable: report the plain solve, unreached
+        res = ik.solve(sk, _build_tasks(ik, figure, specs, np.asarray(targets)[None], pose0, False),
+                       pose=pose0, method=method, restarts=0)
+        best = (np.asarray(res.pose, float).reshape(-1), [np.inf], int(np.max(res.iterations)))
+    pose, _, iterations = best
+    if look:  # the head alone, after the body: it cannot disturb the reach or the feet
+        head_dofs = [d for d in sk.dofs if d.split(".")[0] in ("neck", "head") and not d.endswith(".pivot")]
+        aim = ik.Aim(tgt, site=_head_site(figure), tolerance=np.radians(0.5), name="look_at")
+        looked = ik.solve(sk, [aim], pose=pose, dofs=head_dofs, method="dls", restarts=0)
+        pose = np.asarray(looked.pose, float).reshape(-1)
+        iterations += int(np.max(looked.iterations))
+    feet_sites = [figure.effectors[f] for f in FOOT_EFFECTORS]
+    drift = np.linalg.norm(sk.site_positions(pose, feet_sites) - sk.site_positions(pose0, feet_sites), axis=-1)
+    eff = sk.site_positions(pose, [figure.effectors[effector]])[0]
+    drift_ok = not keep_feet or float(drift.max()) < 1e-3
+    rep = ReachReport(reached=bool(np.linalg.norm(eff - tgt) < 1e-3 and drift_ok),
+                      residual_m=float(np.linalg.norm(eff - tgt)),
+                      effector=[float(v) for v in eff], iterations=iterations,
+                      method=str(method), feet_drift_m=float(drift.max()),
+                      pose=sk.pose_to_dict(pose, degrees=True))
+    rep.pose = pose
+    return rep

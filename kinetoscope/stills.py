@@ -1,0 +1,114 @@
+"""Single-frame pictures: a posed figure (any representation, optionally with its face), or a
+close-up of the face, framed automatically. Used by ``pose``, ``reach``, ``face`` and the README
+images (:mod:`kinetoscope.readme_images`).
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from . import camera as cameras
+from . import parts
+from .animation import Aids, Animation, DeformTrack
+from .render import Renderer, write_animation
+
+__all__ = ["pose_animation", "face_animation", "render_pose", "render_face", "face_points",
+           "FRONT_RIGHT", "FACE_VIEW"]
+
+#: Default viewing direction of full-figure stills (from the figure's front right, a little above).
+FRONT_RIGHT = (0.82, -0.5, 0.22)
+#: Default viewing direction of face close-ups (from the front, slightly to the face's left).
+FACE_VIEW = (1.0, 0.22, 0.08)
+
+
+def face_points(figure, pose: np.ndarray, params: np.ndarray | None = None):
+    """The face mounted on a posed figure: (faces (K, 3), points (V, 3) world, colours (V, 3)).
+
+    Raises
+    ------
+    MissingPartError
+        Without the face package.
+    """
+    from .face_track import face_api, mount_transforms
+    api = face_api()
+    p = api.frames(1) if params is None else np.atleast_2d(params)
+    local = api.deform(p)[0]
+    m = mount_transforms(figure, pose[None])[0]
+    return api.faces, local @ m[:3, :3].T + m[:3, 3], api.colors
+
+
+def pose_animation(figure, pose: np.ndarray, representation: str = "volume", face: bool = True,
+                   face_params: np.ndarray | None = None, targets=None, color=parts.FIGURE_COLOR,
+                   direction=FRONT_RIGHT, fov: float = 28.0, aspect: float = 4 / 3,
+                   floor: bool = True, extra_points=None) -> Animation:
+    """A one-frame :class:`Animation` of ``pose`` (D,), camera framing the whole figure.
+
+    Parameters
+    ----------
+    representation : {"stick", "volume", "surface"}
+    face : bool
+        Mount the face on the head when the face package is available.
+    targets : array_like (T, 3), optional
+        IK targets to mark.
+    extra_points : array_like (N, 3), optional
+        Further points the camera must fit (targets, props).
+    """
+    pose = np.asarray(pose, float)
+    world = figure.skeleton.fk(pose[None])
+    rigid, deform = [], []
+    if representation == "surface":
+        faces, pts = parts.skin_track(figure, pose[None])
+        deform.append(DeformTrack("skin", faces, pts, color))
+    else:
+        rigid = parts.rigid_parts(figure, representation, color)
+    if face and representation != "stick" and parts.available("face.rig", "default_model"):
+        f, pts, cols = face_points(figure, pose, face_params)
+        deform.append(DeformTrack("face", f, pts[None], cols))
+        rigid = [r for r in rigid if r.name != "head"]
+    fit = [figure.skeleton.joint_positions(pose), figure.skeleton.site_positions(pose)]
+    if extra_points is not None:
+        fit.append(np.asarray(extra_points, float).reshape(-1, 3))
+    pos, focal = cameras.frame_points(np.concatenate(fit), fov=fov, direction=direction,
+                                      aspect=aspect, margin=1.08)
+    aids = Aids(time=False)
+    if targets is not None:
+        t = np.asarray(targets, float).reshape(1, -1, 3)
+        aids.ik_targets, aids.ik_active = t, np.ones(t.shape[:2], bool)
+    return Animation(np.zeros(1), world, rigid, deform, camera=cameras.fixed(1, pos, focal, fov=fov),
+                     aids=aids, floor={"enabled": floor, "grid": True, "size": 4.0,
+                                       "color": (0.86, 0.86, 0.84)}, poses=pose[None])
+
+
+def face_animation(figure, params: np.ndarray | None = None, pose: np.ndarray | None = None,
+                   direction=FACE_VIEW, fov: float = 22.0, aspect: float = 1.0) -> Animation:
+    """A one-frame close-up of the face mounted on the figure's head (body below it)."""
+    pose = figure.skeleton.defaults.copy() if pose is None else np.asarray(pose, float)
+    anim = pose_animation(figure, pose, "volume", True, params, floor=False)
+    face = next(d for d in anim.deform if d.name == "face")
+    pts = face.points[0]
+    lo, hi = pts.min(axis=0), pts.max(axis=0)
+    box = np.array([lo, hi])
+    pos, focal = cameras.frame_points(box, fov=fov, direction=direction, aspect=aspect, margin=0.78)
+    anim.camera = cameras.fixed(1, pos, focal, fov=fov)
+    return anim
+
+
+def render_pose(anim: Animation, path: str | Path, size=(640, 480)) -> Path:
+    """Write a one-frame animation to a PNG atomically."""
+    return write_animation(anim, path, size=size).path
+
+
+def render_face(anim: Animation, path: str | Path, size=(480, 480)) -> Path:
+    """Write a face close-up to a PNG atomically."""
+    return write_animation(anim, path, size=size).path
+
+
+def render_images(anims, size) -> list[np.ndarray]:
+    """Render one-frame animations to images (H, W, 3) with one renderer each."""
+    out = []
+    for a in anims:
+        with Renderer([a], size=size) as ren:
+            out.append(next(ren.frames([0])))
+    return out

@@ -1,0 +1,208 @@
+"""Stick and volume figures sit on the skeleton's bones; posed meshes follow the joints; export."""
+
+import numpy as np
+import pytest
+import trimesh
+from hypothesis import given, strategies as st
+
+from figures import geometry, human
+from figures.export import (EXPORT_FORMATS, ZUP_TO_YUP, export_mesh, from_gltf_frame,
+                            to_gltf_frame)
+from kinematics.errors import ShapeError, UnknownNameError
+
+
+@pytest.fixture(scope="module")
+def figure():
+    return human.build()
+
+
+def _random_poses(skel, n, seed):
+    rng = np.random.default_rng(seed)
+    lo = np.where(np.isfinite(skel.lower), skel.lower, -0.5)
+    hi = np.where(np.isfinite(skel.upper), skel.upper, 0.5)
+    poses = rng.uniform(lo, hi, size=(n, skel.n_dofs))
+    poses[:, [skel.dof_index(f"pelvis.{d}") for d in ("tx", "ty", "tz")]] = rng.uniform(-1, 1, (n, 3))
+    return poses
+
+
+@pytest.mark.parametrize("style", geometry.VOLUME_STYLES)
+def test_one_mesh_per_segment_on_its_joint(figure, style):
+    meshes = geometry.volume_meshes(figure, style)
+    assert list(meshes) == list(figure.segments)
+    for name, part in meshes.items():
+        seg = figure.segments[name]
+        assert part.joint == seg.joint
+        assert figure.skeleton.joint_names[part.joint_index] == seg.joint
+        # Every volume is centred on its segment axis (all shapes are symmetric about the middle).
+        mid = 0.5 * (np.asarray(seg.start) + np.asarray(seg.end))
+        np.testing.assert_allclose(part.vertices.mean(axis=0), mid, atol=1e-9)
+
+
+def test_capsules_lie_along_their_segment_axis(figure):
+    meshes = geometry.volume_meshes(figure, "capsule")
+    for name, part in meshes.items():
+        seg = figure.segments[name]
+        start, end = np.asarray(seg.start), np.asarray(seg.end)
+        # Every vertex is one radius from the segment axis (the capsule is on its bone) ...
+        d = geometry.segment_sdf(part.vertices, start, end, seg.radius, seg.radii, "capsule")
+        assert np.abs(d).max() < 0.02 * seg.radius, name
+        # ... and its principal axis is the segment direction.
+        axis = end - start
+        if np.linalg.norm(axis) > 2 * seg.radius:
+            v = part.vertices - part.vertices.mean(axis=0)
+            principal = np.linalg.eigh(v.T @ v)[1][:, -1]
+            assert abs(principal @ axis / np.linalg.norm(axis)) > 0.999, name
+
+
+def test_bones_run_inside_the_volumes(figure):
+    """Each joint centre, and each child joint centre, lies inside its segment's capsule."""
+    skel = figure.skeleton
+    rest = geometry.rest_transforms(figure)
+    by_joint = {}
+    for seg in figure.segments.values():
+        by_joint.setdefault(seg.joint, []).append(seg)
+
+    def inside(joint, point_local):
+        return min(geometry.segment_sdf(point_local, s.start, s.end, s.radius, s.radii, "capsule")
+                   for s in by_joint[joint]) <= 1e-9
+
+    for j, name in enumerate(skel.joint_names):
+        if name not in by_joint:
+            continue
+        assert inside(name, np.zeros(3)), name
+        for c in np.flatnonzero(np.asarray(skel.parents) == j):
+            child_local = (np.linalg.inv(rest[j]) @ rest[c][:, 3])[:3]
+            assert inside(name, child_local), (name, skel.joint_names[c])
+
+
+def test_posed_meshes_follow_the_joints(figure):
+    skel = figure.skeleton
+    meshes = geometry.volume_meshes(figure, "ellipsoid", detail=2)
+    poses = _random_poses(skel, 5, seed=1)
+    world = skel.fk(poses)
+    verts, faces = geometry.posed_vertices(meshes, world)
+    assert verts.shape[0] == 5 and faces.shape[1] == 3
+    for f in range(5):
+        one = geometry.posed(meshes, world[f])
+        np.testing.assert_allclose(one.vertices, verts[f], atol=1e-12)
+        # Oracle: each part moved by trimesh's own apply_transform.
+        n = 0
+        for name, part in meshes.items():
+            moved = part.world(world[f, part.joint_index])
+            np.testing.assert_allclose(moved.vertices, verts[f, n:n + len(part.vertices)], atol=1e-12)
+            seg = figure.segments[name]
+            mid = 0.5 * (np.asarray(seg.start) + np.asarray(seg.end))
+            centre = world[f, part.joint_index] @ np.append(mid, 1.0)
+            np.testing.assert_allclose(moved.vertices.mean(axis=0), centre[:3], atol=1e-9)
+            n += len(part.vertices)
+
+
+def test_sphere_figure_covers_the_capsule_outline(figure):
+    seg = figure.segments["left_forearm"]
+    chain = geometry.sphere_chain_mesh(seg.start, seg.end, seg.radius)
+    d = geometry.segment_sdf(chain.vertices, seg.start, seg.end, seg.radius, seg.radii, "capsule")
+    assert d.max() < 1e-3 * seg.radius  # no ball pokes out of the capsule outline
+    assert len(chain.vertices) > 2 * 162  # several balls
+
+
+def test_stick_lines_are_the_skeleton(figure):
+    skel = figure.skeleton
+    poses = _random_poses(skel, 3, seed=2)
+    points, edges = geometry.stick_lines(figure, poses)
+    n_joints = len(skel.joint_names)
+    np.testing.assert_allclose(points[:, :n_joints], skel.joint_positions(poses), atol=1e-12)
+    parents = np.asarray(skel.parents)
+    bones = {(int(p), j) for j, p in enumerate(parents) if p >= 0}
+    assert bones <= {tuple(e) for e in edges.tolist()}
+    # End sites: finger tips, toe tips and the head top end the leaf bones.
+    sites = skel.site_positions(poses, ["left_fingertip", "right_toe_tip", "head_top"])
+    for k in range(3):
+        assert np.min(np.linalg.norm(points[:, n_joints:] - sites[:, k:k + 1], axis=-1), axis=1).max() < 1e-12
+    # Single pose drops the frame axis.
+    single, _ = geometry.stick_lines(figure)
+    assert single.shape == (points.shape[1], 3)
+
+
+def test_stick_meshes_balls_at_joints(figure):
+    skel = figure.skeleton
+    meshes = geometry.stick_meshes(figure)
+    assert list(meshes) == list(skel.joint_names)
+    pose = _random_poses(skel, 1, seed=3)[0]
+    world = skel.fk(pose)
+    posed = geometry.posed(meshes, world)
+    # Every joint centre is inside its ball: the nearest posed vertex is one ball radius away.
+    radius = 0.012 * figure.height
+    for j in range(len(skel.joint_names)):
+        d = np.linalg.norm(posed.vertices - world[j, :3, 3], axis=1).min()
+        assert d <= radius + 1e-9
+
+
+def test_bad_style_names_the_choices(figure):
+    with pytest.raises(UnknownNameError, match="capsule"):
+        geometry.volume_meshes(figure, "capsules")
+    with pytest.raises(ShapeError):
+        geometry.posed(geometry.volume_meshes(figure), np.eye(4))
+
+
+@given(st.floats(-0.3, 0.3), st.floats(-0.3, 0.3), st.floats(-0.3, 0.3))
+def test_ellipsoid_sdf_sign(x, y, z):
+    radii = np.array([0.1, 0.15, 0.2])
+    p = np.array([x, y, z])
+    d = geometry.segment_sdf(p, np.zeros(3), np.zeros(3), 0.1, radii, "ellipsoid")
+    k = np.linalg.norm(p / radii)
+    assert (d < 0) == (k < 1) or abs(k - 1) < 1e-12
+    # On the surface the estimate is exact.
+    if np.linalg.norm(p) > 0:
+        s = p / k
+        assert abs(geometry.segment_sdf(s, np.zeros(3), np.zeros(3), 0.1, radii, "ellipsoid")) < 1e-12
+
+
+# ------------------------------------------------------------------------------------------
+# export
+# ------------------------------------------------------------------------------------------
+
+def test_gltf_frame_conversion():
+    np.testing.assert_allclose(to_gltf_frame([0.0, 0.0, 1.0]), [0.0, 1.0, 0.0])   # up is up
+    np.testing.assert_allclose(to_gltf_frame([1.0, 0.0, 0.0]), [1.0, 0.0, 0.0])   # forward kept
+    np.testing.assert_allclose(to_gltf_frame([0.0, 1.0, 0.0]), [0.0, 0.0, -1.0])  # left -> -Z
+    assert np.isclose(np.linalg.det(ZUP_TO_YUP[:3, :3]), 1.0)  # a rotation, not a mirror
+    p = np.random.default_rng(0).normal(size=(10, 3))
+    np.testing.assert_allclose(to_gltf_frame(p), p @ ZUP_TO_YUP[:3, :3].T)
+    np.testing.assert_allclose(from_gltf_frame(to_gltf_frame(p)), p)
+
+
+@pytest.mark.parametrize("fmt", EXPORT_FORMATS)
+def test_export_round_trip(figure, tmp_path, fmt):
+    skel = figure.skeleton
+    pose = figure.pose({"left_shoulder.flexion": 90, "right_elbow.flexion": 45})
+    mesh = geometry.posed(geometry.volume_meshes(figure, "capsule", detail=2), skel.fk(pose))
+    path = export_mesh(mesh, tmp_path / f"figure.{fmt}")
+    assert sorted(p.name for p in tmp_path.iterdir()) == [f"figure.{fmt}"]  # no temporary left
+    loaded = trimesh.load(path, force="mesh", process=False)
+    verts = from_gltf_frame(loaded.vertices) if fmt == "glb" else loaded.vertices
+    assert loaded.faces.shape == mesh.faces.shape
+    # PLY and GLB store float32.
+    np.testing.assert_allclose(verts, mesh.vertices, atol=1e-5)
+    if fmt == "glb":
+        # Y-up in the file: the figure's height is along +Y there.
+        assert np.ptp(loaded.vertices[:, 1]) > 1.5 and np.ptp(loaded.vertices[:, 2]) < 1.0
+
+
+def test_export_is_atomic_on_failure(tmp_path, monkeypatch):
+    mesh = trimesh.creation.box()
+    target = tmp_path / "keep.obj"
+    target.write_text("old")
+
+    def boom(*args, **kwargs):
+        raise OSError("disk full")
+
+    monkeypatch.setattr("figures.export.os.replace", boom)
+    with pytest.raises(OSError):
+        export_mesh(mesh, target)
+    assert target.read_text() == "old"  # the old file is untouched
+    assert [p.name for p in tmp_path.iterdir()] == ["keep.obj"]  # and no temporary remains
+
+
+def test_export_bad_format(tmp_path):
+    with pytest.raises(UnknownNameError, match="glb"):
+        export_mesh(trimesh.creation.box(), tmp_path / "a.stl")

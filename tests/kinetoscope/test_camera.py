@@ -1,0 +1,51 @@
+"""Camera paths: the follow camera's spring-damper against an ODE oracle; orbit geometry."""
+
+import numpy as np
+from hypothesis import given, strategies as st
+from scipy.integrate import solve_ivp
+
+from kinetoscope import camera
+
+
+@given(st.floats(2.0, 60.0), st.floats(0.3, 2.0), st.integers(0, 2**31 - 1))
+def test_spring_damper_matches_the_ode_with_held_input(k, zeta, seed):
+    rng = np.random.default_rng(seed)
+    dt, n = 1 / 24, 30
+    goal = np.cumsum(rng.normal(size=(n, 1)), axis=0)
+    out = camera.spring_damper(goal, dt, k, zeta)
+    # oracle: integrate x'' = k (g - x) - 2 zeta sqrt(k) x' with g held over each frame
+    state = np.array([goal[0, 0], 0.0])
+    ref = [state[0]]
+    for i in range(n - 1):
+        g = goal[i, 0]
+        sol = solve_ivp(lambda t, y: [y[1], k * (g - y[0]) - 2 * zeta * np.sqrt(k) * y[1]],
+                        (0, dt), state, rtol=1e-10, atol=1e-12)
+        state = sol.y[:, -1]
+        ref.append(state[0])
+    np.testing.assert_allclose(out[:, 0], ref, atol=1e-6)
+
+
+def test_critically_damped_follow_does_not_overshoot_and_settles():
+    goal = np.zeros((200, 3))
+    goal[20:] = [1.0, -2.0, 0.5]
+    out = camera.spring_damper(goal, 1 / 30, 25.0, 1.0)
+    assert np.all(out[:, 0] <= 1.0 + 1e-9) and np.all(out[:, 1] >= -2.0 - 1e-9)
+    np.testing.assert_allclose(out[-1], goal[-1], atol=1e-4)
+    assert np.all(out[:20] == 0.0)
+
+
+def test_orbit_keeps_radius_and_height():
+    t = np.arange(100) * 0.1
+    path = camera.orbit(t, [0.5, 0.2, 1.0], radius=3.0, height=1.6, period=5.0)
+    d = path.position[:, :2] - [0.5, 0.2]
+    np.testing.assert_allclose(np.linalg.norm(d, axis=1), 3.0)
+    np.testing.assert_allclose(path.position[:, 2], 1.6)
+    np.testing.assert_allclose(path.position[0], path.position[50], atol=1e-9)  # one period
+
+
+def test_frame_points_fits_the_box():
+    pts = np.random.default_rng(0).uniform(-1, 1, (100, 3))
+    pos, focal = camera.frame_points(pts, fov=30, direction=(1, 0, 0))
+    dist = np.linalg.norm(pos - focal)
+    radius = 0.5 * np.linalg.norm(pts.max(0) - pts.min(0))
+    assert dist * np.sin(np.radians(15)) >= radius
