@@ -3,12 +3,16 @@ loop on the same model, same inputs, same run; and the human's real-time factor.
 
 Three scenarios on the 59-DOF human (``figures.human.build()``), timestep 0.002 s:
 
-* passive: a 1 m drop (servos off), 4 s;
-* track-free: the demo wave clip, servo targets + inverse-dynamics feed-forward, free root;
+* passive: a 1 m drop (servos off), 6 s;
+* track-free: the 6 s demo wave clip, servo targets + inverse-dynamics feed-forward, free root;
 * track-assisted: the same with the root support spring (the bare loop computes the same spring).
 
 Each bare loop is checked to end in the same state as ours (same physics, so the same work).
-Timings are the best of ``REPEAT`` interleaved runs. The last stdout line is one JSON object.
+Ours steps open-loop runs through MuJoCo's C ``rollout`` in blocks (recording and checking each
+block); the assisted root needs feedback and is a Python loop around ``mj_step``.
+Timings are process CPU time; ``REPEAT`` alternating pairs; the overhead is the median of the
+per-pair ratios (robust to the load drifting on a shared machine), speeds are the best runs.
+The last stdout line is one JSON object.
 
 Run: ``python bench/dynamics.py``
 """
@@ -35,7 +39,9 @@ from dynamics.reference import sample_reference  # noqa: E402
 from dynamics.simulate import _root_mass_diag, lowest_point, run_steps  # noqa: E402
 from figures.human import build  # noqa: E402
 
-REPEAT = 5
+REPEAT = 15
+# CPU time of this process: the machine is shared, and wall time counts other people's work.
+clock = time.process_time
 
 
 def _initial_drop(fm):
@@ -76,21 +82,24 @@ def bare_loop(m, d, n, ctrl=None, qfrc=None, support=None, qref=None, rs=None):
 
 
 def time_pair(fm, q0, v0, ours, bare):
+    """Alternate ours / bare ``REPEAT`` times; the median of the per-pair time ratios is robust to
+    the load drifting on a shared machine. Returns (best ours, best bare, median ratio, end-state
+    difference)."""
     t_ours, t_bare = [], []
     end_ours = end_bare = None
-    for _ in range(REPEAT):
-        _set(fm, q0, v0)
-        t = time.perf_counter()
-        ours()
-        t_ours.append(time.perf_counter() - t)
-        end_ours = fm.data.qpos.copy()
-        _set(fm, q0, v0)
-        t = time.perf_counter()
-        bare()
-        t_bare.append(time.perf_counter() - t)
-        end_bare = fm.data.qpos.copy()
+    for r in range(REPEAT):
+        for which in ((0, 1) if r % 2 == 0 else (1, 0)):
+            _set(fm, q0, v0)
+            t = clock()
+            (ours if which == 0 else bare)()
+            (t_ours if which == 0 else t_bare).append(clock() - t)
+            if which == 0:
+                end_ours = fm.data.qpos.copy()
+            else:
+                end_bare = fm.data.qpos.copy()
     same = float(np.abs(end_ours - end_bare).max())
-    return min(t_ours), min(t_bare), same
+    ratio = float(np.median(np.array(t_ours) / np.array(t_bare)))
+    return min(t_ours), min(t_bare), ratio, same
 
 
 def main() -> dict:
@@ -103,24 +112,23 @@ def main() -> dict:
     rows = {}
 
     # passive drop
-    n = int(round(4.0 / h))
+    n = int(round(6.0 / h))
     q0, v0 = _initial_drop(fm)
     with actuation(m, False):
-        to, tb, same = time_pair(fm, q0, v0, lambda: run_steps(fm, n, mode="passive"),
-                                 lambda: bare_loop(m, d, n))
-    rows["passive"] = (n, to, tb, same)
+        rows["passive"] = (n, *time_pair(fm, q0, v0, lambda: run_steps(fm, n, mode="passive"),
+                                         lambda: bare_loop(m, d, n)))
 
     # tracking: inputs precomputed once, as track() does
-    t, poses = sample_reference(fm, wave_clip(fig, duration=4.0))
+    t, poses = sample_reference(fm, wave_clip(fig, duration=6.0))
     qref = fm.to_qpos(poses)
     n = len(t) - 1
     ctrl = qref[:n, fm._act_qadr]
     vref, _, ff, _ = inverse_from_qpos(fm, qref, actuators=True, ctrl=ctrl)
     qfrc = np.zeros((n, m.nv))
     qfrc[:, fm._act_dofadr] = ff[:, fm._act_dofadr]
-    to, tb, same = time_pair(fm, qref[0], vref[0], lambda: run_steps(fm, n, ctrl=ctrl, qfrc=qfrc, mode="track"),
-                             lambda: bare_loop(m, d, n, ctrl=ctrl, qfrc=qfrc))
-    rows["track_free"] = (n, to, tb, same)
+    rows["track_free"] = (n, *time_pair(fm, qref[0], vref[0],
+                                        lambda: run_steps(fm, n, ctrl=ctrl, qfrc=qfrc, mode="track"),
+                                        lambda: bare_loop(m, d, n, ctrl=ctrl, qfrc=qfrc)))
 
     rs = slice(fm._free_vadr, fm._free_vadr + 6)
     Mdiag = _root_mass_diag(fm)
@@ -132,22 +140,21 @@ def main() -> dict:
         _, _, ffa, _ = inverse_from_qpos(fm, qref, actuators=True, ctrl=ctrl)
         qfrca = qfrc.copy()
         qfrca[:, rs] = ffa[:, rs]
-        to, tb, same = time_pair(
+        rows["track_assisted"] = (n, *time_pair(
             fm, qref[0], vref[0],
             lambda: run_steps(fm, n, ctrl=ctrl, qfrc=qfrca, support=(qref, kp_s, kv_s), mode="track"),
-            lambda: bare_loop(m, d, n, ctrl=ctrl, qfrc=qfrca, support=kp_s, qref=qref, rs=rs))
+            lambda: bare_loop(m, d, n, ctrl=ctrl, qfrc=qfrca, support=kp_s, qref=qref, rs=rs)))
     finally:
         m.dof_damping[:] = old
-    rows["track_assisted"] = (n, to, tb, same)
 
     print(f"{'scenario':16s} {'steps':>6s} {'ours s':>8s} {'bare s':>8s} {'ours st/s':>10s} {'bare st/s':>10s} "
           f"{'overhead':>9s} {'RTF ours':>9s} {'same end':>9s}")
-    for name, (n, to, tb, same) in rows.items():
+    for name, (n, to, tb, ratio, same) in rows.items():
         out[name] = {"steps": n, "ours_s": to, "bare_s": tb, "ours_steps_per_s": n / to, "bare_steps_per_s": n / tb,
-                     "overhead": to / tb - 1.0, "ratio_ours_over_bare": to / tb,
+                     "overhead": ratio - 1.0, "ratio_ours_over_bare": ratio,
                      "real_time_factor_ours": n * h / to, "real_time_factor_bare": n * h / tb,
                      "max_end_state_difference": same}
-        print(f"{name:16s} {n:6d} {to:8.3f} {tb:8.3f} {n / to:10.0f} {n / tb:10.0f} {100 * (to / tb - 1):8.1f}% "
+        print(f"{name:16s} {n:6d} {to:8.3f} {tb:8.3f} {n / to:10.0f} {n / tb:10.0f} {100 * (ratio - 1):8.1f}% "
               f"{n * h / to:9.1f} {same:9.1e}")
     worst = max(rows, key=lambda k: out[k]["overhead"])
     summary = {

@@ -22,13 +22,19 @@ from scipy.spatial.transform import Rotation, Slerp
 from kinematics.rotations import from_scipy, quat_angle, slerp
 
 
-def best_of(fn, repeat):
-    times, out = [], None
+def best_of_interleaved(fns, repeat):
+    """Best time of each function, running them in turn in every repeat.
+
+    Interleaving keeps a change in machine load (2 shared cores) from favouring one side.
+    """
+    best = [np.inf] * len(fns)
+    outs = [None] * len(fns)
     for _ in range(repeat):
-        t0 = time.perf_counter()
-        out = fn()
-        times.append(time.perf_counter() - t0)
-    return min(times), out
+        for i, fn in enumerate(fns):
+            t0 = time.perf_counter()
+            outs[i] = fn()
+            best[i] = min(best[i], time.perf_counter() - t0)
+    return best, outs
 
 
 def main(argv=None):
@@ -47,14 +53,15 @@ def main(argv=None):
     query = key_times[:-1] + u
     keys_scipy = Rotation.from_quat(keys[:, [1, 2, 3, 0]])  # conversion not timed for either side
 
-    t_ours, ours = best_of(lambda: slerp(keys[:-1], keys[1:], u), args.repeat)
-
-    def scipy_build_eval():
-        return Slerp(key_times, keys_scipy)(query)
-
-    t_scipy, ref = best_of(scipy_build_eval, args.repeat)
     interp = Slerp(key_times, keys_scipy)
-    t_scipy_eval, _ = best_of(lambda: interp(query), args.repeat)
+    (t_ours, t_scipy, t_scipy_eval), (ours, ref, _) = best_of_interleaved(
+        [
+            lambda: slerp(keys[:-1], keys[1:], u),
+            lambda: Slerp(key_times, keys_scipy)(query),  # build + evaluate
+            lambda: interp(query),  # evaluate only
+        ],
+        args.repeat,
+    )
 
     err = float(np.max(quat_angle(ours, from_scipy(ref))))
     print(f"slerps: {n:,}  (best of {args.repeat})")

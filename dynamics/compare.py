@@ -29,7 +29,7 @@ import numpy as np
 
 from kinematics.errors import ShapeError
 
-from .ground import lowest_points
+from .ground import com_positions, lowest_points
 
 __all__ = ["Comparison", "compare", "com_positions", "support_margin"]
 
@@ -39,19 +39,6 @@ _DIRS = np.stack([np.cos(np.linspace(0, 2 * np.pi, 72, endpoint=False)),
 _SPH = np.array([[x, y, z] for x in (-1, 0, 1) for y in (-1, 0, 1) for z in (-1, 0, 1) if (x, y, z) != (0, 0, 0)],
                 dtype=float)
 _SPH /= np.linalg.norm(_SPH, axis=1, keepdims=True)
-
-
-def com_positions(figure, poses) -> np.ndarray:
-    """Whole-body centre of mass per frame from the segments' masses, ``(F, 3)``, m."""
-    sk = figure.skeleton
-    T = sk.fk(np.atleast_2d(poses))
-    segs = list(figure.segments.values())
-    ji = np.array([sk.joint_index(s.joint) for s in segs])
-    m = np.array([float(s.mass) for s in segs])
-    c = np.array([np.asarray(s.com, dtype=float) for s in segs])
-    Ts = T[:, ji]
-    w = np.einsum("fsij,sj->fsi", Ts[..., :3, :3], c) + Ts[..., :3, 3]
-    return np.einsum("s,fsi->fi", m, w) / m.sum()
 
 
 def _foot_joints(figure) -> dict[str, list[str]]:

@@ -1,14 +1,15 @@
-"""The demo motion the tests and benchmarks track: a wave with the right arm and a reach forward
-with the left, feet planted, built from keyframes (``kinematics.curves`` / ``kinematics.clip``)."""
+"""The demo motion the tests and benchmarks track: from a relaxed stand, wave with the right hand,
+reach forward, and stand again, keyed from the pose library (``figure.pose``) and in-betweened by
+``kinematics.curves`` (auto-clamped Bezier) in a ``kinematics.clip.Clip``; feet planted."""
 
 from __future__ import annotations
 
 import numpy as np
 
 from kinematics.clip import Clip
-from kinematics.curves import Channel, Key
+from kinematics.curves import Channel
 
-from .ground import floor_lift
+from .ground import lowest_points
 
 __all__ = ["wave_clip", "SINK"]
 
@@ -16,49 +17,45 @@ __all__ = ["wave_clip", "SINK"]
 SINK = 0.001
 
 
-def wave_clip(figure, duration: float = 3.0, waves: int = 3, grounded: bool = True) -> Clip:
+def wave_clip(figure, duration: float = 3.0, waves: int = 2, grounded: bool = True) -> Clip:
     """A few-second wave-and-reach clip on ``figure.skeleton``.
+
+    Keys: ``relaxed_stand`` at 0, ``wave`` at 0.2 T, ``waves`` side-to-side swings of the
+    forearm (shoulder twist 25 degrees inward from the wave pose and back) until 0.55 T,
+    ``reach_forward`` at 0.75 T, ``relaxed_stand`` at T. Keys are clamped to the joint limits.
 
     Parameters
     ----------
     figure : Figure
+        Provides the pose library (``figure.pose(name)``) and the skeleton.
     duration : float
-        Seconds (>= 1.5): 0.2 of it raising the arm, the waves, 0.2 lowering it.
+        Seconds, T.
     waves : int
-        Side-to-side waves of the right forearm.
+        Side-to-side swings.
     grounded : bool
-        Set ``pelvis.tz`` so that the lowest volume sits ``SINK`` (1 mm) into the floor at the
-        default pose: MuJoCo's soft contacts are then firmly active. Exactly touching (0 mm) puts
-        every contact on its activation boundary, where round-off decides whether it exists and
-        open-loop replay becomes chaotic. Otherwise the default pose as built.
+        Set ``pelvis.tz`` at every key so that the lowest volume sits ``SINK`` (1 mm) into the
+        floor: MuJoCo's soft contacts are then firmly active. Exactly touching (0 mm) puts every
+        contact on its activation boundary, where round-off decides whether it exists and an
+        open-loop replay becomes chaotic. Otherwise the library poses as they are.
 
     Returns
     -------
     Clip
-        Smooth (Catmull-Rom) channels on the arms and the upper spine; the pelvis and the legs
-        stay at their defaults.
     """
     T = float(duration)
-    up, down = 0.25 * T, 0.75 * T
-    rad = np.radians
-
-    def ch(pairs):
-        return Channel([Key(t, rad(v), "catmull_rom") for t, v in pairs])
-
-    wave_t = np.linspace(up, down, 2 * waves + 1)
-    wave_v = [(-1) ** i * 20.0 for i in range(len(wave_t))]
-    channels = {
-        "right_shoulder.pivot": ch([(0, 0), (up, 100), (down, 100), (T, 0)]),
-        "right_shoulder.flexion": ch([(0, 0), (up, 20), (down, 20), (T, 0)]),
-        "right_elbow.flexion": ch([(0, 0), (up, 80), (down, 80), (T, 0)]),
-        "right_shoulder.twist": ch([(0, 0)] + [(t, v) for t, v in zip(wave_t, wave_v)] + [(T, 0)]),
-        "left_shoulder.flexion": ch([(0, 0), (0.5 * T, 70), (T, 0)]),
-        "left_elbow.flexion": ch([(0, 0), (0.5 * T, 20), (T, 0)]),
-        "vertebra_4.flexion": ch([(0, 0), (0.5 * T, 6), (T, 0)]),
-        "neck.twist": ch([(0, 0), (up, 15), (down, 15), (T, 0)]),
-    }
-    if grounded:
-        sk = figure.skeleton
-        tz = float(sk.defaults[sk.dof_index("pelvis.tz")]) + floor_lift(figure, sk.defaults) - SINK
-        channels["pelvis.tz"] = Channel([Key(0.0, tz), Key(T, tz)])
-    return Clip(figure.skeleton, channels, duration=T, name="wave")
+    sk = figure.skeleton
+    stand, wave, reach = (figure.pose(n) for n in ("relaxed_stand", "wave", "reach_forward"))
+    twist = sk.dof_index("right_shoulder.twist")
+    swing_t = np.linspace(0.2 * T, 0.55 * T, 2 * waves + 1)
+    swings = np.tile(wave, (len(swing_t), 1))
+    # swing the forearm inward and back (shoulder twist; the wave pose sits near its -90 limit)
+    swings[:, twist] += np.radians(25.0) * (np.arange(len(swing_t)) % 2)
+    times = np.concatenate([[0.0], swing_t, [0.75 * T, T]])
+    poses, _ = sk.clamp(np.vstack([stand, swings, reach, stand]))
+    if grounded:  # pelvis.tz moves every volume straight up or down: one shift per key
+        poses[:, sk.dof_index("pelvis.tz")] -= lowest_points(figure, poses).min(axis=1) + SINK
+    # Blender's auto-clamped Bezier handles: smooth, and no overshoot past a key at an extreme
+    # (Catmull-Rom would carry a knee or elbow key at 0 a little past its limit)
+    channels = {name: Channel.from_arrays(times, poses[:, i], interpolation="bezier", handle_type="auto_clamped")
+                for i, name in enumerate(sk.dofs)}
+    return Clip(sk, channels, duration=T, name="wave_reach")

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["lowest_points", "floor_lift"]
+__all__ = ["lowest_points", "floor_lift", "com_positions"]
 
 
 def lowest_points(figure, poses) -> np.ndarray:
@@ -54,3 +54,27 @@ def floor_lift(figure, poses) -> float:
     poses : array_like, shape (F, D) or (D,)
     """
     return float(max(0.0, -np.min(lowest_points(figure, poses))))
+
+
+def com_positions(figure, poses) -> np.ndarray:
+    """Whole-body centre of mass per frame from the segments' masses and COMs.
+
+    Parameters
+    ----------
+    figure : Figure
+    poses : array_like, shape (F, D) or (D,)
+
+    Returns
+    -------
+    ndarray, shape (F, 3)
+        Metres, world frame.
+    """
+    sk = figure.skeleton
+    T = sk.fk(np.atleast_2d(np.asarray(poses, dtype=float)))
+    segs = list(figure.segments.values())
+    ji = np.array([sk.joint_index(s.joint) for s in segs])
+    m = np.array([float(s.mass) for s in segs])
+    c = np.array([np.asarray(s.com, dtype=float) for s in segs])
+    Ts = T[:, ji]
+    w = np.einsum("fsij,sj->fsi", Ts[..., :3, :3], c) + Ts[..., :3, 3]
+    return np.einsum("s,fsi->fi", m, w) / m.sum()

@@ -11,17 +11,23 @@ roll``) becomes one free joint: position = ``offset + R_rest @ (tx, ty, tz)``, o
 Geoms come from the figure's volume segments (capsule / sphere / ellipsoid), masses, centres of
 mass and inertias from its anthropometry (``<inertial fullinertia>``; geoms carry no mass). A
 floor plane at z = 0; contacts excluded between adjacent bodies (parent / child and siblings) and
-between any two bodies whose geoms already touch at the default pose (overlapping volumes at the
-shoulders or spine would otherwise push the figure apart). One ``<position>`` actuator per
+between any two bodies whose geoms already touch at the default pose or in ``exclude_poses``
+(default for a figure: its ``relaxed_stand`` library pose, where the forearms rest on the
+thighs). Overlapping volumes at the shoulders or spine, or a forearm resting 3 mm into a thigh,
+would otherwise push the figure apart with large contact forces. One ``<position>`` actuator per
 non-root DOF.
 
 Servo gains (documented choice). For every actuated DOF ``j`` the *effective inertia* is
 ``I_j = 1 / (M^-1)_jj`` at the default pose: the inertia the joint feels when everything else,
 the free root included, is free to move (smaller than the diagonal ``M_jj``, so conservative).
 With a servo frequency ``f`` (Hz, ``omega = 2 pi f``) and damping ratio ``zeta``:
-``kp_j = I_j omega**2``, ``kv_j = 2 zeta I_j omega``. Passive joint damping is
-``d_j = 2 zeta_passive I_j omega`` and every DOF gets an armature ``a`` (kg m^2) which also
-stabilises the lightest joints (wrist, toe).
+``kp_j = I_j omega**2``, ``kv_j = 2 zeta I_j omega`` (defaults ``f = 6 Hz``, ``zeta = 1``).
+Passive joint damping is ``d_j = 2 zeta_passive I_j omega`` and every DOF gets an armature ``a``
+(kg m^2). The defaults ``zeta_passive = 2`` and ``a = 0.01`` are deliberate: the five vertebrae,
+neck and head form a stack of short inverted pendulums whose fastest unstable mode, without
+servos, grows at 30 /s with ``zeta_passive = 0.1, a = 0.001`` (linearised with
+``mjd_transitionFD``) and at 8 /s with the defaults; that is what lets an open-loop replay of
+inverse-dynamics torques stay within 1e-9 rad for 2 s, and a ragdoll settle.
 
 Stability (MuJoCo 4 ``implicitfast``: damping is implicit, stiffness explicit). A joint is
 stable while ``sqrt(kp/I) < (2 zeta + 2 sqrt(zeta**2 + 1)) / h``; :meth:`FigureModel.check_gains`
@@ -31,6 +37,7 @@ either raises :class:`~kinematics.errors.SimulationError` naming the joint or lo
 
 from __future__ import annotations
 
+import dataclasses
 from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
@@ -40,7 +47,8 @@ import mujoco
 import numpy as np
 from scipy.spatial.transform import Rotation
 
-from kinematics.errors import LimitError, ShapeError, SimulationError, SkeletonError, unknown_name
+from kinematics.errors import (KinetoscopeError, LimitError, ShapeError, SimulationError, SkeletonError,
+                               unknown_name)
 
 __all__ = ["FigureModel", "build_model", "Gains", "StabilityReport", "stability_bound"]
 
@@ -166,7 +174,7 @@ class FigureModel:
                  servo_damping_ratio: float = 1.0, passive_damping_ratio: float = 2.0,
                  armature: float = 1e-2, gains: Mapping[str, tuple[float, float]] | None = None,
                  floor: bool = True, self_collision: bool = True, friction: float = 1.0,
-                 free_root: bool | None = None, gravity=(0.0, 0.0, -9.81)):
+                 free_root: bool | None = None, gravity=(0.0, 0.0, -9.81), exclude_poses=None):
         if not np.isfinite(timestep) or timestep <= 0:
             raise LimitError(f"timestep: {timestep!r} s is not a positive finite number of seconds")
         for name, v in (("servo_frequency", servo_frequency), ("servo_damping_ratio", servo_damping_ratio),
@@ -195,9 +203,12 @@ class FigureModel:
         model0 = mujoco.MjModel.from_xml_string(self._mjcf())
         data0 = mujoco.MjData(model0)
         self._index(model0)
+        for pose in self._exclusion_poses(exclude_poses):
+            data0.qpos[:] = self.to_qpos(pose)
+            mujoco.mj_forward(model0, data0)
+            self._excludes += self._touching_pairs(model0, data0)
         data0.qpos[:] = self.to_qpos(self._defaults())
         mujoco.mj_forward(model0, data0)
-        self._excludes += self._touching_pairs(model0, data0)
         inertia = self._effective_inertia(model0, data0)
         omega = 2.0 * np.pi * self.servo_frequency
         kp = inertia * omega ** 2
@@ -230,7 +241,6 @@ class FigureModel:
         self.root_name = root.name
         kinds = [d.kind for d in root.dofs]
         axes = [np.asarray(d.axis, dtype=float) for d in root.dofs]
-        n_t = sum(k == "translation" for k in kinds)
         ok = (len(kinds) == 6 and kinds == ["translation"] * 3 + ["rotation"] * 3
               and abs(np.linalg.det(np.array(axes[:3]))) > 1e-9)
         seq = ""
@@ -254,7 +264,6 @@ class FigureModel:
         self._root_offset = np.asarray(root.offset, dtype=float)
         self._root_rest = np.asarray(getattr(root, "rest_rotation", (1, 0, 0, 0)), dtype=float)
         self._root_dofs = np.array([self.dofs.index(f"{root.name}.{d.name}") for d in root.dofs], dtype=int)
-        _ = n_t
 
     def _layout(self):
         """qpos / qvel addresses in the order the MJCF lists bodies (depth first) and joints."""
@@ -327,6 +336,23 @@ class FigureModel:
                     pairs.add(tuple(sorted((a, b))))
         return sorted(pairs)
 
+    def _exclusion_poses(self, exclude_poses) -> list[np.ndarray]:
+        """The default pose, plus ``exclude_poses`` or (for a figure) its relaxed stand."""
+        out = [self._defaults()]
+        if exclude_poses is None:
+            if self.figure is not None and hasattr(self.figure, "pose"):
+                try:
+                    out.append(np.asarray(self.figure.pose("relaxed_stand"), dtype=float))
+                except KinetoscopeError:  # no pose library: the default pose alone
+                    pass
+        else:
+            for k, p in enumerate(exclude_poses):
+                p = np.asarray(p, dtype=float)
+                if p.shape != (len(self.dofs),) or not np.all(np.isfinite(p)):
+                    raise ShapeError(f"exclude_poses[{k}]: shape {p.shape} is not a finite ({len(self.dofs)},) pose")
+                out.append(p)
+        return out
+
     def _touching_pairs(self, model, data) -> list[tuple[str, str]]:
         have = set(self._excludes)
         out = set()
@@ -339,6 +365,7 @@ class FigureModel:
             pair = tuple(sorted((b1, b2)))
             if pair not in have:
                 out.add(pair)
+                have.add(pair)
         return sorted(out)
 
     def _effective_inertia(self, model, data) -> np.ndarray:
@@ -353,7 +380,7 @@ class FigureModel:
         lines = ['<mujoco model="kinetoscope_figure">',
                  '  <compiler angle="radian" inertiafromgeom="false" autolimits="true" alignfree="false"/>',
                  f'  <option timestep="{_f(self.timestep)}" integrator="implicitfast" gravity="{_f(self.gravity)}">',
-                 '    <flag invdiscrete="enable" energy="enable"/>',
+                 '    <flag invdiscrete="enable"/>',
                  '  </option>',
                  '  <size memory="20M"/>',
                  '  <visual><global offwidth="640" offheight="480"/></visual>',
@@ -457,7 +484,8 @@ class FigureModel:
         inertia = np.zeros((3, 3))
         for m, c, s in zip(masses, coms, segs):  # parallel-axis theorem, few segments per body
             r = c - com
-            inertia += 0.5 * (np.asarray(s.inertia) + np.asarray(s.inertia).T) + m * (r @ r * np.eye(3) - np.outer(r, r))
+            own = np.asarray(s.inertia, dtype=float)
+            inertia += 0.5 * (own + own.T) + m * (r @ r * np.eye(3) - np.outer(r, r))
         return mass, com, inertia
 
     def _actuated_names(self) -> tuple:
@@ -676,10 +704,19 @@ class FigureModel:
         """Write servo gains into the compiled model (``(A,)`` arrays, N m/rad and N m s/rad)."""
         kp = np.asarray(kp, dtype=float)
         kv = np.asarray(kv, dtype=float)
+        A = len(self.actuated_dofs)
+        if kp.shape != (A,) or kv.shape != (A,):
+            raise ShapeError(f"set_gains: kp {kp.shape} and kv {kv.shape} must both be ({A},) over actuated_dofs")
+        for name, g in (("kp", kp), ("kv", kv)):
+            bad = np.flatnonzero(~np.isfinite(g) | (g < 0))
+            if len(bad):
+                raise LimitError(f"set_gains: {name} for {self.actuated_dofs[bad[0]]!r} is {g[bad[0]]!r}; "
+                                 "gains must be finite and >= 0")
         self.model.actuator_gainprm[:, 0] = kp
         self.model.actuator_biasprm[:, 1] = -kp
         self.model.actuator_biasprm[:, 2] = -kv
         self._gain_values = (kp.copy(), kv.copy(), self._gain_values[2])
+        self.gains = dataclasses.replace(self.gains, kp=kp.copy(), kv=kv.copy())
 
     def xml(self, path: str | Path | None = None) -> str:
         """The model as MJCF text; written to ``path`` (atomically) when given."""
@@ -717,6 +754,7 @@ class FigureModel:
 
 
 def check_finite_vec(v, field: str) -> np.ndarray:
+    """``v`` as a finite float 3-vector, or :class:`ShapeError` naming ``field``."""
     a = np.asarray(v, dtype=float)
     if a.shape != (3,) or not np.all(np.isfinite(a)):
         raise ShapeError(f"{field}: {v!r} is not a finite 3-vector")
@@ -735,7 +773,8 @@ def build_model(figure, **options) -> FigureModel:
         Passed to :class:`FigureModel`: ``timestep`` (s, 0.002), ``servo_frequency`` (Hz, 6),
         ``servo_damping_ratio`` (1), ``passive_damping_ratio`` (2), ``armature`` (kg m^2, 0.01),
         ``gains`` ({dof: (kp, kv)} overrides), ``floor`` (True), ``self_collision`` (True),
-        ``friction`` (1), ``free_root`` (auto), ``gravity`` (m/s^2).
+        ``friction`` (1), ``free_root`` (auto), ``gravity`` (m/s^2), ``exclude_poses`` (poses
+        whose touching body pairs get no contact; default the figure's ``relaxed_stand``).
 
     Returns
     -------

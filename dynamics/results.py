@@ -31,9 +31,10 @@ class SimulationResult:
         Net floor force on each body in ``contact_bodies`` (world frame, N); zero off the floor.
     in_contact : ndarray, shape (N, B) bool
     energy : ndarray, shape (N, 2)
-        Potential and kinetic energy, J.
+        Potential and kinetic energy, J (a property: ``mj_energyPos`` / ``mj_energyVel`` per
+        row, computed on first use so the simulation loop stays lean).
     com : ndarray, shape (N, 3)
-        Whole-body centre of mass, m.
+        Whole-body centre of mass, m (a property, computed on first use).
     contact_bodies : tuple of str
     root_wrench : ndarray or None, shape (N, 6)
         Assisted root only: support force (world, N) and torque (world, N m, about the pelvis).
@@ -54,13 +55,54 @@ class SimulationResult:
     applied: np.ndarray
     contact_force: np.ndarray
     in_contact: np.ndarray
-    energy: np.ndarray
-    com: np.ndarray
     contact_bodies: tuple
     root_wrench: np.ndarray | None = None
     fell_at: float | None = None
     warnings: list = field(default_factory=list)
     reference_poses: np.ndarray | None = None
+    _com: np.ndarray | None = field(default=None, repr=False)
+    _energy: np.ndarray | None = field(default=None, repr=False)
+
+    @property
+    def energy(self) -> np.ndarray:
+        """Potential and kinetic energy per row, ``(N, 2)``, J (computed on first use)."""
+        if self._energy is None:
+            import mujoco
+            m = self.fm.model
+            d = mujoco.MjData(m)
+            out = np.empty((len(self.qpos), 2))
+            for k in range(len(self.qpos)):  # MuJoCo's energies are one state at a time (~7 us)
+                d.qpos[:] = self.qpos[k]
+                d.qvel[:] = self.qvel[k]
+                mujoco.mj_kinematics(m, d)
+                mujoco.mj_comPos(m, d)
+                mujoco.mj_makeM(m, d)
+                mujoco.mj_energyPos(m, d)
+                mujoco.mj_energyVel(m, d)
+                out[k] = d.energy
+            self._energy = out
+        return self._energy
+
+    @property
+    def com(self) -> np.ndarray:
+        """Whole-body centre of mass per row, ``(N, 3)``, m (computed on first use)."""
+        if self._com is None:
+            fig = getattr(self.fm, "figure", None)
+            if fig is not None and fig.segments:
+                from .ground import com_positions  # our batched FK: all rows at once
+                self._com = com_positions(fig, self.poses)
+            else:  # a bare skeleton: MuJoCo's placeholder masses, one row at a time
+                import mujoco
+                m = self.fm.model
+                d = mujoco.MjData(m)
+                out = np.empty((len(self.qpos), 3))
+                for k, q in enumerate(self.qpos):
+                    d.qpos[:] = q
+                    mujoco.mj_kinematics(m, d)
+                    mujoco.mj_comPos(m, d)
+                    out[k] = d.subtree_com[0]
+                self._com = out
+        return self._com
 
     @property
     def poses(self) -> np.ndarray:

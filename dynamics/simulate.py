@@ -14,7 +14,9 @@ deviations. The root is either
   joint's coordinates pulling the pelvis toward the reference pelvis pose (stiffness
   ``M_ii omega^2``, damping ``2 M_ii omega`` with ``M_ii`` the root rows of the mass matrix at the
   default pose, ``omega = 2 pi servo_frequency``), plus (with feed-forward) the root residual
-  wrench from inverse dynamics. The support's wrench is recorded every step
+  wrench from inverse dynamics. The damper is set as MuJoCo joint damping on the free joint for
+  the run (integrated implicitly, so stable whatever the pelvis' own inertia) with ``kv v_ref``
+  fed forward; the spring is applied explicitly each step. The support's wrench is recorded every step
   (:attr:`SimulationResult.root_wrench`, world force and torque): it is the external help the
   motion needed.
 
@@ -24,6 +26,12 @@ Stability: before any run every servo is checked against the explicit-stiffness 
 that joint's ``kp``. During the run, every ``CHECK_EVERY`` steps the recorded states are checked
 for NaN / Inf, velocities above ``MAX_SPEED`` and MuJoCo warnings (bad qacc makes MuJoCo reset
 its state); any of them stops the run with a ``SimulationError`` naming the simulated time.
+
+The loop. Runs whose inputs are known in advance (passive, tracking with a free root, replay)
+are stepped by MuJoCo's C ``rollout`` a block of ``CHECK_EVERY`` steps at a time, recording the
+state and sensors with no Python per step; the assisted root needs state feedback every step
+and runs a lean Python loop around ``mj_step``. Both give the same physics as a hand-written
+``mj_step`` loop, bit for bit.
 """
 
 from __future__ import annotations
@@ -33,6 +41,7 @@ from dataclasses import dataclass
 
 import mujoco
 import numpy as np
+from mujoco import rollout
 
 from kinematics.errors import LimitError, ShapeError, SimulationError, unknown_name
 
@@ -80,7 +89,8 @@ def _push_events(fm, pushes: Sequence[Push], n_steps: int, h: float):
     for i, p in enumerate(pushes):
         if p.body not in fm.body_ids:
             raise unknown_name("body", p.body, fm.body_ids, f"pushes[{i}].body")
-        w = np.concatenate([np.asarray(p.force, dtype=float).reshape(-1), np.asarray(p.torque, dtype=float).reshape(-1)])
+        w = np.concatenate([np.asarray(p.force, dtype=float).reshape(-1),
+                            np.asarray(p.torque, dtype=float).reshape(-1)])
         if w.shape != (6,) or not np.all(np.isfinite(w)):
             raise ShapeError(f"pushes[{i}]: force and torque must be finite 3-vectors, got {p.force!r}, {p.torque!r}")
         if not (np.isfinite(p.time) and p.time >= 0 and np.isfinite(p.duration) and p.duration > 0):
@@ -152,56 +162,110 @@ def run_steps(fm, n_steps: int, *, ctrl=None, qfrc=None, pushes: Sequence[Push] 
     if n < 1:
         raise LimitError(f"n_steps: {n_steps!r} must be at least 1 (check the duration and timestep)")
     nq, nv, nu, ns = m.nq, m.nv, m.nu, m.nsensordata
-    Q = np.empty((n + 1, nq)); V = np.empty((n + 1, nv)); T = np.empty(n + 1)
-    AF = np.zeros((n + 1, nu)); S = np.zeros((n + 1, ns)); E = np.zeros((n + 1, 2)); C = np.zeros((n + 1, 3))
+    h = m.opt.timestep
+    actuated = nu > 0 and not (m.opt.disableflags & mujoco.mjtDisableBit.mjDSBL_ACTUATION)
+    Q = np.empty((n + 1, nq)); V = np.empty((n + 1, nv)); S = np.zeros((n + 1, ns))
     APP = np.zeros((n + 1, nv))
-    W = np.zeros((n + 1, 6)) if support is not None else None
     if qfrc is not None:
         APP[:n] = qfrc
-    Q[0] = d.qpos; V[0] = d.qvel; T[0] = d.time
-    events = _push_events(fm, pushes, n, m.opt.timestep)
-    stops = sorted(set(range(0, n, CHECK_EVERY)) | set(k for k in events if k < n) | {n})
+    CTRL = np.empty((n + 1, nu))
+    CTRL[:] = d.ctrl if ctrl is None else np.vstack([ctrl, ctrl[-1:]])
+    Q[0] = d.qpos; V[0] = d.qvel
+    t0 = float(d.time)
+    events = _push_events(fm, pushes, n, h)
+    stops = sorted(set(range(0, n, CHECK_EVERY)) | {n})
     base = _warning_counts(d)
-    step = mujoco.mj_step
-    qpos, qvel, d_ctrl, d_qfrc = d.qpos, d.qvel, d.ctrl, d.qfrc_applied
-    d_af, d_sens, d_energy, d_com = d.actuator_force, d.sensordata, d.energy, d.subtree_com
-    d_qfrc[:] = 0.0
+    d.qfrc_applied[:] = 0.0
     d.xfrc_applied[:] = 0.0
+    if support is None:
+        _loop_rollout(fm, n, CTRL, APP, events, stops, Q, V, S, t0, base, ctrl is not None, qfrc is not None)
+    else:
+        _loop_python(fm, n, CTRL, APP, events, stops, Q, V, S, t0, base, support)
+    d.qfrc_applied[:] = 0.0
+    d.xfrc_applied[:] = 0.0
+    d.ctrl[:] = CTRL[n]
+    mujoco.mj_forward(m, d)
+    S[n] = d.sensordata
+    AF = np.zeros((n + 1, nu))
+    if actuated:  # position servos: force = kp ctrl - kp q - kv qdot, evaluated before each step
+        qa, va = fm._act_qadr, fm._act_dofadr
+        AF[:] = (m.actuator_gainprm[:, 0] * CTRL + m.actuator_biasprm[:, 1] * Q[:, qa]
+                 + m.actuator_biasprm[:, 2] * V[:, va])
+    nb = len(fm.contact_bodies)
+    sens = S[:, :4 * nb].reshape(n + 1, nb, 4)
+    W = None
     if support is not None:
-        qref, skp, skv = support
-        va = fm._free_vadr
-        err = np.zeros(nv)
-        rs = slice(va, va + 6)
+        # applied part + the implicit damper's force; the last row has no step; world coordinates
+        rs = slice(fm._free_vadr, fm._free_vadr + 6)
+        gen = APP[:n, rs] - support[2] * V[:n, rs]
+        W = np.concatenate([root_wrench_world(fm, Q[:n], _as_qfrc(fm, gen)), np.zeros((1, 6))])
+    return SimulationResult(mode=mode, fm=fm, times=t0 + h * np.arange(n + 1), qpos=Q, qvel=V,
+                            actuator_force=AF, applied=APP, contact_force=-sens[..., 1:],
+                            in_contact=sens[..., 0] > 0, contact_bodies=fm.contact_bodies,
+                            root_wrench=W)
+
+
+_STATE = int(mujoco.mjtState.mjSTATE_FULLPHYSICS)
+_CONTROL = int(mujoco.mjtState.mjSTATE_CTRL | mujoco.mjtState.mjSTATE_QFRC_APPLIED
+               | mujoco.mjtState.mjSTATE_XFRC_APPLIED)
+
+
+def _loop_rollout(fm, n, CTRL, APP, events, stops, Q, V, S, t0, base, has_ctrl=True,
+                  has_qfrc=True) -> None:
+    """Open-loop inputs: MuJoCo's C rollout steps and records a block at a time (no Python per
+    step); the same physics, bit for bit, as calling ``mj_step`` in a loop. Only the inputs in
+    use are passed (servo targets, applied forces, pushes)."""
+    m, d = fm.model, fm.data
+    nu, nv, nq, nb = m.nu, m.nv, m.nq, m.nbody
+    parts, spec = [], 0
+    if has_ctrl and nu:
+        parts.append(CTRL[:n]); spec |= int(mujoco.mjtState.mjSTATE_CTRL)
+    if has_qfrc:
+        parts.append(APP[:n]); spec |= int(mujoco.mjtState.mjSTATE_QFRC_APPLIED)
+    if events:
+        xfrc = np.zeros((n, nb, 6))
+        active = np.zeros((nb, 6))
+        for k in sorted(events):  # pushes switch on / off at their steps
+            for bid, w in events[k]:
+                active[bid] += w
+            xfrc[k:] = active  # held until the next event overwrites the tail
+        parts.append(xfrc.reshape(n, 6 * nb)); spec |= int(mujoco.mjtState.mjSTATE_XFRC_APPLIED)
+    control = np.concatenate(parts, axis=1) if parts else None
+    if not has_ctrl and nu:
+        d.ctrl[:] = CTRL[0]  # rollout keeps data's ctrl when it is not part of the control
+    state0 = np.empty(mujoco.mj_stateSize(m, _STATE))
     for a, b in zip(stops[:-1], stops[1:]):
+        mujoco.mj_getState(m, d, state0, _STATE)
+        st, sens = rollout.rollout(m, d, state0, None if control is None else control[a:b],
+                                   control_spec=spec if control is not None else _CONTROL, nstep=b - a,
+                                   initial_warmstart=d.qacc_warmstart.copy())
+        st, sens = st[0], sens[0]
+        Q[a + 1:b + 1] = st[:, 1:1 + nq]
+        V[a + 1:b + 1] = st[:, 1 + nq:1 + nq + nv]
+        S[a:b] = sens
+        _check_block(fm, Q, V, t0, a, b, base, d, times=st[:, 0])
+
+
+def _loop_python(fm, n, CTRL, APP, events, stops, Q, V, S, t0, base, support) -> None:
+    """State feedback (the root support): set this step's inputs, step, copy the state out."""
+    m, d = fm.model, fm.data
+    qref, skp, _ = support
+    rs = slice(fm._free_vadr, fm._free_vadr + 6)
+    err = np.zeros(m.nv)
+    step, diff = mujoco.mj_step, mujoco.mj_differentiatePos
+    qpos, qvel, d_ctrl, d_qfrc, d_sens = d.qpos, d.qvel, d.ctrl, d.qfrc_applied, d.sensordata
+    bounds = sorted(set(stops) | {k for k in events if k < n})
+    for a, b in zip(bounds[:-1], bounds[1:]):
         for bid, w in events.get(a, ()):
             d.xfrc_applied[bid] += w
         for i in range(a, b):
-            if ctrl is not None:
-                d_ctrl[:] = ctrl[i]
-            if support is not None:
-                mujoco.mj_differentiatePos(m, err, 1.0, qpos, qref[i])
-                APP[i, rs] += skp * err[rs]
-                d_qfrc[:] = APP[i]
-            elif qfrc is not None:
-                d_qfrc[:] = qfrc[i]
+            d_ctrl[:] = CTRL[i]
+            diff(m, err, 1.0, qpos, qref[i])
+            APP[i, rs] += skp * err[rs]
+            d_qfrc[:] = APP[i]
             step(m, d)
-            Q[i + 1] = qpos; V[i + 1] = qvel; T[i + 1] = d.time
-            AF[i] = d_af; S[i] = d_sens; E[i] = d_energy; C[i] = d_com[0]
-        _check_block(fm, Q, V, T, a, b, base, d)
-    d_qfrc[:] = 0.0
-    d.xfrc_applied[:] = 0.0
-    mujoco.mj_forward(m, d)
-    AF[n] = d_af; S[n] = d_sens; E[n] = d_energy; C[n] = d_com[0]
-    nb = len(fm.contact_bodies)
-    sens = S[:, :4 * nb].reshape(n + 1, nb, 4)
-    if W is not None:
-        # applied part + the implicit damper's force; the last row has no step; world coordinates
-        rs = slice(fm._free_vadr, fm._free_vadr + 6)
-        gen = APP[:n, rs] - skv * V[:n, rs]
-        W = np.concatenate([root_wrench_world(fm, Q[:n], _as_qfrc(fm, gen)), np.zeros((1, 6))])
-    return SimulationResult(mode=mode, fm=fm, times=T, qpos=Q, qvel=V, actuator_force=AF, applied=APP,
-                            contact_force=-sens[..., 1:], in_contact=sens[..., 0] > 0, energy=E, com=C,
-                            contact_bodies=fm.contact_bodies, root_wrench=W)
+            Q[i + 1] = qpos; V[i + 1] = qvel; S[i] = d_sens
+        _check_block(fm, Q, V, t0, a, b, base, d)
 
 
 def _as_qfrc(fm, w6: np.ndarray) -> np.ndarray:
@@ -210,18 +274,25 @@ def _as_qfrc(fm, w6: np.ndarray) -> np.ndarray:
     return out
 
 
-def _check_block(fm, Q, V, T, a, b, base, d) -> None:
-    blockq, blockv, blockt = Q[a + 1:b + 1], V[a + 1:b + 1], T[a:b + 1]
+def _check_block(fm, Q, V, t0, a, b, base, d, times=None) -> None:
+    h = fm.model.opt.timestep
+    blockq, blockv = Q[a + 1:b + 1], V[a + 1:b + 1]
     warn = _warning_counts(d) - base
     finite = np.isfinite(blockq).all(axis=1) & np.isfinite(blockv).all(axis=1)
     fast = np.abs(blockv).max(axis=1) > MAX_SPEED
-    reset = np.diff(blockt) <= 0  # MuJoCo resets its state (time -> 0) on bad accelerations
-    bad = ~finite | fast | reset
+    # MuJoCo resets its state (time -> 0) on bad accelerations: the clock tells the step
+    if times is not None:
+        jumped = np.abs(times - (t0 + h * np.arange(a + 1, b + 1))) > 0.5 * h
+    else:
+        jumped = np.zeros(b - a, bool)
+        if abs(float(d.time) - (t0 + b * h)) > 0.5 * h:
+            jumped[int(np.clip(round(b - a - float(d.time) / h) - 1, 0, b - a - 1))] = True
+    bad = ~finite | fast | jumped
+    reset = bool(jumped.any())
     if not bad.any() and not warn.any():
         return
-    h = fm.model.opt.timestep
     k = int(np.flatnonzero(bad)[0]) if bad.any() else b - a - 1
-    t = T[a] + (k + 1) * h
+    t = t0 + (a + k + 1) * h
     what = []
     if warn.any():
         what.append("MuJoCo warning " + ", ".join(f"{w} x{int(c)}" for w, c in zip(_FATAL_WARNINGS, warn) if c))
@@ -229,8 +300,10 @@ def _check_block(fm, Q, V, T, a, b, base, d) -> None:
         what.append("NaN/Inf in the state")
     if fast[k]:
         what.append(f"speed above {MAX_SPEED:g}")
-    prev = V[a + k] if a + k >= 0 else V[0]
-    j = int(np.nanargmax(np.abs(np.where(np.isfinite(prev), prev, np.inf))))
+    if reset and not what:
+        what.append("MuJoCo reset the state")
+    prev = V[a + k]
+    j = int(np.argmax(np.abs(np.where(np.isfinite(prev), prev, np.inf))))
     name = _dof_of_vadr(fm, j)
     raise SimulationError(f"simulation diverged at t = {t:.4f} s (step {a + k + 1}): {'; '.join(what)}; "
                           f"fastest DOF just before: {name!r} at {prev[j]:.4g}; lower the gains or the "

@@ -20,7 +20,7 @@ from .conformation import conformation_params, resolve_conformation
 from .controls import ARKIT_NAMES, control_names, resolve_controls
 from .emotions import EMOTIONS, blend_emotions
 from .eyes import auto_blinks, gaze_angles
-from .facs import parse_facs
+from .facs import facs_controls, parse_facs
 from .landmarks import CLI_LANDMARKS, REQUIRED_LANDMARKS, load_user_face, user_face
 from .mesh import PARTS, FaceMesh, build_face, default_face
 from .muscles import LinearMuscle, SphincterMuscle, default_muscles, muscle_displacements
@@ -31,7 +31,7 @@ __all__ = [
     "FaceModel", "FaceMesh", "FaceTrack", "build_face", "default_face", "default_model", "deform",
     "face_from_settings", "landmark_positions", "parse_settings", "EXPRESSIONS", "PARTS",
     "conformation_params", "resolve_conformation", "control_names", "resolve_controls", "ARKIT_NAMES",
-    "EMOTIONS", "blend_emotions", "auto_blinks", "gaze_angles", "parse_facs", "CLI_LANDMARKS",
+    "EMOTIONS", "blend_emotions", "auto_blinks", "gaze_angles", "parse_facs", "facs_controls", "CLI_LANDMARKS",
     "REQUIRED_LANDMARKS", "load_user_face", "user_face", "LinearMuscle", "SphincterMuscle",
     "default_muscles", "muscle_displacements", "VISEMES", "mpeg4_viseme", "parse_phonemes",
     "read_phonemes", "viseme_weights",

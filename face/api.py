@@ -20,7 +20,6 @@ from .conformation import conformation_params, resolve_conformation
 from .controls import control_names, resolve_controls
 from .emotions import EMOTIONS
 from .facs import facs_controls
-from .landmarks import CLI_LANDMARKS
 from .speech import VISEMES
 
 __all__ = ["EXPRESSIONS", "parse_settings", "face_from_settings", "landmark_positions", "deform"]

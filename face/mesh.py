@@ -89,11 +89,14 @@ class EyeRig:
         Per lid vertex: azimuth round the eye's vertical axis, fraction from the margin (0) to the
         root (1), and radius; keyed ``"upper"`` / ``"lower"``.
     lid_root : dict of float
-        Root elevation of each lid, radians.
-    open_upper, open_lower, meet : callables of alpha -> elevation (radians)
-        Rest margin elevations and the closed meeting line.
-    stations : (m,) float
-        Lid station azimuths; poles close both ends.
+        Root elevation of each lid (where it disappears under the skin), radians.
+    lid_rows, lid_cols : int
+        Lid grid size (stations along the azimuth, loop points across the shell).
+    e_upper0, e_lower0 : float
+        Rest margin elevation of the upper lid above, and of the lower lid below, the eye's
+        equator at the middle of the opening, radians (see :meth:`margin_open`).
+    alpha_corner : float
+        Azimuth of the eye corners, radians.
     """
 
     centre: np.ndarray
@@ -112,7 +115,6 @@ class EyeRig:
     lid_root: dict
     lid_rows: int
     lid_cols: int
-    e_canthus: np.ndarray = field(repr=False, default=None)
     e_upper0: float = 0.0
     e_lower0: float = 0.0
     alpha_corner: float = 1.2
@@ -315,18 +317,15 @@ def _skin(lay: HeadLayout, res: float):
     D = np.stack([np.sin(ph)[:, None] * np.cos(az)[None, :], np.sin(ph)[:, None] * np.sin(az)[None, :],
                   np.cos(ph)[:, None] * np.ones(n_cols)[None, :]], -1)
     # beyond the mouth corners the contact rows separate into a thin strip, so no triangle is empty
-    lat = np.zeros(n_cols)
-    yq = np.abs(np.sin(az)) * 0.08
-    lat[~mouth_col] = 1.0
     taper = np.zeros(n_cols)
     taper[mouth_col] = np.sqrt(np.clip(1.0 - (ys / w) ** 2, 0.0, 1.0))
     eps = np.where(mouth_col, 0.00015 * (1.0 - taper) ** 2, 0.0004)
-    del yq, lat
     O[row_upper_contact, :, 2] += eps
     O[row_lower_contact, :, 2] -= eps
     pts = _cast(O.reshape(-1, 3), D.reshape(-1, 3), lay).reshape(n_rows, n_cols, 3)
     up = pts[row_upper_contact]
     lo_ = pts[row_lower_contact]
+    pocket_depth = np.zeros((n_rows, n_cols))  # distance behind the lips' contact line
     for k, r in enumerate(pocket_rows):
         f = (k + 1) / (n_pocket + 1)
         base = (1 - f) * up + f * lo_
@@ -334,6 +333,7 @@ def _skin(lay: HeadLayout, res: float):
         pts[r] = base
         pts[r, :, 0] += dx * taper ** 0.3
         pts[r, :, 2] += dz * taper ** 0.7
+        pocket_depth[r] = abs(dx) * taper ** 0.3  # how far in behind the lips (the walls hug the skin)
     # poles
     top = _cast(np.array([[_AXIS_X, 0.0, _Z_TOP_ORIGIN]]), np.array([[0.0, 0.0, 1.0]]), lay)[0]
     bottom = _cast(np.array([[_AXIS_X, 0.0, _Z_BOTTOM_ORIGIN]]), np.array([[0.0, 0.0, -1.0]]), lay)[0]
@@ -375,7 +375,8 @@ def _skin(lay: HeadLayout, res: float):
     info = dict(rows=n_rows, cols=n_cols, row_upper_contact=row_upper_contact,
                 row_lower_contact=row_lower_contact, pocket_rows=pocket_rows, mid_col=mid_col,
                 corner_right=0, corner_left=n_mouth - 1, taper=taper, vtx=vtx, is_pocket=is_pocket,
-                mouth_cols=np.flatnonzero(mouth_col))
+                mouth_cols=np.flatnonzero(mouth_col),
+                pocket_depth=np.concatenate([[0.0], pocket_depth.reshape(-1), [0.0]]))
     return verts, jaw, info
 
 
@@ -486,18 +487,17 @@ def _teeth(lay: HeadLayout, contact_y, contact_x, res: float):
     out = {}
     loop = np.array([(0.0, 1.0), (0.0, 0.75), (0.0, 0.45), (0.0, 0.15), (0.15, 0.0), (0.55, 0.0),
                      (0.9, 0.08), (1.0, 0.4), (1.0, 0.8), (0.9, 1.0), (0.5, 1.05)])
-    verts_all = []
     for which in ("upper", "lower"):
-        inset = 0.0085 if which == "upper" else 0.0102
+        inset = 0.0085 if which == "upper" else 0.0148 + 0.0042 * (np.abs(y) / ymax) ** 2  # lower teeth behind the upper ones
         front = xc - inset - 0.0004 * notch
         thick = 0.0058 + 0.004 * (np.abs(y) / ymax) ** 2
         hfac = 1.0 - 0.25 * (np.abs(y) / ymax) ** 2
         if which == "upper":
-            z_lo = zm - 0.0024 + 0.0010 * (np.abs(y) / ymax) ** 2 + 0.0004 * notch
+            z_lo = zm - 0.0052 + 0.0015 * (np.abs(y) / ymax) ** 2 + 0.0004 * notch
             z_hi = zm + 0.0105 * hfac
         else:
             z_lo = zm - 0.0100 * hfac
-            z_hi = zm - 0.0009 - 0.0006 * (np.abs(y) / ymax) ** 2 - 0.0003 * notch
+            z_hi = zm - 0.0030 - 0.0006 * (np.abs(y) / ymax) ** 2 - 0.0003 * notch
         # arch normal in the xy plane (pointing forward/outward)
         dx = np.gradient(front, y)
         nrm = np.stack([np.ones_like(dx), -dx], -1)
@@ -516,7 +516,6 @@ def _teeth(lay: HeadLayout, contact_y, contact_x, res: float):
         gum = np.concatenate([[1.0], np.tile([hz for _, hz in loop], n_st), [1.0]])
         out[which] = (v, n_st, len(loop), gum, notch)
         out[which + "_front"] = front
-        verts_all.append(v)
     out["y"] = y
     return out
 
@@ -535,7 +534,6 @@ def _tongue(lay: HeadLayout, x_front: float, res: float):
     zz = np.sin(T) * np.sin(P)
     zz = np.where(zz < 0, zz * 0.6, zz)  # flatter underside
     ring = c + np.stack([x * r[0], yy * r[1], zz * r[2]], -1)
-    ring[..., 2] -= 0.003 * (x * 0.5 + 0.5) ** 2 * 0  # keep tip level
     v = np.concatenate([(c + [r[0], 0, 0])[None], ring.reshape(-1, 3), (c - [r[0], 0, 0])[None]])
     return v, n_th, n_ph
 
@@ -593,8 +591,8 @@ def _build(conf_items: tuple, resolution: float) -> FaceMesh:
     # lips: closeness to the lip primitives (vermilion) and the mouth pocket
     from .shape import _ell  # the same primitives the shape uses
     zm, lw, lt = lay.z_mouth, lay.mouth_half_width / 0.025, conf["lip_thickness"]
-    d_up = _ell(sv, (0.096 - 0.004 * (1 - lt), 0.0, zm + 0.0055), (0.0085 * lt, 0.026 * lw, 0.0058 * lt))
-    d_lo = _ell(sv, (0.094 - 0.004 * (1 - lt), 0.0, zm - 0.0065), (0.0085 * lt, 0.023 * lw, 0.0065 * lt))
+    d_up = _ell(sv, (0.0955 - 0.004 * (1 - lt), 0.0, zm + 0.0054), (0.0083 * lt, 0.0255 * lw, 0.0056 * lt))
+    d_lo = _ell(sv, (0.0935 - 0.004 * (1 - lt), 0.0, zm - 0.0064), (0.0083 * lt, 0.0225 * lw, 0.0063 * lt))
     lipw = np.clip(1.0 - np.minimum(d_up, d_lo) / 0.0016, 0.0, 1.0)
     lipw *= (np.abs(sv[:, 1]) < lay.mouth_half_width * 1.05)
     scol = scol * (1 - lipw[:, None]) + np.array(_COLORS["lip"], float) * lipw[:, None]
@@ -685,18 +683,20 @@ def _build(conf_items: tuple, resolution: float) -> FaceMesh:
     # muscles reach into the mouth lining with a weight that fades with depth behind the lips
     mweight = np.zeros(N)
     sw = np.ones(len(sv))
-    sw[pocket] = np.exp(-((_POCKET[pk[pocket], 0] / 0.009) ** 2))
+    sw[pocket] = np.exp(-((si["pocket_depth"][pocket] / 0.016) ** 2))
     mweight[sk] = sw
     muscle[ranges["eyebrow_left"]] = True
     muscle[ranges["eyebrow_right"]] = True
     mweight[ranges["eyebrow_left"]] = 1.0
     mweight[ranges["eyebrow_right"]] = 1.0
 
+    ut = V[ranges["upper_teeth"]]
     arch = {"y": th["y"], "upper_front": th["upper_front"], "lower_front": th["lower_front"],
+            "upper_bottom": float(ut[:, 2].min()),
             "z_upper": (lay.z_mouth - 0.004, lay.z_mouth + 0.02),
             "z_lower": (lay.z_mouth - 0.02, lay.z_mouth + 0.004)}
     # lips that must stay in front of the teeth: skin in front of the arch at rest, near the mouth
-    lipzone = np.zeros(N, bool)
+    lipzone = np.zeros(N, bool)  # noqa: F841 (template for the two masks below)
     ysk = V[sk, 1]
     inside_y = np.abs(ysk) < np.abs(th["y"]).max()
     xf_u = np.interp(ysk, th["y"], th["upper_front"])
@@ -719,11 +719,11 @@ def _build(conf_items: tuple, resolution: float) -> FaceMesh:
     lm["upper_lip"] = o + vtx(ruc, mid)
     lm["lower_lip"] = o + vtx(rlc, mid)
     col_v = lambda r0, r1: [vtx(r, mid) for r in range(r0, r1)]  # noqa: E731
-    cand = col_v(ruc - 12, ruc)
+    cand = [c for c in col_v(ruc - 16, ruc) if sv[c, 2] < lay.z_mouth + 0.011]  # below the nose
     lm["upper_lip_top"] = o + cand[int(np.argmax(sv[cand, 0]))]
-    cand = col_v(rlc + 1, rlc + 10)
+    cand = [c for c in col_v(rlc + 1, rlc + 14) if sv[c, 2] > lay.z_mouth - 0.013]
     lm["lower_lip_bottom"] = o + cand[int(np.argmax(sv[cand, 0]))]
-    front = np.flatnonzero(~pocket & (np.abs(sv[:, 1]) < 0.002))
+    front = np.flatnonzero(~pocket & (np.abs(sv[:, 1]) < 1e-9))  # the midline column
     lm["nose_tip"] = o + front[int(np.argmax(sv[front, 0]))]
     chin_c = front[(sv[front, 2] < lay.z_mouth - 0.02) & (sv[front, 0] > 0.03)]
     lm["chin"] = o + chin_c[int(np.argmin(np.abs(sv[chin_c, 2] - 0.002)))]

@@ -35,10 +35,10 @@ __all__ = ["LinearMuscle", "SphincterMuscle", "muscle_displacements", "default_m
 
 
 def _side_mask(points: np.ndarray, side: float, midline: float = 0.0) -> np.ndarray:
-    """Smooth weight 1 on one side of the face's midline, 0 on the other (blend over ~4 mm)."""
+    """Smooth weight: 0 on and beyond the midline, rising to 1 within 4 mm on the muscle's side."""
     if side == 0:
         return np.ones(len(points))
-    s = np.clip((side * (points[:, 1] - midline) + 0.0015) / 0.004, 0.0, 1.0)
+    s = np.clip(side * (points[:, 1] - midline) / 0.004, 0.0, 1.0)
     return s * s * (3 - 2 * s)
 
 

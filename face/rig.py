@@ -92,6 +92,12 @@ class FaceModel:
         self.fu = face_unit(lm)
         self._build_fields(lm)
         self._build_jaw(lm)
+        self._eye_static = {}
+        for eye in self.mesh.eyes:
+            th0 = eye.ball_a + eye.ball_b * eye.theta_pupil[0]
+            self._eye_static[id(eye)] = (eye.radius * np.sin(th0), eye.radius * np.cos(th0),
+                                         np.cos(eye.ball_phi), np.sin(eye.ball_phi),
+                                         np.flatnonzero(eye.ball_b != 0.0))
 
     # ------------------------------------------------------------------ layout
     def landmark_rest_positions(self) -> dict:
@@ -148,8 +154,13 @@ class FaceModel:
         fields["mouth_width"] = np.stack([np.zeros(N), 0.25 * (P[:, 1] - mc[1]) * g, np.zeros(N)], 1)
         for side, name in ((1.0, "left"), (-1.0, "right")):
             c = lm[f"mouth_corner_{name}"]
-            g = _gauss(P, c, (0.016 * s, 0.016 * s, 0.014 * s)) * _side_mask(P, side) * mask
-            fields[f"mouth_expression_{name}"] = vec(g, (-0.003, 0.003 * side, 0.005))
+            # smile extreme shape: lips curve up toward the corner (a U, growing with (y/w)^2)
+            # and the corner region follows; the frown is the same shape negated
+            u2 = np.clip(((P[:, 1] - mc[1]) / wm) ** 2, 0.0, 1.6)
+            g = (_gauss(P, mc + np.array([0.0, 0.7 * side * wm, 0.0]), (0.02 * s, 0.9 * wm, 0.016 * s))
+                 * _side_mask(P, side) * mask)
+            fields[f"mouth_expression_{name}"] = (
+                g[:, None] * u2[:, None] * (np.array([-0.003, 0.002 * side, 0.0055]) * s)[None, :])
             g = _gauss(P, c, (0.012 * s, 0.012 * s, 0.012 * s)) * _side_mask(P, side) * mask
             fields[f"mouth_corner_{name}"] = vec(g, (0.0, 0.0, 0.004))
             b = lm[f"brow_middle_{name}"]
@@ -219,7 +230,9 @@ class FaceModel:
         e1 = np.array([1.0, 0.0, 0.0]) - k[0] * k
         e1 /= np.linalg.norm(e1)
         self._hinge_basis = np.stack([e1, k, np.cross(e1, k)])
-        self._jaw_idx = np.flatnonzero(m.jaw_weight > 1e-6)
+        self._hinge_is_y = bool(np.allclose(self._hinge_basis, np.eye(3), atol=1e-12))
+        # weights under 1e-3 move a vertex less than 0.1 mm at full opening: leave them still
+        self._jaw_idx = np.flatnonzero(m.jaw_weight > 1e-3)
         self._jaw_w = m.jaw_weight[self._jaw_idx]
         # lower-lip weight: how much "lips together" keeps a jaw vertex with the upper lip
         s = self.fu / 0.129
@@ -229,6 +242,15 @@ class FaceModel:
         g = _gauss(P, lm["lower_lip"], (0.03 * s, 1.2 * wm, 0.011 * s))
         on_skin = m.muscle_mask[self._jaw_idx]  # outer skin and inner lips (not teeth, tongue, deep mouth)
         self._lip_keep = np.clip(g * 1.15, 0.0, 1.0) * on_skin
+        # vertices that take the full angle whatever "lips together" says turn rigidly (one sine
+        # and cosine per frame); the rest need a per-vertex angle
+        rigid = (self._jaw_w >= 1.0 - 1e-12) & (self._lip_keep <= 0.0)
+        self._jaw_rigid = self._jaw_idx[rigid]
+        self._jaw_blend = self._jaw_idx[~rigid]
+        self._jaw_blend_w = self._jaw_w[~rigid]
+        self._jaw_blend_keep = self._lip_keep[~rigid]
+        self._lip_up_idx = np.flatnonzero(m.lip_upper)
+        self._lip_lo_idx = np.flatnonzero(m.lip_lower)
 
     # ------------------------------------------------------------------ deformation
     def _as_frames(self, params) -> tuple[np.ndarray, bool]:
@@ -240,7 +262,7 @@ class FaceModel:
         check_finite(p, "face params")
         return np.clip(p, self.lower, self.upper), single
 
-    def deform(self, params, chunk: int = 32, out: np.ndarray | None = None) -> np.ndarray:
+    def deform(self, params, chunk: int = 16, out: np.ndarray | None = None) -> np.ndarray:
         """Vertex positions for parameter vectors.
 
         Parameters
@@ -270,118 +292,143 @@ class FaceModel:
     def _col(self, p: np.ndarray, name: str) -> np.ndarray:
         return p[:, self._index[name]]
 
-    def _deform(self, p: np.ndarray, X: np.ndarray) -> None:
+    def _deform(self, p: np.ndarray, out: np.ndarray) -> None:
+        """Deform a batch into ``out`` (F, N, 3).
+
+        Internally vertex-major, ``Y[n, k, f]``: the sparse product lands in that layout directly
+        and the jaw / eye vertex gathers are row copies; one transpose writes the result.
+        """
         F = len(p)
-        # 1. linear fields: only the vertices some field moves are computed
+        N = len(self.rest)
+        # 1. linear fields (muscles, interpolation, scaling, offsets): one sparse product
         coeff = p[:, self._lin_idx] - self.defaults[self._lin_idx]
-        X[:] = self.rest
-        A = self._active
-        disp = (self._fields_active @ coeff.T).T.reshape(F, len(A), 3)
-        X[:, A] += disp
+        Y = (self._fields_T @ coeff.T).reshape(N, 3, F)
+        Y += self.rest[:, :, None]
         # 2. jaw rotation (Parke operation 3)
         theta = self._col(p, "jaw_rotation")
         keep = self._col(p, "lips_together")
-        J = self._jaw_idx
+        if len(self._jaw_rigid):
+            Y[self._jaw_rigid] = self._rotate_about_hinge(Y[self._jaw_rigid], theta[None, :])
+        J = self._jaw_blend
         if len(J):
-            ang = theta[:, None] * self._jaw_w[None, :] * (1.0 - keep[:, None] * self._lip_keep[None, :])
-            X[:, J] = self._rotate_about_hinge(X[:, J], ang)
+            ang = self._jaw_blend_w[:, None] * theta[None, :] * (1.0 - self._jaw_blend_keep[:, None] * keep[None, :])
+            Y[J] = self._rotate_about_hinge(Y[J], ang)
         # 3. procedural eyes and lids (operation 1)
         for eye in self.mesh.eyes:
-            self._eye(p, X, eye)
+            self._eye(p, Y, eye)
         # 4. contacts
-        self._clamp_lips(p, X, theta)
-        self._clamp_lids(X)
+        self._clamp_lips(p, Y, theta)
+        self._clamp_lids(Y)
+        out[:] = Y.transpose(2, 0, 1)
 
     def _rotate_about_hinge(self, pts: np.ndarray, ang: np.ndarray) -> np.ndarray:
-        """Rotate (F, n, 3) points about the hinge axis by (F, n) angles (positive opens the jaw).
+        """Rotate (n, 3, F) points about the hinge axis by (n, F) (or (1, F)) angles (positive opens).
 
         In the hinge frame (e1, k, e3) with e1 x k = e3 the turn is planar:
-        ``a' = a cos + c sin``, ``c' = c cos - a sin``.
+        ``a' = a cos + c sin``, ``c' = c cos - a sin``; the k component is unchanged.
         """
-        B = self._hinge_basis  # rows e1, k, e3
-        v = (pts - self.hinge_point) @ B.T
-        c = np.cos(ang)
+        e1, _, e3 = self._hinge_basis
+        v = pts - self.hinge_point[None, :, None]
+        if self._hinge_is_y:
+            a, c = v[:, 0], v[:, 2]
+        else:
+            a = np.einsum("nkf,k->nf", v, e1)
+            c = np.einsum("nkf,k->nf", v, e3)
+        cm1 = np.cos(ang) - 1.0
         s = np.sin(ang)
-        a = v[..., 0] * c + v[..., 2] * s
-        v[..., 2] = v[..., 2] * c - v[..., 0] * s
-        v[..., 0] = a
-        return v @ B + self.hinge_point
+        da = a * cm1 + c * s
+        dc = c * cm1 - a * s
+        out = pts.copy()
+        if self._hinge_is_y:
+            out[:, 0] += da
+            out[:, 2] += dc
+        else:
+            out += da[:, None, :] * e1[None, :, None] + dc[:, None, :] * e3[None, :, None]
+        return out
 
-    def _eye(self, p: np.ndarray, X: np.ndarray, eye) -> None:
+    def _eye(self, p: np.ndarray, Y: np.ndarray, eye) -> None:
         side = "left" if eye.side > 0 else "right"
         yaw = self._col(p, f"eye_yaw_{side}")
         pitch = self._col(p, f"eye_pitch_{side}")
         pupil = self._col(p, f"pupil_size_{side}")
         thp = eye.theta_pupil[0] + pupil * (eye.theta_pupil[1] - eye.theta_pupil[0])
-        th = eye.ball_a[None, :] + eye.ball_b[None, :] * thp[:, None]
-        ph = eye.ball_phi[None, :]
-        st = np.sin(th)
-        local = eye.radius * np.stack([np.cos(th), st * np.cos(ph), st * np.sin(ph)], -1)
-        cy, sy, cp, spch = np.cos(yaw), np.sin(yaw), np.cos(pitch), np.sin(pitch)
+        st_, ct_, cph, sph, moving = self._eye_static[id(eye)]
+        # only the pupil and iris rings move with the pupil size; the sclera is fixed in the eye
+        lx = np.repeat(ct_[:, None], len(p), 1)
+        st = np.repeat(st_[:, None], len(p), 1)
+        th = eye.ball_a[moving, None] + eye.ball_b[moving, None] * thp[None, :]
+        lx[moving] = eye.radius * np.cos(th)
+        st[moving] = eye.radius * np.sin(th)
+        ly = st * cph[:, None]
+        lz = st * sph[:, None]
+        cy, sy, cp, sp_ = np.cos(yaw), np.sin(yaw), np.cos(pitch), np.sin(pitch)
         # R = Rz(yaw) @ Ry(-pitch): +x turns toward +y with yaw, toward +z with pitch
-        R = np.empty((len(p), 3, 3))
-        R[:, 0, 0] = cy * cp
-        R[:, 0, 1] = -sy
-        R[:, 0, 2] = -cy * spch
-        R[:, 1, 0] = sy * cp
-        R[:, 1, 1] = cy
-        R[:, 1, 2] = -sy * spch
-        R[:, 2, 0] = spch
-        R[:, 2, 1] = 0.0
-        R[:, 2, 2] = cp
-        X[:, eye.ball] = eye.centre + np.einsum("fij,fnj->fni", R, local)
+        ball = Y[eye.ball]
+        ball[:, 0] = eye.centre[0] + cy * cp * lx - sy * ly - cy * sp_ * lz
+        ball[:, 1] = eye.centre[1] + sy * cp * lx + cy * ly - sy * sp_ * lz
+        ball[:, 2] = eye.centre[2] + sp_ * lx + cp * lz
+        Y[eye.ball] = ball
         # lids: closure combines opening and blink by max, so a blink never stacks on a closed eye
         opening = self._col(p, f"eyelid_opening_{side}")
         blink = self._col(p, f"blink_{side}")
-        raise_l = self._col(p, f"lower_lid_raise_{side}")
-        a_u = np.maximum(1.0 - opening, blink)[:, None]
-        a_l = raise_l[:, None]
-        follow_u = np.where(pitch < 0, 0.8, 0.4)[:, None] * pitch[:, None]
-        al_u = eye.lid_alpha["upper"][None, :]
-        al_l = eye.lid_alpha["lower"][None, :]
+        a_u = np.maximum(1.0 - opening, blink)[None, :]
+        a_l = self._col(p, f"lower_lid_raise_{side}")[None, :]
+        pt = pitch[None, :]
+        follow_u = np.where(pt < 0, 0.8, 0.4) * pt
+        al_u = eye.lid_alpha["upper"][:, None]
+        al_l = eye.lid_alpha["lower"][:, None]
         lo_open = eye.margin_open(al_l, "lower")
-        el_l = lo_open + a_l * (eye.margin_closed(al_l) - lo_open) + 0.3 * pitch[:, None] * (1 - a_l)
+        el_l = lo_open + a_l * (eye.margin_closed(al_l) - lo_open) + 0.3 * pt * (1 - a_l)
         # the upper lid closes onto the lower lid's current margin (same azimuths at each station)
         lo_at_u = eye.margin_open(al_u, "lower")
-        lo_at_u = lo_at_u + a_l * (eye.margin_closed(al_u) - lo_at_u) + 0.3 * pitch[:, None] * (1 - a_l)
+        lo_at_u = lo_at_u + a_l * (eye.margin_closed(al_u) - lo_at_u) + 0.3 * pt * (1 - a_l)
         up_open = eye.margin_open(al_u, "upper") + follow_u * np.clip(1 - a_u, 0, 1)
-        el_u = up_open + a_u * (lo_at_u - up_open)
-        el_u = np.maximum(el_u, lo_at_u)
-        X[:, eye.upper] = lid_positions(eye, "upper", el_u)
-        X[:, eye.lower] = lid_positions(eye, "lower", el_l)
+        el_u = np.maximum(up_open + a_u * (lo_at_u - up_open), lo_at_u)
+        Y[eye.upper] = _lid_vm(eye, "upper", el_u)
+        Y[eye.lower] = _lid_vm(eye, "lower", el_l)
 
-    def _clamp_lips(self, p: np.ndarray, X: np.ndarray, theta: np.ndarray) -> None:
+    def _clamp_lips(self, p: np.ndarray, Y: np.ndarray, theta: np.ndarray) -> None:
         arch = self.mesh.teeth_arch
         if arch is None:
             return
         ay = arch["y"]
-        up = np.flatnonzero(self.mesh.lip_upper)
+        ymax = np.abs(ay).max()
+        up = self._lip_up_idx
         if len(up):
-            pts = X[:, up]
-            xf = np.interp(pts[..., 1], ay, arch["upper_front"]) + _LIP_MARGIN
-            inside = np.abs(pts[..., 1]) < np.abs(ay).max()
-            X[:, up, 0] = np.where(inside, np.maximum(pts[..., 0], xf), pts[..., 0])
-        lo = np.flatnonzero(self.mesh.lip_lower)
+            q = Y[up]
+            xf = np.interp(q[:, 1], ay, arch["upper_front"]) + _LIP_MARGIN
+            q[:, 0] = np.where(np.abs(q[:, 1]) < ymax, np.maximum(q[:, 0], xf), q[:, 0])
+            Y[up] = q
+        lo = self._lip_lo_idx
         if len(lo):
             # into the jaw's frame: undo the full jaw turn and the jaw offsets, clamp, redo
-            off = (self._col(p, "jaw_forward")[:, None, None] * np.array([0.004, 0, 0])
-                   + self._col(p, "jaw_lateral")[:, None, None] * np.array([0, 0.005, 0])) * (self.fu / 0.129)
-            ang = np.broadcast_to(theta[:, None], (len(p), len(lo)))
-            q = self._rotate_about_hinge(X[:, lo], -ang) - off
-            xf = np.interp(q[..., 1], ay, arch["lower_front"]) + _LIP_MARGIN
-            inside = np.abs(q[..., 1]) < np.abs(ay).max()
-            moved = inside & (q[..., 0] < xf)
-            q[..., 0] = np.where(moved, xf, q[..., 0])
-            back = self._rotate_about_hinge(q + off, ang)
-            X[:, lo] = np.where(moved[..., None], back, X[:, lo])
+            s = self.fu / 0.129
+            off = np.zeros((1, 3, len(p)))
+            off[0, 0] = 0.004 * s * self._col(p, "jaw_forward")
+            off[0, 1] = 0.005 * s * self._col(p, "jaw_lateral")
+            ang = np.broadcast_to(theta[None, :], (len(lo), len(p)))
+            q = self._rotate_about_hinge(Y[lo], -ang) - off
+            xf = np.interp(q[:, 1], ay, arch["lower_front"]) + _LIP_MARGIN
+            moved = (np.abs(q[:, 1]) < ymax) & (q[:, 0] < xf)
+            if moved.any():
+                q[:, 0] = np.where(moved, xf, q[:, 0])
+                back = self._rotate_about_hinge(q + off, ang)
+                Y[lo] = np.where(moved[:, None, :], back, Y[lo])
+            # the upper incisors reach below the lips' contact line: keep the lower lip off them too
+            q = Y[lo]
+            band = (q[:, 2] >= arch["upper_bottom"]) & (np.abs(q[:, 1]) < ymax)
+            xf = np.interp(q[:, 1], ay, arch["upper_front"]) + _LIP_MARGIN
+            q[:, 0] = np.where(band, np.maximum(q[:, 0], xf), q[:, 0])
+            Y[lo] = q
 
-    def _clamp_lids(self, X: np.ndarray) -> None:
+    def _clamp_lids(self, Y: np.ndarray) -> None:
         for eye in self.mesh.eyes:
+            c = eye.centre[None, :, None]
+            rmin = eye.radius + _LID_MARGIN
             for sl in (eye.upper, eye.lower):
-                v = X[:, sl] - eye.centre
-                r = np.linalg.norm(v, axis=-1, keepdims=True)
-                rmin = eye.radius + _LID_MARGIN
-                X[:, sl] = eye.centre + v * np.maximum(1.0, rmin / np.maximum(r, 1e-12))
+                v = Y[sl] - c
+                r = np.sqrt(np.einsum("nkf,nkf->nf", v, v))
+                Y[sl] = c + v * np.maximum(1.0, rmin / np.maximum(r, 1e-12))[:, None, :]
 
     # ------------------------------------------------------------------ helpers
     def landmark_positions(self, vertices: np.ndarray, transform: np.ndarray | None = None) -> dict:
@@ -403,6 +450,18 @@ class FaceModel:
                 q = q @ T[:3, :3].T + T[:3, 3]
             out[k] = q
         return out
+
+
+def _lid_vm(eye, which: str, margin: np.ndarray) -> np.ndarray:
+    """Lid vertex positions (n, 3, F) for margin elevations (n, F) (vertex-major form of
+    :func:`face.mesh.lid_positions`)."""
+    al = eye.lid_alpha[which][:, None]
+    s = eye.lid_s[which][:, None]
+    r = eye.lid_r[which][:, None]
+    el = margin + s * (eye.lid_root[which] - margin)
+    rc = r * np.cos(el)
+    return np.stack([eye.centre[0] + rc * np.cos(al), eye.centre[1] + rc * np.sin(al),
+                     eye.centre[2] + r * np.sin(el)], 1)
 
 
 def _muscle_region(name: str) -> str:

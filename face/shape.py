@@ -139,8 +139,8 @@ def head_sdf(p: np.ndarray, lay: HeadLayout) -> np.ndarray:
     lw = lay.mouth_half_width / 0.025
     lt = c["lip_thickness"]
     d = _smin(d, _ell(p, (0.072, 0.0, zm + 0.003), (0.028, 0.034 * lw, 0.026)), 0.010)
-    d = _smin(d, _ell(p, (0.096 - 0.004 * (1 - lt), 0.0, zm + 0.0055), (0.0085 * lt, 0.026 * lw, 0.0058 * lt)), 0.004)
-    d = _smin(d, _ell(p, (0.094 - 0.004 * (1 - lt), 0.0, zm - 0.0065), (0.0085 * lt, 0.023 * lw, 0.0065 * lt)), 0.004)
+    d = _smin(d, _ell(p, (0.0955 - 0.004 * (1 - lt), 0.0, zm + 0.0054), (0.0083 * lt, 0.0255 * lw, 0.0056 * lt)), 0.004)
+    d = _smin(d, _ell(p, (0.0935 - 0.004 * (1 - lt), 0.0, zm - 0.0064), (0.0083 * lt, 0.0225 * lw, 0.0063 * lt)), 0.004)
     # cheek bones (per side) and the hollow under them
     cb = per_side(c["cheekbone_left"], c["cheekbone_right"])
     qc = p.copy()

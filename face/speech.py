@@ -140,6 +140,9 @@ def _segments(phonemes: list[Phoneme]) -> list[tuple[float, float, str]]:
             segs.append((t, ph.start, "sil"))
         segs.append((ph.start, ph.end, ph.viseme))
         t = ph.end
+    if segs and segs[-1][2] != "sil":
+        # trailing silence; the last segment holds for ever
+        segs.append((t, t + 1.0, "sil"))
     return segs
 
 
@@ -170,7 +173,6 @@ def viseme_weights(phonemes: list[Phoneme], times, coarticulation: float = 0.06)
     h = [min(coarticulation, 0.5 * (segs[i][1] - segs[i][0]), 0.5 * (segs[i + 1][1] - segs[i + 1][0]))
          for i in range(n - 1)]
     # a trailing silence after the last phoneme, faded like any boundary
-    h_end = min(coarticulation, 0.5 * (segs[-1][1] - segs[-1][0]))
 
     def rise(b, hw):
         if hw <= 0:
@@ -182,7 +184,7 @@ def viseme_weights(phonemes: list[Phoneme], times, coarticulation: float = 0.06)
         up = rise(s0, h[i - 1]) if i > 0 else rise(s0, min(coarticulation, 0.5 * (s1 - s0)))
         if i == 0 and s0 <= 0.0:
             up = np.ones_like(t)
-        down = 1.0 - (rise(s1, h[i]) if i < n - 1 else rise(s1, h_end))
+        down = 1.0 - rise(s1, h[i]) if i < n - 1 else 1.0  # the last segment holds
         W[:, VISEMES.index(vis)] += up * down
     W[:, 0] += np.clip(1.0 - W.sum(1), 0.0, None)
     return W
@@ -204,19 +206,19 @@ def viseme_channels(phonemes: list[Phoneme], coarticulation: float = 0.06) -> di
     n = len(segs)
     h = [min(coarticulation, 0.5 * (segs[i][1] - segs[i][0]), 0.5 * (segs[i + 1][1] - segs[i + 1][0]))
          for i in range(n - 1)]
-    h_end = min(coarticulation, 0.5 * (segs[-1][1] - segs[-1][0]))
     keys: dict[str, dict[float, float]] = {}
     for i, (s0, s1, vis) in enumerate(segs):
         k = keys.setdefault(vis, {})
         hw0 = h[i - 1] if i > 0 else min(coarticulation, 0.5 * (s1 - s0))
-        hw1 = h[i] if i < n - 1 else h_end
+        hw1 = h[i] if i < n - 1 else 0.0
         if i == 0 and s0 <= 0.0:
             k[0.0] = k.get(0.0, 0.0) + 1.0
         else:
             k[s0 - hw0] = k.get(s0 - hw0, 0.0)
             k[s0 + hw0] = k.get(s0 + hw0, 0.0) + 1.0
-        k[s1 - hw1] = max(k.get(s1 - hw1, 0.0), 1.0)
-        k[s1 + hw1] = k.get(s1 + hw1, 0.0)
+        if i < n - 1:  # the last segment holds (constant extrapolation)
+            k[s1 - hw1] = max(k.get(s1 - hw1, 0.0), 1.0)
+            k[s1 + hw1] = k.get(s1 + hw1, 0.0)
     out = {}
     for vis, kk in keys.items():
         ts = sorted(kk)

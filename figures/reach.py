@@ -20,6 +20,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from kinematics import ik
+from kinematics.easing import ease as ease_fn
 from kinematics.errors import SolverError, check_finite, unknown_name
 
 __all__ = ["CHAINS", "EFFECTOR_CHAINS", "reach", "reach_dofs", "reach_tasks", "body_capsules",
@@ -259,7 +260,7 @@ class ReachClip:
     dofs: tuple
 
 
-def reach_clip(figure, effector, target, duration=1.0, fps=30.0, pose=None, ease="ease_in_out",
+def reach_clip(figure, effector, target, duration=1.0, fps=30.0, pose=None, ease="sine_in_out",
                keep_feet=True, look=False, spine=True, obstacles=(), **options) -> ReachClip:
     """Reach as a clip, solved per frame: the target moves from the effector's start position to
     ``target`` along an eased straight line and each frame is warm-started from the last.
@@ -292,12 +293,7 @@ def reach_clip(figure, effector, target, duration=1.0, fps=30.0, pose=None, ease
     n = int(round(duration * fps)) + 1
     times = np.linspace(0.0, duration, n)
     u = times / duration
-    try:
-        from kinematics.easing import ease as _ease
-
-        u = np.asarray(_ease(ease, u), dtype=float)
-    except (ImportError, AttributeError):  # easing module absent: smoothstep
-        u = u * u * (3 - 2 * u)
+    u = np.asarray(ease_fn(ease, u), dtype=float)
     path = start + u[:, None] * (target - start)
     tasks, dofs = reach_tasks(figure, effector, path, None, keep_feet, look, spine, pose,
                               look_target=target)

@@ -5,23 +5,27 @@ Build (:func:`build_skin`)
     (:func:`figures.geometry.segment_sdf`), sampled on a regular grid and meshed by marching
     cubes (scikit-image), then Taubin-smoothed (trimesh; smoothing without shrinking). Segments
     that meet at a joint are blended smoothly (a polynomial smooth minimum) only *near that
-    joint*: a global smooth union would web the hanging arms to the hips. The grid pitch is chosen
-    from a coarse pass so the skin has about ``target_vertices`` vertices. Builds are cached in
-    memory, keyed by the figure's rest geometry and the build options.
+    joint*: a global smooth union would web the arms to the torso. Chained ellipsoids (the spine,
+    foot and toes) are joined by a loft of their cross-sections, so the torso is one smooth column
+    rather than a stack of discs. The skin is meshed with the arms spread
+    (:data:`DEFAULT_BUILD_POSE`), so hanging hands do not fuse with the thighs, and carried back to
+    the rest pose by dual-quaternion skinning. The grid pitch is chosen from a coarse pass so the
+    skin has about ``target_vertices`` vertices. Builds are cached in memory, keyed by the
+    figure's rest geometry and the build options.
 
 Weights
     Each vertex is weighted to the joints whose segment volumes it is near (inverse distance to
-    each volume's surface), smoothed over the mesh, cut to the four largest and normalised to sum
-    to one.
+    each volume's surface), diffused over the mesh (so weights follow the surface), cut to the
+    four largest and normalised to sum to one.
 
 Deformation (:meth:`Skin.deform`)
     ``world_transforms (F, J, 4, 4) -> vertices (F, V, 3)`` for all frames at once.
     ``method="lbs"``: linear blend skinning, computed as one dense matrix product
-    ``(V, 4K) @ (4K, 3F)`` over the K influencing joints; ``method="dqs"``: dual-quaternion
-    skinning (Kavan et al. 2007), which keeps the volume of twisted joints where LBS collapses
-    them (the "candy wrapper"). Both are written as displacements from the rest skin and joints
-    whose transform equals the bind transform get an exact identity, so the rest pose gives the
-    rest skin bit for bit.
+    ``(3F, 4K) @ (4K, V)`` over the K influencing joints (any affine transforms);
+    ``method="dqs"``: dual-quaternion skinning (Kavan et al. 2007; rigid transforms only), which
+    keeps the section of twisted joints where LBS collapses it (the "candy wrapper"). Both are
+    written as displacements from the rest skin, and joints whose transform equals the bind
+    transform get an exact identity, so the rest pose gives the rest skin bit for bit.
 """
 
 from __future__ import annotations
@@ -100,7 +104,6 @@ class Skin:
         object.__setattr__(self, "_used", used)
         object.__setattr__(self, "_dense", dense)
         object.__setattr__(self, "_lbs_t", np.ascontiguousarray(lbs.T))
-        object.__setattr__(self, "_dense_t", np.ascontiguousarray(dense.T))
         # DQS groups vertices by their dominant joint (its quaternion fixes the sign of the
         # others); build_skin stores vertices sorted by it, so each group is one slice.
         dom = np.searchsorted(used, self.joints[:, 0])
@@ -287,6 +290,7 @@ def smooth_min(a, b, k) -> np.ndarray:
 
 
 _CACHE: dict[tuple, Skin] = {}
+_CACHE_SIZE = 8  # skins kept in memory (a 20,000-vertex skin holds about 40 MB)
 
 
 def clear_skin_cache() -> None:
@@ -349,18 +353,23 @@ def build_skin(figure, target_vertices: int = 12000, blend: float = 0.6, smoothi
         raise ShapeError(f"blend: {blend!r} must be a finite number >= 0")
     bind = rest_transforms(figure)
     skel = figure.skeleton
-    offsets = dict(DEFAULT_BUILD_POSE if build_pose is None else build_pose)
     gpose = np.array(skel.defaults, dtype=float)
+    if build_pose is None:  # the default spreads the arms of skeletons that have them
+        offsets = {k: v for k, v in DEFAULT_BUILD_POSE.items() if k in skel.dofs}
+    else:  # a pose the caller gave must name real DOFs
+        offsets = {k: build_pose[k] for k in build_pose}
     for name, value in sorted(offsets.items()):
-        if name in skel.dofs:
-            gpose[skel.dof_index(name)] += float(value)
+        gpose[skel.dof_index(name)] += float(value)
     key = (_figure_key(figure, bind), target, float(blend), int(smoothing), gpose.tobytes())
     if cache and key in _CACHE:
         cached = _CACHE[key]
-        if cached.skeleton is skel:
-            return cached
-        return Skin(np.array(cached.vertices), np.array(cached.faces), np.array(cached.joints),
-                    np.array(cached.weights), np.array(cached.bind), cached.joint_names, skel)
+        if cached.skeleton is not skel:
+            # Same geometry, another figure object: share the read-only arrays, bind this
+            # figure's skeleton, and keep that one so repeated calls return the same skin.
+            cached = Skin(cached.vertices, cached.faces, cached.joints, cached.weights,
+                          cached.bind, cached.joint_names, skel)
+            _CACHE[key] = cached
+        return cached
     meshed_at = np.asarray(skel.fk(gpose), dtype=float)
     vols = _world_volumes(figure, meshed_at)
     # Pitch: a coarse pass counts vertices, then V ~ area / pitch^2 sets the final pitch.
@@ -390,6 +399,8 @@ def build_skin(figure, target_vertices: int = 12000, blend: float = 0.6, smoothi
         verts = carrier.deform(bind, method="dqs")
     skin = Skin(verts, faces, joints, weights, bind, tuple(skel.joint_names), skel)
     if cache:
+        while len(_CACHE) >= _CACHE_SIZE:  # bounded: drop the oldest build
+            _CACHE.pop(next(iter(_CACHE)))
         _CACHE[key] = skin
     return skin
 

@@ -13,7 +13,11 @@ one ``searchsorted``, one gather and a Horner step, with no Python loop over tim
 * the easing family (``quad_in`` ... ``elastic_in_out``, ``parent_sine``, ``sinusoidal``,
   ``parabolic``) evaluates ``p_i + (p_{i+1} - p_i) ease(u)``.
 
-Values are scalars (shape ``()``) or vectors (shape ``(k,)``). Times are seconds.
+Values are scalars (shape ``()``) or vectors (shape ``(k,)``). Times are seconds. Rotation
+channels (unit quaternion keys; slerp, squad, quaternion Bezier) are
+:class:`~kinematics.rotation_channel.RotationChannel`, re-exported here. Many channels are
+evaluated together by :func:`evaluate_channels` / :class:`ChannelStack` (``(F, C)`` at once).
+Tangent rules live in :mod:`kinematics.tangents`, easings in :mod:`kinematics.easing`.
 
 Examples
 --------
@@ -34,7 +38,7 @@ import numpy as np
 
 from kinematics import tangents as _tan
 from kinematics.easing import EASINGS, _raw as _ease_raw, check_easing
-from kinematics.errors import KeyframeError, ShapeError, check_finite, unknown_name
+from kinematics.errors import KeyframeError, KinetoscopeError, ShapeError, check_finite, unknown_name
 
 __all__ = [
     "Key",
@@ -154,13 +158,6 @@ class Key:
             raise KeyframeError(f"{where}: easing must be a name or a mapping of parameters, "
                                 f"got {easing!r}")
         params.update(options)
-        _check_name("interpolation", interpolation, INTERPOLATIONS + ROTATION_ONLY, where)
-        _check_name("handle type", handle_type, HANDLE_TYPES, where)
-        if params:
-            if interpolation not in EASINGS or interpolation == "linear":
-                raise KeyframeError(f"{where}: easing parameters {sorted(params)} given but "
-                                    f"interpolation {interpolation!r} is not an easing")
-            params = check_easing(interpolation, params, where)
         self.time = time
         self.value = value
         self.interpolation = interpolation
@@ -173,6 +170,26 @@ class Key:
         self.in_handle = in_handle
         self.out_handle = out_handle
         self.easing = params
+
+    def validate(self, where: str = "", interpolations: Sequence[str] | None = None) -> None:
+        """Check the names and easing parameters (a :class:`Channel` calls this with ``"key i"``).
+
+        Raises
+        ------
+        UnknownNameError
+            Unknown interpolation, handle type or easing parameter (with the valid names).
+        KeyframeError
+            Easing parameters on a non-easing key, or out of their range.
+        """
+        where = where or f"key at time {self.time!r}"
+        _check_name("interpolation", self.interpolation,
+                    INTERPOLATIONS if interpolations is None else interpolations, where)
+        _check_name("handle type", self.handle_type, HANDLE_TYPES, where)
+        if self.easing:
+            if self.interpolation not in EASINGS or self.interpolation == "linear":
+                raise KeyframeError(f"{where}: easing parameters {sorted(self.easing)} given but "
+                                    f"interpolation {self.interpolation!r} is not an easing")
+            self.easing = check_easing(self.interpolation, self.easing, where)
 
     def __repr__(self) -> str:
         val = np.asarray(self.value).tolist() if np.ndim(self.value) else self.value
@@ -273,11 +290,13 @@ class Channel:
     Raises
     ------
     KeyframeError
-        Unsorted or duplicate times, no keys, mixed value shapes, invalid handles.
+        Unsorted or duplicate times, no keys, NaN or infinite key times or values, handles that
+        point the wrong way in time, bad easing parameters. The message names the key index.
     ShapeError
-        NaN or infinite times / values / slopes / handles, slopes or handles of the wrong shape.
+        Values of mixed shapes, slopes or handles of the wrong shape or not finite.
     UnknownNameError
-        Unknown interpolation, handle type, easing or extrapolation (with the valid names).
+        Unknown interpolation, handle type, easing parameter or extrapolation (with a
+        did-you-mean and the valid names).
 
     Notes
     -----
@@ -355,6 +374,7 @@ class Channel:
                 raise KeyframeError(f"key {i}: interpolation {key.interpolation!r} is for rotation channels "
                                     "(use RotationChannel); valid here: " + ", ".join(INTERPOLATIONS[:8]) +
                                     ", and the easing names")
+            key.validate(f"key {i}")
         self._init_arrays(
             times, p, shape,
             interp=np.array([_INTERP_CODE[k.interpolation] for k in keys]),
@@ -405,7 +425,10 @@ class Channel:
         p = values.reshape(n, k_dim)
 
         def per_key_names(names, valid, kind):
-            names = [names] * n if isinstance(names, str) else list(names)
+            if isinstance(names, str):
+                _check_name(kind, names, valid, "all keys")
+                return [names] * n
+            names = list(names)
             if len(names) != n:
                 raise ShapeError(f"{kind}: {len(names)} names for {n} keys")
             for i, nm in enumerate(names):
@@ -414,6 +437,10 @@ class Channel:
 
         interp = per_key_names(interpolation, INTERPOLATIONS, "interpolation")
         htype = per_key_names(handle_type, HANDLE_TYPES, "handle type")
+        codes = np.full(n, _INTERP_CODE[interp[0]]) if isinstance(interpolation, str) else \
+            np.array([_INTERP_CODE[s] for s in interp])
+        hcodes = np.full(n, _HANDLE_CODE[htype[0]]) if isinstance(handle_type, str) else \
+            np.array([_HANDLE_CODE[s] for s in htype])
 
         def slope_array(s, field):
             if s is None:
@@ -432,11 +459,11 @@ class Channel:
 
         self._init_arrays(
             times, p, shape,
-            interp=np.array([_INTERP_CODE[s] for s in interp]),
+            interp=codes,
             in_slope=slope_array(in_slopes, "in_slopes"), out_slope=slope_array(out_slopes, "out_slopes"),
             tension=per_key(tension, "tension"), continuity=per_key(continuity, "continuity"),
             bias=per_key(bias, "bias"),
-            handle_type=np.array([_HANDLE_CODE[s] for s in htype]),
+            handle_type=hcodes,
             in_handle=np.full((n, 1 + k_dim), np.nan), out_handle=np.full((n, 1 + k_dim), np.nan),
             easing=[{}] * n,
         )
@@ -444,10 +471,9 @@ class Channel:
 
     def _init_arrays(self, t, p, shape, interp, in_slope, out_slope, tension, continuity, bias,
                      handle_type, in_handle, out_handle, easing):
-        n = t.shape[0]
-        for i in range(n) if not np.all(np.isfinite(t)) else ():
-            if not np.isfinite(t[i]):
-                raise KeyframeError(f"key {i}: time {t[i]} is not finite")
+        if not np.all(np.isfinite(t)):
+            i = int(np.argmax(~np.isfinite(t)))
+            raise KeyframeError(f"key {i}: time {t[i]} is not finite")
         if not np.all(np.isfinite(p)):
             i = int(np.argwhere(~np.isfinite(p))[0][0])
             raise KeyframeError(f"key {i}: value {p[i].reshape(shape) if shape else p[i, 0]} is not finite")
@@ -563,6 +589,14 @@ class Channel:
         if np.any(ease):
             self._kind[ease] = _EASE
             self._ease_dp = dp
+            # Segments grouped by (easing, parameters): evaluation loops over these few groups.
+            groups: dict = {}
+            gid = np.full(s, -1)
+            for i in np.nonzero(ease)[0]:
+                key = (int(interp[i]), tuple(sorted(self._easing[i].items())))
+                gid[i] = groups.setdefault(key, len(groups))
+            self._ease_groups = [(INTERPOLATIONS[code], dict(items)) for code, items in groups]
+            self._ease_gid = gid
         self._has_bez = bool(np.any(self._kind == _BEZ))
         self._has_ease = bool(np.any(ease))
         self._last_constant = bool(interp[-1] == _CONSTANT)
@@ -790,40 +824,28 @@ class Channel:
         h = self._t[idx + 1] - self._t[idx]
         u = d / h
         dp = self._ease_dp[idx]
+        gid = self._ease_gid[idx]
         out = np.empty((idx.shape[0], self._k))
-        for code in np.unique(self._interp[idx]):
-            # One pass per distinct easing (a handful of names), each vectorised over its times.
-            name = INTERPOLATIONS[code]
-            for params in _unique_params(self._easing, idx[self._interp[idx] == code]):
-                sel = (self._interp[idx] == code) & _params_mask(self._easing, idx, params)
-                uu = u[sel]
-                if order == 0:
-                    f = _ease_raw(name, np.clip(uu, 0.0, 1.0), params)
-                    f = np.where(uu >= 1.0, 1.0, np.where(uu <= 0.0, 0.0, f))
-                    out[sel] = self._p[idx[sel]] + dp[sel] * f[:, None]
+        for g in np.unique(gid):
+            # One pass per distinct (easing, parameters), each vectorised over its times.
+            name, params = self._ease_groups[g]
+            sel = gid == g
+            uu = u[sel]
+            if order == 0:
+                f = _ease_raw(name, np.clip(uu, 0.0, 1.0), params)
+                f = np.where(uu >= 1.0, 1.0, np.where(uu <= 0.0, 0.0, f))
+                out[sel] = self._p[idx[sel]] + dp[sel] * f[:, None]
+            else:
+                # Central differences on the closed form (see kinematics.easing.ease_derivative).
+                step = 1e-6 if order == 1 else 1e-4
+                f_p = _ease_raw(name, uu + step, params)
+                f_m = _ease_raw(name, uu - step, params)
+                if order == 1:
+                    g1 = (f_p - f_m) / (2 * step) / h[sel]
                 else:
-                    step = 1e-6 if order == 1 else 1e-4
-                    f_p = _ease_raw(name, uu + step, params)
-                    f_m = _ease_raw(name, uu - step, params)
-                    if order == 1:
-                        g = (f_p - f_m) / (2 * step) / h[sel]
-                    else:
-                        g = (f_p - 2 * _ease_raw(name, uu, params) + f_m) / step ** 2 / h[sel] ** 2
-                    out[sel] = dp[sel] * g[:, None]
+                    g1 = (f_p - 2 * _ease_raw(name, uu, params) + f_m) / step ** 2 / h[sel] ** 2
+                out[sel] = dp[sel] * g1[:, None]
         return out
-
-
-def _unique_params(easing, idx):
-    seen = []
-    for i in np.unique(idx):
-        if easing[i] not in seen:
-            seen.append(easing[i])
-    return seen
-
-
-def _params_mask(easing, idx, params):
-    match = np.array([easing[i] == params for i in range(len(easing))])
-    return match[idx]
 
 
 def _bernstein(c, u):
@@ -860,13 +882,124 @@ def _float_attr(keys, attr):
     return out
 
 
+class _Group:
+    """Polynomial columns sharing one key range and extrapolation, on one merged breakpoint grid.
+
+    Every column's cubic pieces are re-centred on the union of all the group's key times, so one
+    search locates a time for every column, and evaluation is a sparse (F, 4S) x (4S, C) product:
+    row f holds ``1, d, d^2, d^3`` at the four table rows of its interval.
+    """
+
+    def __init__(self, cols, tks, coefs, p_first, p_last, last_constant, t0, t1, before, after):
+        self.cols = np.asarray(cols)
+        self.t0, self.t1, self.before, self.after = t0, t1, before, after
+        self.offset = p_last - p_first                        # (Cg,) for cycle_offset
+        first = tks[0]
+        if all(tk.shape == first.shape and np.array_equal(tk, first) for tk in tks):
+            grid = first
+            table = np.stack(coefs, axis=-1)                  # (S, 4, Cg)
+        else:
+            grid = np.unique(np.concatenate(tks))
+            # Locate every grid interval in every column with one search: column c's key times
+            # are shifted by c * width so that the concatenation stays sorted.
+            n = len(tks)
+            width = (grid[-1] - grid[0]) + 1.0
+            lens = np.array([tk.shape[0] for tk in tks])
+            starts = np.concatenate([[0], np.cumsum(lens)[:-1]])
+            base = np.arange(n)[:, None] * width
+            keys = np.concatenate(tks) + np.repeat(np.arange(n) * width, lens)
+            # Each column's keys are grid points: mark where they sit, and a running count along
+            # the grid gives every grid interval's segment in every column (no per-interval search).
+            del keys, base
+            at = np.searchsorted(grid, np.concatenate(tks))
+            marks = np.zeros((n, grid.shape[0]), dtype=np.int64)
+            marks[np.repeat(np.arange(n), lens), at] = 1
+            seg = np.cumsum(marks[:, :-1], axis=1) - 1
+            np.clip(seg, 0, (lens - 2)[:, None], out=seg)                      # (Cg, S')
+            rows = seg + (starts - np.arange(n))[:, None]                      # row in the stacked coefs
+            tk_start = np.concatenate([tk[:-1] for tk in tks])[rows]
+            shifted = _taylor_shift(np.concatenate(coefs)[rows.ravel()], (grid[None, :-1] - tk_start).ravel())
+            table = np.ascontiguousarray(shifted.reshape(n, -1, 4).transpose(1, 2, 0))   # (S', 4, Cg)
+        # One extra row for t == t1 exactly: the end value (the last key's value for columns whose
+        # last segment is 'constant'), so the step lands on the last key as Channel does.
+        end = _taylor_shift(table[-1].T, np.full(table.shape[2], grid[-1] - grid[-2])).T
+        end[:, last_constant] = 0.0
+        end[0, last_constant] = p_last[last_constant]
+        self.grid = grid
+        self.table = np.ascontiguousarray(np.concatenate([table, end[None]], axis=0).reshape(-1, len(tks)))
+        self.n_rows = grid.shape[0]
+
+    def _weights(self, tm, order):
+        import scipy.sparse as sparse
+
+        j = np.clip(np.searchsorted(self.grid, tm, side="right") - 1, 0, self.n_rows - 1)
+        d = tm - self.grid[j]
+        f = tm.shape[0]
+        w = np.zeros((f, 4))
+        if order == 0:
+            w[:, 0] = 1.0
+            w[:, 1] = d
+            w[:, 2] = d * d
+            w[:, 3] = w[:, 2] * d
+        else:
+            w[:, 1] = 1.0
+            w[:, 2] = 2.0 * d
+            w[:, 3] = 3.0 * d * d
+        idx = (4 * j[:, None] + np.arange(4)).astype(np.int32).ravel()
+        indptr = np.arange(0, 4 * f + 1, 4, dtype=np.int32)
+        return sparse.csr_matrix((w.ravel(), idx, indptr), shape=(f, 4 * self.n_rows))
+
+    def __call__(self, t):
+        tm, ncyc, _sign, linear, _outside = _map_times(t, self.t0, self.t1, self.before, self.after)
+        v = self._weights(tm, 0) @ self.table
+        if ncyc is not None:
+            v += ncyc[:, None] * self.offset
+        if linear is not None:
+            slope = self._weights(tm[linear], 1) @ self.table
+            v[linear] += slope * (t[linear] - tm[linear])[:, None]
+        return v
+
+
+#: Largest merged table (grid intervals x columns) before channels with different key times are
+#: kept in separate groups instead (the merged table grows as columns x distinct key times).
+_MAX_MERGED_TABLE = 2_000_000
+
+
+def _merge_layouts(channels, members):
+    """Split channels into groups sharing a breakpoint grid, bounded in table size."""
+    layouts: dict = {}
+    for i in members:
+        layouts.setdefault(channels[i]._t.tobytes(), []).append(i)
+    if len(layouts) == 1:
+        return [members]
+    union = np.unique(np.concatenate([channels[v[0]]._t for v in layouts.values()]))
+    n_cols = sum(channels[i]._k for i in members)
+    if union.shape[0] * n_cols <= _MAX_MERGED_TABLE:
+        return [members]
+    return list(layouts.values())
+
+
+def _taylor_shift(a, delta):
+    """Re-centre cubics ``sum a_j d^j`` at ``d = delta``; a (m, 4, ...) and delta (m,)."""
+    x = delta.reshape(delta.shape + (1,) * (a.ndim - 2))
+    a0, a1, a2, a3 = a[:, 0], a[:, 1], a[:, 2], a[:, 3]
+    return np.stack([((a3 * x + a2) * x + a1) * x + a0, (3 * a3 * x + 2 * a2) * x + a1, 3 * a3 * x + a2, a3], axis=1)
+
+
 class ChannelStack:
     """Many channels prepared for evaluation together: ``stack(times) -> (F, C)``.
 
-    Polynomial channels (every interpolation except general Bezier handles and eases) are
-    stacked into one coefficient table, so all of them are evaluated by one gather and one Horner
-    step over an ``(F, C)`` array; other channels are evaluated one by one (each vectorised over
-    times). A vector channel of ``k`` components fills ``k`` consecutive columns.
+    Polynomial channels (every interpolation except general Bezier handles and eases) that share a
+    key range and extrapolation form a group: their coefficient tables are re-centred on the union
+    of their key times, so one ``searchsorted`` serves all of them and the evaluation is a single
+    sparse-times-dense product (4 multiply-adds per value, no per-channel work and no large
+    temporaries). Other channels are evaluated one by one, each vectorised over the times. A
+    vector channel of ``k`` components fills ``k`` consecutive columns.
+
+    The merged table has (distinct key times) x (columns) rows, so channels whose key times all
+    differ cost more to stack than to evaluate once; the stack pays off when it is evaluated
+    repeatedly. Beyond ``_MAX_MERGED_TABLE`` (2e6 interval-columns, 64 MB) each distinct key
+    layout keeps its own table and is evaluated separately.
 
     Parameters
     ----------
@@ -892,50 +1025,138 @@ class ChannelStack:
             self.columns.append((col, col + ch._k))
             col += ch._k
         self.n_columns = col
-        poly = [i for i, ch in enumerate(channels) if ch.is_polynomial and len(ch) > 1]
-        self._other = [i for i in range(len(channels)) if i not in set(poly)]
-        self._poly_cols = np.concatenate(
-            [np.arange(*self.columns[i]) for i in poly]) if poly else np.zeros(0, dtype=int)
-        if not poly:
-            self._shared = None
-            self._n_poly = 0
-            return
-        # One column per component: repeat the channel's key data k times.
-        col_ch = [i for i in poly for _ in range(channels[i]._k)]
-        col_comp = [j for i in poly for j in range(channels[i]._k)]
-        self._n_poly = len(col_ch)
-        chs = [channels[i] for i in col_ch]
-        self._t0 = np.array([ch._t[0] for ch in chs])
-        self._t1 = np.array([ch._t[-1] for ch in chs])
-        self._before = np.array([ch._before for ch in chs])
-        self._after = np.array([ch._after for ch in chs])
-        self._offset = np.array([ch._p[-1, j] - ch._p[0, j] for ch, j in zip(chs, col_comp)])
-        self._last_constant = np.array([ch._last_constant for ch in chs])
-        self._p_last = np.array([ch._p[-1, j] for ch, j in zip(chs, col_comp)])
-        first = chs[0]._t
-        shared = all(ch._t.shape == first.shape and np.array_equal(ch._t, first) for ch in chs)
-        uniform_ext = len(set(zip(self._before.tolist(), self._after.tolist()))) == 1
-        self._shared = shared and uniform_ext
-        if self._shared:
-            # Same key times everywhere: one search for all columns; table (S, 4, C).
-            self._tk = first
-            self._table = np.stack([ch._coef[:, :, j] for ch, j in zip(chs, col_comp)], axis=-1)
-            self._table_c = [np.ascontiguousarray(self._table[:, j]) for j in range(4)]
+        groups: dict = {}
+        self._other = []
+        for i, ch in enumerate(channels):
+            if ch.is_polynomial and len(ch) > 1:
+                key = (float(ch._t[0]), float(ch._t[-1]), ch._before, ch._after)
+                groups.setdefault(key, []).append(i)
+            else:
+                self._other.append(i)
+        self._groups = []
+        for (t0, t1, before, after), members in groups.items():
+            for part in _merge_layouts(channels, members):
+                self._add_group(part, t0, t1, before, after)
+
+    def _add_group(self, members, t0, t1, before, after):
+        cols, tks, coefs, pf, pl, lc = [], [], [], [], [], []
+        for i in members:
+            ch = self.channels[i]
+            for j in range(ch._k):
+                cols.append(self.columns[i][0] + j)
+                tks.append(ch._t)
+                coefs.append(ch._coef[:, :, j])
+                pf.append(ch._p[0, j])
+                pl.append(ch._p[-1, j])
+                lc.append(ch._last_constant)
+        self._groups.append(_Group(cols, tks, coefs, np.array(pf), np.array(pl), np.array(lc, dtype=bool),
+                                   t0, t1, before, after))
+
+    @classmethod
+    def from_arrays(cls, times, values, interpolation="hermite", in_slopes=None, out_slopes=None,
+                    tension=0.0, extrapolation="constant") -> "ChannelStack":
+        """Build C scalar channels at once from arrays (the fast path for many channels).
+
+        Parameters
+        ----------
+        times : array_like, shape (K,) or (C, K)
+            Key times shared by every channel, or one row per channel.
+        values : array_like, shape (C, K)
+            Key values, one row per channel.
+        interpolation, in_slopes, out_slopes, tension, extrapolation
+            As for :meth:`Channel.from_arrays`; slopes have the shape of ``values``.
+
+        Returns
+        -------
+        ChannelStack
+            With ``C`` columns. Shared key times build one ``(K, C)`` vector channel; per-channel
+            key times with ``hermite``/``catmull_rom``/``cardinal``/``linear`` build the tables
+            directly (``stack.channels`` is then None). Either way the construction is vectorised
+            over channels.
+        """
+        times = np.asarray(times, dtype=np.float64)
+        values = np.asarray(values, dtype=np.float64)
+        if values.ndim != 2:
+            raise ShapeError(f"values: shape {values.shape} is not (C, K)")
+        if times.ndim == 1:
+            tr = (lambda a: None if a is None else np.asarray(a, dtype=np.float64).T)
+            ch = Channel.from_arrays(times, values.T, interpolation, tr(in_slopes), tr(out_slopes),
+                                     tension=tension, extrapolation=extrapolation)
+            return cls([ch])
+        if times.shape != values.shape:
+            raise ShapeError(f"times: shape {times.shape} is neither (K,) nor the values' {values.shape}")
+        if isinstance(interpolation, str) and interpolation in ("hermite", "catmull_rom", "cardinal", "linear") \
+                and np.ndim(tension) == 0 and values.shape[1] >= 2:
+            return cls._from_rows(times, values, interpolation, in_slopes, out_slopes, float(tension), extrapolation)
+        row = (lambda a, c: None if a is None else np.asarray(a, dtype=np.float64)[c])
+        chans = []
+        for c in range(values.shape[0]):
+            try:
+                chans.append(Channel.from_arrays(times[c], values[c], interpolation, row(in_slopes, c),
+                                                 row(out_slopes, c), tension=tension, extrapolation=extrapolation))
+            except KinetoscopeError as err:
+                raise type(err)(f"channel {c}: {err}") from None
+        return cls(chans)
+
+    @classmethod
+    def _from_rows(cls, times, values, interpolation, in_slopes, out_slopes, tension, extrapolation):
+        """Vectorised build of C channels with their own key times (no Channel objects)."""
+        before, after = _parse_extrapolation(extrapolation)
+        t = check_finite(times, "times")
+        v = check_finite(values, "values")
+        dt = np.diff(t, axis=1)
+        if np.any(dt <= 0):
+            c, i = (int(x) for x in np.argwhere(dt <= 0)[0])
+            raise KeyframeError(f"channel {c}: key {i + 1}: time {t[c, i + 1]} is not after key {i}'s "
+                                f"time {t[c, i]}; key times must be strictly increasing")
+        tt, vt = t.T, v.T                                   # (K, C): one column per channel
+        te, pe = _tan.extend_keys(tt, vt, before, after)
+        h = np.diff(tt, axis=0)
+        dp = np.diff(vt, axis=0)
+        c = dp / h
+        if interpolation == "linear":
+            m0 = m1 = c
+            zero = np.zeros_like(c)
+            a2 = a3 = zero
         else:
-            # Different key times: search all columns in one call on the concatenated key times,
-            # each column's block shifted past the previous one (the table rows follow the blocks).
-            lens = np.array([len(ch._tk) for ch in chs])
-            lo = min(ch._t[0] for ch in chs)
-            hi = max(ch._t[-1] for ch in chs)
-            self._shift = (hi - lo) + 1.0
-            base = np.arange(len(chs)) * self._shift
-            self._block_start = np.concatenate([[0], np.cumsum(lens)[:-1]])
-            self._seg_start = np.concatenate([[0], np.cumsum(lens - 1)[:-1]])
-            self._n_seg = lens - 1
-            self._base = base
-            self._keys_cat = np.concatenate([ch._tk + b for ch, b in zip(chs, base)])
-            self._tk_cat = np.concatenate([ch._tk[:-1] for ch in chs])
-            self._table = np.concatenate([ch._coef[:, :, j] for ch, j in zip(chs, col_comp)], axis=0)
+            k = tt.shape[0]
+            zeros = np.zeros(k)
+            t_par = np.full(k, tension if interpolation == "cardinal" else 0.0)
+            m_in, m_out = _tan.tcb_slopes(te, pe, t_par, zeros, zeros)
+            if interpolation == "hermite":
+                def given(a, field):
+                    if a is None:
+                        return np.full(vt.shape, np.nan)
+                    a = np.asarray(a, dtype=np.float64)
+                    if a.shape != v.shape:
+                        raise ShapeError(f"{field}: shape {a.shape} does not match values {v.shape}")
+                    if np.any(np.isinf(a)):
+                        raise ShapeError(f"{field}: infinite slope at channel, key {tuple(np.argwhere(np.isinf(a))[0])}")
+                    return a.T
+                gi, go = given(in_slopes, "in_slopes"), given(out_slopes, "out_slopes")
+                gi, go = np.where(np.isnan(gi), go, gi), np.where(np.isnan(go), gi, go)
+                m_in = np.where(np.isnan(gi), m_in, gi)
+                m_out = np.where(np.isnan(go), m_out, go)
+            m0, m1 = m_out[:-1], m_in[1:]
+            a2 = (3.0 * c - 2.0 * m0 - m1) / h
+            a3 = (m0 + m1 - 2.0 * c) / (h * h)
+        coef = np.stack([vt[:-1], m0, a2, a3], axis=1)      # (K-1, 4, C)
+        self = cls.__new__(cls)
+        n = v.shape[0]
+        self.channels = None
+        self.columns = [(i, i + 1) for i in range(n)]
+        self.n_columns = n
+        self._other = []
+        self._groups = []
+        ranges = np.stack([t[:, 0], t[:, -1]], axis=1)
+        uniq, inverse = np.unique(ranges, axis=0, return_inverse=True)
+        bcode, acode = _EXTRAP_CODE[before], _EXTRAP_CODE[after]
+        for g in range(uniq.shape[0]):
+            cols = np.nonzero(inverse.ravel() == g)[0]
+            self._groups.append(_Group(cols, [t[i] for i in cols], [coef[:, :, i] for i in cols],
+                                       v[cols, 0], v[cols, -1], np.zeros(cols.shape[0], dtype=bool),
+                                       float(uniq[g, 0]), float(uniq[g, 1]), bcode, acode))
+        return self
 
     def __call__(self, times) -> np.ndarray:
         """Evaluate every channel at times.
@@ -951,60 +1172,16 @@ class ChannelStack:
             One column per scalar channel (``k`` columns per ``(k,)`` channel), in order.
         """
         t = check_finite(times, "times").ravel()
+        if len(self._groups) == 1 and not self._other and self._groups[0].cols.shape[0] == self.n_columns \
+                and np.all(self._groups[0].cols == np.arange(self.n_columns)):
+            return self._groups[0](t)
         out = np.empty((t.shape[0], self.n_columns))
-        if self._n_poly:
-            out[:, self._poly_cols] = self._poly(t)
+        for g in self._groups:
+            out[:, g.cols] = g(t)
         for i in self._other:
             a, b = self.columns[i]
             out[:, a:b] = self.channels[i](t).reshape(t.shape[0], b - a)
         return out
-
-    def _poly(self, t):
-        if self._shared:
-            b, a = int(self._before[0]), int(self._after[0])
-            tm, ncyc, sign, linear, outside = _map_times(t, self._tk[0], self._tk[-1], b, a)
-            s = self._table.shape[0]
-            idx = np.searchsorted(self._tk, tm, side="right") - 1
-            np.clip(idx, 0, s - 1, out=idx)
-            d = (tm - self._tk[idx])[:, None]
-            c0, c1, c2, c3 = (c[idx] for c in self._table_c)
-            v = c3 * d
-            v += c2
-            v *= d
-            v += c1
-            v *= d
-            v += c0
-            if np.any(self._last_constant):
-                end = tm >= self._tk[-1]
-                if np.any(end):
-                    cols = self._last_constant
-                    v[np.ix_(end, cols)] = self._p_last[cols]
-            if ncyc is not None:
-                v += ncyc[:, None] * self._offset
-            if linear is not None:
-                slope = (3.0 * c3[linear] * d[linear] + 2.0 * c2[linear]) * d[linear] + c1[linear]
-                v[linear] += slope * (t[linear] - tm[linear])[:, None]
-            return v
-        # General case, computed column-major (C, F) so that each block's queries are sorted.
-        tt = np.broadcast_to(t[None, :], (self._n_poly, t.shape[0]))
-        col = (slice(None), None)
-        tm, ncyc, sign, linear, outside = _map_times(tt, self._t0[col], self._t1[col],
-                                                     self._before[col], self._after[col])
-        pos = np.searchsorted(self._keys_cat, tm + self._base[col], side="right") - 1
-        local = np.clip(pos - self._block_start[col], 0, self._n_seg[col] - 1)
-        seg = local + self._seg_start[col]
-        d = tm - self._tk_cat[seg]
-        a = self._table[seg]                       # (C, F, 4)
-        v = ((a[..., 3] * d + a[..., 2]) * d + a[..., 1]) * d + a[..., 0]
-        if np.any(self._last_constant):
-            end = (tm >= self._t1[col]) & self._last_constant[col]
-            v = np.where(end, self._p_last[col], v)
-        if ncyc is not None:
-            v += ncyc * self._offset[col]
-        if linear is not None:
-            slope = (3.0 * a[..., 3] * d + 2.0 * a[..., 2]) * d + a[..., 1]
-            v = np.where(linear, v + slope * (tt - tm), v)
-        return v.T
 
 
 def evaluate_channels(channels: Sequence[Channel], times) -> np.ndarray:

@@ -7,7 +7,8 @@ it, ``ease(0) = 0`` and ``ease(1) = 1``. Three families are provided:
   ``circ``, ``expo``, ``back``, ``bounce``, ``elastic``, each ``_in``, ``_out`` and ``_in_out``.
   ``back`` takes ``overshoot`` (Penner's ``s``, default 1.70158); ``elastic`` takes ``amplitude``
   (default 1) and ``period`` (default 0.3, in units of the segment). ``expo`` is Blender's
-  normalised form that really reaches 0 and 1.
+  normalised form that really reaches 0 and 1; ``elastic`` likewise has Penner's small start
+  offset (up to 5e-4) removed linearly, so it starts exactly at 0 with no jump at the key.
 * Rick Parent's eases (*Computer Animation*, section 3.2): ``parent_sine`` (sine ease-in/ease-out),
   ``sinusoidal`` (sinusoidal acceleration on ``[0, k1]``, constant speed, sinusoidal
   deceleration on ``[k2, 1]``) and ``parabolic`` (constant acceleration on ``[0, t1]``, constant
@@ -20,7 +21,7 @@ Examples
 >>> from kinematics.easing import ease
 >>> ease("cubic_in_out", np.array([0.0, 0.5, 1.0]))
 array([0. , 0.5, 1. ])
->>> float(ease("sinusoidal", 0.5, k1=0.2, k2=0.8))
+>>> round(float(ease("sinusoidal", 0.5, k1=0.2, k2=0.8)), 12)
 0.5
 """
 

@@ -99,36 +99,37 @@ def bake(channel, fps: float, start: float | None = None, end: float | None = No
     return Channel.from_arrays(t, v, "linear", extrapolation=channel.extrapolation)
 
 
-def _design(ts, tk, seg):
-    """Hermite design matrix rows: sample j in segment seg[j] -> (p_i, m_i, p_{i+1}, m_{i+1})."""
+def _basis(ts, tk, seg):
+    """Hermite weights of sample j on (p_i, m_i, p_{i+1}, m_{i+1}) of its segment i, shape (M, 4)."""
     h = tk[seg + 1] - tk[seg]
     u = (ts - tk[seg]) / h
     u2, u3 = u * u, u * u * u
-    n = tk.shape[0]
-    a = np.zeros((ts.shape[0], 2 * n))
-    rows = np.arange(ts.shape[0])
-    a[rows, 2 * seg] = 2 * u3 - 3 * u2 + 1
-    a[rows, 2 * seg + 1] = (u3 - 2 * u2 + u) * h
-    a[rows, 2 * seg + 2] = -2 * u3 + 3 * u2
-    a[rows, 2 * seg + 3] = (u3 - u2) * h
-    return a
+    return np.stack([2 * u3 - 3 * u2 + 1, (u3 - 2 * u2 + u) * h, -2 * u3 + 3 * u2, (u3 - u2) * h], axis=1)
 
 
 def _solve(ts, ps, key_idx, reg):
+    """Least-squares key values and slopes for keys at ``ts[key_idx]``; returns p, m, err, seg."""
     tk = ts[key_idx]
-    seg = np.clip(np.searchsorted(tk, ts, side="right") - 1, 0, len(tk) - 2)
-    a = _design(ts, tk, seg)
+    n = len(tk)
+    seg = np.clip(np.searchsorted(tk, ts, side="right") - 1, 0, n - 2)
+    b = _basis(ts, tk, seg)                                   # (M, 4)
+    cols = 2 * seg[:, None] + np.arange(4)[None, :]           # unknown index of each weight
+    # Normal equations assembled from the 4x4 local blocks (the matrix is banded; no dense A).
+    ata = np.zeros((2 * n, 2 * n))
+    np.add.at(ata, (np.repeat(cols, 4, axis=1).ravel(), np.tile(cols, (1, 4)).ravel()),
+              (b[:, :, None] * b[:, None, :]).ravel())
+    atb = np.zeros((2 * n, ps.shape[1]))
+    np.add.at(atb, cols.ravel(), (b[:, :, None] * ps[:, None, :]).reshape(-1, ps.shape[1]))
     # A light pull of each slope toward the local finite-difference slope keeps segments without
     # interior samples well posed (their slopes are otherwise free); weight ``reg`` is tiny.
     fd = np.gradient(ps, ts, axis=0)[key_idx]
-    n = len(tk)
-    r = np.zeros((n, 2 * n))
-    r[np.arange(n), 2 * np.arange(n) + 1] = reg
-    lhs = np.vstack([a, r])
-    rhs = np.vstack([ps, reg * fd])
-    sol, *_ = np.linalg.lstsq(lhs, rhs, rcond=None)
+    diag = np.arange(n) * 2 + 1
+    ata[diag, diag] += reg * reg
+    atb[diag] += reg * reg * fd
+    sol = np.linalg.solve(ata, atb)
     p, m = sol[0::2], sol[1::2]
-    err = np.linalg.norm(a @ sol - ps, axis=1)
+    fit = np.einsum("mj,mjk->mk", b, sol[cols])
+    err = np.linalg.norm(fit - ps, axis=1)
     return p, m, err, seg
 
 
@@ -198,14 +199,22 @@ def fit_keys(times, values, max_error: float, max_keys: int | None = None,
         bad = err > max_error
         if not np.any(bad) or len(key_idx) >= max_keys:
             break
-        # Split every failing segment at its worst sample (not already a key).
+        # Split every failing segment at its worst sample, kept in the middle half of the
+        # segment: with free key values the worst sample often sits next to a key, and splitting
+        # there would crowd keys without shrinking the segment.
         err_masked = np.where(bad, err, -1.0)
-        err_masked[key_idx] = -1.0
         order = np.lexsort((-err_masked, seg))
         first = np.ones(order.shape[0], dtype=bool)
         first[1:] = seg[order][1:] != seg[order][:-1]
         worst = order[first]
         worst = worst[err_masked[worst] > max_error]
+        if worst.size == 0:
+            break
+        s_of = seg[worst]
+        lo_i, hi_i = key_idx[s_of], key_idx[s_of + 1]
+        quarter = (hi_i - lo_i) // 4
+        worst = np.clip(worst, lo_i + np.maximum(quarter, 1), hi_i - np.maximum(quarter, 1))
+        worst = worst[(worst > lo_i) & (worst < hi_i)]
         if worst.size == 0:
             break
         room = max_keys - len(key_idx)

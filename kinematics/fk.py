@@ -10,9 +10,11 @@ works on ``F`` contiguous numbers at a time and there is no Python loop over fra
 
 A rotation about a signed coordinate axis (every DOF of the human) is applied as a mix of two
 columns of the running world rotation with ``cos`` / ``sin`` (rotating about ``e_i`` leaves column
-``i`` alone), which is 6 array operations instead of a 3x3 matrix product. General axes fall back to
-Rodrigues' formula. This layout measured several times faster than stacking ``(F, 4, 4)`` matrices
-and calling ``matmul`` per joint.
+``i`` alone): three array operations on that (3, 2, F) column pair instead of a 3x3 matrix
+product. General axes fall back to Rodrigues' formula. (The issue reports a frame-last layout
+measured 4-5x faster here than stacking ``(F, 4, 4)`` matrices and calling ``matmul`` per joint;
+:class:`SmallPlan`, the matmul layout, is only used for a handful of poses, where the number of
+numpy calls dominates.)
 """
 
 from __future__ import annotations
@@ -72,8 +74,9 @@ class FKPlan:
         Length of a pose vector.
     """
 
-    #: frames per evaluation block (see :meth:`world`)
-    BLOCK = 4096
+    #: frames per evaluation pass (see :meth:`world`); bounds the temporaries for huge batches
+    #: (block sizes of 1k-64k frames measured within noise of each other here)
+    BLOCK = 65536
 
     def __init__(self, joint_ops: list[_JointOp], n_dofs: int):
         self.joint_ops = joint_ops
@@ -122,9 +125,9 @@ class FKPlan:
         want_axes : bool
             Also return each DOF's world axis and the world point it acts at.
         block : int, optional
-            Frames evaluated per pass (default :attr:`BLOCK`). Blocks keep one joint's working set
-            (its rotation, its parent's, two temporaries) inside the L2 cache; each block is still
-            evaluated with whole-array operations, there is no loop over single frames.
+            Frames evaluated per pass (default :attr:`BLOCK`, so 10,000 poses are one pass). Only
+            bounds the size of the temporaries for very large batches; each pass is evaluated with
+            whole-array operations, there is no loop over single frames.
 
         Returns
         -------
@@ -136,8 +139,9 @@ class FKPlan:
         """
         n_frames = q_t.shape[1]
         block = self.BLOCK if block is None else max(1, int(block))
-        W = np.empty((self.n_joints, 4, 4, n_frames))
-        W[:, 3, :3, :] = 0.0
+        # zeros, not empty: a large calloc comes as fresh zero pages, which the kernel zeroes when
+        # they are first written anyway, so the bottom row's zeros cost nothing extra
+        W = np.zeros((self.n_joints, 4, 4, n_frames))
         W[:, 3, 3, :] = 1.0
         axes = pivots = None
         if want_axes:
@@ -281,7 +285,8 @@ class SmallPlan:
     def world(self, poses: np.ndarray, want_axes: bool = False):
         """Like :meth:`FKPlan.world` but for poses (F, D) with frames FIRST; returns frame-last views."""
         n = poses.shape[0]
-        q = np.where(self.slot_used, poses[:, self.slot_dof], 0.0)  # (F, J, S)
+        src = poses if poses.shape[1] else np.zeros((n, 1))  # a tree without DOFs still has slots
+        q = np.where(self.slot_used, src[:, self.slot_dof], 0.0)  # (F, J, S)
         rot = self.slot_rot
         c, s = np.cos(q), np.sin(q)
         M = np.zeros((n,) + self.slot_used.shape + (4, 4))

@@ -32,7 +32,7 @@ from collections.abc import Iterable
 import numpy as np
 
 from kinematics import rotations as rot
-from kinematics.curves import Key, _as_key, _map_times, _parse_extrapolation, _EXTRAP_CODE
+from kinematics.curves import _EXTRAP_CODE, _as_key, _map_times, _parse_extrapolation
 from kinematics.easing import EASINGS, _raw as _ease_raw
 from kinematics.errors import KeyframeError, ShapeError, check_finite, unknown_name
 
@@ -108,6 +108,7 @@ class RotationChannel:
             name = "slerp" if k.interpolation == "linear" else k.interpolation
             if name not in ROTATION_INTERPOLATIONS:
                 raise unknown_name("rotation interpolation", k.interpolation, ROTATION_INTERPOLATIONS, f"key {i}")
+            k.validate(f"key {i}", ROTATION_INTERPOLATIONS)
             codes[i] = ROTATION_INTERPOLATIONS.index(name)
         dt = np.diff(t)
         if np.any(dt <= 0):
@@ -209,7 +210,7 @@ class RotationChannel:
         if ncyc is not None:
             q = _mul(_power(self._cycle_delta, ncyc), q)
         if linear is not None:
-            w = self.angular_velocity(tm[linear])
+            w = self._end_velocity(tm[linear])
             q[linear] = _mul(rot.quat_from_rotvec(w * (t[linear] - tm[linear])[:, None]), q[linear])
         return q.reshape(shape + (4,))
 
@@ -268,11 +269,14 @@ class RotationChannel:
         hi = np.minimum(t + step, np.maximum(t, self._t[-1])) if self._after == 0 else t + step
         lo = np.where(hi - lo <= 0, t - step, lo)
         hi = np.where(hi - lo <= 0, t + step, hi)
-        qa, qb = self._eval_plain(lo), self._eval_plain(hi)
-        r = _mul(qb, rot.quat_conjugate(qa))
-        r = np.where(r[:, :1] < 0, -r, r)
-        w = 2.0 * rot.quat_log(r) / (hi - lo)[:, None]
+        w = _difference(self(lo), self(hi), hi - lo)
         return w.reshape(shape + (3,))
+
+    def _end_velocity(self, tm, step: float = 1e-6):
+        """Angular velocity at key-range times, one-sided inside the range (linear extrapolation)."""
+        lo = np.maximum(tm - step, self._t[0])
+        hi = np.minimum(tm + step, self._t[-1])
+        return _difference(self._eval_plain(lo), self._eval_plain(hi), hi - lo)
 
     def _eval_plain(self, t):
         if len(self._t) == 1:
@@ -282,6 +286,13 @@ class RotationChannel:
         if ncyc is not None:
             q = _mul(_power(self._cycle_delta, ncyc), q)
         return q
+
+
+def _difference(qa, qb, dt):
+    """World angular velocity turning qa into qb in dt seconds: 2 log(qb qa*) / dt, (n, 3)."""
+    r = _mul(qb, rot.quat_conjugate(qa))
+    r = np.where(r[:, :1] < 0, -r, r)
+    return 2.0 * rot.quat_log(r) / dt[:, None]
 
 
 def _double(p, q):

@@ -35,8 +35,9 @@ def extend_keys(t: np.ndarray, p: np.ndarray, before: str, after: str) -> tuple[
 
     Parameters
     ----------
-    t : ndarray, shape (N,)
-        Strictly increasing key times, ``N >= 2``.
+    t : ndarray, shape (N,) or (N, k)
+        Strictly increasing key times, ``N >= 2`` (one column per component when each component
+        has its own key times, as in :meth:`kinematics.curves.ChannelStack.from_arrays`).
     p : ndarray, shape (N, k)
         Key values.
     before, after : str
@@ -44,7 +45,7 @@ def extend_keys(t: np.ndarray, p: np.ndarray, before: str, after: str) -> tuple[
 
     Returns
     -------
-    te : ndarray, shape (N + 2,)
+    te : ndarray, shape (N + 2,) or (N + 2, k)
     pe : ndarray, shape (N + 2, k)
     """
     period = t[-1] - t[0]
@@ -63,7 +64,7 @@ def extend_keys(t: np.ndarray, p: np.ndarray, before: str, after: str) -> tuple[
         t_next, p_next = 2.0 * t[-1] - t[-2], p[-2]
     else:
         t_next, p_next = 2.0 * t[-1] - t[-2], 2.0 * p[-1] - p[-2]
-    te = np.concatenate([[t_prev], t, [t_next]])
+    te = np.concatenate([np.asarray(t_prev)[None], t, np.asarray(t_next)[None]])
     pe = np.concatenate([p_prev[None], p, p_next[None]], axis=0)
     return te, pe
 
@@ -71,8 +72,10 @@ def extend_keys(t: np.ndarray, p: np.ndarray, before: str, after: str) -> tuple[
 def _chords(te, pe):
     dm = pe[1:-1] - pe[:-2]      # p_i - p_{i-1}
     dp = pe[2:] - pe[1:-1]       # p_{i+1} - p_i
-    nm = (te[1:-1] - te[:-2])[:, None]   # N_{i-1}
-    npl = (te[2:] - te[1:-1])[:, None]   # N_i
+    nm = te[1:-1] - te[:-2]      # N_{i-1}
+    npl = te[2:] - te[1:-1]      # N_i
+    if nm.ndim == 1:             # shared times (N,) against values (N, k); else per-column (N, k)
+        nm, npl = nm[:, None], npl[:, None]
     return dm, dp, nm, npl
 
 

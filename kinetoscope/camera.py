@@ -119,20 +119,33 @@ def follow(times, target, offset=(3.2, -2.4, 0.6), stiffness: float = 20.0,
 
 
 def frame_points(points: np.ndarray, fov: float = 30.0, direction=(0.8, -0.6, 0.25),
-                 margin: float = 1.15, aspect: float = 4 / 3) -> tuple[np.ndarray, np.ndarray]:
-    """Eye and focal point that fit ``points`` (N, 3) in view from ``direction``.
+                 margin: float = 1.1, aspect: float = 4 / 3, up=(0.0, 0.0, 1.0)) -> tuple[np.ndarray, np.ndarray]:
+    """Eye and focal point that fit ``points`` (N, 3) in view, looking along ``-direction``.
+
+    The points are expressed in the camera's basis (right, up, toward the eye); the focal point
+    is the centre of their extent across the view, and the distance is the smallest at which
+    every point lies inside both the vertical field of view and the horizontal one
+    (``aspect`` = width / height), scaled by ``margin``.
 
     Returns
     -------
     position, focal : ndarray, shape (3,)
     """
     pts = np.asarray(points, dtype=float).reshape(-1, 3)
-    lo, hi = pts.min(axis=0), pts.max(axis=0)
-    centre = 0.5 * (lo + hi)
-    radius = 0.5 * float(np.linalg.norm(hi - lo)) * margin
-    half = np.radians(fov) / 2.0
-    half = min(half, np.arctan(np.tan(half) * aspect))
-    dist = radius / np.sin(half)
-    d = np.asarray(direction, float)
-    d = d / np.linalg.norm(d)
-    return centre + dist * d, centre
+    back = np.asarray(direction, float)
+    back = back / np.linalg.norm(back)
+    right = np.cross(np.asarray(up, float), back)
+    if np.linalg.norm(right) < 1e-9:          # looking straight down: any right vector will do
+        right = np.cross([0.0, 1.0, 0.0], back)
+    right /= np.linalg.norm(right)
+    upv = np.cross(back, right)
+    x, y, z = pts @ right, pts @ upv, pts @ back
+    cx, cy = 0.5 * (x.min() + x.max()), 0.5 * (y.min() + y.max())
+    centre_z = 0.5 * (z.min() + z.max())
+    tv = np.tan(np.radians(fov) / 2.0)
+    th = tv * aspect
+    # eye at centre + dist * back: a point is at depth (dist - (z - centre_z)) from the eye
+    need = np.maximum(np.abs(x - cx) * margin / th, np.abs(y - cy) * margin / tv) + (z - centre_z)
+    dist = float(need.max())
+    focal = cx * right + cy * upv + centre_z * back
+    return focal + dist * back, focal

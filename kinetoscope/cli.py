@@ -173,7 +173,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--au", help="FACS string, e.g. '1+2+5B+26' or 'R12A+R14A'")
     p.add_argument("--viseme", help="viseme name (Oculus 15 set: sil PP FF TH DD kk CH SS nn RR aa E I O U)")
     p.add_argument("--set", type=_assignment, action="append", default=[], metavar="NAME=VALUE",
-                   help="set a face parameter; repeatable")
+                   help="set a face parameter (degrees for angles: jaw_rotation=12), a "
+                   "conformation parameter (jaw_width=1.1) or any face control (au12=0.6, "
+                   "happiness=0.5, viseme_PP=1); repeatable")
     _add_image_args(p, "480x480")
     p.add_argument("--json", action="store_true", help="print {\"landmarks\": {name: [x,y,z]}}")
 
@@ -215,8 +217,13 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def _version() -> str:
-    from . import __version__
-    return f"kinetoscope {__version__}"
+    # from the installed distribution's metadata: the package's __init__ may not have run when
+    # tests/ (whose tests/kinetoscope folder is a namespace package) is first on sys.path
+    from importlib.metadata import PackageNotFoundError, version
+    try:
+        return f"kinetoscope {version('kinetoscope')}"
+    except PackageNotFoundError:
+        return "kinetoscope (not installed)"
 
 
 # --------------------------------------------------------------------------------------------

@@ -20,7 +20,7 @@ from . import parts
 from .scene_schema import BUILDS, REPRESENTATIONS
 
 __all__ = ["Result", "pose", "reach", "face", "simulate", "compare", "curves", "figure_from_args",
-           "face_params_from_args", "LANDMARKS"]
+           "face_from_args", "LANDMARKS"]
 
 #: Landmarks ``face --json`` always reports (more if the face provides them).
 LANDMARKS = ("mouth_corner_left", "mouth_corner_right", "upper_lip", "lower_lip", "brow_inner_left",
@@ -118,56 +118,41 @@ def reach(args) -> Result:
     return Result(payload, text)
 
 
-def face_params_from_args(args) -> np.ndarray:
-    """(P,) face parameters from ``--expression --intensity --au --viseme --set``.
+def face_from_args(args):
+    """(model, vertices (V, 3) face frame, params (P,)) for the ``face`` command's options.
 
-    ``--set`` values are in the parameter's unit, degrees for angles (``jaw_rotation=12``).
+    ``--set`` takes conformation parameters (the head is rebuilt), Parke parameters and muscle
+    contractions (degrees for angles, e.g. ``jaw_rotation=12``) and any face control (``au12``,
+    ``happiness``, ARKit weights, ``viseme_PP``...); ``--viseme NAME`` sets ``viseme_NAME=1``.
     """
-    from .face_track import face_api, preset_values
-    api = face_api()
-    values: dict[str, float] = {}
-    if not 0.0 <= args.intensity <= 1.0:
-        raise KinetoscopeError(f"--intensity: {args.intensity!r} is out of range; valid: 0..1")
-    if args.expression:
-        values.update(preset_values("expression", args.expression, args.intensity))
-    if args.au:
-        for k, v in preset_values("au", args.au, 1.0).items():
-            values[k] = values.get(k, 0.0) + v
+    api = parts.require("face.api", "face_from_settings")
+    settings = [f"{k}={v!r}" for k, v in args.set]
     if args.viseme:
-        values.update(preset_values("viseme", args.viseme, 1.0))
-    info = api.model.param_info
-    user: dict[str, float] = {}
-    for name, value in args.set:
-        key = name[5:] if name.startswith("face.") else name
-        if key not in info:
-            raise unknown_name("face parameter", name, api.model.param_names, where="--set")
-        user[key] = float(np.radians(value)) if info[key].get("unit") == "rad" else float(value)
-    model = api.model
-    # presets may sum past a range (AU strings): clip them; the user's own --set values are
-    # validated by model.params (an out-of-range --set is an error naming the range)
-    clipped = {k: float(np.clip(v, model.lower[model.index(k)], model.upper[model.index(k)]))
-               for k, v in values.items() if k not in user}
-    return model.params({**clipped, **user})
+        speech = parts.require("face.speech", "VISEMES")
+        if args.viseme not in speech.VISEMES:
+            raise unknown_name("viseme", args.viseme, speech.VISEMES, where="--viseme")
+        settings.append(f"viseme_{args.viseme}=1.0")
+    return api.face_from_settings(expression=args.expression, au=args.au, settings=settings,
+                                  intensity=args.intensity)
 
 
 def face(args) -> Result:
-    """``kinetoscope face``: landmarks (world, face mounted on the default figure at rest) and a picture."""
-    from .face_track import face_api, mount_transforms
-    api = face_api()
-    params = face_params_from_args(args)
+    """``kinetoscope face``: landmarks in the world (the face on the default figure's head, at
+    rest) and optionally a close-up picture."""
+    from .face_track import mount_transforms
+    from .stills import face_animation, render_face
+    model, verts, params = face_from_args(args)
     fig = parts.build_figure()
-    rest = fig.skeleton.defaults.copy()
-    local = api.deform(params[None])[0]
-    mount = mount_transforms(fig, rest[None])[0]
-    lms = api.landmarks(local, mount)
+    mount = mount_transforms(fig, fig.skeleton.defaults[None])[0]
+    lms = model.landmark_positions(verts, mount)
     missing = [n for n in LANDMARKS if n not in lms]
     if missing:
         raise parts.MissingPartError(f"the face has no landmark(s) {', '.join(missing)}")
     payload = {"landmarks": {n: _xyz(v) for n, v in lms.items()}}
     text = f"{len(lms)} landmarks"
     if args.out:
-        from .stills import face_animation, render_face
-        payload["image"] = str(render_face(face_animation(fig, params), args.out, args.size))
+        anim = face_animation(fig, model=model, vertices=verts)
+        payload["image"] = str(render_face(anim, args.out, args.size))
         text += "\n" + payload["image"]
     return Result(payload, text)
 

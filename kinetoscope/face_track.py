@@ -15,15 +15,16 @@ from __future__ import annotations
 
 import importlib
 from functools import lru_cache
+from pathlib import Path
 
 import numpy as np
 
-from kinematics.errors import KinetoscopeError
+from kinematics.errors import KinetoscopeError, SceneError
 
 from . import parts
 from .animation import DeformTrack
 
-__all__ = ["face_api", "face_track", "mount_transforms", "FaceAPI", "preset_values"]
+__all__ = ["face_api", "face_track", "mount_transforms", "FaceAPI"]
 
 REFERENCE_HEIGHT = 1.75
 
@@ -61,21 +62,19 @@ class FaceAPI:
         return np.asarray(self.model.mesh.colors, float)[:, :3] / 255.0
 
     def vocabulary(self) -> dict:
-        """``action_units``, ``visemes``, ``emotions``, ``parameters`` name lists."""
+        """``action_units``, ``visemes``, ``emotions``, ``parameters``, ``controls`` name lists."""
         out = {"action_units": [], "visemes": [], "emotions": [],
-               "parameters": list(self.model.param_names)}
-        facs = _optional("face.facs")
-        if facs is not None:
-            out["action_units"] = [str(a) for a in _first_attr(facs, ("ACTION_UNITS", "AU_NUMBERS", "AUS"), ())]
-            out["emotions"] = list(_first_attr(facs, ("EMOTIONS",), ()))
-        for modname in ("face.speech", "face.visemes"):
-            sp = _optional(modname)
-            if sp is not None:
-                out["visemes"] = list(_first_attr(sp, ("VISEMES", "OCULUS_VISEMES"), ()))
-                break
-        emo = _optional("face.emotions")
-        if emo is not None and not out["emotions"]:
-            out["emotions"] = list(_first_attr(emo, ("EMOTIONS",), ()))
+               "parameters": list(self.model.param_names), "controls": []}
+        facs, speech, emotions = (_optional(n) for n in ("face.facs", "face.speech", "face.emotions"))
+        controls = _optional("face.controls")
+        if facs is not None and hasattr(facs, "au_numbers"):
+            out["action_units"] = [f"AU{n}" for n in facs.au_numbers()]
+        if speech is not None:
+            out["visemes"] = list(getattr(speech, "VISEMES", ()))
+        if emotions is not None:
+            out["emotions"] = list(getattr(emotions, "EMOTIONS", ()))
+        if controls is not None and hasattr(controls, "control_names"):
+            out["controls"] = [f"face.{c}" for c in controls.control_names(self.model)]
         return out
 
     def param_index(self, name: str) -> int:
@@ -123,76 +122,77 @@ def face_api() -> FaceAPI:
     return FaceAPI(rig.default_model())
 
 
-def face_track(scene, times: np.ndarray, poses: np.ndarray, world: np.ndarray) -> DeformTrack | None:
+def _phonemes(scene):
+    """The scene's timed phonemes (inline list or file) as ``face.speech`` Phonemes."""
+    speech = scene.spec["face"]["speech"]
+    sp = parts.require("face.speech", "parse_phonemes", "read_phonemes")
+    off = float(speech["offset"])
+    if speech["file"]:
+        path = Path(speech["file"])
+        path = path if path.is_absolute() else scene.base_dir / path
+        items = [(p.start, p.end, p.phoneme) for p in sp.read_phonemes(path)]
+    else:
+        items = [(float(a), float(b), str(c)) for a, b, c in speech["phonemes"]]
+    if not items:
+        return []
+    text = "\n".join(f"{a + off:.6f} {b + off:.6f} {c}" for a, b, c in items)
+    where = f"{scene.loc.file}:{scene.loc.line(('face', 'speech'))}: face.speech"
+    try:
+        return sp.parse_phonemes(text, source=where)
+    except KinetoscopeError as exc:
+        raise SceneError(str(exc)) from None
+
+
+def face_track(scene, times: np.ndarray, poses: np.ndarray, world: np.ndarray) -> DeformTrack:
     """The face as a :class:`DeformTrack`: (F, V, 3) world positions over the scene's frames.
 
-    Controls are evaluated in this order, later ones overriding earlier ones for the same
-    parameter: ``face.expression`` (static values), then keyed ``face.<param>`` channels.
-    Values are clipped to each parameter's range by the face model.
+    The scene's ``face.*`` keys become channels of a :class:`face.channels.FaceTrack` (any face
+    control: rig parameters, action units ``au12``, emotions, ARKit weights, visemes, ``blink``),
+    ``face.expression`` adds constant controls, ``face.speech`` the timed phonemes (lip sync),
+    ``face.blinks`` / ``face.seed`` the automatic blinks, and ``face.gaze`` a point (or prop) the
+    eyes follow (its position is carried into the moving face frame every frame; key
+    ``face.gaze_weight`` to fade it in and out). The face then deforms for all frames at once
+    and rides on the head through :func:`mount_transforms`.
     """
     api = face_api()
+    channels_mod = parts.require("face.channels", "FaceTrack")
+    from kinematics.curves import Channel, Key
+
     spec = scene.spec["face"]
-    n = len(times)
-    static = {k: v for k, v in spec["expression"].items() if not isinstance(v, str)}
-    try:
-        params = api.frames(n, static)
-    except KinetoscopeError as exc:
-        raise scene.error(("face", "expression"), str(exc)) from None
+    t = np.asarray(times, float)
+    channels = {}
+    for name, value in spec["expression"].items():
+        if isinstance(value, str):
+            raise scene.error(("face", "expression", name), f"{value!r} is not a number")
+        channels[f"face.{name}"] = Channel([Key(0.0, float(value))])
     for name in scene.face_channel_names():
-        try:
-            col = api.param_index(name)
-        except KinetoscopeError as exc:
-            raise scene.error(("keys", name), str(exc)) from None
-        params[:, col] = scene._channel(name)(times)
-    local = api.deform(params)
+        channels[name] = scene._channel(name)
     mount = mount_transforms(scene.figure, poses)
-    pts = np.einsum("fij,fvj->fvi", mount[:, :3, :3], local) + mount[:, None, :3, 3]
-    return DeformTrack("face", api.faces, pts, api.colors)
+    if spec["gaze"] is not None:
+        target = scene.point_path(spec["gaze"], t, world, poses)           # (F, 3) world
+        inv = np.linalg.inv(mount)
+        local = np.einsum("fij,fj->fi", inv[:, :3, :3], target) + inv[:, :3, 3]
+        for k, axis in enumerate("xyz"):
+            channels[f"face.gaze_target_{axis}"] = _sampled(t, local[:, k])
+        channels.setdefault("face.gaze_weight", Channel([Key(0.0, 1.0)]))
+    try:
+        track = channels_mod.FaceTrack(channels, model=api.model, phonemes=_phonemes(scene),
+                                       auto_blink=bool(spec["blinks"]), blink_seed=int(spec["seed"]))
+        params = track.params(t)
+    except SceneError:
+        raise
+    except KinetoscopeError as exc:
+        raise scene.error(("keys",) if scene.face_channel_names() else ("face",), str(exc)) from None
+    local_pts = api.deform(params)
+    pts = np.einsum("fij,fvj->fvi", mount[:, :3, :3], local_pts) + mount[:, None, :3, 3]
+    track_out = DeformTrack("face", api.faces, pts, api.colors)
+    track_out.params = params  # kept for tests and plots
+    return track_out
 
 
-def preset_values(kind: str, name: str, intensity: float = 1.0) -> dict[str, float]:
-    """Face parameter values of an expression (emotion), a FACS string or a viseme.
-
-    Parameters
-    ----------
-    kind : {"expression", "au", "viseme"}
-    name : str
-        ``happiness`` / ``'1+2+5B+26'`` / ``aa``.
-    intensity : float
-        0..1 (expressions).
-
-    Returns
-    -------
-    dict of str to float
-        Parameter name -> value.
-
-    Raises
-    ------
-    MissingPartError
-        If the face package does not provide that vocabulary.
-    UnknownNameError
-        For an unknown name (from the face package, with the valid names).
-    """
-    api = face_api()
-    fn = _preset_function(kind)
-    out = fn(name, intensity) if kind == "expression" else fn(name)
-    values = getattr(out, "values", out)
-    if isinstance(values, np.ndarray):
-        names = api.model.param_names
-        return {n: float(v) for n, v in zip(names, values) if v != api.model.defaults[names.index(n)]}
-    return {str(k): float(v) for k, v in dict(values).items()}
-
-
-def _preset_function(kind: str):
-    candidates = {
-        "expression": [("face.emotions", "emotion_params"), ("face.emotions", "expression"),
-                       ("face.facs", "emotion_params"), ("face.facs", "emotion")],
-        "au": [("face.facs", "au_params"), ("face.facs", "facs_params"), ("face.facs", "parse_params")],
-        "viseme": [("face.speech", "viseme_params"), ("face.visemes", "viseme_params"),
-                   ("face.speech", "viseme")],
-    }[kind]
-    for mod_name, attr in candidates:
-        mod = _optional(mod_name)
-        if mod is not None and callable(getattr(mod, attr, None)):
-            return getattr(mod, attr)
-    raise parts.MissingPartError(f"the face package provides no {kind} presets yet")
+def _sampled(times: np.ndarray, values: np.ndarray):
+    """A linear channel through per-frame samples (a moving gaze target)."""
+    from kinematics.curves import Channel, Key
+    if len(times) == 1:
+        return Channel([Key(float(times[0]), float(values[0]))])
+    return Channel([Key(float(a), float(b), "linear") for a, b in zip(times, values)])

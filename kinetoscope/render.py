@@ -162,7 +162,7 @@ class Renderer:
         for k in range(1, anim.aids.onion + 1):
             for sign in (-1, 1):
                 off = sign * k * anim.aids.onion_step
-                alpha = 0.28 * (1.0 - (k - 1) / max(anim.aids.onion, 1)) + 0.05
+                alpha = 0.2 * (1.0 - (k - 1) / max(anim.aids.onion, 1)) + 0.04
                 acts = [(pl.add_mesh(m, color=(0.45, 0.55, 0.85) if sign < 0 else (0.85, 0.5, 0.45),
                                      opacity=alpha), p.joint) for m, p in rigid_meshes]
                 ghosts.append((off, acts))
@@ -195,7 +195,7 @@ class Renderer:
         for j in anim.aids.axes:
             for c, col in enumerate(((0.9, 0.1, 0.1), (0.1, 0.7, 0.1), (0.1, 0.2, 0.9))):
                 tip = np.zeros(3)
-                tip[c] = 0.08
+                tip[c] = 0.12
                 axes.append((pl.add_mesh(pv.Line((0, 0, 0), tip), color=col, line_width=3), j))
         targets = []
         if anim.aids.ik_targets is not None:
@@ -248,10 +248,16 @@ class Renderer:
                 actor.user_matrix = world[j]
             for off, acts in vp.ghosts:
                 k = i + off
-                show = 0 <= k < self.n_frames
+                if not 0 <= k < self.n_frames:
+                    for actor, _ in acts:
+                        actor.SetVisibility(False)
+                    continue
+                # a ghost is drawn only where its part has moved: an unmoved translucent copy
+                # would coincide with the opaque part and tint it
+                moved = np.abs(a.world[k][:, :3, :] - world[:, :3, :]).max(axis=(1, 2)) > 2e-3
                 for actor, j in acts:
-                    actor.SetVisibility(show)
-                    if show:
+                    actor.SetVisibility(bool(moved[j]))
+                    if moved[j]:
                         actor.user_matrix = a.world[k][j]
             for mesh, track in vp.deform:
                 pts = track.points[i]

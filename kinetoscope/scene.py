@@ -296,10 +296,12 @@ class Scene:
         from .scene_ik import apply_ik
         try:
             return apply_ik(self, np.asarray(times, float), poses)
-        except parts.MissingPartError as exc:
+        except KinetoscopeError:
+            raise
+        except Exception as exc:  # noqa: BLE001 - non-strict: a broken part is left out
             if self.strict:
                 raise
-            self.missing.append(f"IK skipped: {exc}")
+            self.missing.append(f"IK skipped: {type(exc).__name__}: {exc}")
             n = len(times)
             return poses, {"targets": np.zeros((n, 0, 3)), "active": np.zeros((n, 0), bool),
                            "residual_m": np.zeros((n, 0))}
@@ -380,11 +382,13 @@ class Scene:
             from .face_track import face_track
             try:
                 track = face_track(self, times, poses, world)
-            except parts.MissingPartError as exc:
+            except KinetoscopeError:
+                raise
+            except Exception as exc:  # noqa: BLE001 - non-strict: a broken part is left out
                 if self.strict:
                     raise
-                track, extra["face_error"] = None, str(exc)
-                self.missing.append(f"face skipped: {exc}")
+                track, extra["face_error"] = None, f"{type(exc).__name__}: {exc}"
+                self.missing.append(f"face skipped: {extra['face_error']}")
             if track is not None:
                 deform.append(track)
                 # the face mesh is a whole head: it replaces the volume figure's head
@@ -413,10 +417,14 @@ class Scene:
         try:
             from .physics import simulate_poses
             sim = simulate_poses(self, times, poses, mode="track" if mode == "compare" else mode)
-        except (ImportError, parts.MissingPartError) as exc:
+        except KinetoscopeError:
+            raise
+        except Exception as exc:  # noqa: BLE001 - non-strict: a broken part is left out
             if self.strict:
-                raise parts.MissingPartError(f"dynamics: {exc}") from None
-            self.missing.append(f"physics skipped: {exc}")
+                if isinstance(exc, ImportError):
+                    raise parts.MissingPartError(f"dynamics: {exc}") from None
+                raise
+            self.missing.append(f"physics skipped: {type(exc).__name__}: {exc}")
             return [self.animation_from_poses(times, poses, ik, representation)]
         if mode == "compare":
             return [self.animation_from_poses(times, poses, ik, representation, "keyframed"),

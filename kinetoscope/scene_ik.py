@@ -25,7 +25,8 @@ from kinematics.errors import KinetoscopeError, SolverError, unknown_name
 
 from . import parts
 
-__all__ = ["apply_ik", "reach", "methods", "task_weights", "ReachReport", "FOOT_EFFECTORS"]
+__all__ = ["apply_ik", "reach", "methods", "task_weights", "obstacles_of", "ReachReport",
+           "FOOT_EFFECTORS"]
 
 FOOT_EFFECTORS = ("left_foot", "right_foot")
 _AHEAD = 1.0  # metres: the neutral look-at point is this far in front of the head
@@ -47,7 +48,7 @@ def task_weights(times: np.ndarray, start: float, end: float, blend: float) -> n
     if blend <= 0:
         return ((t >= start) & (t <= end)).astype(float)
     up = np.clip((t - start) / blend, 0.0, 1.0)
-    down = np.clip((end - t) / blend, 0.0, 1.0)
+    down = np.clip((end - t) / blend, 0.0, 1.0) if np.isfinite(end) else np.ones_like(t)
     u = np.minimum(up, down)
     return u * u * (3.0 - 2.0 * u)
 
@@ -85,7 +86,7 @@ def apply_ik(scene, times: np.ndarray, poses: np.ndarray) -> tuple[np.ndarray, d
     weights = np.zeros((n, T))
     targets = np.zeros((n, T, 3))
     for i, task in enumerate(tasks):
-        end = scene.duration if task["end"] is None else task["end"]
+        end = np.inf if task["end"] is None else task["end"]  # no end: held to the last frame
         weights[:, i] = task_weights(times, task["start"], end, task["blend"])
         if task["task"] == "pin":
             site = fig.effectors[task["effector"]]
@@ -99,7 +100,8 @@ def apply_ik(scene, times: np.ndarray, poses: np.ndarray) -> tuple[np.ndarray, d
             start = _head_ahead(fig, poses)
         targets[:, i] = start + weights[:, i, None] * (goal - start)
     active = weights > 0
-    out, residual = _track(ik, fig, tasks, targets, active, poses)
+    collision = _collision(ik, fig, obstacles_of(scene), poses[0])
+    out, residual = _track(ik, fig, tasks, targets, active, poses, collision)
     return out, {"targets": targets, "active": active, "residual_m": residual}
 
 
@@ -108,7 +110,7 @@ def _method(tasks, which) -> str:
     return named[0] if named else "dls"
 
 
-def _track(ik, fig, tasks, targets, active, poses):
+def _track(ik, fig, tasks, targets, active, poses, collision=None):
     """Solve the active frames in time order, each warm-started from the previous solution.
 
     The IK correction of the previous frame (solved - keyed) is carried over to the next frame's
@@ -133,7 +135,7 @@ def _track(ik, fig, tasks, targets, active, poses):
         if which and solves_body:
             starts = [poses[f] + delta, poses[f]] if prev_active else [poses[f]]
             best = _solve_body(ik, fig, [tasks[i] for i in which], targets[f][None, which],
-                               poses[f], starts, _method(tasks, which))
+                               poses[f], starts, _method(tasks, which), collision)
             if best is not None:
                 out[f], err, _ = best
                 delta = out[f] - poses[f]
@@ -192,7 +194,46 @@ def _build_tasks(ik, fig, specs, targets, start_pose, posture: bool = True):
     return built
 
 
-def _solve_body(ik, fig, specs, targets, ref_pose, starts, method):
+def obstacles_of(scene) -> list:
+    """IK obstacles for the scene's props with ``avoid: true``.
+
+    Boxes are exact (``kinematics.ik.Box`` with the prop's rotation), spheres exact, cylinders
+    a vertical capsule of the cylinder's radius between its end-cap centres (it bulges by the
+    radius past the caps), mesh props their axis-aligned bounding box.
+    """
+    ik = _ik()
+    out = []
+    for spec in scene.spec["props"]:
+        if not spec["avoid"]:
+            continue
+        prop = scene.props[spec["name"] or spec["type"]]
+        lo, hi = prop.vertices.min(axis=0), prop.vertices.max(axis=0)
+        centre = 0.5 * (lo + hi)
+        if spec["type"] == "box":
+            from scipy.spatial.transform import Rotation
+            rot = Rotation.from_euler("XYZ", spec["rotation"], degrees=True).as_matrix()
+            half = 0.5 * np.asarray(spec["size"], float)
+            c = np.asarray(spec["position"], float) + rot @ np.array([0.0, 0.0, half[2]])
+            out.append(ik.Box(c, half, rot))
+        elif spec["type"] == "sphere":
+            out.append(ik.Sphere(np.asarray(spec["position"], float), float(spec["radius"])))
+        elif spec["type"] == "cylinder":
+            out.append(ik.CapsuleObstacle(np.array([centre[0], centre[1], lo[2]]),
+                                          np.array([centre[0], centre[1], hi[2]]), float(spec["radius"])))
+        else:
+            out.append(ik.Box(centre, 0.5 * (hi - lo)))
+    return out
+
+
+def _collision(ik, fig, obstacles, pose):
+    if not obstacles:
+        return None
+    reach_mod = parts.require("figures.reach", "body_capsules")
+    return ik.CollisionModel(fig.skeleton, reach_mod.body_capsules(fig), obstacles,
+                             self_collision=False, start_pose=pose)
+
+
+def _solve_body(ik, fig, specs, targets, ref_pose, starts, method, collision=None):
     """Best body solve over start poses and task variants; (pose, residuals) or None.
 
     Tried in order until one is accepted (every pin and reach within ``_ACCEPT_M``): each start
@@ -205,7 +246,7 @@ def _solve_body(ik, fig, specs, targets, ref_pose, starts, method):
         built = _build_tasks(ik, fig, specs, targets, ref_pose, posture)
         for start in starts:
             res = ik.solve(sk, built, pose=sk.clamp(np.asarray(start)[None])[0][0], method=method,
-                           restarts=0)
+                           restarts=0, collision=collision)
             pose = np.asarray(res.pose, float).reshape(-1)
             err = [float(np.asarray(res.residuals.get(built[k].name, np.inf)))
                    for k in range(len(specs))]

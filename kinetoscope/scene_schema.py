@@ -425,7 +425,8 @@ _PROP = Struct({
     "file": Field("str", "mesh file (OBJ, PLY, STL, GLB via trimesh), relative to the scene"),
     "scale": Field("number", "mesh scale factor", default=1.0, lo=1e-6),
     "color": Field("colour", "colour", default="lightsteelblue"),
-    "avoid": Field("bool", "IK keeps the figure out of it", default=True),
+    "avoid": Field("bool", "IK keeps the body's volumes out of it (set false for what the hand grasps)",
+                   default=True),
 })
 
 _IK = Struct({

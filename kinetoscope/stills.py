@@ -23,26 +23,32 @@ FRONT_RIGHT = (0.82, -0.5, 0.22)
 FACE_VIEW = (1.0, 0.22, 0.08)
 
 
-def face_points(figure, pose: np.ndarray, params: np.ndarray | None = None):
+def face_points(figure, pose: np.ndarray, params: np.ndarray | None = None, model=None,
+                vertices: np.ndarray | None = None):
     """The face mounted on a posed figure: (faces (K, 3), points (V, 3) world, colours (V, 3)).
+
+    Give rig ``params`` (P,) for the default face model, or a ``model`` with its deformed
+    ``vertices`` (V, 3) in the face frame (e.g. from :func:`face.api.face_from_settings`).
 
     Raises
     ------
     MissingPartError
         Without the face package.
     """
-    from .face_track import face_api, mount_transforms
-    api = face_api()
-    p = api.frames(1) if params is None else np.atleast_2d(params)
-    local = api.deform(p)[0]
+    from .face_track import FaceAPI, face_api, mount_transforms
+    api = face_api() if model is None else FaceAPI(model)
+    if vertices is None:
+        p = api.frames(1) if params is None else np.atleast_2d(params)
+        vertices = api.deform(p)[0]
     m = mount_transforms(figure, pose[None])[0]
-    return api.faces, local @ m[:3, :3].T + m[:3, 3], api.colors
+    return api.faces, np.asarray(vertices, float) @ m[:3, :3].T + m[:3, 3], api.colors
 
 
 def pose_animation(figure, pose: np.ndarray, representation: str = "volume", face: bool = True,
                    face_params: np.ndarray | None = None, targets=None, color=parts.FIGURE_COLOR,
                    direction=FRONT_RIGHT, fov: float = 28.0, aspect: float = 4 / 3,
-                   floor: bool = True, extra_points=None) -> Animation:
+                   floor: bool = True, extra_points=None, face_model=None,
+                   face_vertices: np.ndarray | None = None) -> Animation:
     """A one-frame :class:`Animation` of ``pose`` (D,), camera framing the whole figure.
 
     Parameters
@@ -64,14 +70,14 @@ def pose_animation(figure, pose: np.ndarray, representation: str = "volume", fac
     else:
         rigid = parts.rigid_parts(figure, representation, color)
     if face and representation != "stick" and parts.available("face.rig", "default_model"):
-        f, pts, cols = face_points(figure, pose, face_params)
+        f, pts, cols = face_points(figure, pose, face_params, face_model, face_vertices)
         deform.append(DeformTrack("face", f, pts[None], cols))
         rigid = [r for r in rigid if r.name != "head"]
     fit = [figure.skeleton.joint_positions(pose), figure.skeleton.site_positions(pose)]
     if extra_points is not None:
         fit.append(np.asarray(extra_points, float).reshape(-1, 3))
     pos, focal = cameras.frame_points(np.concatenate(fit), fov=fov, direction=direction,
-                                      aspect=aspect, margin=1.08)
+                                      aspect=aspect, margin=1.15)
     aids = Aids(time=False)
     if targets is not None:
         t = np.asarray(targets, float).reshape(1, -1, 3)
@@ -82,15 +88,20 @@ def pose_animation(figure, pose: np.ndarray, representation: str = "volume", fac
 
 
 def face_animation(figure, params: np.ndarray | None = None, pose: np.ndarray | None = None,
-                   direction=FACE_VIEW, fov: float = 22.0, aspect: float = 1.0) -> Animation:
-    """A one-frame close-up of the face mounted on the figure's head (body below it)."""
+                   direction=FACE_VIEW, fov: float = 22.0, aspect: float = 1.0, model=None,
+                   vertices: np.ndarray | None = None) -> Animation:
+    """A one-frame close-up of the face mounted on the figure's head (body below it).
+
+    Give rig ``params`` for the default face, or a ``model`` and its face-frame ``vertices``.
+    """
     pose = figure.skeleton.defaults.copy() if pose is None else np.asarray(pose, float)
-    anim = pose_animation(figure, pose, "volume", True, params, floor=False)
+    anim = pose_animation(figure, pose, "volume", True, params, floor=False, face_model=model,
+                          face_vertices=vertices)
     face = next(d for d in anim.deform if d.name == "face")
     pts = face.points[0]
     lo, hi = pts.min(axis=0), pts.max(axis=0)
     box = np.array([lo, hi])
-    pos, focal = cameras.frame_points(box, fov=fov, direction=direction, aspect=aspect, margin=0.78)
+    pos, focal = cameras.frame_points(box, fov=fov, direction=direction, aspect=aspect, margin=1.04)
     anim.camera = cameras.fixed(1, pos, focal, fov=fov)
     return anim
 

@@ -11,9 +11,9 @@
 7:  {name: lid tightener, region: eyes, targets: {"lower_lid_raise_{side}": 0.55, "eyelid_opening_{side}": -0.25, "orbicularis_oculi_{side}": 0.3}}
 9:  {name: nose wrinkler, region: mouth, targets: {"labii_nasi_{side}": 1.0, "depressor_supercilii_{side}": 0.5, "upper_lip_position": 0.3}}
 10: {name: upper lip raiser, region: mouth, targets: {"inner_labii_nasi_{side}": 1.0, "labii_nasi_{side}": 0.3, "upper_lip_position": 0.6}}
-12: {name: lip corner puller, region: mouth, targets: {"zygomatic_major_{side}": 1.0, "mouth_expression_{side}": 0.6}}
+12: {name: lip corner puller, region: mouth, targets: {"zygomatic_major_{side}": 0.8, "mouth_expression_{side}": 0.9}}
 14: {name: dimpler, region: mouth, targets: {"buccinator_{side}": 1.0, "mouth_corner_{side}": 0.15}}
-15: {name: lip corner depressor, region: mouth, targets: {"depressor_anguli_oris_{side}": 1.0, "mouth_expression_{side}": -0.6}}
+15: {name: lip corner depressor, region: mouth, targets: {"depressor_anguli_oris_{side}": 0.8, "mouth_expression_{side}": -0.7}}
 16: {name: lower lip depressor, region: mouth, targets: {"depressor_labii_inferioris_{side}": 1.0, "lower_lip_position": 0.5}}
 17: {name: chin raiser, region: mouth, targets: {mentalis: 1.0, lower_lip_position: -0.4}}
 18: {name: lip pucker, region: mouth, targets: {orbicularis_oris: 0.6, mouth_width: -0.6}}
@@ -22,7 +22,7 @@
 23: {name: lip tightener, region: mouth, targets: {orbicularis_oris: 0.7, lip_roll_upper: 0.2, lip_roll_lower: 0.2}}
 24: {name: lip pressor, region: mouth, targets: {orbicularis_oris: 0.4, lip_roll_upper: 0.5, lip_roll_lower: 0.5, lips_together: 1.0}}
 25: {name: lips part, region: mouth, targets: {lower_lip_position: 0.6, upper_lip_position: 0.2, "depressor_labii_inferioris_{side}": 0.3, jaw_rotation: 0.03}}
-26: {name: jaw drop, region: mouth, targets: {jaw_rotation: 0.26, lower_lip_position: 0.2}}
+26: {name: jaw drop, region: mouth, targets: {jaw_rotation: 0.26, lower_lip_position: 0.2, upper_lip_position: 0.25}}
 27: {name: mouth stretch, region: mouth, targets: {jaw_rotation: 0.43, "risorius_{side}": 0.3, mouth_width: -0.2}}
 43: {name: eyes closed, region: eyes, targets: {"eyelid_opening_{side}": -1.0, "lower_lid_raise_{side}": 0.2}}
 45: {name: blink, region: eyes, targets: {"blink_{side}": 1.0}}

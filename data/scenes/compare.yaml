@@ -27,8 +27,8 @@ keys:
 
 camera:
   type: fixed
-  position: [3.2, -2.6, 1.3]
-  target: [0.0, 0.0, 0.85]
+  position: [3.9, -3.1, 1.4]
+  target: [0.0, 0.0, 1.0]
 
 aids:
   contacts: true

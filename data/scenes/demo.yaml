@@ -19,6 +19,7 @@ face:
   enabled: true
   blinks: true
   seed: 3
+  gaze: cup          # the eyes turn to the cup as the head does (face.gaze_weight below)
   speech:
     # "hello", ARPAbet: HH AH L OW
     phonemes:
@@ -28,8 +29,8 @@ face:
       - [1.80, 2.10, OW]
 
 props:
-  - {name: table, type: box, position: [0.62, -0.40, 0.0], size: [0.5, 0.6, 0.74], color: "#a47551"}
-  - {name: cup, type: cylinder, position: [0.47, -0.30, 0.74], radius: 0.04, height: 0.10, color: "#3f6fb5"}
+  - {name: table, type: box, position: [0.62, -0.40, 0.0], size: [0.45, 0.55, 0.72], color: "#a47551", avoid: false}
+  - {name: cup, type: cylinder, position: [0.47, -0.30, 0.72], radius: 0.04, height: 0.10, color: "#3f6fb5", avoid: false}
 
 keys:
   # relaxed arms
@@ -65,6 +66,7 @@ keys:
   face.au12: [[0.5, 0.0], {time: 1.2, value: 0.8, easing: sine_in_out}]
   face.au6:  [[0.5, 0.0], {time: 1.2, value: 0.5, easing: sine_in_out}]
   face.au45: [[2.55, 0], [2.63, 1], [2.72, 0]]
+  face.gaze_weight: [[0, 0], [3.1, 0], {time: 3.6, value: 1, easing: sine_in_out}]
 
 ik:
   - {task: pin, effector: left_foot}
@@ -74,8 +76,8 @@ ik:
 
 camera:
   type: fixed
-  position: [3.3, 1.7, 1.45]
-  target: [0.3, -0.2, 0.92]
+  position: [3.4, 1.8, 1.4]
+  target: [0.28, -0.2, 0.87]
   fov: 30
 
 aids:

@@ -54,12 +54,15 @@ keys:
     keys: [[0.0, 30], [0.55, 10], [1.1, 30]]
   face.au12: [[0, 0.3]]
 
+floor: {size: 14}
+
 camera:
   type: follow
   joint: pelvis
-  offset: [1.6, -3.6, 0.7]
-  stiffness: 12
+  offset: [1.2, -4.6, 0.5]
+  stiffness: 40
   damping: 1.0
+  fov: 32
 
 aids:
   trails: [left_toe_tip, right_toe_tip]

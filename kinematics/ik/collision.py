@@ -74,20 +74,30 @@ def _seg_point(a, b, p):
 
 
 def _seg_seg(p1, q1, p2, q2):
-    """Closest-point parameters (s, t) of segments p1-q1 and p2-q2 (Ericson), batched."""
+    """Closest-point parameters (s, t) of segments p1-q1 and p2-q2 (Ericson, Real-Time
+    Collision Detection 5.1.9), batched; degenerate segments (points) included."""
+    eps = 1e-14
     d1, d2, r = q1 - p1, q2 - p2, p1 - p2
     a = np.sum(d1 * d1, -1)
     e = np.sum(d2 * d2, -1)
     f = np.sum(d2 * r, -1)
     c = np.sum(d1 * r, -1)
     b = np.sum(d1 * d2, -1)
+    a_ok, e_ok = a > eps, e > eps
+    safe_a = np.where(a_ok, a, 1.0)
+    safe_e = np.where(e_ok, e, 1.0)
     den = a * e - b * b
-    s = np.where(den > 1e-14, np.clip((b * f - c * e) / np.where(den > 1e-14, den, 1.0), 0, 1), 0.0)
-    s = np.where(a > 1e-14, s, 0.0)
-    t = np.where(e > 1e-14, (b * s + f) / np.where(e > 1e-14, e, 1.0), 0.0)
-    t_c = np.clip(t, 0, 1)
-    s = np.where(t != t_c, np.where(a > 1e-14, np.clip((b * t_c - c) / np.where(a > 1e-14, a, 1.0), 0, 1), 0.0), s)
-    return s, t_c
+    s = np.where(den > eps, np.clip((b * f - c * e) / np.where(den > eps, den, 1.0), 0, 1), 0.0)
+    t = (b * s + f) / safe_e
+    s = np.where(t < 0, np.clip(-c / safe_a, 0, 1), np.where(t > 1, np.clip((b - c) / safe_a, 0, 1), s))
+    t = np.clip(t, 0, 1)
+    # one segment (or both) a point
+    s = np.where(e_ok, s, np.clip(-c / safe_a, 0, 1))
+    t = np.where(e_ok, t, 0.0)
+    t = np.where(a_ok, t, np.clip(f / safe_e, 0, 1))
+    s = np.where(a_ok, s, 0.0)
+    t = np.where(a_ok | e_ok, t, 0.0)
+    return s, t
 
 
 def _box_sdf(p, box):

@@ -84,6 +84,7 @@ class ModelState:
     axes: np.ndarray
     pivots: np.ndarray
     q: np.ndarray
+    moments: np.ndarray | None = None
 
 
 class KinematicModel:
@@ -249,6 +250,9 @@ class KinematicModel:
         self._static_order = [int(j) for j in needed if not dynamic[j]]
         # Serial plan for one target (F = 1): per dynamic joint its parent ext index and its real
         # slots; cheaper than the padded batched walk when only one pose is evaluated.
+        self._pre_Rl = [self._pre_R[i] for i in range(m)]
+        self._pre_identity = [bool(np.allclose(self._pre_R[i], np.eye(3), atol=0, rtol=0)) for i in range(m)]
+        self._pre_tl = [self._pre_t[i] for i in range(m)]
         self._plan = []
         for i in range(m):
             slots = [si for si in range(S) if slot_dof[i, si] >= 0]
@@ -285,6 +289,8 @@ class KinematicModel:
             if b >= 0:
                 bR[:, i], bt[:, i] = R[b], t[b]
         self._bR, self._bt = bR, bt
+        self._bR0 = [bR[0, i] for i in range(self.nb)]
+        self._bt0 = [bt[0, i] for i in range(self.nb)]
         vals = np.zeros((Fb, self.m, self.S))
         ok = self.slot_dof >= 0
         vals[:, ok] = base[:, self.slot_dof[ok]]
@@ -389,36 +395,48 @@ class KinematicModel:
         pivots = (Rpar @ tb[:, self._act_j, self._act_s, :, None])[..., 0] + WP[:, self._act_par]
         return ModelState(rot=WR, pos=WP, axes=axes[..., 0], pivots=pivots, q=q)
 
-    def _evaluate_one(self, q) -> ModelState:
-        """:meth:`evaluate` for a single pose: a serial walk over the real DOF slots only."""
-        m, S, nb = self.m, self.S, self.nb
+    def fk_one(self, q):
+        """Forward kinematics of one pose of the solved DOFs ``q`` (k,): a serial walk over the
+        real DOF slots with 2-D ``ndarray.dot`` (several times cheaper than batched ``matmul``
+        on 3x3 blocks).
+
+        Returns
+        -------
+        WR, WP : list of ndarray (3, 3) / (3,)
+            World rotation / position per ext index (bases, then dynamic joints).
+        axes, pivots : ndarray, shape (k, 3)
+            World axis and pivot of each solved DOF.
+        """
         vals = self._passive[0].copy()
-        vals[self._act_j, self._act_s] = q[0]
+        vals[self._act_j, self._act_s] = q
         th = vals * self._rot_mask
         Rs = np.sin(th)[..., None, None] * self._K + (1.0 - np.cos(th))[..., None, None] * self._K2
-        Rs += np.eye(3)
-        WR = [None] * (nb + m)
-        WP = [None] * (nb + m)
-        bR, bt = self._bR[0], self._bt[0]
-        for i in range(nb):
-            WR[i], WP[i] = bR[i], bt[i]
-        pre_R, pre_t = self._pre_R, self._pre_t
+        Rs += _EYE3
+        WR = list(self._bR0)
+        WP = list(self._bt0)
+        pre_R, pre_t = self._pre_Rl, self._pre_tl
         Rbefore, tbefore = [], []
         for e, pe, i, slots in self._plan:
             Rp = WR[pe]
-            R = Rp @ pre_R[i]
-            t = Rp @ pre_t[i] + WP[pe]
+            R = Rp if self._pre_identity[i] else Rp.dot(pre_R[i])
+            t = Rp.dot(pre_t[i]) + WP[pe]
             for si, tr in slots:
                 Rbefore.append(R)
                 tbefore.append(t)
                 if tr:
-                    t = t + R @ (self.slot_axes[i, si] * vals[i, si])
+                    t = t + R.dot(self.slot_axes[i, si] * vals[i, si])
                 else:
-                    R = R @ Rs[i, si]
-            WR[e], WP[e] = R, t
-        Rb = np.array(Rbefore)[self._act_flat]
-        axes = (Rb @ self._act_axes[..., None])[..., 0]
+                    R = R.dot(Rs[i, si])
+            WR.append(R)
+            WP.append(t)
+        Rb = np.array(Rbefore)
+        axes = np.einsum("kij,kj->ki", Rb[self._act_flat], self._act_axes)
         pivots = np.array(tbefore)[self._act_flat]
+        return WR, WP, axes, pivots
+
+    def _evaluate_one(self, q) -> ModelState:
+        """:meth:`evaluate` for a single pose (see :meth:`fk_one`)."""
+        WR, WP, axes, pivots = self.fk_one(q[0])
         return ModelState(rot=np.array(WR)[None], pos=np.array(WP)[None], axes=axes[None],
                           pivots=pivots[None], q=q)
 
@@ -458,8 +476,16 @@ class KinematicModel:
             x = (R @ point[..., None])[..., 0] + state.pos[:, e]
         rotm, trm, any_tr = self._masks[int(joint)]
         v = state.axes
-        r = x[:, None, :] - state.pivots
-        lin = v[..., _I1] * r[..., _I2] - v[..., _I2] * r[..., _I1]
+        if state.moments is None:  # v x p per DOF, shared by every point of this state
+            p = state.pivots
+            state.moments = v[..., _I1] * p[..., _I2] - v[..., _I2] * p[..., _I1]
+        # v x (x - p) = v x x - v x p; v x x = v @ [x]x for row vectors
+        X = np.zeros(x.shape + (3,))
+        X[:, 0, 1], X[:, 0, 2] = -x[:, 2], x[:, 1]
+        X[:, 1, 0], X[:, 1, 2] = x[:, 2], -x[:, 0]
+        X[:, 2, 0], X[:, 2, 1] = -x[:, 1], x[:, 0]
+        lin = v @ X
+        lin -= state.moments
         lin *= rotm
         ang = v * rotm
         if any_tr:
@@ -471,5 +497,6 @@ class KinematicModel:
         return state.rot[:, self.ext(joint)]
 
 
+_EYE3 = np.eye(3)
 _I1 = np.array([1, 2, 0])
 _I2 = np.array([2, 0, 1])

@@ -46,6 +46,7 @@ def _resolve_dofs(skeleton, dofs, joints) -> np.ndarray:
                 j = int(parents[j])
         dj = np.asarray(skeleton.dof_joint)
         return np.array([d for d in range(len(skeleton.dofs)) if int(dj[d]) in anc], dtype=int)
+    index = _dof_index(skeleton)
     out = []
     for d in dofs:
         if isinstance(d, (int, np.integer)):
@@ -53,10 +54,22 @@ def _resolve_dofs(skeleton, dofs, joints) -> np.ndarray:
                 raise SolverError(f"dofs: index {d} out of range 0..{len(skeleton.dofs) - 1}")
             out.append(int(d))
         else:
-            if d not in skeleton.dofs:
+            i = index.get(d)
+            if i is None:
                 raise unknown_name("DOF", d, skeleton.dofs, where="dofs")
-            out.append(list(skeleton.dofs).index(d))
+            out.append(i)
     return np.array(out, dtype=int)
+
+
+_DOF_INDEX: dict = {}
+
+
+def _dof_index(skeleton) -> dict:
+    key = id(skeleton)
+    idx = _DOF_INDEX.get(key)
+    if idx is None or idx[0] is not skeleton:
+        idx = _DOF_INDEX[key] = (skeleton, {n: i for i, n in enumerate(skeleton.dofs)})
+    return idx[1]
 
 
 def prepare(skeleton, tasks, pose=None, dofs=None, extra_joints=()):
@@ -201,6 +214,12 @@ class _Problem:
         self.levels = sorted({t.level for t in tasks})
         self.by_level = [[t for t in tasks if t.level == lv] for lv in self.levels]
         self.batched_base = model.base.shape[0] > 1
+        self.need_blocks = False
+        # the common reach case (points to positions, one level, one target) has a lean loop
+        last = self.by_level[-1] if self.by_level else []
+        self.posture_last = (len(self.by_level) > 1 and len(last) == 1 and last[0].kind == "posture")
+        self.positions_only = (F == 1 and len(self.levels) == 1 and collision is None
+                               and all(type(t).__name__ == "Position" for t in tasks))
 
     def evaluate(self, q, rows):
         """Levels, residual dict and reached flags at q (n, k) for target rows (n,)."""
@@ -211,6 +230,7 @@ class _Problem:
         reached = np.ones(len(q), dtype=bool)
         err2 = []
         score = np.zeros(len(q))
+        progress = np.zeros(len(q))
         if self.collision is not None:
             ec, Jc, pen = self.collision.rows(self.model, st)
             if ec is not None:
@@ -219,38 +239,54 @@ class _Problem:
             resid["penetration"] = pen
             reached &= pen <= self.collision.tolerance
             score = score + 1e3 * pen * pen
+        n = len(q)
         for lv, group in zip(self.levels, self.by_level):
-            es, Js, blocks = [], [], []
-            r0 = 0
+            es, Js = [], []
             e2 = 0.0
             for t in group:
                 e, J, res = t.evaluate(self.model, st, sel)
-                e = np.broadcast_to(e, (len(q), e.shape[-1]))
-                w = np.sqrt(t.weight)
-                es.append(e * w)
-                Js.append(np.broadcast_to(J, (len(q),) + J.shape[1:]) * w)
-                nr = e.shape[-1]
-                blocks += [np.arange(r0 + i, r0 + min(i + 3, nr)) for i in range(0, nr, 3)]
-                r0 += nr
+                if e.shape[0] != n:
+                    e = np.broadcast_to(e, (n, e.shape[-1]))
+                if J.shape[0] != n:
+                    J = np.broadcast_to(J, (n,) + J.shape[1:])
+                if t.weight != 1.0:
+                    w = np.sqrt(t.weight)
+                    e, J = e * w, J * w
+                es.append(e)
+                Js.append(J)
                 if t.goal:
-                    e2 = e2 + t.weight * np.sum(e * e, -1)
+                    e2 = e2 + t.weight * np.einsum("fr,fr->f", e, e)
                     tols = t.tolerances
                     for suffix, v in res.items():
                         resid[t.name + suffix] = v
                         reached &= v <= tols.get(suffix, t.tolerance)
                         # lexicographic-ish: a higher level's error outweighs a lower one's
                         score = score + t.weight * 1e-8 ** lv * v * v
+                        progress = progress + t.weight * v * v
                 else:
                     for suffix, v in res.items():
                         resid[t.name + suffix] = v
-            levels.append((np.concatenate(Js, -2), np.concatenate(es, -1), blocks))
+            if len(es) == 1:
+                Jl, el = Js[0], es[0]
+            else:
+                Jl, el = np.concatenate(Js, -2), np.concatenate(es, -1)
+            blocks = None
+            if self.need_blocks:  # SDLS: effector blocks of up to 3 rows per task
+                blocks, r0 = [], 0
+                for e in es:
+                    nr = e.shape[-1]
+                    blocks += [np.arange(r0 + i, r0 + min(i + 3, nr)) for i in range(0, nr, 3)]
+                    r0 += nr
+            levels.append((Jl, el, blocks))
             err2.append(e2)
         self.score = score
+        self.progress = progress  # plain sum of squares: what stall detection watches
         return st, levels, resid, reached, err2
 
 
 def _jacobian_solve(model, tasks, pose0, F, method, iters, restarts, seed, damping, mu, collision):
     prob = _Problem(model, tasks, F, collision)
+    prob.need_blocks = method == "sdls"
     op = OPERATORS[method]
     k = model.k
     q0 = np.broadcast_to(model.q_from_pose(pose0), (F, k)).copy()
@@ -363,6 +399,10 @@ def _eval_on_first(model, lib):
 
 def _attempt(prob, op, method, q, rows, iters, damping, mu, record=False):
     """Iterate from q (n, k) for target rows (n,); returns final q and per-target info."""
+    if len(q) == 1 and method == "dls" and prob.collision is None:
+        if prob.positions_only:
+            return _attempt_positions(prob, q, iters, damping, mu)
+        return _attempt_one(prob, q, rows, iters, damping, mu)
     model = prob.model
     n = len(q)
     q = q.copy()
@@ -376,6 +416,7 @@ def _attempt(prob, op, method, q, rows, iters, damping, mu, record=False):
         "history": [],
     }
     act = np.arange(n)
+    kicked = np.zeros(n, dtype=bool)
     lam0 = damping * damping
     lo, hi = model.lower, model.upper
     for it in range(iters + 1):
@@ -391,6 +432,15 @@ def _attempt(prob, op, method, q, rows, iters, damping, mu, record=False):
         dq, locked = bounded_step(levels, op, lam2s, q[act], lo, hi)
         step = np.max(np.abs(dq), axis=1) if dq.shape[1] else np.zeros(len(act))
         settled = step < 1e-9
+        # A zero step far from the goal at a singular pose (a straight chain pulled along its
+        # axis) is not a minimum: nudge such targets once, off the singularity.
+        kick = settled & ~reached & ~kicked[act]
+        if kick.any():
+            rng = np.random.default_rng(it)
+            dq[kick] = np.clip(1e-2 * rng.standard_normal((int(kick.sum()), dq.shape[1])),
+                               lo - q[act[kick]], hi - q[act[kick]])
+            kicked[act[kick]] = True
+            settled = settled & ~kick
         stop = reached | settled
         go = ~stop
         if record and len(act) and go[0]:
@@ -422,3 +472,253 @@ def _blocked(levels, locked, idx):
         g = g + np.einsum("frk,fr->fk", J[idx], e[idx])
     gl = np.linalg.norm(np.where(locked[idx], g, 0.0), axis=1)
     return gl > 0.1 * np.maximum(np.linalg.norm(g, axis=1), 1e-12) + 1e-9
+
+
+def _dls2(J, e, lam2):
+    """Damped least squares on 2-D arrays (one target): ``Jᵀ(JJᵀ + λ²I)⁻¹e``."""
+    r, k = J.shape
+    if r <= k:
+        A = J.dot(J.T)
+        A.flat[:: r + 1] += lam2
+        return J.T.dot(np.linalg.solve(A, e))
+    A = J.T.dot(J)
+    A.flat[:: k + 1] += lam2
+    return np.linalg.solve(A, J.T.dot(e))
+
+
+def _null2(A):
+    """Orthonormal null-space basis (k, k - rank) of A (r, k): complete QR of Aᵀ (cheaper than
+    an SVD), falling back to the SVD when the diagonal shows A rank-deficient."""
+    r, k = A.shape
+    if r >= k:
+        return np.zeros((k, 0))
+    Q, Rr = np.linalg.qr(A.T, mode="complete")
+    d = np.abs(np.diag(Rr))
+    if d.size and d.min() > 1e-9 * max(d.max(), 1e-300):
+        return Q[:, r:]
+    _, s, Vt = np.linalg.svd(A, full_matrices=True)
+    rank = int(np.sum(s > 1e-9 * max(s[0], 1e-300))) if s.size else 0
+    return Vt[rank:].T
+
+
+def _step_one(levels, lam2s, free, fixed, posture_last=False):
+    """Prioritized DLS step for one target over the free DOFs (2-D, columns selected)."""
+    dq = fixed.copy()
+    cols = np.nonzero(free)[0]
+    if cols.size == 0:
+        return dq
+    Z = None
+    last = len(levels) - 1
+    for li, (J, e) in enumerate(levels):
+        r = e - J.dot(dq)
+        if li == last and Z is not None and posture_last:
+            # a posture pull (J = √w·I) on the last level: its least-squares step in the null
+            # space is the projection Z Zᵀ r; no system to solve
+            dq[cols] += Z.dot(Z.T.dot(r[cols] / J[0, 0]))
+            break
+        A = J[:, cols] if Z is None else J[:, cols].dot(Z)
+        if A.shape[1] == 0:
+            break
+        x = _dls2(A, r, lam2s[li])
+        dq[cols] += x if Z is None else Z.dot(x)
+        if li < last:
+            B = _null2(A)
+            Z = B if Z is None else Z.dot(B)
+    return dq
+
+
+def _bounded_one(levels, lam2s, q, lo, hi, max_passes=8, posture_last=False):
+    """Active-set bounded step for one target (see :func:`.limits.bounded_step`). DOFs sitting on
+    a limit whose error gradient points outward start locked, which saves most re-solves."""
+    k = q.shape[0]
+    los, his = lo - q, hi - q
+    # the top level's gradient decides the initial locks (a lower level must not lock a DOF
+    # the top level needs)
+    J0, e0 = levels[0]
+    g = J0.T.dot(e0)
+    free = ~(((los > -1e-12) & (g < 0)) | ((his < 1e-12) & (g > 0)))
+    fixed = np.zeros(k)
+    dq = _step_one(levels, lam2s, free, fixed, posture_last)
+    for _ in range(max_passes):
+        cross = ((dq < los - 1e-12) | (dq > his + 1e-12)) & free
+        if not cross.any():
+            break
+        fixed[cross] = np.clip(dq[cross], los[cross], his[cross])
+        free &= ~cross
+        dq = _step_one(levels, lam2s, free, fixed, posture_last)
+    return np.clip(dq, los, his), ~free
+
+
+def _attempt_one(prob, q, rows, iters, damping, mu):
+    """:func:`_attempt` for one target with DLS: 2-D arrays and a column-selected active set."""
+    model = prob.model
+    q = q[0].copy()
+    info = {
+        "iterations": np.zeros(1, dtype=int),
+        "reached": np.zeros(1, dtype=bool),
+        "settled": np.zeros(1, dtype=bool),
+        "singular": np.zeros(1, dtype=bool),
+        "limited": np.zeros(1, dtype=bool),
+        "score": np.full(1, np.inf),
+        "history": [],
+    }
+    lam0 = damping * damping
+    lo, hi = model.lower, model.upper
+    kicked = False
+    best, stall, best_q, best_score = np.inf, 0, q.copy(), np.inf
+    for it in range(iters + 1):
+        _, levels, resid, reached, err2 = prob.evaluate(q[None], rows)
+        info["score"][0] = prob.score[0]
+        info["reached"][0] = reached[0]
+        if reached[0] or it == iters:
+            break
+        lv2 = [(J[0], e[0]) for J, e, _ in levels]
+        lam2s = [lam0 + mu * float(np.ravel(e2)[0]) if e2 is not None else lam0 for e2 in err2]
+        dq, locked = _bounded_one(lv2, lam2s, q, lo, hi, posture_last=prob.posture_last)
+        step = float(np.max(np.abs(dq))) if dq.size else 0.0
+        if step < 1e-9 and not kicked:  # singular start (straight chain pulled along itself)
+            rng = np.random.default_rng(it)
+            dq = np.clip(1e-2 * rng.standard_normal(dq.shape), lo - q, hi - q)
+            kicked, step, stall = True, 1.0, 0
+        # stalled (no progress in the score for a while): stop and let a restart try
+        sc = float(prob.progress[0])
+        if sc < best * (1 - 1e-9):
+            best, stall, best_q, best_score = sc, 0, q.copy(), float(prob.score[0])
+        else:
+            stall += 1
+        if step < 1e-9 or stall >= 8:
+            if stall >= 8 and best < float(prob.progress[0]):
+                q = best_q  # the nudge or a limit bounce made it worse: keep the best iterate
+                info["score"][0] = best_score
+            info["settled"][0] = True
+            g = sum(J.T.dot(e) for J, e in lv2)
+            gl = np.linalg.norm(np.where(locked, g, 0.0))
+            info["limited"][0] = gl > 0.1 * max(np.linalg.norm(g), 1e-12) + 1e-9
+            break
+        info["history"].append(step)
+        info["iterations"][0] += 1
+        q += dq
+    if not info["reached"][0] and not info["settled"][0]:
+        J = levels[-1][0][0]
+        s = np.linalg.svd(J, compute_uv=False)
+        info["singular"][0] = bool(s.size and s[-1] < 1e-3 * max(s[0], 1e-12))
+    return q[None], info
+
+
+def _solve3(A, b):
+    """Solve a 3x3 symmetric positive definite system with scalar arithmetic (no LAPACK call)."""
+    a00, a01, a02, _, a11, a12, _, _, a22 = A.ravel().tolist()
+    c00 = a11 * a22 - a12 * a12
+    c01 = a02 * a12 - a01 * a22
+    c02 = a01 * a12 - a02 * a11
+    det = a00 * c00 + a01 * c01 + a02 * c02
+    if not abs(det) > 1e-300:
+        return np.linalg.lstsq(A, b, rcond=None)[0]
+    c11 = a00 * a22 - a02 * a02
+    c12 = a01 * a02 - a00 * a12
+    c22 = a00 * a11 - a01 * a01
+    b0, b1, b2 = b.tolist()
+    return np.array([c00 * b0 + c01 * b1 + c02 * b2, c01 * b0 + c11 * b1 + c12 * b2,
+                     c02 * b0 + c12 * b1 + c22 * b2]) / det
+
+
+def _attempt_positions(prob, q, iters, damping, mu):
+    """The lean loop: one target, position tasks on one level, DLS with the active set.
+
+    Same algorithm as :func:`_attempt_one` (adaptive damping, error clamping, bounded step,
+    singular-start nudge, stall detection) with the per-iteration work cut to the few numpy
+    calls it needs.
+    """
+    model = prob.model
+    q = q[0].copy()
+    lo, hi = model.lower, model.upper
+    items = []
+    for t in prob.tasks:
+        rotm, trm, any_tr = model._masks[t.joint]
+        items.append((model.ext(t.joint), np.asarray(t.point, float), np.asarray(t.target, float).reshape(3),
+                      np.sqrt(t.weight), t.weight, t.tolerance, t.clamp, rotm[0, :, 0], trm[0, :, 0], any_tr))
+    info = {
+        "iterations": np.zeros(1, dtype=int), "reached": np.zeros(1, dtype=bool),
+        "settled": np.zeros(1, dtype=bool), "singular": np.zeros(1, dtype=bool),
+        "limited": np.zeros(1, dtype=bool), "score": np.full(1, np.inf), "history": [],
+    }
+    lam0 = damping * damping
+    kicked = False
+    best, stall, best_q = np.inf, 0, q.copy()
+    J = None
+    for it in range(iters + 1):
+        WR, WP, axes, pivots = model.fk_one(q)
+        Js, es = [], []
+        reached = True
+        score = 0.0
+        e2 = 0.0
+        for ext, p, tgt, sw, w, tol, clamp, rotm, trm, any_tr in items:
+            x = WR[ext].dot(p) + WP[ext]
+            err = tgt - x
+            n = float(np.sqrt(err.dot(err)))
+            reached &= n <= tol
+            score += w * n * n
+            if n > clamp:
+                err = err * (clamp / n)
+            r = x - pivots
+            lin = (axes[:, _P1] * r[:, _P2] - axes[:, _P2] * r[:, _P1]) * rotm[:, None]
+            if any_tr:
+                lin += axes * trm[:, None]
+            Js.append(lin.T * sw if sw != 1.0 else lin.T)
+            es.append(err * sw if sw != 1.0 else err)
+            e2 += w * float(err.dot(err))
+        info["score"][0] = score
+        info["reached"][0] = reached
+        if reached or it == iters:
+            break
+        J = Js[0] if len(Js) == 1 else np.concatenate(Js, 0)
+        e = es[0] if len(es) == 1 else np.concatenate(es)
+        lam2 = lam0 + mu * e2
+        los, his = lo - q, hi - q
+        g = J.T.dot(e)
+        free = ~(((los > -1e-12) & (g < 0)) | ((his < 1e-12) & (g > 0)))
+        fixed = np.zeros_like(q)
+        for _ in range(9):
+            cols = np.nonzero(free)[0]
+            dq = fixed.copy()
+            if cols.size:
+                Jc = J[:, cols]
+                rhs = e - J.dot(fixed)
+                A = Jc.dot(Jc.T)
+                A.flat[:: A.shape[0] + 1] += lam2
+                y = _solve3(A, rhs) if A.shape[0] == 3 else np.linalg.solve(A, rhs)
+                dq[cols] += Jc.T.dot(y)
+            cross = ((dq < los - 1e-12) | (dq > his + 1e-12)) & free
+            if not cross.any():
+                break
+            fixed[cross] = np.clip(dq[cross], los[cross], his[cross])
+            free &= ~cross
+        dq = np.clip(dq, los, his)
+        step = float(np.abs(dq).max()) if dq.size else 0.0
+        if step < 1e-9 and not kicked:
+            rng = np.random.default_rng(it)
+            dq = np.clip(1e-2 * rng.standard_normal(dq.shape), los, his)
+            kicked, step, stall = True, 1.0, 0
+        if score < best * (1 - 1e-9):
+            best, stall, best_q = score, 0, q.copy()
+        else:
+            stall += 1
+        if step < 1e-9 or stall >= 8:
+            if stall >= 8 and best < info["score"][0]:
+                q = best_q  # the nudge or a limit bounce made it worse: keep the best iterate
+                info["score"][0] = best
+            info["settled"][0] = True
+            gl = np.linalg.norm(np.where(~free, g, 0.0))
+            info["limited"][0] = gl > 0.1 * max(np.linalg.norm(g), 1e-12) + 1e-9
+            break
+        info["history"].append(step)
+        info["iterations"][0] += 1
+        q += dq
+    if not info["reached"][0] and not info["settled"][0] and J is not None:
+        s = np.linalg.svd(J, compute_uv=False)
+        info["singular"][0] = bool(s.size and s[-1] < 1e-3 * max(s[0], 1e-12))
+    return q[None], info
+
+
+_P1 = np.array([1, 2, 0])
+_P2 = np.array([2, 0, 1])

@@ -11,6 +11,8 @@ ones above); ``weight`` weighs rows against the other tasks of the same level.
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from ..errors import ShapeError, SolverError, check_finite, unknown_name
@@ -29,17 +31,35 @@ __all__ = [
 ]
 
 
+def _rotvec_one(R: np.ndarray):
+    """Rotation vector (3,) of one rotation matrix with scalar arithmetic; None near pi."""
+    (r00, r01, r02), (r10, r11, r12), (r20, r21, r22) = R.tolist()
+    c = max(-1.0, min(1.0, (r00 + r11 + r22 - 1.0) / 2.0))
+    s = math.sqrt(max(1.0 - c * c, 0.0))
+    if s < 1e-6:
+        if c > 0:
+            return np.array([r21 - r12, r02 - r20, r10 - r01]) * 0.5
+        return None
+    f = math.acos(c) / (2.0 * s)
+    return np.array([(r21 - r12) * f, (r02 - r20) * f, (r10 - r01) * f])
+
+
 def rotvec_from_matrix(R: np.ndarray) -> np.ndarray:
     """Rotation vectors (..., 3) of rotation matrices (..., 3, 3), robust up to pi."""
     R = np.asarray(R, dtype=float)
-    tr = np.trace(R, axis1=-2, axis2=-1)
+    if R.shape == (1, 3, 3):
+        v = _rotvec_one(R[0])
+        if v is not None:
+            return v[None]
+    tr = R[..., 0, 0] + R[..., 1, 1] + R[..., 2, 2]
     cos = np.clip((tr - 1.0) / 2.0, -1.0, 1.0)
     ang = np.arccos(cos)
     v = np.stack([R[..., 2, 1] - R[..., 1, 2], R[..., 0, 2] - R[..., 2, 0], R[..., 1, 0] - R[..., 0, 1]], -1)
-    s = np.sin(ang)
+    s = np.sqrt(np.maximum(1.0 - cos * cos, 0.0))
     small = s < 1e-6
-    with np.errstate(invalid="ignore", divide="ignore"):
-        out = v * np.where(small, 0.5, ang / (2.0 * np.where(small, 1.0, s)))[..., None]
+    if not small.any():
+        return v * (ang / (2.0 * s))[..., None]
+    out = v * np.where(small, 0.5, ang / (2.0 * np.where(small, 1.0, s)))[..., None]
     # Near pi, v vanishes: take the axis from the symmetric part instead.
     near_pi = small & (cos < 0)
     if np.any(near_pi):
@@ -50,6 +70,21 @@ def rotvec_from_matrix(R: np.ndarray) -> np.ndarray:
         axis /= np.linalg.norm(axis, axis=-1, keepdims=True)
         out[near_pi] = axis * ang[near_pi][..., None]
     return out
+
+
+_FK_CACHE: dict = {}
+
+
+def _world_cached(skeleton, pose: np.ndarray) -> np.ndarray:
+    """``skeleton.fk(pose)`` remembered for the last few (skeleton, pose) pairs: every pin of a
+    reach reads the same start pose, and repeated reaches start from the same one."""
+    key = (id(skeleton), pose.shape, pose.tobytes())
+    W = _FK_CACHE.get(key)
+    if W is None:
+        if len(_FK_CACHE) > 8:
+            _FK_CACHE.clear()
+        W = _FK_CACHE[key] = np.ascontiguousarray(skeleton.fk(pose), dtype=float)
+    return W
 
 
 def _as_target(value, trailing, field) -> np.ndarray:
@@ -187,7 +222,7 @@ class Position(Task):
     kind = "position"
 
     def __init__(self, target, joint=None, site=None, point=None, weight=1.0, level=0,
-                 tolerance=1e-4, clamp=0.2, name=None):
+                 tolerance=1e-4, clamp=0.5, name=None):
         super().__init__(weight, level, tolerance, name)
         self.target = _as_target(target, (3,), "Position.target")
         self._ref = (joint, site, point)
@@ -209,9 +244,10 @@ class Position(Task):
     def evaluate(self, model, state, rows=None):
         x, Jv, _ = self.current(model, state)
         e = _rows(self.target, rows, 1) - x
-        n = np.linalg.norm(e, axis=-1)
-        ce = e * np.minimum(1.0, self.clamp / np.maximum(n, 1e-300))[:, None]
-        return ce, Jv, {"": n}
+        n = np.sqrt(np.einsum("fi,fi->f", e, e))
+        if np.any(n > self.clamp):
+            e = e * np.minimum(1.0, self.clamp / np.maximum(n, 1e-300))[:, None]
+        return e, Jv, {"": n}
 
 
 class Orientation(Task):
@@ -294,11 +330,22 @@ class Frame(Task):
         return max(self.pos.batch, self.ori.batch)
 
     def evaluate(self, model, state, rows=None):
-        e1, J1, r1 = self.pos.evaluate(model, state, rows)
-        e2, J2, r2 = self.ori.evaluate(model, state, rows)
+        pos, ori = self.pos, self.ori
+        x, Jv, Jw = model.point_jacobian(state, pos.joint, pos.point)
+        e1 = _rows(pos.target, rows, 1) - x
+        n1 = np.sqrt(np.einsum("fi,fi->f", e1, e1))
+        if np.any(n1 > pos.clamp):
+            e1 = e1 * np.minimum(1.0, pos.clamp / np.maximum(n1, 1e-300))[:, None]
+        R = state.rot[:, model.ext(ori.joint)] @ ori.rot
+        e2 = rotvec_from_matrix(_rows(ori.target, rows, 2) @ np.swapaxes(R, -1, -2))
+        if e2.shape != e1.shape:
+            e2 = np.broadcast_to(e2, e1.shape)
+        n2 = np.sqrt(np.einsum("fi,fi->f", e2, e2))
+        if np.any(n2 > ori.clamp):
+            e2 = e2 * np.minimum(1.0, ori.clamp / np.maximum(n2, 1e-300))[:, None]
         w = self.rotation_weight
-        return (np.concatenate([e1, w * e2], -1), np.concatenate([J1, w * J2], -2),
-                {"": r1[""], ".rotation": r2[""]})
+        return (np.concatenate([e1, w * e2], -1), np.concatenate([Jv, w * Jw], -2),
+                {"": n1, ".rotation": n2})
 
     @property
     def tolerances(self):
@@ -329,7 +376,7 @@ class Pin(Frame):
     def bind(self, skeleton, pose):
         joint, site, point = self._pin_ref
         j, off, rot = self._resolve_point(skeleton, joint, site, point)
-        W = np.asarray(skeleton.fk(np.atleast_2d(pose)), dtype=float)[:, j]  # (Fb, 4, 4)
+        W = _world_cached(skeleton, np.atleast_2d(pose))[:, j]  # (Fb, 4, 4)
         x = W[:, :3, :3] @ off + W[:, :3, 3]
         R = W[:, :3, :3] @ rot
         self.pos = Position(x if len(x) > 1 else x[0], joint, site, point, tolerance=self.tolerance)
@@ -525,9 +572,11 @@ class Posture(Task):
     kind = "posture"
     goal = False
 
-    def __init__(self, reference, weight=0.05, level=0, name=None):
+    def __init__(self, reference, weight=0.05, level=0, clamp=0.1, name=None):
         super().__init__(weight, level, np.inf, name)
         self.reference = check_finite(reference, "Posture.reference")
+        # A small pull per iteration: a big null-space move knocks the goals off at second order.
+        self.clamp = float(clamp)
 
     def bind(self, skeleton, pose):
         if self.reference.shape != (len(skeleton.dofs),):
@@ -539,4 +588,6 @@ class Posture(Task):
         ref = self.reference[model.active]
         e = ref[None, :] - state.q
         F, k = state.q.shape
-        return e, np.broadcast_to(np.eye(k), (F, k, k)), {"": np.linalg.norm(e, axis=-1)}
+        n = np.linalg.norm(e, axis=-1)
+        ce = e * np.minimum(1.0, self.clamp / np.maximum(n, 1e-300))[:, None]
+        return ce, np.broadcast_to(np.eye(k), (F, k, k)), {"": n}

@@ -6,8 +6,8 @@ import trimesh
 from hypothesis import given, strategies as st
 
 from figures import geometry, human
-from figures.export import (EXPORT_FORMATS, ZUP_TO_YUP, export_mesh, from_gltf_frame,
-                            to_gltf_frame)
+from figures.export import (EXPORT_FORMATS, REPRESENTATIONS, ZUP_TO_YUP, export_figure,
+                            export_mesh, figure_mesh, from_gltf_frame, to_gltf_frame)
 from kinematics.errors import ShapeError, UnknownNameError
 
 
@@ -95,6 +95,18 @@ def test_posed_meshes_follow_the_joints(figure):
             centre = world[f, part.joint_index] @ np.append(mid, 1.0)
             np.testing.assert_allclose(moved.vertices.mean(axis=0), centre[:3], atol=1e-9)
             n += len(part.vertices)
+
+
+def test_volumes_follow_the_build():
+    """Builds change the volumes (at the same mass, a heavy build carries more in the trunk)."""
+    slim, heavy = human.build(build="slim"), human.build(build="heavy")
+    assert slim.skeleton.joint_names == heavy.skeleton.joint_names
+    vol = [{n: p.mesh.volume for n, p in geometry.volume_meshes(f, "auto").items()} for f in (slim, heavy)]
+    for name in ("pelvis", "thorax_middle"):
+        assert vol[1][name] > 1.1 * vol[0][name], name
+    # The meshes carry the segment data: the pelvis ellipsoid's volume from its radii.
+    seg = heavy.segments["pelvis"]
+    assert abs(vol[1]["pelvis"] / (4 / 3 * np.pi * np.prod(seg.radii)) - 1.0) < 0.02
 
 
 def test_sphere_figure_covers_the_capsule_outline(figure):
@@ -206,3 +218,16 @@ def test_export_is_atomic_on_failure(tmp_path, monkeypatch):
 def test_export_bad_format(tmp_path):
     with pytest.raises(UnknownNameError, match="glb"):
         export_mesh(trimesh.creation.box(), tmp_path / "a.stl")
+
+
+@pytest.mark.parametrize("representation", REPRESENTATIONS)
+def test_export_figure_each_representation(figure, tmp_path, representation):
+    pose = figure.pose({"right_shoulder.flexion": 120})
+    mesh = figure_mesh(figure, pose, representation)
+    hand = figure.skeleton.site_positions(pose, ["right_fingertip"])[0]
+    # The posed mesh reaches the raised hand's finger tip.
+    assert np.linalg.norm(mesh.vertices - hand, axis=1).min() < 0.03
+    path = export_figure(figure, tmp_path / "f.ply", pose, representation)
+    assert len(trimesh.load(path, process=False).vertices) == len(mesh.vertices)
+    with pytest.raises(UnknownNameError, match="skin"):
+        figure_mesh(figure, pose, "skins")

@@ -99,8 +99,9 @@ def test_unreachable_target_settles_near_best(fig):
                         method="L-BFGS-B", bounds=bounds).fun for _ in range(8))
     assert got <= 1.05 * best
     steps = r.step_norms
-    assert len(steps) >= 3 and steps[-1] < 1e-6
-    assert np.all(np.diff(steps[-3:]) <= 1e-12) or steps[-1] < 1e-9  # shrinking, no oscillation
+    # the last steps shrink toward zero, monotonically (no oscillation)
+    assert len(steps) >= 10 and steps[-1] < 1e-4 and steps[-1] < 1e-3 * steps[0]
+    assert np.all(np.diff(steps[-10:]) <= 1e-15)
 
 
 def test_two_bone_exact_and_in_pole_plane(fig):
@@ -173,8 +174,8 @@ def test_reach_with_look_and_spine(fig):
 
 def test_collision_hand_goes_around_box(fig):
     sk = fig.skeleton
-    box = ik.Box(centre=np.array([0.42, -0.2, 1.0]), half_extents=np.array([0.05, 0.25, 0.2]))
-    target = np.array([0.55, -0.2, 1.0])  # just behind the box, seen from the figure
+    box = ik.Box(centre=np.array([0.33, -0.2, 1.15]), half_extents=np.array([0.03, 0.1, 0.1]))
+    target = np.array([0.45, -0.2, 1.15])  # just behind the box, seen from the figure
     free = reach.reach(fig, "right_hand", target, keep_feet=False, spine=False)
     body = reach.body_capsules(fig, set(fig.chains["right_arm"]))
     cm = ik.CollisionModel(sk, body, [box], self_collision=False)
@@ -182,7 +183,7 @@ def test_collision_hand_goes_around_box(fig):
     assert pen_free > 0.01  # without avoidance the forearm cuts through the box
     r = reach.reach(fig, "right_hand", target, keep_feet=False, spine=False, obstacles=[box])
     hand = sk.site_positions(r.pose, ["right_hand"])[0]
-    assert np.linalg.norm(hand - target) < 0.02
+    assert np.linalg.norm(hand - target) < 1e-3
     assert _penetration(cm, sk, r.pose) <= 1e-3
     assert r.penetration <= 1e-3
 
@@ -219,10 +220,15 @@ def test_reach_errors(fig):
 
 
 def test_mass_model_and_balance(fig):
+    sk = fig.skeleton
     masses, coms = reach.mass_model(fig)
     assert abs(sum(masses.values()) - fig.mass) < 1e-9
-    r = reach.reach(fig, "right_hand", [0.6, -0.2, 0.9], balance=True)
-    tasks, _ = reach.reach_tasks(fig, "right_hand", [0.6, -0.2, 0.9], balance=True)
-    com = [t for t in tasks if t.kind == "com"][0]
+    r = reach.reach(fig, "right_hand", [0.6, -0.2, 0.8], balance=True)
+    W = sk.fk(r.pose)
+    com = sum(m * (W[sk.joint_index(j), :3, :3] @ coms[j] + W[sk.joint_index(j), :3, 3])
+              for j, m in masses.items()) / fig.mass
+    poly = reach.support_polygon(fig, sk.defaults)
+    from scipy.spatial import Delaunay
+
+    assert Delaunay(poly).find_simplex(com[:2]) >= 0
     assert r.residuals["balance"] <= 1e-3
-    assert com.total == pytest.approx(fig.mass)

@@ -169,6 +169,18 @@ def test_dqs_matches_a_direct_implementation(skin, figure):
             np.testing.assert_allclose(got[f, v], rm @ skin.vertices[v] + t, atol=1e-12)
 
 
+def test_vertex_order_does_not_matter(skin, figure):
+    """A skin given in any vertex order deforms the same (the DQS grouping is internal)."""
+    perm = np.random.default_rng(7).permutation(skin.n_vertices)
+    inv = np.argsort(perm)
+    shuffled = Skin(skin.vertices[perm], inv[skin.faces], skin.joints[perm], skin.weights[perm],
+                    skin.bind, skin.joint_names)
+    world = figure.skeleton.fk(_random_poses(figure.skeleton, 2, seed=8, scale=1.0))
+    for method in ("lbs", "dqs"):
+        np.testing.assert_allclose(shuffled.deform(world, method), skin.deform(world, method)[:, perm],
+                                   atol=1e-13)
+
+
 @given(st.tuples(*[st.floats(-np.pi, np.pi)] * 3), st.tuples(*[st.floats(-2, 2)] * 3))
 def test_rigid_motion_moves_the_skin_rigidly(skin, rotvec, shift):
     """The same rigid motion on every joint moves the skin rigidly under both methods."""
@@ -259,5 +271,7 @@ def test_bad_input(skin, figure):
         skin.deform(bad)
     with pytest.raises(ShapeError, match="target_vertices"):
         build_skin(figure, target_vertices=10)
+    with pytest.raises(UnknownNameError, match="left_shoulder.pivot"):
+        build_skin(figure, build_pose={"left_shoulder.pivt": 0.3})
     with pytest.raises(ShapeError):
         Skin(skin.vertices, skin.faces, skin.joints[:10], skin.weights, skin.bind, skin.joint_names)

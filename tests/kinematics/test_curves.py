@@ -368,18 +368,23 @@ def test_non_finite_numbers_are_rejected():
 
 
 def test_unknown_names_list_the_valid_ones():
-    with pytest.raises(UnknownNameError, match=r"did you mean 'catmull_rom'.*valid: constant, linear"):
-        Key(0, 0.0, "catmul_rom")
-    with pytest.raises(UnknownNameError, match=r"'quad_in_out'"):
-        Key(0, 0.0, "quad_inout")
+    with pytest.raises(UnknownNameError, match=r"key 1: unknown interpolation 'catmul_rom' "
+                                               r"\(did you mean 'catmull_rom'\?\); valid: constant, linear"):
+        Channel([Key(0, 0.0), Key(1, 0.0, "catmul_rom")])
+    with pytest.raises(UnknownNameError, match=r"key at time 0: .*'quad_in_out'"):
+        Key(0, 0.0, "quad_inout").validate()
+    with pytest.raises(UnknownNameError, match=r"key 0: unknown parameter of easing 'back_in' 'overshot'"):
+        Channel([Key(0, 0.0, "back_in", overshot=2.0), Key(1, 1.0)])
+    with pytest.raises(KeyframeError, match=r"key 0: sinusoidal ease needs 0 < k1 < k2 < 1"):
+        Channel([Key(0, 0.0, "sinusoidal", k1=0.9, k2=0.1), Key(1, 1.0)])
     with pytest.raises(UnknownNameError, match=r"did you mean 'cycle_offset'"):
         Channel([Key(0, 0.0)], extrapolation="cycle_ofset")
     with pytest.raises(UnknownNameError, match=r"auto_clamped"):
-        Key(0, 0.0, "bezier", handle_type="auto_clamp")
+        Channel([Key(0, 0.0, "bezier", handle_type="auto_clamp")])
     with pytest.raises(UnknownNameError, match="key 3: unknown interpolation"):
         Channel.from_arrays(np.arange(4.0), np.zeros(4), ["linear"] * 3 + ["cubic"])
-    with pytest.raises(KeyframeError, match="not an easing"):
-        Key(0, 0.0, "linear", k1=0.2)
+    with pytest.raises(KeyframeError, match="key 0: easing parameters"):
+        Channel([Key(0, 0.0, "linear", k1=0.2)])
 
 
 def test_wrong_shapes_name_the_key():
@@ -488,3 +493,97 @@ def test_rotation_bad_input():
         RotationChannel([Key(0, [1, 0, 0, 0]), Key(0, [1, 0, 0, 0])])
     with pytest.raises(KeyframeError, match="use RotationChannel"):
         Channel([Key(0, 0.0, "slerp"), Key(1, 1.0)])
+
+
+def test_channel_stack_keeps_unmergeable_layouts_apart(monkeypatch):
+    import kinematics.curves as curves
+
+    monkeypatch.setattr(curves, "_MAX_MERGED_TABLE", 10)
+    rng = np.random.default_rng(6)
+    chans = []
+    for _ in range(4):
+        t = np.concatenate([[0.0], np.sort(rng.uniform(0.1, 2.9, 5)), [3.0]])
+        chans.append(Channel.from_arrays(t, rng.normal(size=7), "catmull_rom"))
+    stack = ChannelStack(chans)
+    assert len(stack._groups) == 4
+    tt = np.linspace(-1, 4, 101)
+    np.testing.assert_allclose(stack(tt), np.column_stack([c(tt) for c in chans]), atol=1e-12)
+
+
+@pytest.mark.parametrize("mode", ["hermite", "catmull_rom", "cardinal", "linear", "tcb"])
+@pytest.mark.parametrize("ext", ["constant", "linear", "cycle_offset", "mirror"])
+def test_channel_stack_from_rows_matches_channels(mode, ext):
+    rng = np.random.default_rng(8)
+    C, K = 6, 7
+    t = np.sort(rng.uniform(0, 5, (C, K)), axis=1) + np.arange(K) * 0.01
+    t[:3, 0], t[:3, -1] = -0.5, 5.5       # two key ranges -> two groups
+    v = rng.normal(size=(C, K))
+    m = rng.normal(size=(C, K))
+    m[0, 2] = np.nan                      # falls back to Catmull-Rom like Channel does
+    stack = ChannelStack.from_arrays(t, v, mode, in_slopes=m, out_slopes=m, tension=0.3, extrapolation=ext)
+    tt = np.linspace(-3, 8, 333)
+    for c in range(C):
+        ref = Channel.from_arrays(t[c], v[c], mode, in_slopes=m[c], out_slopes=m[c], tension=0.3, extrapolation=ext)
+        np.testing.assert_allclose(stack(tt)[:, c], ref(tt), atol=1e-11)
+    bad = t.copy()
+    bad[2, 3] = bad[2, 2]
+    with pytest.raises(KeyframeError, match="channel 2: key 3"):
+        ChannelStack.from_arrays(bad, v, mode)
+
+
+def test_mixed_easing_parameters_in_one_channel():
+    ch = Channel([Key(0, 0.0, "back_out", overshoot=1.0), Key(1, 1.0, "back_out", overshoot=4.0),
+                  Key(2, 0.0, "sinusoidal", k1=0.3, k2=0.6), Key(3, 1.0)])
+    u = np.linspace(0, 1, 21)
+    np.testing.assert_allclose(ch(u), ease("back_out", u, overshoot=1.0), atol=1e-12)
+    np.testing.assert_allclose(ch(1 + u), 1 - ease("back_out", u, overshoot=4.0), atol=1e-12)
+    np.testing.assert_allclose(ch(2 + u), ease("sinusoidal", u, k1=0.3, k2=0.6), atol=1e-12)
+
+
+def test_vector_bezier_free_handles_share_the_time_solve():
+    k0 = Key(0.0, [0.0, 1.0], "bezier", handle_type="free", out_handle=(0.6, [1.0, 1.0]))
+    k1 = Key(1.0, [1.0, -1.0], "bezier", handle_type="free", in_handle=(0.95, [1.0, -2.0]))
+    ch = Channel([k0, k1])
+    u = np.linspace(0, 1, 51)
+    b = lambda c0, c1, c2, c3: (1 - u) ** 3 * c0 + 3 * (1 - u) ** 2 * u * c1 + 3 * (1 - u) * u ** 2 * c2 + u ** 3 * c3  # noqa: E731
+    x = b(0.0, 0.6, 0.95, 1.0)
+    np.testing.assert_allclose(ch(x), np.stack([b(0.0, 1.0, 1.0, 1.0), b(1.0, 1.0, -2.0, -1.0)], 1), atol=1e-10)
+
+
+def test_stack_and_repr_bad_input():
+    with pytest.raises(KeyframeError, match="at least one channel"):
+        evaluate_channels([], [0.0])
+    with pytest.raises(KeyframeError, match="channel 1: expected a Channel"):
+        evaluate_channels([Channel([Key(0, 0.0)]), "knee"], [0.0])
+    with pytest.raises(ShapeError, match=r"values: shape \(3,\) is not \(C, K\)"):
+        ChannelStack.from_arrays(np.arange(3.0), np.zeros(3))
+    with pytest.raises(ShapeError, match="times"):
+        evaluate_channels([Channel([Key(0, 0.0), Key(1, 1.0)])], [np.inf])
+    ch = Channel([Key(0, 0.0, "tcb", tension=0.5), Key(1, 1.0)], ("constant", "cycle"))
+    assert "tcb" in repr(ch) and "cycle" in repr(ch)
+    assert repr(ch.keys[0]) == "Key(time=0, value=0.0, interpolation='tcb', tension=0.5)"
+
+
+@pytest.mark.parametrize("module", ["kinematics.curves", "kinematics.easing", "kinematics.paths",
+                                    "kinematics.fitting", "kinematics.rotation_channel"])
+def test_docstring_examples_run(module):
+    import doctest
+    import importlib
+
+    result = doctest.testmod(importlib.import_module(module), optionflags=doctest.NORMALIZE_WHITESPACE)
+    assert result.attempted > 0 and result.failed == 0
+
+
+def test_rotation_linear_and_mirror_extrapolation():
+    qa = quat_from_euler([0.0, 0.0, 0.0], "xyz")
+    qb = quat_from_euler([0.2, 0.0, 0.6], "xyz")
+    qc = quat_from_euler([0.1, 0.5, 0.9], "xyz")
+    lin = RotationChannel([Key(0, qa, "squad"), Key(1, qb, "squad"), Key(2, qc)], ("constant", "linear"))
+    w_end = lin.angular_velocity(np.array([2.0 - 1e-3]), step=1e-5)[0]
+    w_after = lin.angular_velocity(np.array([2.5, 4.0]))
+    np.testing.assert_allclose(w_after, np.broadcast_to(w_end, (2, 3)), atol=5e-3 * np.linalg.norm(w_end))
+    np.testing.assert_allclose(quat_angle(lin(np.array([-1.0, -5.0])), qa), 0.0, atol=1e-9)
+    mir = RotationChannel([Key(0, qa, "slerp"), Key(1, qb, "slerp"), Key(2, qc)], "mirror")
+    tt = np.linspace(0.1, 1.9, 7)
+    np.testing.assert_allclose(quat_angle(mir(2.0 + tt), mir(2.0 - tt)), 0.0, atol=1e-9)
+    np.testing.assert_allclose(quat_angle(mir(-tt), mir(tt)), 0.0, atol=1e-9)

@@ -297,3 +297,22 @@ def test_small_and_batched_evaluators_agree(seed):
     for f in (0, 17, 39):
         np.testing.assert_allclose(skel.fk(poses[f]), T[f], atol=1e-13)
         np.testing.assert_allclose(skel.jacobian(poses[f], skel.joint_names[-1], (0.1, 0.2, -0.3)), J[f], atol=1e-13)
+
+
+def test_tree_without_dofs_and_empty_batches():
+    s = Skeleton([Joint("a", None, offset=(1, 2, 3)), Joint("b", "a", offset=(0, 0, 1))], sites=[Site("x", "b")])
+    np.testing.assert_array_equal(s.joint_positions(np.zeros(0)), [[1, 2, 3], [1, 2, 4]])
+    assert s.fk(np.zeros((20, 0))).shape == (20, 2, 4, 4)
+    assert s.site_jacobians(np.zeros(0)).shape == (1, 6, 0)
+    arm = _arm()
+    assert arm.fk(np.zeros((0, 2))).shape == (0, 2, 4, 4)
+    assert arm.violations(np.zeros((0, 2))) == []
+
+
+def test_blocked_evaluation_matches_one_pass():
+    skel = _random_tree(8)
+    poses = np.random.default_rng(8).uniform(-2, 2, size=(50, skel.n_dofs))
+    one = skel._plan.world(np.ascontiguousarray(poses.T), want_axes=True)
+    blocked = skel._plan.world(np.ascontiguousarray(poses.T), want_axes=True, block=7)
+    for a, b in zip(one, blocked):
+        np.testing.assert_array_equal(a, b)

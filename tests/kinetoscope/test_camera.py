@@ -43,9 +43,22 @@ def test_orbit_keeps_radius_and_height():
     np.testing.assert_allclose(path.position[0], path.position[50], atol=1e-9)  # one period
 
 
-def test_frame_points_fits_the_box():
-    pts = np.random.default_rng(0).uniform(-1, 1, (100, 3))
-    pos, focal = camera.frame_points(pts, fov=30, direction=(1, 0, 0))
-    dist = np.linalg.norm(pos - focal)
-    radius = 0.5 * np.linalg.norm(pts.max(0) - pts.min(0))
-    assert dist * np.sin(np.radians(15)) >= radius
+@given(st.integers(0, 2**31 - 1), st.floats(15.0, 60.0), st.floats(0.5, 2.0))
+def test_frame_points_puts_every_point_in_view(seed, fov, aspect):
+    rng = np.random.default_rng(seed)
+    pts = rng.uniform(-1, 1, (50, 3)) * rng.uniform(0.1, 2.0, 3)
+    direction = rng.normal(size=3)
+    direction[2] = abs(direction[2]) + 0.1
+    pos, focal = camera.frame_points(pts, fov=fov, direction=direction, aspect=aspect, margin=1.0)
+    fwd = (focal - pos) / np.linalg.norm(focal - pos)
+    right = np.cross(fwd, [0, 0, 1.0])
+    right /= np.linalg.norm(right)
+    up = np.cross(right, fwd)
+    v = pts - pos
+    depth = v @ fwd
+    assert np.all(depth > 0)
+    tv = np.tan(np.radians(fov) / 2)
+    assert np.all(np.abs(v @ up) / depth <= tv * (1 + 1e-9))
+    assert np.all(np.abs(v @ right) / depth <= tv * aspect * (1 + 1e-9))
+    # and it is tight: some point touches an edge of the view
+    assert max(np.max(np.abs(v @ up) / depth / tv), np.max(np.abs(v @ right) / depth / (tv * aspect))) > 0.999

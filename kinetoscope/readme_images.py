@@ -1,0 +1,128 @@
+"""Render the README's pictures into ``docs/images/`` (run ``python -m kinetoscope.readme_images``).
+
+* ``demo.png`` -- the built-in demo's still (the picture at the top of the README);
+* ``representations.png`` -- one pose as stick, volume and surface (skin) figures, side by side;
+* ``faces.png`` -- the face neutral, smiling, surprised, angry and mid-word ("aa"), side by side.
+
+Each picture is rendered by the project itself (off screen) and written atomically.
+"""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+import numpy as np
+
+from . import parts
+from .atomic import atomic_path
+from .stills import face_animation, pose_animation, render_images
+
+__all__ = ["render_all", "representations_image", "faces_image", "demo_image", "FACES"]
+
+#: The face panels: (label, expression, FACS string, settings).
+FACES = (("neutral", None, None, ()),
+         ("smiling", "happiness", None, ()),
+         ("surprised", "surprise", None, ()),
+         ("angry", "anger", None, ()),
+         ("mid-word", None, None, ("viseme_aa=1.0",)))
+
+#: The pose shown in three representations (degrees).
+SHOWCASE_POSE = {"right_shoulder.pivot": 85, "right_shoulder.twist": -80, "right_elbow.flexion": 95,
+                 "left_shoulder.flexion": 35, "left_elbow.flexion": 50, "left_thigh.flexion": 25,
+                 "left_knee.flexion": 35, "left_ankle.flexion": 10, "vertebra_3.pivot": -3,
+                 "head.twist": -10, "head.pivot": 6}
+
+
+def _write_png(img: np.ndarray, path: Path) -> Path:
+    import imageio.v3 as iio
+    with atomic_path(path) as tmp:
+        iio.imwrite(tmp, img, extension=".png")
+    return path
+
+
+def _label(img: np.ndarray, text: str) -> np.ndarray:
+    """Write ``text`` centred at the bottom of an image (matplotlib's text rendering)."""
+    import matplotlib
+    matplotlib.use("Agg", force=False)
+    from matplotlib.figure import Figure
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    h, w = img.shape[:2]
+    fig = Figure(figsize=(w / 100, h / 100), dpi=100)
+    FigureCanvasAgg(fig)
+    ax = fig.add_axes([0, 0, 1, 1])
+    ax.imshow(img)
+    ax.axis("off")
+    ax.text(0.5, 0.04, text, transform=ax.transAxes, ha="center", va="bottom", fontsize=13,
+            color="#222222")
+    fig.canvas.draw()
+    return np.asarray(fig.canvas.buffer_rgba())[..., :3].copy()
+
+
+def representations_image(path: Path, size=(360, 480)) -> Path:
+    """Stick, volume and surface figures of :data:`SHOWCASE_POSE`, side by side."""
+    fig = parts.build_figure()
+    pose = fig.pose(SHOWCASE_POSE, degrees=True)
+    direction = (0.9, -0.42, 0.12)
+    aspect = size[0] / size[1]
+    anims = [pose_animation(fig, pose, rep, face=(rep != "stick"), direction=direction,
+                            aspect=aspect, fov=30)
+             for rep in ("stick", "volume", "surface")]
+    imgs = render_images(anims, size)
+    labelled = [_label(i, t) for i, t in zip(imgs, ("stick", "volume", "surface (skin)"))]
+    return _write_png(np.concatenate(labelled, axis=1), path)
+
+
+def faces_image(path: Path, size=(300, 340)) -> Path:
+    """The face neutral, smiling, surprised, angry and mid-word, side by side."""
+    face_api = parts.require("face.api", "face_from_settings")
+    fig = parts.build_figure()
+    anims = []
+    for _label_text, expression, au, settings in FACES:
+        model, verts, _ = face_api.face_from_settings(expression=expression, au=au,
+                                                      settings=list(settings))
+        anims.append(face_animation(fig, model=model, vertices=verts, aspect=size[0] / size[1]))
+    imgs = render_images(anims, size)
+    labelled = [_label(i, f[0]) for i, f in zip(imgs, FACES)]
+    return _write_png(np.concatenate(labelled, axis=1), path)
+
+
+def demo_image(path: Path) -> Path:
+    """The demo's still (the same frame ``kinetoscope demo`` writes as demo.png)."""
+    from kinematics.data import data_path
+
+    from .demo import DEMO_STILL_TIME
+    from .render import write_animation
+    from .scene import load_scene
+    scene = load_scene(data_path("scenes", "demo.yaml"), strict=False)
+    anims = scene.animations()
+    for a in anims:
+        a.aids.time = False
+    return write_animation(anims, path, size=scene.size,
+                           still=int(round(DEMO_STILL_TIME * scene.fps))).path
+
+
+def render_all(out_dir: str | Path = "docs/images") -> list[Path]:
+    """Render every README picture into ``out_dir``; returns the paths."""
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    return [demo_image(out / "demo.png"), representations_image(out / "representations.png"),
+            faces_image(out / "faces.png")]
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(prog="python -m kinetoscope.readme_images", description=__doc__.splitlines()[0])
+    ap.add_argument("--out", default="docs/images", help="output folder (default docs/images)")
+    ap.add_argument("--only", choices=("demo", "representations", "faces"), help="one picture only")
+    args = ap.parse_args(argv)
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    jobs = {"demo": demo_image, "representations": representations_image, "faces": faces_image}
+    names = [args.only] if args.only else list(jobs)
+    for name in names:
+        print(jobs[name](out / f"{name}.png"))
+    return 0
+
+
+if __name__ == "__main__":  # pragma: no cover
+    raise SystemExit(main())
