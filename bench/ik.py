@@ -26,6 +26,11 @@ import os
 import sys
 import time
 
+# Tiny matrices: BLAS threads only add synchronisation on a shared 2-core machine (both ours
+# and mink's numpy parts run single-threaded).
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
+os.environ.setdefault("OMP_NUM_THREADS", "1")
+
 # bench/ holds scripts named like packages (bench/dynamics.py): keep them off the import path.
 _here = os.path.dirname(os.path.abspath(__file__))
 sys.path[:] = [p for p in sys.path if os.path.abspath(p or os.getcwd()) != _here]

@@ -87,7 +87,8 @@ sites:
 # neck 0.012 from head + neck 0.081); gyration is Dempster's radius of gyration about the COM as a
 # fraction of the segment length (limbs); density in g/cm^3; width is the ellipsoid's half width
 # across Y (x H) for trunk slices, head and feet (the depth follows from volume = mass / density);
-# group names the build factor that applies (builds.yaml).
+# group names the build factor that applies (builds.yaml); sole: true moves an ellipsoid's axis up or
+# down so that its underside rests exactly on the floor (z = 0) in the rest pose, whatever H, M and build.
 segments:
   pelvis:         {joint: pelvis, from: [0, 0, 0.485], to: [0, 0, 0.575], shape: ellipsoid, mass: 0.082, com: 0.5, density: 1.03, width: 0.0955, group: pelvis}
   lumbar_lower:   {joint: vertebra_1, from: [0, 0, 0.575], to: [0, 0, 0.620], shape: ellipsoid, mass: 0.0695, com: 0.5, density: 1.03, width: 0.080, group: abdomen}
@@ -104,5 +105,5 @@ segments:
   left_half_pelvis: {joint: left_hip, from: [0, 0.050, 0.575], to: [0, 0.050, 0.530], shape: sphere, mass: 0.030, com: 0.5, density: 1.03, gyration: 0.30, group: pelvis}
   left_thigh:     {joint: left_thigh, from: [0, 0.050, 0.530], to: [0, 0.050, 0.285], shape: capsule, mass: 0.100, com: 0.433, density: 1.05, gyration: 0.323, group: leg}
   left_shank:     {joint: left_knee, from: [0, 0.050, 0.285], to: [0, 0.050, 0.039], shape: capsule, mass: 0.0465, com: 0.433, density: 1.09, gyration: 0.302, group: leg}
-  left_foot:      {joint: left_ankle, from: [-0.038, 0.050, 0.018], to: [0.0714, 0.050, 0.018], shape: ellipsoid, mass: 0.0115, com: 0.5, density: 1.10, width: 0.0275, gyration: 0.475, group: leg}
-  left_toes:      {joint: left_toe, from: [0.0714, 0.050, 0.008], to: [0.114, 0.050, 0.008], shape: ellipsoid, mass: 0.003, com: 0.5, density: 1.10, width: 0.0275, gyration: 0.30, group: leg}
+  left_foot:      {joint: left_ankle, from: [-0.038, 0.050, 0.018], to: [0.0714, 0.050, 0.018], shape: ellipsoid, sole: true, mass: 0.0115, com: 0.5, density: 1.10, width: 0.0275, gyration: 0.475, group: leg}
+  left_toes:      {joint: left_toe, from: [0.0714, 0.050, 0.008], to: [0.114, 0.050, 0.008], shape: ellipsoid, sole: true, mass: 0.003, com: 0.5, density: 1.10, width: 0.0275, gyration: 0.30, group: leg}

@@ -17,7 +17,8 @@ __all__ = ["wave_clip", "SINK"]
 SINK = 0.001
 
 
-def wave_clip(figure, duration: float = 3.0, waves: int = 2, grounded: bool = True) -> Clip:
+def wave_clip(figure, duration: float = 3.0, waves: int = 2, grounded: bool = True,
+              sink: float = SINK) -> Clip:
     """A few-second wave-and-reach clip on ``figure.skeleton``.
 
     Keys: ``relaxed_stand`` at 0, ``wave`` at 0.2 T, ``waves`` side-to-side swings of the
@@ -37,6 +38,9 @@ def wave_clip(figure, duration: float = 3.0, waves: int = 2, grounded: bool = Tr
         floor: MuJoCo's soft contacts are then firmly active. Exactly touching (0 mm) puts every
         contact on its activation boundary, where round-off decides whether it exists and an
         open-loop replay becomes chaotic. Otherwise the library poses as they are.
+    sink : float
+        With ``grounded``, how far (m) the lowest volume sits in the floor at every key; a
+        larger value makes a keyframed motion that visibly penetrates the floor.
 
     Returns
     -------
@@ -53,7 +57,7 @@ def wave_clip(figure, duration: float = 3.0, waves: int = 2, grounded: bool = Tr
     times = np.concatenate([[0.0], swing_t, [0.75 * T, T]])
     poses, _ = sk.clamp(np.vstack([stand, swings, reach, stand]))
     if grounded:  # pelvis.tz moves every volume straight up or down: one shift per key
-        poses[:, sk.dof_index("pelvis.tz")] -= lowest_points(figure, poses).min(axis=1) + SINK
+        poses[:, sk.dof_index("pelvis.tz")] -= lowest_points(figure, poses).min(axis=1) + float(sink)
     # Blender's auto-clamped Bezier handles: smooth, and no overshoot past a key at an extreme
     # (Catmull-Rom would carry a knee or elbow key at 0 a little past its limit)
     channels = {name: Channel.from_arrays(times, poses[:, i], interpolation="bezier", handle_type="auto_clamped")

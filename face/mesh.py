@@ -349,7 +349,8 @@ def _skin(lay: HeadLayout, res: float):
     p = verts
     lateral = np.maximum(np.abs(p[:, 1]) - w, 0.0)
     band = 0.004 + 0.55 * lateral
-    s = np.clip(0.5 + (zm - p[:, 2]) / (2 * band), 0.0, 1.0)
+    # centred 1 mm below the mouth line: the corners take about a third of the jaw turn
+    s = np.clip(0.5 + (zm - 0.001 - p[:, 2]) / (2 * band), 0.0, 1.0)
     wz = s * s * (3 - 2 * s)
     hx = lay.hinge[0][0]
     sx = np.clip((p[:, 0] - hx + 0.005) / 0.045, 0.0, 1.0)

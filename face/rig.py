@@ -209,12 +209,8 @@ class FaceModel:
         # fields below 1e-9 m contribute nothing visible; dropping them keeps the product sparse
         stacked.data[np.abs(stacked.data) < 1e-9] = 0.0
         stacked.eliminate_zeros()
-        fT = stacked.T.tocsr()  # (3N, K)
-        rows = np.flatnonzero(np.diff(fT.indptr))
-        self._active = np.unique(rows // 3)  # vertices some field moves
-        sel = (self._active[:, None] * 3 + np.arange(3)).ravel()
-        self._fields_active = fT[sel].tocsr()  # (3|A|, K)
-        self._fields_T = fT
+        # (3N, K): the product with (K, F) coefficients lands vertex-major, (N, 3, F)
+        self._fields_T = stacked.T.tocsr()
         self.fields = {n: fields[n] for n in self._lin_names}
 
     def _build_jaw(self, lm: dict) -> None:

@@ -216,6 +216,13 @@ def segments(height: float = 1.75, mass: float = 70.0, build: str = "average") -
             radii[3 - along - (1 if along != 1 else 2)] = a
             r = 0.5 * (a + b)
             rx, ry, rz = radii
+            if s.get("sole"):
+                # the foot's underside is the floor contact: rest it on z = 0 exactly, for any
+                # stature, mass and build (its depth comes from the mass, its height from H)
+                lift = rz - (start[2] + origin[2])
+                start[2] += lift
+                end[2] += lift
+                com[2] += lift
             inertia = m / 5.0 * np.diag([ry * ry + rz * rz, rx * rx + rz * rz, rx * rx + ry * ry])
         else:
             raise DataFileError(f"anthropometry.yaml: segment {name!r}: shape {shape!r} is not capsule, "

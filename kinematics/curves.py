@@ -895,38 +895,47 @@ class _Group:
         self.t0, self.t1, self.before, self.after = t0, t1, before, after
         self.offset = p_last - p_first                        # (Cg,) for cycle_offset
         first = tks[0]
+        n = len(tks)
         if all(tk.shape == first.shape and np.array_equal(tk, first) for tk in tks):
             grid = first
-            table = np.stack(coefs, axis=-1)                  # (S, 4, Cg)
+            table = np.empty((grid.shape[0], 4, n))           # (S + 1, 4, Cg), last row = end
+            table[:-1] = np.stack(coefs, axis=-1)
         else:
             grid = np.unique(np.concatenate(tks))
-            # Locate every grid interval in every column with one search: column c's key times
-            # are shifted by c * width so that the concatenation stays sorted.
-            n = len(tks)
-            width = (grid[-1] - grid[0]) + 1.0
             lens = np.array([tk.shape[0] for tk in tks])
             starts = np.concatenate([[0], np.cumsum(lens)[:-1]])
-            base = np.arange(n)[:, None] * width
-            keys = np.concatenate(tks) + np.repeat(np.arange(n) * width, lens)
-            # Each column's keys are grid points: mark where they sit, and a running count along
-            # the grid gives every grid interval's segment in every column (no per-interval search).
-            del keys, base
+            # Every column's keys are grid points: mark where they sit; a running count down the
+            # grid then gives each grid interval's segment in each column (no per-interval search).
             at = np.searchsorted(grid, np.concatenate(tks))
-            marks = np.zeros((n, grid.shape[0]), dtype=np.int64)
-            marks[np.repeat(np.arange(n), lens), at] = 1
-            seg = np.cumsum(marks[:, :-1], axis=1) - 1
-            np.clip(seg, 0, (lens - 2)[:, None], out=seg)                      # (Cg, S')
-            rows = seg + (starts - np.arange(n))[:, None]                      # row in the stacked coefs
-            tk_start = np.concatenate([tk[:-1] for tk in tks])[rows]
-            shifted = _taylor_shift(np.concatenate(coefs)[rows.ravel()], (grid[None, :-1] - tk_start).ravel())
-            table = np.ascontiguousarray(shifted.reshape(n, -1, 4).transpose(1, 2, 0))   # (S', 4, Cg)
+            marks = np.zeros((grid.shape[0], n), dtype=np.int32)
+            marks[at, np.repeat(np.arange(n), lens)] = 1
+            seg = np.cumsum(marks[:-1], axis=0) - 1                               # (S', Cg)
+            np.clip(seg, 0, lens - 2, out=seg)
+            rows = seg + (starts - np.arange(n))                                  # into the stacked coefs
+            delta = grid[:-1, None] - np.concatenate([tk[:-1] for tk in tks])[rows]
+            stacked = np.concatenate(coefs)                                       # (sum S_c, 4)
+            a0, a1, a2, a3 = (stacked[:, j][rows] for j in range(4))
+            # Re-centre each cubic at the grid point (Taylor shift), written in the table layout.
+            table = np.empty((grid.shape[0], 4, n))
+            table[:-1, 3] = a3
+            np.multiply(a3, 3.0 * delta, out=table[:-1, 2])
+            table[:-1, 2] += a2
+            np.multiply(table[:-1, 2] + a2, delta, out=table[:-1, 1])             # (3 a3 d + 2 a2) d
+            table[:-1, 1] += a1
+            np.multiply(a3, delta, out=table[:-1, 0])
+            table[:-1, 0] += a2
+            table[:-1, 0] *= delta
+            table[:-1, 0] += a1
+            table[:-1, 0] *= delta
+            table[:-1, 0] += a0
         # One extra row for t == t1 exactly: the end value (the last key's value for columns whose
         # last segment is 'constant'), so the step lands on the last key as Channel does.
-        end = _taylor_shift(table[-1].T, np.full(table.shape[2], grid[-1] - grid[-2])).T
+        end = _taylor_shift(table[-2].T, np.full(n, grid[-1] - grid[-2])).T
         end[:, last_constant] = 0.0
         end[0, last_constant] = p_last[last_constant]
+        table[-1] = end
         self.grid = grid
-        self.table = np.ascontiguousarray(np.concatenate([table, end[None]], axis=0).reshape(-1, len(tks)))
+        self.table = table.reshape(-1, n)
         self.n_rows = grid.shape[0]
 
     def _weights(self, tm, order):

@@ -159,6 +159,9 @@ class Animation:
         The poses behind ``world`` (for plots and JSON).
     extra : dict
         Anything else a command wants to keep (the figure, the clip...).
+    lights : list of dict
+        ``type`` (headlight | camera | scene), ``position``, ``color``, ``intensity``; empty:
+        pyvista's default light kit.
     """
 
     times: np.ndarray
@@ -174,6 +177,7 @@ class Animation:
     label: str = ""
     poses: np.ndarray | None = None
     extra: dict = field(default_factory=dict)
+    lights: list = field(default_factory=list)
 
     @property
     def n_frames(self) -> int:
@@ -200,4 +204,5 @@ class Animation:
         deform = [DeformTrack(d.name, d.faces, d.points[idx], d.color) for d in self.deform]
         return Animation(self.times[idx], self.world[idx], self.rigid, deform, self.props, cam,
                          aids, self.floor, self.background, self.label,
-                         None if self.poses is None else self.poses[idx], self.extra)
+                         None if self.poses is None else self.poses[idx], self.extra,
+                         self.lights)

@@ -147,14 +147,15 @@ def face_track(scene, times: np.ndarray, poses: np.ndarray, world: np.ndarray) -
     """The face as a :class:`DeformTrack`: (F, V, 3) world positions over the scene's frames.
 
     The scene's ``face.*`` keys become channels of a :class:`face.channels.FaceTrack` (any face
-    control: rig parameters, action units ``au12``, emotions, ARKit weights, visemes, ``blink``),
+    control: rig parameters -- angles such as ``jaw_rotation`` in degrees, as everywhere in scene
+    files --, action units ``au12``, emotions, ARKit weights, visemes, ``blink``),
     ``face.expression`` adds constant controls, ``face.speech`` the timed phonemes (lip sync),
     ``face.blinks`` / ``face.seed`` the automatic blinks, and ``face.gaze`` a point (or prop) the
     eyes follow (its position is carried into the moving face frame every frame; key
     ``face.gaze_weight`` to fade it in and out). The face then deforms for all frames at once
     and rides on the head through :func:`mount_transforms`.
     """
-    api = face_api()
+    api = _scene_face(scene)
     channels_mod = parts.require("face.channels", "FaceTrack")
     from kinematics.curves import Channel, Key
 
@@ -162,11 +163,9 @@ def face_track(scene, times: np.ndarray, poses: np.ndarray, world: np.ndarray) -
     t = np.asarray(times, float)
     channels = {}
     for name, value in spec["expression"].items():
-        if isinstance(value, str):
-            raise scene.error(("face", "expression", name), f"{value!r} is not a number")
-        channels[f"face.{name}"] = Channel([Key(0.0, float(value))])
+        channels[f"face.{name}"] = Channel([Key(0.0, float(value) * _scale(api, name))])
     for name in scene.face_channel_names():
-        channels[name] = scene._channel(name)
+        channels[name] = scene._channel(name, _scale(api, name))
     mount = mount_transforms(scene.figure, poses)
     if spec["gaze"] is not None:
         target = scene.point_path(spec["gaze"], t, world, poses)           # (F, 3) world
@@ -188,6 +187,34 @@ def face_track(scene, times: np.ndarray, poses: np.ndarray, world: np.ndarray) -
     track_out = DeformTrack("face", api.faces, pts, api.colors)
     track_out.params = params  # kept for tests and plots
     return track_out
+
+
+def _scale(api: FaceAPI, name: str) -> float:
+    """Degrees in scene files: rig parameters whose unit is radians are converted."""
+    key = name[5:] if name.startswith("face.") else name
+    info = api.model.param_info.get(key, {})
+    return np.pi / 180.0 if info.get("unit") == "rad" else 1.0
+
+
+def _scene_face(scene) -> FaceAPI:
+    """The default face, or one built for the scene's ``face.conformation`` (cached)."""
+    conf = scene.spec["face"]["conformation"]
+    if not conf:
+        return face_api()
+    try:
+        return _conformed(tuple(sorted((k, float(v)) for k, v in conf.items())))
+    except KinetoscopeError as exc:
+        raise scene.error(("face", "conformation"), str(exc)) from None
+
+
+@lru_cache(maxsize=4)
+def _conformed(conf: tuple) -> FaceAPI:
+    mesh = parts.require("face.mesh", "build_face")
+    rig = parts.require("face.rig", "FaceModel")
+    conformation = parts.require("face.conformation", "resolve_conformation")
+    values = dict(conf)
+    conformation.resolve_conformation(values)  # names and ranges, with the valid choices
+    return FaceAPI(rig.FaceModel(mesh.build_face(values)))
 
 
 def _sampled(times: np.ndarray, values: np.ndarray):

@@ -152,6 +152,13 @@ class Renderer:
         pl.subplot(0, index)
         pl.set_background(anim.background)
         ren = pl.renderer
+        if anim.lights:
+            ren.remove_all_lights()
+            for light in anim.lights:
+                ren.add_light(pv.Light(position=tuple(light["position"]), focal_point=(0, 0, 0.9),
+                                       color=tuple(light["color"]), intensity=light["intensity"],
+                                       light_type=f"{light['type']} light" if light["type"] != "headlight"
+                                       else "headlight"))
         if anim.floor.get("enabled", True):
             self._add_floor(anim.floor)
         rigid_meshes = [(_polydata(pv, p.vertices, p.faces), p) for p in anim.rigid]

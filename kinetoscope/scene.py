@@ -397,7 +397,8 @@ class Scene:
         return Animation(np.asarray(times, float), world, rigid, deform,
                          list(self.props.values()), self._camera(times, world, poses),
                          self._aids(times, world, poses, ik), floor,
-                         tuple(self.spec["background"]), label, poses, extra)
+                         tuple(self.spec["background"]), label, poses, extra,
+                         [dict(light) for light in self.spec["lights"]])
 
     def animations(self, fps: float | None = None, representation: str | None = None) -> list[Animation]:
         """Evaluate the scene: one animation, or two (keyframed, physics) in ``compare`` mode.

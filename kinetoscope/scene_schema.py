@@ -475,7 +475,8 @@ _SPEECH = Struct({
 _FACE = Struct({
     "enabled": Field("bool", "draw the face on the head", default=True),
     "conformation": MapOf(Field("number"), "conformation parameter -> value (this person's shape)"),
-    "expression": MapOf(Field("number_or_str"), "static expression parameters / action units"),
+    "expression": MapOf(Field("number"), "constant face controls: `au12: 0.6`, `happiness: 0.5`, "
+                                         "`jaw_rotation: 8` (degrees)"),
     "color": Field("colour", "skin colour of the face (default: the figure's)"),
     "blinks": Field("bool", "automatic blinks at seeded random intervals", default=True),
     "seed": Field("int", "seed of the automatic blinks", default=0),
@@ -539,13 +540,15 @@ SCENE_SCHEMA = Struct({
         "easing": Field("str", "easing name"),
     }), "whole-body pose keys by name (applied under the per-DOF keys)"),
     "keys": MapOf(_ChannelSpec(), "channel name -> keys: `joint.dof` in degrees (`pelvis.tx/ty/tz`: "
-                                  "metres, offsets from the base pose), `face.<param>`, `face.au12`"),
+                                  "metres, offsets from the base pose), any face control "
+                                  "`face.<name>` (`face.au12`, `face.happiness`, `face.viseme_PP`, "
+                                  "`face.jaw_rotation` in degrees)"),
     "ik": ListOf(_IK, "IK tasks over time"),
     "props": ListOf(_PROP, "objects in the scene"),
     "floor": _FLOOR,
     "dynamics": _DYNAMICS,
     "camera": _CAMERA,
-    "lights": ListOf(_LIGHT, "lights (default: a key and a fill light)"),
+    "lights": ListOf(_LIGHT, "lights (default: pyvista's light kit)"),
     "aids": _AIDS,
 })
 

@@ -16,7 +16,7 @@
 15: {name: lip corner depressor, region: mouth, targets: {"depressor_anguli_oris_{side}": 0.8, "mouth_expression_{side}": -0.7}}
 16: {name: lower lip depressor, region: mouth, targets: {"depressor_labii_inferioris_{side}": 1.0, "lower_lip_position": 0.5}}
 17: {name: chin raiser, region: mouth, targets: {mentalis: 1.0, lower_lip_position: -0.4}}
-18: {name: lip pucker, region: mouth, targets: {orbicularis_oris: 0.6, mouth_width: -0.6}}
+18: {name: lip pucker, region: mouth, targets: {orbicularis_oris: 1.0, mouth_width: -0.8}}
 20: {name: lip stretcher, region: mouth, targets: {"risorius_{side}": 1.0, mouth_width: 0.3}}
 22: {name: lip funneler, region: mouth, targets: {orbicularis_oris: 0.5, lower_lip_position: 0.3, upper_lip_position: 0.3, mouth_width: -0.3}}
 23: {name: lip tightener, region: mouth, targets: {orbicularis_oris: 0.7, lip_roll_upper: 0.2, lip_roll_lower: 0.2}}

@@ -119,8 +119,8 @@ sphincter:
     centre: [upper_lip, [0.0, 0.0, 0.0]]
     lx: 0.30
     ly: 0.17
-    k: 0.40
-    protrusion: 0.07
+    k: 0.45
+    protrusion: 0.10
     depth: 0.16
   orbicularis_oculi:     # AU6, AU7
     centre: ["eye_inner_{side}", [-0.02, 0.10, 0.0]]

@@ -118,7 +118,7 @@ def test_compare_report_is_json_and_tracks_the_demo(fm, figure, clip):
 
 
 def test_compare_reports_keyframed_penetration_and_sliding(fm, figure):
-    clip = wave_clip(figure, duration=1.5, grounded=False)
+    clip = wave_clip(figure, duration=1.5, sink=0.006)  # keys sink the lowest volume 6 mm
     res = track(fm, clip, feedforward=False)
     low = lowest_points(figure, res.reference_poses)  # checked against MuJoCo's geoms above
     feet = [i for i, s in enumerate(figure.segments.values()) if s.joint.endswith(("_ankle", "_toe"))
@@ -126,7 +126,7 @@ def test_compare_reports_keyframed_penetration_and_sliding(fm, figure):
     rep = compare(res).report
     assert rep["floor_penetration_keyframed_m"]["figure_min_z"] == pytest.approx(low.min(), abs=1e-12)
     assert rep["feet"]["left_foot"]["max_penetration_keyframed_m"] == pytest.approx(-low[:, feet].min(), abs=1e-12)
-    assert rep["feet"]["left_foot"]["max_penetration_keyframed_m"] > 0.003  # the library poses sink the feet
+    assert rep["feet"]["left_foot"]["max_penetration_keyframed_m"] > 0.003
     # the feet stay below the contact height all along, so sliding is the sole's whole horizontal path
     assert rep["feet"]["left_foot"]["contact_fraction_keyframed"] == 1.0
     xy = figure.skeleton.site_positions(res.reference_poses, [figure.effectors["left_foot"]])[:, 0, :2]

@@ -231,3 +231,13 @@ def test_export_figure_each_representation(figure, tmp_path, representation):
     assert len(trimesh.load(path, process=False).vertices) == len(mesh.vertices)
     with pytest.raises(UnknownNameError, match="skin"):
         figure_mesh(figure, pose, "skins")
+
+
+@pytest.mark.parametrize("build", ["slim", "average", "muscled", "heavy"])
+@pytest.mark.parametrize("height", [1.5, 1.75, 1.95])
+def test_feet_rest_on_the_floor_at_rest(build, height):
+    """At the rest pose the lowest point of the volume figure is the floor, z = 0, for any body."""
+    from figures.geometry import posed, volume_meshes
+    fig = human.build(height=height, build=build)
+    mesh = posed(volume_meshes(fig), fig.skeleton.fk(fig.skeleton.defaults))
+    assert abs(mesh.vertices[:, 2].min()) < 1e-6

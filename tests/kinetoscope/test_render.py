@@ -152,3 +152,16 @@ def test_vertex_normals_of_a_sphere_point_outward():
     s = trimesh.creation.icosphere(3)
     n = vertex_normals(np.asarray(s.vertices), np.asarray(s.faces))
     np.testing.assert_allclose(np.sum(n * s.vertices, axis=1), 1.0, atol=0.01)
+
+
+def test_scene_lights_replace_the_default_kit(figure):
+    sk = figure.skeleton
+    imgs = []
+    for intensity in (0.25, 1.0):
+        anim = _anim(figure, sk.defaults)
+        anim.lights = [{"type": "headlight", "position": [0, 0, 0], "color": (1.0, 1.0, 1.0),
+                        "intensity": intensity}]
+        with Renderer([anim], size=SIZE) as ren:
+            imgs.append(next(ren.frames([0])).astype(float))
+    body = ~_background(imgs[1].astype(np.uint8))
+    assert imgs[0][body].mean() < 0.6 * imgs[1][body].mean()
