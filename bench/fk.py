@@ -8,16 +8,23 @@ The same 10,000 random in-limit poses of ``figures.human.build()`` (26 joints, 5
   loop over poses (one pose at a time, as a per-frame animation loop would);
 * MuJoCo: ``mj_kinematics`` in a Python loop over poses on the MJCF of the same figure
   (``dynamics.model.build_model``), ``qpos`` precomputed outside the timing; timed bare (set qpos +
-  mj_kinematics) and with the world positions and rotations copied out per pose (the work our call
-  returns).
+  mj_kinematics), as a tighter loop (the ``qpos`` view and the function bound to locals once), and
+  with the world positions and rotations copied out per pose (the work our call returns).
 
-Every timing is the best of several repeats (the machine is shared). The last line is one JSON
-object. Run: ``python bench/fk.py``.
+The machine is shared, so the two sides are timed in the same process, interleaved: every repeat
+times ours and each MuJoCo loop back to back (alternating which goes first), and the ratio of each
+repeat is taken between neighbours in time. ``speedup_ratio_vs_mujoco`` is the MEDIAN of the
+per-repeat ratios (MuJoCo time over ours, wall clock); the JSON also has the ratio of the best
+times, the interquartile range of the per-repeat ratios, and the same on CPU time
+(``time.process_time``, which leaves out the time the process waits for a core while other
+processes run; both sides are single-threaded). The last line is one JSON object.
+Run: ``python bench/fk.py``.
 """
 
 from __future__ import annotations
 
 import json
+import os
 import platform
 import sys
 import time
@@ -32,7 +39,7 @@ from figures import human  # noqa: E402
 
 N_POSES = 10_000
 N_PER_POSE = 200  # poses for the slow scipy per-pose loop
-REPEATS = 7
+REPEATS = 15  # interleaved repeats of ours against the MuJoCo loops
 
 
 def best(fn, repeats=REPEATS) -> float:
@@ -43,6 +50,37 @@ def best(fn, repeats=REPEATS) -> float:
         fn()
         times.append(time.perf_counter() - t)
     return min(times)
+
+
+def timed(fn) -> tuple[float, float]:
+    """(wall, cpu) seconds of one call of ``fn()``."""
+    w, c = time.perf_counter(), time.process_time()
+    fn()
+    return time.perf_counter() - w, time.process_time() - c
+
+
+def interleaved(fns: dict, repeats: int) -> dict:
+    """Time every function once per repeat, back to back, rotating the order between repeats.
+
+    Returns ``{name: (wall (repeats,), cpu (repeats,))}`` in seconds.
+    """
+    names = list(fns)
+    out = {k: ([], []) for k in names}
+    for r in range(repeats):
+        k0 = r % len(names)
+        for k in names[k0:] + names[:k0]:
+            w, c = timed(fns[k])
+            out[k][0].append(w)
+            out[k][1].append(c)
+    return {k: (np.array(w), np.array(c)) for k, (w, c) in out.items()}
+
+
+def ratio_stats(prefix: str, theirs: np.ndarray, ours: np.ndarray) -> dict:
+    """Median / quartiles of the per-repeat ratios ``theirs / ours`` and the ratio of the best times."""
+    r = theirs / ours
+    q1, med, q3 = np.percentile(r, [25, 50, 75])
+    return {prefix: float(med), prefix + "_q1": float(q1), prefix + "_q3": float(q3),
+            prefix + "_min": float(r.min()), prefix + "_best_of": float(theirs.min() / ours.min())}
 
 
 def random_poses(skel, n, seed=0):
@@ -146,10 +184,8 @@ def main() -> dict:
     fig = human.build(height=1.75, mass=70.0)
     skel = fig.skeleton
     poses = random_poses(skel, N_POSES)
-    skel.fk(poses[:100])  # warm up
-
-    t_ours = best(lambda: skel.fk(poses))
-    T = skel.fk(poses)
+    for _ in range(3):  # warm up (and let the allocator settle on reusing the output buffer)
+        T = skel.fk(poses)
 
     t_scipy = best(lambda: scipy_batched(skel, poses), repeats=3)
     R, p = scipy_batched(skel, poses)
@@ -161,10 +197,13 @@ def main() -> dict:
         "poses": N_POSES,
         "joints": skel.n_joints,
         "dofs": skel.n_dofs,
+        "repeats": REPEATS,
+        "load_average_1min_start": os.getloadavg()[0],
         "scipy_batched_us_per_pose": t_scipy / N_POSES * 1e6,
         "scipy_per_pose_loop_us_per_pose": t_scipy_pp / N_PER_POSE * 1e6,
         "max_abs_error_vs_scipy_m": err_scipy,
     }
+    fns = {"ours": lambda: skel.fk(poses)}
     try:
         import mujoco
 
@@ -187,6 +226,12 @@ def main() -> dict:
                 data.qpos[:] = qpos[f]
                 mujoco.mj_kinematics(model, data)
 
+        def mj_loop_tight():
+            qp, kin = data.qpos, mujoco.mj_kinematics
+            for q in qpos:
+                qp[:] = q
+                kin(model, data)
+
         xpos = np.empty((N_POSES, len(ids), 3))
         xmat = np.empty((N_POSES, len(ids), 9))
 
@@ -197,31 +242,38 @@ def main() -> dict:
                 xpos[f] = data.xpos[ids]
                 xmat[f] = data.xmat[ids]
 
-        # interleave ours and MuJoCo so both see the same machine load; best of each
-        t_ours_i, t_mj, t_mj_copy = [], [], []
-        for _ in range(REPEATS):
-            t_ours_i.append(best(lambda: skel.fk(poses), repeats=1))
-            t_mj.append(best(mj_loop, repeats=1))
-            t_mj_copy.append(best(mj_loop_copy, repeats=1))
-        t_ours = min(t_ours, *t_ours_i)
-        t_mj, t_mj_copy = min(t_mj), min(t_mj_copy)
+        mj_loop_copy()
         err_mj = float(np.abs(xpos - T[..., :3, 3]).max())
         err_mj_rot = float(np.abs(xmat.reshape(N_POSES, -1, 3, 3) - T[..., :3, :3]).max())
+        fns.update(mujoco=mj_loop, mujoco_tight=mj_loop_tight, mujoco_copy=mj_loop_copy)
         result.update({
             "mujoco_version": mujoco.__version__,
             "mujoco_nq": int(model.nq),
-            "mujoco_loop_us_per_pose": t_mj / N_POSES * 1e6,
-            "mujoco_loop_copy_us_per_pose": t_mj_copy / N_POSES * 1e6,
             "max_abs_error_vs_mujoco_m": err_mj,
             "max_abs_rotation_error_vs_mujoco": err_mj_rot,
-            "speedup_ratio_vs_mujoco": t_mj / t_ours,
-            "speedup_ratio_vs_mujoco_with_copy": t_mj_copy / t_ours,
         })
     except ImportError as exc:  # pragma: no cover - mujoco is a runtime dependency
         result["mujoco_error"] = str(exc)
-    result["ours_us_per_pose"] = t_ours / N_POSES * 1e6
-    result["speedup_ratio_vs_scipy"] = t_scipy / t_ours
-    result["speedup_ratio_vs_scipy_per_pose_loop"] = (t_scipy_pp / N_PER_POSE) / (t_ours / N_POSES)
+    times = interleaved(fns, REPEATS)
+    ours_w, ours_c = times["ours"]
+    us = 1e6 / N_POSES
+    result["ours_us_per_pose"] = float(np.median(ours_w)) * us
+    result["ours_best_us_per_pose"] = float(ours_w.min()) * us
+    result["ours_cpu_us_per_pose"] = float(np.median(ours_c)) * us
+    if "mujoco" in times:
+        for name, key in (("mujoco", "mujoco_loop"), ("mujoco_tight", "mujoco_tight_loop"),
+                          ("mujoco_copy", "mujoco_loop_copy")):
+            w, c = times[name]
+            result[key + "_us_per_pose"] = float(np.median(w)) * us
+            result[key + "_best_us_per_pose"] = float(w.min()) * us
+            result[key + "_cpu_us_per_pose"] = float(np.median(c)) * us
+        result.update(ratio_stats("speedup_ratio_vs_mujoco", times["mujoco"][0], ours_w))
+        result.update(ratio_stats("speedup_ratio_vs_mujoco_cpu", times["mujoco"][1], ours_c))
+        result.update(ratio_stats("speedup_ratio_vs_mujoco_tight", times["mujoco_tight"][0], ours_w))
+        result["speedup_ratio_vs_mujoco_with_copy"] = float(np.median(times["mujoco_copy"][0] / ours_w))
+    result["speedup_ratio_vs_scipy"] = t_scipy / ours_w.min()
+    result["speedup_ratio_vs_scipy_per_pose_loop"] = (t_scipy_pp / N_PER_POSE) / (ours_w.min() / N_POSES)
+    result["load_average_1min_end"] = os.getloadavg()[0]
     result["python"] = platform.python_version()
     result["numpy"] = np.__version__
     return result

@@ -35,14 +35,14 @@ from .conformation import resolve_conformation
 from .shape import HeadLayout, head_layout, head_sdf
 from .topology import capped_grid_faces
 
-__all__ = ["PARTS", "FaceMesh", "EyeRig", "build_face", "default_face"]
+__all__ = ["PARTS", "COLOR_NAMES", "FaceMesh", "EyeRig", "build_face", "default_face"]
 
 #: Part names, in the order their vertices appear in :attr:`FaceMesh.vertices`.
 PARTS = ("skin", "eyeball_left", "eyeball_right", "upper_lid_left", "lower_lid_left",
          "upper_lid_right", "lower_lid_right", "upper_teeth", "lower_teeth", "tongue",
          "eyebrow_left", "eyebrow_right")
 
-_COLORS = {
+_DEFAULT_COLORS = {
     "skin": (224, 172, 140), "lip": (178, 86, 84), "mouth": (92, 26, 30), "teeth": (238, 234, 220),
     "gum": (196, 98, 104), "tongue": (190, 82, 88), "sclera": (240, 238, 232), "iris": (74, 112, 150),
     "limbus": (40, 52, 70), "pupil": (8, 8, 10), "brow": (70, 46, 30), "lid": (214, 160, 130),
@@ -566,7 +566,10 @@ def _brow(lay: HeadLayout, side: float, res: float):
     return v, n_st, m
 
 
-def _build(conf_items: tuple, resolution: float) -> FaceMesh:
+def _build(conf_items: tuple, resolution: float, color_items: tuple = ()) -> FaceMesh:
+    _COLORS = {**_DEFAULT_COLORS, **dict(color_items)}  # noqa: N806 (the colour table in use)
+    if "skin" in dict(color_items) and "lid" not in dict(color_items):
+        _COLORS["lid"] = tuple(0.95 * np.asarray(_COLORS["skin"]))  # lids follow the skin
     conf = resolve_conformation(dict(conf_items))
     lay = head_layout(conf)
     res = float(resolution)
@@ -768,11 +771,28 @@ def _build(conf_items: tuple, resolution: float) -> FaceMesh:
 
 
 @lru_cache(maxsize=8)
-def _build_cached(conf_items: tuple, resolution: float) -> FaceMesh:
-    return _build(conf_items, resolution)
+def _build_cached(conf_items: tuple, resolution: float, color_items: tuple = ()) -> FaceMesh:
+    return _build(conf_items, resolution, color_items)
 
 
-def build_face(conformation: dict | None = None, resolution: float = 1.0) -> FaceMesh:
+#: Colour names :func:`build_face` accepts (Parke's colour conformation), RGB 0..255.
+COLOR_NAMES = tuple(_DEFAULT_COLORS)
+
+
+def _check_colors(colors) -> tuple:
+    from kinematics.errors import ShapeError, unknown_name
+    out = []
+    for k, v in (colors or {}).items():
+        if k not in _DEFAULT_COLORS:
+            raise unknown_name("face colour", k, COLOR_NAMES)
+        rgb = np.asarray(v, float)
+        if rgb.shape != (3,) or not np.all(np.isfinite(rgb)) or rgb.min() < 0 or rgb.max() > 255:
+            raise ShapeError(f"face colour {k!r}: {v!r} is not three numbers in 0..255 (RGB)")
+        out.append((k, tuple(float(x) for x in rgb)))
+    return tuple(sorted(out))
+
+
+def build_face(conformation: dict | None = None, resolution: float = 1.0, colors: dict | None = None) -> FaceMesh:
     """Generate the procedural head for a conformation.
 
     Parameters
@@ -780,8 +800,11 @@ def build_face(conformation: dict | None = None, resolution: float = 1.0) -> Fac
     conformation : dict, optional
         Conformation parameters (``data/face/conformation.yaml``); missing ones take defaults.
     resolution : float
-        Mesh density factor (0.5 .. 3). 1 gives about 10,000 vertices (about 7,000 on the skin);
-        the vertex count grows about with its square.
+        Mesh density factor (0.5 .. 3). 1 gives about 11,400 vertices (about 7,000 on the skin);
+        the vertex count grows about with its square (1.38 gives 20,000).
+    colors : dict, optional
+        Colour conformation: any of :data:`COLOR_NAMES` (``skin``, ``lip``, ``iris``, ``brow``,
+        ``teeth``, ...) -> RGB 0..255.
 
     Returns
     -------
@@ -792,7 +815,7 @@ def build_face(conformation: dict | None = None, resolution: float = 1.0) -> Fac
     if not (0.5 <= res <= 3.0):
         raise LimitError(f"resolution = {res:g} is outside its range [0.5, 3]")
     conf = resolve_conformation(conformation)
-    return _build_cached(tuple(sorted(conf.items())), res)
+    return _build_cached(tuple(sorted(conf.items())), res, _check_colors(colors))
 
 
 def default_face() -> FaceMesh:

@@ -968,24 +968,220 @@ class _Group:
             v[linear] += slope * (t[linear] - tm[linear])[:, None]
         return v
 
+    def fill(self, t, out):
+        """Write the group's values at times t (F,) into ``out[:, self.cols]``."""
+        out[:, self.cols] = self(t)
+
 
 #: Largest merged table (grid intervals x columns) before channels with different key times are
-#: kept in separate groups instead (the merged table grows as columns x distinct key times).
+#: kept apart instead (the merged table grows as columns x distinct key times).
 _MAX_MERGED_TABLE = 2_000_000
+#: Channels with different key times share one merged table only while it holds at most this many
+#: times the entries of their own tables (two layouts of 50 columns: 1x-2x; 100 channels with
+#: their own 50 key times: ~100x, which costs more to build than to evaluate).
+_MERGE_RATIO = 2.0
+#: A key layout shared by at least this many columns keeps its own merged table (one search and
+#: four multiply-adds per value); smaller layouts go to the flat per-channel table.
+_MIN_SHARED_COLUMNS = 8
+#: Values per block in :class:`_FlatGroup` (1 MB per temporary, so a block's passes stay in cache).
+_FLAT_BLOCK = 131_072
 
 
-def _merge_layouts(channels, members):
-    """Split channels into groups sharing a breakpoint grid, bounded in table size."""
-    layouts: dict = {}
-    for i in members:
-        layouts.setdefault(channels[i]._t.tobytes(), []).append(i)
-    if len(layouts) == 1:
-        return [members]
-    union = np.unique(np.concatenate([channels[v[0]]._t for v in layouts.values()]))
-    n_cols = sum(channels[i]._k for i in members)
-    if union.shape[0] * n_cols <= _MAX_MERGED_TABLE:
-        return [members]
-    return list(layouts.values())
+class _FlatGroup:
+    """Polynomial columns that each keep their own segment table: no union of key times.
+
+    All columns' segments are concatenated into one flat table (segment start knots and cubic
+    coefficients, ``sum S_c`` rows, with per-column offsets). Two ways to find the segment of
+    every (column, time) at once:
+
+    * *runs* (sorted times, and every time that leaves a column's range is held or continued
+      linearly, so the mapped times stay sorted): one ``searchsorted`` of every column's knots
+      into the F times gives how many times fall in each segment, and ``np.repeat`` of the
+      coefficients by those counts lays out the (column, time) table directly;
+    * *shifted* (any times and extrapolation): the times are mapped per column, then column c's
+      knots and times are shifted by ``c * L`` (``L`` a power of two above every column's span),
+      so ONE ``searchsorted`` of the (n * F,) shifted times into the (sum K_c,) shifted knots
+      finds every segment. The shift can only merge a time with a knot it is within rounding of,
+      which a check against the unshifted knot undoes, so the segment is exactly
+      :class:`Channel`'s.
+
+    Then a Horner step, evaluated in column blocks of about ``_FLAT_BLOCK`` values.
+    """
+
+    def __init__(self, cols, tks, coefs, p_first, p_last, last_constant, t0, t1, before, after):
+        self.cols = np.asarray(cols)
+        n = self.cols.shape[0]
+        lens = np.array([tk.shape[0] for tk in tks])
+        self.n = n
+        self.t0 = np.asarray(t0, dtype=np.float64)
+        self.t1 = np.asarray(t1, dtype=np.float64)
+        self.before = np.asarray(before)
+        self.after = np.asarray(after)
+        self.offset = np.asarray(p_last, dtype=np.float64) - p_first   # cycle_offset step per column
+        self.p_last = np.asarray(p_last, dtype=np.float64)
+        self.last_constant = np.asarray(last_constant, dtype=bool)
+        self.knots = np.concatenate(tks)                                 # (sum K_c,)
+        self.koff = np.concatenate([[0], np.cumsum(lens)])
+        self.soff = self.koff - np.arange(n + 1)                         # segment offsets, S_c = K_c - 1
+        coef = np.concatenate(coefs)                                     # (sum S_c, 4)
+        self.a = [np.ascontiguousarray(coef[:, j]) for j in range(4)]
+        self.seg_knot = np.concatenate([tk[:-1] for tk in tks])          # start knot of each segment
+        self.seg_col = np.repeat(np.arange(n), lens - 1)
+        first, last = self.koff[:-1], self.koff[1:] - 1
+        # End slopes for linear extrapolation (Channel's derivative at t0 and at t1).
+        h = self.knots[last] - self.seg_knot[self.soff[1:] - 1]
+        i_last = self.soff[1:] - 1
+        self.slope0 = self.a[1][self.soff[:-1]]
+        self.slope1 = (3.0 * self.a[3][i_last] * h + 2.0 * self.a[2][i_last]) * h + self.a[1][i_last]
+        self._first, self._last = first, last
+        self._seg_start = np.arange(coef.shape[0]) + self.seg_col        # knot index of each segment
+        span = float(np.max(self.t1 - self.t0))
+        self._shift = 2.0 ** (np.ceil(np.log2(span)) + 1) if span > 0 else 1.0
+        col_of_knot = np.repeat(np.arange(n), lens)
+        self._sknots = (self.knots - self.t0[col_of_knot]) + col_of_knot * self._shift
+        self.contiguous = bool(n and np.array_equal(self.cols, np.arange(self.cols[0], self.cols[0] + n)))
+
+    def _counts(self, t):
+        """Times per segment for sorted times (the runs layout), shape (sum S_c,)."""
+        pos = np.searchsorted(t, self.knots, side="left")
+        pos[self._first] = 0                       # the first segment also takes the held times before
+        pos[self._last] = t.shape[0]               # the last one those after
+        return pos[self._seg_start + 1] - pos[self._seg_start]
+
+    def fill(self, t, out):
+        """Write the columns' values at times t (F,) into ``out[:, self.cols]``."""
+        f = t.shape[0]
+        if f == 0:
+            return
+        block = max(1, _FLAT_BLOCK // f)
+        sorted_t = f == 1 or bool(np.all(t[1:] >= t[:-1]))
+        tmin, tmax = float(t.min()), float(t.max())
+        # Monotone mapping per column: held/linear sides, or no time beyond a periodic side.
+        mono = ((tmin >= self.t0) | (self.before <= 1)) & ((tmax <= self.t1) | (self.after <= 1))
+        counts = self._counts(t) if sorted_t and np.any(mono) else None
+        for b0 in range(0, self.n, block):
+            b1 = min(self.n, b0 + block)
+            if counts is not None and np.all(mono[b0:b1]):
+                v = self._runs(t, b0, b1, counts)
+            else:
+                v = self._shifted(t, b0, b1)
+            self._linear(t, tmin, tmax, v, b0, b1)
+            if self.contiguous:
+                c0 = self.cols[0]
+                out[:, c0 + b0:c0 + b1] = v.T
+            else:
+                out[:, self.cols[b0:b1]] = v.T
+
+    def _runs(self, t, b0, b1, counts):
+        sl = slice(self.soff[b0], self.soff[b1])
+        cnt = counts[sl]
+        nb, f = b1 - b0, t.shape[0]
+
+        def rep(a):
+            return np.repeat(a[sl], cnt).reshape(nb, f)
+
+        t0 = self.t0[b0:b1, None]
+        t1 = self.t1[b0:b1, None]
+        d = rep(self.seg_knot)
+        clip = t[0] < self.t0[b0:b1].max() or t[-1] > self.t1[b0:b1].min()
+        tm = np.clip(t, t0, t1) if clip else t
+        np.subtract(tm, d, out=d)
+        # Same operation order as Channel._inside, so the values are Channel's to the last bit.
+        v = rep(self.a[3])
+        v *= d
+        v += rep(self.a[2])
+        v *= d
+        v += rep(self.a[1])
+        v *= d
+        v += rep(self.a[0])
+        self._last_key(tm, v, b0, b1)
+        return v
+
+    def _shifted(self, t, b0, b1):
+        nb = b1 - b0
+        t0 = self.t0[b0:b1, None]
+        t1 = self.t1[b0:b1, None]
+        tm, ncyc, _sign, _linear, _outside = _map_times(
+            t[None, :], t0, t1, self.before[b0:b1, None], self.after[b0:b1, None])
+        tm = np.broadcast_to(tm, (nb, t.shape[0]))
+        local = np.arange(b0, b1)[:, None]
+        q = (tm - t0) + local * self._shift
+        k = np.searchsorted(self._sknots, q.ravel(), side="right").reshape(q.shape) - 1
+        seg = k - local                                       # knot index -> segment index
+        np.clip(seg, self.soff[b0:b1, None], self.soff[b0 + 1:b1 + 1, None] - 1, out=seg)
+        knot = self.seg_knot[seg]
+        # The shift can round a time just below a knot onto it; step those back (rare, exact).
+        bad = tm < knot
+        while np.any(bad):
+            seg[bad] -= 1
+            knot[bad] = self.seg_knot[seg[bad]]
+            bad = tm < knot
+        d = tm - knot
+        a0, a1, a2, a3 = (a[seg] for a in self.a)
+        v = ((a3 * d + a2) * d + a1) * d + a0
+        self._last_key(tm, v, b0, b1)
+        if ncyc is not None:
+            v += ncyc * self.offset[b0:b1, None]
+        return v
+
+    def _last_key(self, tm, v, b0, b1):
+        """Columns whose last segment is ``constant`` land on the last key at t1 (as Channel)."""
+        lc = np.nonzero(self.last_constant[b0:b1])[0]
+        if lc.shape[0]:
+            c = b0 + lc
+            tml = tm[lc] if np.ndim(tm) == 2 else tm[None, :]
+            v[lc] = np.where(tml >= self.t1[c, None], self.p_last[c, None], v[lc])
+
+    def _linear(self, t, tmin, tmax, v, b0, b1):
+        """Linear extrapolation: add the end slope times the distance beyond the range, in place."""
+        rows = np.nonzero((self.before[b0:b1] == 1) & (tmin < self.t0[b0:b1]))[0]
+        if rows.shape[0]:
+            c = b0 + rows
+            v[rows] += self.slope0[c, None] * np.minimum(t - self.t0[c, None], 0.0)
+        rows = np.nonzero((self.after[b0:b1] == 1) & (tmax > self.t1[b0:b1]))[0]
+        if rows.shape[0]:
+            c = b0 + rows
+            v[rows] += self.slope1[c, None] * np.maximum(t - self.t1[c, None], 0.0)
+
+
+def _plan(items):
+    """Choose the table layout for polynomial items (channels, or rows of ``from_arrays``).
+
+    Parameters
+    ----------
+    items : list of (range_key, tk, n_cols)
+        ``range_key`` = (t0, t1, before, after); ``tk`` the key times; ``n_cols`` the columns.
+
+    Returns
+    -------
+    merged : list of (range_key, list of int)
+        Item groups that share one merged breakpoint grid (:class:`_Group`).
+    flat : list of int
+        Items for the flat per-channel table (:class:`_FlatGroup`).
+    """
+    by_range: dict = {}
+    for i, (rk, _tk, _n) in enumerate(items):
+        by_range.setdefault(rk, []).append(i)
+    merged, flat = [], []
+    for rk, members in by_range.items():
+        layouts: dict = {}
+        for i in members:
+            layouts.setdefault(items[i][1].tobytes(), []).append(i)
+        if len(layouts) == 1:
+            merged.append((rk, members))
+            continue
+        union = np.unique(np.concatenate([items[v[0]][1] for v in layouts.values()])).shape[0]
+        n_cols = sum(items[i][2] for i in members)
+        n_keys = sum(items[i][2] * items[i][1].shape[0] for i in members)
+        if union * n_cols <= min(_MAX_MERGED_TABLE, _MERGE_RATIO * n_keys):
+            merged.append((rk, members))
+            continue
+        for part in layouts.values():
+            if sum(items[i][2] for i in part) >= _MIN_SHARED_COLUMNS:
+                merged.append((rk, part))
+            else:
+                flat.extend(part)
+    return merged, sorted(flat)
 
 
 def _taylor_shift(a, delta):
@@ -998,17 +1194,23 @@ def _taylor_shift(a, delta):
 class ChannelStack:
     """Many channels prepared for evaluation together: ``stack(times) -> (F, C)``.
 
-    Polynomial channels (every interpolation except general Bezier handles and eases) that share a
-    key range and extrapolation form a group: their coefficient tables are re-centred on the union
-    of their key times, so one ``searchsorted`` serves all of them and the evaluation is a single
-    sparse-times-dense product (4 multiply-adds per value, no per-channel work and no large
-    temporaries). Other channels are evaluated one by one, each vectorised over the times. A
-    vector channel of ``k`` components fills ``k`` consecutive columns.
+    Polynomial channels (every interpolation except general Bezier handles and eases) are laid
+    out in one of two ways, chosen at construction by comparing table sizes:
 
-    The merged table has (distinct key times) x (columns) rows, so channels whose key times all
-    differ cost more to stack than to evaluate once; the stack pays off when it is evaluated
-    repeatedly. Beyond ``_MAX_MERGED_TABLE`` (2e6 interval-columns, 64 MB) each distinct key
-    layout keeps its own table and is evaluated separately.
+    * *merged*: channels that share a key range and extrapolation and whose key times coincide
+      (a clip keyed pose by pose) or nearly so have their cubic pieces re-centred on the union
+      of their key times, so one ``searchsorted`` serves all of them and the evaluation is a
+      single sparse-times-dense product (4 multiply-adds per value, no per-channel work). Used
+      while the merged table is at most ``_MERGE_RATIO`` (2) times the channels' own tables;
+      a key layout shared by ``_MIN_SHARED_COLUMNS`` (8) or more columns always gets one.
+    * *flat*: the other channels (each with its own key times, any ranges and extrapolations)
+      keep their own segment tables, concatenated with per-channel offsets; every (channel,
+      time) segment is found at once (see :class:`_FlatGroup`), so building costs nothing beyond
+      the channels' own tables and evaluating costs about a dozen array passes per value.
+
+    Other channels (general Bezier handles, eases, single keys) are evaluated one by one, each
+    vectorised over the times. A vector channel of ``k`` components fills ``k`` consecutive
+    columns. Every layout gives :class:`Channel`'s values (to rounding, ~1e-15).
 
     Parameters
     ----------
@@ -1034,20 +1236,26 @@ class ChannelStack:
             self.columns.append((col, col + ch._k))
             col += ch._k
         self.n_columns = col
-        groups: dict = {}
-        self._other = []
+        poly, self._other = [], []
         for i, ch in enumerate(channels):
-            if ch.is_polynomial and len(ch) > 1:
-                key = (float(ch._t[0]), float(ch._t[-1]), ch._before, ch._after)
-                groups.setdefault(key, []).append(i)
-            else:
-                self._other.append(i)
+            (poly if ch.is_polynomial and len(ch) > 1 else self._other).append(i)
+        items = [((float(channels[i]._t[0]), float(channels[i]._t[-1]), channels[i]._before,
+                   channels[i]._after), channels[i]._t, channels[i]._k) for i in poly]
+        merged, flat = _plan(items)
         self._groups = []
-        for (t0, t1, before, after), members in groups.items():
-            for part in _merge_layouts(channels, members):
-                self._add_group(part, t0, t1, before, after)
+        for (t0, t1, before, after), part in merged:
+            self._groups.append(_Group(*self._columns_of([poly[j] for j in part]), t0, t1, before, after))
+        if flat:
+            members = [poly[j] for j in flat]
+            cols, tks, coefs, pf, pl, lc = self._columns_of(members)
+            per_col = np.repeat(np.array([[channels[i]._t[0], channels[i]._t[-1], channels[i]._before,
+                                           channels[i]._after] for i in members]),
+                                [channels[i]._k for i in members], axis=0)
+            self._groups.append(_FlatGroup(cols, tks, coefs, pf, pl, lc, per_col[:, 0], per_col[:, 1],
+                                           per_col[:, 2].astype(int), per_col[:, 3].astype(int)))
 
-    def _add_group(self, members, t0, t1, before, after):
+    def _columns_of(self, members):
+        """Per-column key times, coefficient tables and end values of the member channels."""
         cols, tks, coefs, pf, pl, lc = [], [], [], [], [], []
         for i in members:
             ch = self.channels[i]
@@ -1058,8 +1266,7 @@ class ChannelStack:
                 pf.append(ch._p[0, j])
                 pl.append(ch._p[-1, j])
                 lc.append(ch._last_constant)
-        self._groups.append(_Group(cols, tks, coefs, np.array(pf), np.array(pl), np.array(lc, dtype=bool),
-                                   t0, t1, before, after))
+        return cols, tks, coefs, np.array(pf), np.array(pl), np.array(lc, dtype=bool)
 
     @classmethod
     def from_arrays(cls, times, values, interpolation="hermite", in_slopes=None, out_slopes=None,
@@ -1157,14 +1364,18 @@ class ChannelStack:
         self.n_columns = n
         self._other = []
         self._groups = []
-        ranges = np.stack([t[:, 0], t[:, -1]], axis=1)
-        uniq, inverse = np.unique(ranges, axis=0, return_inverse=True)
         bcode, acode = _EXTRAP_CODE[before], _EXTRAP_CODE[after]
-        for g in range(uniq.shape[0]):
-            cols = np.nonzero(inverse.ravel() == g)[0]
+        merged, flat = _plan([((float(t[i, 0]), float(t[i, -1]), bcode, acode), t[i], 1) for i in range(n)])
+        no_step = np.zeros(n, dtype=bool)          # these interpolations never end on a constant segment
+        for (t0, t1, _b, _a), part in merged:
+            cols = np.array(part)
             self._groups.append(_Group(cols, [t[i] for i in cols], [coef[:, :, i] for i in cols],
-                                       v[cols, 0], v[cols, -1], np.zeros(cols.shape[0], dtype=bool),
-                                       float(uniq[g, 0]), float(uniq[g, 1]), bcode, acode))
+                                       v[cols, 0], v[cols, -1], no_step[cols], t0, t1, bcode, acode))
+        if flat:
+            cols = np.array(flat)
+            self._groups.append(_FlatGroup(cols, [t[i] for i in cols], list(coef[:, :, cols].transpose(2, 0, 1)),
+                                           v[cols, 0], v[cols, -1], no_step[cols], t[cols, 0], t[cols, -1],
+                                           np.full(cols.shape[0], bcode), np.full(cols.shape[0], acode)))
         return self
 
     def __call__(self, times) -> np.ndarray:
@@ -1181,12 +1392,13 @@ class ChannelStack:
             One column per scalar channel (``k`` columns per ``(k,)`` channel), in order.
         """
         t = check_finite(times, "times").ravel()
-        if len(self._groups) == 1 and not self._other and self._groups[0].cols.shape[0] == self.n_columns \
+        if len(self._groups) == 1 and not self._other and isinstance(self._groups[0], _Group) \
+                and self._groups[0].cols.shape[0] == self.n_columns \
                 and np.all(self._groups[0].cols == np.arange(self.n_columns)):
             return self._groups[0](t)
         out = np.empty((t.shape[0], self.n_columns))
         for g in self._groups:
-            out[:, g.cols] = g(t)
+            g.fill(t, out)
         for i in self._other:
             a, b = self.columns[i]
             out[:, a:b] = self.channels[i](t).reshape(t.shape[0], b - a)

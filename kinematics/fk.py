@@ -1,20 +1,33 @@
 """Batched forward kinematics in a frame-last ("structure of arrays") layout.
 
-The tree is compiled once into a plan: for every joint (parents first) its parent, the non-zero
-components of its rest offset, its rest rotation (``None`` when it is the identity) and its DOFs.
-Evaluation walks the plan once. Every quantity is held with the frames LAST, so one numpy call
-works on ``F`` contiguous numbers at a time and there is no Python loop over frames:
+The tree is compiled once into a plan. Evaluation walks it once, parents first, with every
+quantity held with the frames LAST, so one numpy call works on many contiguous numbers and there
+is no Python loop over frames. The buffer is stored column-major per joint:
 
-* world rotation of joint ``j``: ``W[j, :3, :3, :]`` (3, 3, F)
-* world position of joint ``j``: ``W[j, :3, 3, :]`` (3, F)
+* ``W[j, c, :3, :]`` (3, F) is column ``c`` of joint ``j``'s world rotation (``c`` < 3) or its
+  world position (``c`` = 3); ``W[j, c, 3, :]`` is the constant bottom row ``(0, 0, 0, 1)``.
 
-A rotation about a signed coordinate axis (every DOF of the human) is applied as a mix of two
-columns of the running world rotation with ``cos`` / ``sin`` (rotating about ``e_i`` leaves column
-``i`` alone): three array operations on that (3, 2, F) column pair instead of a 3x3 matrix
-product. General axes fall back to Rodrigues' formula. (The issue reports a frame-last layout
-measured 4-5x faster here than stacking ``(F, 4, 4)`` matrices and calling ``matmul`` per joint;
-:class:`SmallPlan`, the matmul layout, is only used for a handful of poses, where the number of
-numpy calls dominates.)
+:meth:`FKPlan.world` returns the row-major view ``W.transpose(0, 2, 1, 3)`` (J, 4, 4, F). Column
+major makes the columns that an update touches contiguous blocks of ``3 F`` numbers.
+
+How the work is kept small (each measured with ``bench/fk.py`` on the 59-DOF human):
+
+* A rotation about a signed coordinate axis (every DOF of the human) is applied as a mix of the
+  two columns it changes (rotating about ``e_i`` leaves column ``i`` alone): three array
+  operations on that (2, 3, F) column pair instead of a 3x3 product. General axes fall back to
+  Rodrigues' formula.
+* The first rotation of a joint reads its parent's columns and writes its own, so a child's
+  rotation is never first copied from its parent.
+* cos and sin of every rotation angle come from one vectorised ``tan`` of the half angle, with
+  the axis sign folded into the angle.
+* Each update is an ``out=`` / in-place numpy call on views of the output; the only temporaries
+  are the trig table and two small scratch arrays reused by every joint.
+* The output is allocated with ``np.empty`` and only the constant bottom row is written besides
+  the computed 3x4 part (a zero-filled buffer would cost a full extra pass over 33 MB for 10,000
+  poses of the human).
+
+:class:`SmallPlan`, a 4x4 ``matmul`` layout, is used for a handful of poses, where the number of
+numpy calls dominates.
 """
 
 from __future__ import annotations
@@ -28,6 +41,8 @@ __all__ = ["FKPlan", "SmallPlan", "compile_plan", "axis_code"]
 _AXIS_TOL = 1e-15
 # columns mixed by a rotation about e_0, e_1, e_2, as basic slices (views, no copies)
 _PAIR = (slice(1, 3), slice(0, 3, 2), slice(0, 2))
+# the bottom row of a homogeneous transform, broadcast over (J, 4 columns, F)
+_BOTTOM = np.array([0.0, 0.0, 0.0, 1.0])[:, None]
 
 
 def axis_code(axis: np.ndarray) -> tuple[int, float] | None:
@@ -63,6 +78,7 @@ class _JointOp:
     dofs: list[_DofOp]
 
 
+
 class FKPlan:
     """A compiled joint tree that evaluates world transforms for many poses at once.
 
@@ -74,9 +90,10 @@ class FKPlan:
         Length of a pose vector.
     """
 
-    #: frames per evaluation pass (see :meth:`world`); bounds the temporaries for huge batches
-    #: (block sizes of 1k-64k frames measured within noise of each other here)
-    BLOCK = 65536
+    #: frames per evaluation pass (see :meth:`world`); bounds the temporaries for huge batches.
+    #: 10,000 poses of the human are one pass: blocks of 2k-4k frames (to stay in the 2 MB L2)
+    #: measured no faster here, as the fixed cost of ~270 numpy calls per block grows.
+    BLOCK = 16384
 
     def __init__(self, joint_ops: list[_JointOp], n_dofs: int):
         self.joint_ops = joint_ops
@@ -84,36 +101,45 @@ class FKPlan:
         self.n_dofs = n_dofs
         rot = [op for j in joint_ops for op in j.dofs if not op.translation]
         self.rot_dofs = np.array([op.dof for op in rot], dtype=np.intp)
+        r = self.rot_dofs
+        contiguous = r.size > 0 and np.array_equal(r, np.arange(r[0], r[0] + r.size))
+        # the angles as a slice of the pose rows (a view) when the rotation DOFs are consecutive
+        self._rot_rows = slice(int(r[0]), int(r[0]) + r.size) if contiguous else r
         # Rotating about e_i mixes the other two columns; they are the strided slice _PAIR[i] of
         # the rotation, in the order (a, b) for i = 0, 2 and (b, a) for i = 1 (a = i+1, b = i+2 mod 3).
         # The (b, a) order needs the opposite sine sign, as does a -e_i axis; both fold into the angle.
         self.pair_sign = np.array([-1.0 if (op.code is not None and op.code[0] == 1) else 1.0 for op in rot])
         axis_sign = np.array([op.code[1] if op.code is not None else 1.0 for op in rot])
-        self.rot_half_sign = 0.5 * axis_sign * self.pair_sign
+        self.rot_half_sign = (0.5 * axis_sign * self.pair_sign)[:, None]
 
-    def _trig(self, q_t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """cos and signed sin of every rotation DOF angle.
+    def _trig(self, q_t: np.ndarray, cos: np.ndarray, sin2: np.ndarray) -> None:
+        """Fill ``cos`` (Dr, F) and ``sin2`` (Dr, 2, 1, F) for the rotation angles of ``q_t`` (D, F).
 
-        Returns ``cos`` (Dr, F) and ``sin2`` (Dr, 2, F) with ``sin2[:, 0] = pair_sign * sign * sin q``
-        and ``sin2[:, 1] = -sin2[:, 0]``: the sign of a ``-e_i`` axis and the order of the column
-        pair (see :meth:`_fill`) are folded into the angle (cos is even, sin odd), so the
-        per-DOF update needs no extra sign operation. For a general axis ``sin2[:, 0]`` is sin q.
+        ``sin2[:, 0] = pair_sign * sign * sin q`` and ``sin2[:, 1] = -sin2[:, 0]``: the sign of a
+        ``-e_i`` axis and the order of the column pair (see :meth:`_fill`) are folded into the
+        angle (cos is even, sin odd), so the per-DOF update needs no extra sign operation. For a
+        general axis ``sin2[:, 0]`` is sin q. The trailing unit axis broadcasts over the 3 rows
+        of a column pair.
 
         Uses the half-angle tangent, ``t = tan(q/2)``, ``cos q = 2/(1+t^2) - 1``,
         ``sin q = t 2/(1+t^2)``: numpy's float64 ``tan`` is vectorised (SIMD) while its ``sin`` and
         ``cos`` are not, so this is about 3x faster than calling both, at a few ulp of accuracy.
+        Eight in-place passes over the table, no temporaries.
         """
-        t = q_t[self.rot_dofs]
-        t *= self.rot_half_sign[:, None]
+        t = cos  # the tangent lives in the cos rows, which are overwritten last
+        if isinstance(self._rot_rows, slice):
+            np.multiply(q_t[self._rot_rows], self.rot_half_sign, out=t)
+        else:
+            np.take(q_t, self._rot_rows, axis=0, out=t)
+            t *= self.rot_half_sign
         np.tan(t, out=t)
-        inv = np.multiply(t, t)
+        s, inv = sin2[:, 0, 0], sin2[:, 1, 0]  # inv = 2/(1+t^2) waits in the -sin rows
+        np.multiply(t, t, out=inv)
         inv += 1.0
         np.divide(2.0, inv, out=inv)
-        sin2 = np.empty((t.shape[0], 2, t.shape[1]))
-        np.multiply(t, inv, out=sin2[:, 0])
-        np.negative(sin2[:, 0], out=sin2[:, 1])
-        cos = np.subtract(inv, 1.0, out=inv)
-        return cos, sin2
+        np.multiply(t, inv, out=s)
+        np.subtract(inv, 1.0, out=cos)
+        np.negative(s, out=inv)
 
     def world(self, q_t: np.ndarray, want_axes: bool = False, block: int | None = None):
         """World transforms of every joint for every frame, frame-last.
@@ -125,76 +151,90 @@ class FKPlan:
         want_axes : bool
             Also return each DOF's world axis and the world point it acts at.
         block : int, optional
-            Frames evaluated per pass (default :attr:`BLOCK`, so 10,000 poses are one pass). Only
-            bounds the size of the temporaries for very large batches; each pass is evaluated with
-            whole-array operations, there is no loop over single frames.
+            Frames evaluated per pass (default :attr:`BLOCK`). Only bounds the size of the
+            temporaries for very large batches; each pass is evaluated with whole-array
+            operations, there is no loop over single frames.
 
         Returns
         -------
         W : ndarray, shape (J, 4, 4, F)
-            World transforms; ``W[j, :, :, f]`` is joint ``j`` in frame ``f``.
+            World transforms; ``W[j, :, :, f]`` is joint ``j`` in frame ``f``. A view (axes 1 and
+            2 swapped) of the column-major buffer described in the module docstring.
         axes, pivots : ndarray, shape (D, 3, F)
             Only with ``want_axes``: the world axis of each DOF and the world position of its
             joint origin at the moment the DOF acts (rotations turn about it).
         """
         n_frames = q_t.shape[1]
         block = self.BLOCK if block is None else max(1, int(block))
-        # zeros, not empty: a large calloc comes as fresh zero pages, which the kernel zeroes when
-        # they are first written anyway, so the bottom row's zeros cost nothing extra
-        W = np.zeros((self.n_joints, 4, 4, n_frames))
-        W[:, 3, 3, :] = 1.0
+        # np.empty, not zeros: _fill writes every entry of the 3x4 part, so only the constant
+        # bottom row is written here (zeros would add a full pass over the buffer when the
+        # allocator hands back reused memory)
+        W = np.empty((self.n_joints, 4, 4, n_frames))
+        W[:, :, 3, :] = _BOTTOM
         axes = pivots = None
         if want_axes:
             axes = np.zeros((self.n_dofs, 3, n_frames))
             pivots = np.zeros((self.n_dofs, 3, n_frames))
+        b = max(1, min(block, n_frames))
+        n_rot = self.rot_dofs.size
+        # scratch shared by all blocks: cos, (sin, -sin), one position and one column-pair temporary
+        work = (np.empty((n_rot, b)), np.empty((n_rot, 2, 1, b)), np.empty((3, b)), np.empty((2, 3, b)))
         for f0 in range(0, n_frames, block):
             sl = slice(f0, min(f0 + block, n_frames))
+            n = sl.stop - sl.start
+            wk = work if n == b else tuple(w[..., :n] for w in work)
             self._fill(W[..., sl], q_t[:, sl], None if axes is None else axes[..., sl],
-                       None if pivots is None else pivots[..., sl])
+                       None if pivots is None else pivots[..., sl], wk)
+        W = W.transpose(0, 2, 1, 3)
         if want_axes:
             return W, axes, pivots
         return W
 
-    def _fill(self, W, q_t, axes, pivots) -> None:
-        """Evaluate one block of frames into the views ``W`` (J, 4, 4, B), ``axes``/``pivots`` (D, 3, B)."""
-        n_frames = q_t.shape[1]
+    def _fill(self, W, q_t, axes, pivots, work) -> None:
+        """Evaluate one block of frames into the column-major views ``W`` (J, 4, 4, B) and
+        ``axes`` / ``pivots`` (D, 3, B); ``work`` is the scratch made by :meth:`world`."""
         want_axes = axes is not None
+        cos, sin2, t1, t2 = work
         if self.rot_dofs.size:
-            cos, sin2 = self._trig(q_t)
-        t1 = np.empty((3, n_frames))
-        t2 = np.empty((3, 2, n_frames))
+            self._trig(q_t, cos, sin2)
         for jop in self.joint_ops:
-            R = W[jop.index, :3, :3]
-            p = W[jop.index, :3, 3]
+            C = W[jop.index]
+            R, p = C[:3, :3], C[3, :3]  # R[c] is column c (3, B), p the position (3, B)
             dofs = jop.dofs
             if jop.parent < 0:
                 rest = np.eye(3) if jop.rest is None else jop.rest
-                R[...] = rest[:, :, None]
+                R[...] = rest.T[:, :, None]
                 p[...] = jop.offset[:, None]
             else:
-                Rp = W[jop.parent, :3, :3]
-                pp = W[jop.parent, :3, 3]
+                P = W[jop.parent]
+                Rp, pp = P[:3, :3], P[3, :3]
+                # p = pp + Rp @ offset, over the offset's non-zero components only
                 if jop.offset_nz:
                     k0, *rest_k = jop.offset_nz
-                    np.multiply(Rp[:, k0], jop.offset[k0], out=p)
+                    np.multiply(Rp[k0], jop.offset[k0], out=p)
                     p += pp
                     for k in rest_k:
-                        np.multiply(Rp[:, k], jop.offset[k], out=t1)
+                        np.multiply(Rp[k], jop.offset[k], out=t1)
                         p += t1
                 else:
                     p[...] = pp
                 if jop.rest is not None:
-                    R[...] = np.einsum("ikf,kj->ijf", Rp, jop.rest)
-                elif dofs and not dofs[0].translation and dofs[0].code is not None and not want_axes:
-                    # first rotation straight from the parent's columns (saves a copy)
+                    # (Rp @ rest)[:, j] = sum_k Rp[:, k] rest[k, j]
+                    R[...] = np.einsum("kif,kj->jif", Rp, jop.rest)
+                elif dofs and not dofs[0].translation and dofs[0].code is not None:
+                    # the first rotation reads the parent's columns and writes this joint's, so
+                    # the parent's rotation is never copied first: a' = a c + b s, b' = b c - a s
                     op = dofs[0]
-                    i = op.code[0]
+                    i, sgn = op.code
                     pair = _PAIR[i]
-                    R[:, i] = Rp[:, i]
-                    Xp = Rp[:, pair]
-                    np.multiply(Xp, cos[op.trig], out=R[:, pair])
-                    np.multiply(Xp[:, ::-1], sin2[op.trig], out=t2)
-                    R[:, pair] += t2
+                    R[i] = Rp[i]
+                    Xp = Rp[pair]
+                    np.multiply(Xp, cos[op.trig], out=R[pair])
+                    np.multiply(Xp[::-1], sin2[op.trig], out=t2)
+                    R[pair] += t2
+                    if want_axes:
+                        pivots[op.dof] = p
+                        np.multiply(R[i], sgn, out=axes[op.dof])
                     dofs = dofs[1:]
                 else:
                     R[...] = Rp
@@ -202,33 +242,34 @@ class FKPlan:
                 if op.translation:
                     if op.code is not None:
                         i, sgn = op.code
-                        world_axis = R[:, i] * sgn if sgn < 0 else R[:, i]
+                        world_axis = R[i] * sgn if sgn < 0 else R[i]
                     else:
-                        world_axis = np.einsum("ikf,k->if", R, op.axis)
+                        world_axis = np.einsum("kif,k->if", R, op.axis)
                     if want_axes:
                         axes[op.dof] = world_axis
                         pivots[op.dof] = p
-                    p += world_axis * q_t[op.dof]
+                    np.multiply(world_axis, q_t[op.dof], out=t1)
+                    p += t1
                     continue
-                c, s = cos[op.trig], sin2[op.trig, 0]
                 if want_axes:
                     pivots[op.dof] = p
                 if op.code is not None:
-                    # R @ Rot(e_i): a' = a c + b s, b' = b c - a s on the column pair X
+                    # R @ Rot(e_i) on the column pair X: a' = a c + b s, b' = b c - a s
                     i, sgn = op.code
-                    X = R[:, _PAIR[i]]
-                    np.multiply(X[:, ::-1], sin2[op.trig], out=t2)
-                    X *= c
+                    X = R[_PAIR[i]]
+                    np.multiply(X[::-1], sin2[op.trig], out=t2)
+                    X *= cos[op.trig]
                     X += t2
                     if want_axes:
-                        axes[op.dof] = R[:, i] * sgn
+                        np.multiply(R[i], sgn, out=axes[op.dof])
                 else:
-                    # Rodrigues: R' = c R + s R[a]x + (1 - c) (R a) a^T
-                    Ra_vec = np.einsum("ikf,k->if", R, op.axis)
-                    RK = np.einsum("ikf,kj->ijf", R, _skew(op.axis))
-                    R[...] = (R * c + RK * s + Ra_vec[:, None, :] * op.axis[None, :, None] * (1.0 - c))
+                    # Rodrigues, column by column: R' = c R + s R [a]x + (1 - c) (R a) a^T
+                    c, s = cos[op.trig], sin2[op.trig, 0]
+                    Ra = np.einsum("kif,k->if", R, op.axis)
+                    RK = np.einsum("kif,kj->jif", R, _skew(op.axis))
+                    R[...] = R * c + RK * s + Ra[None] * op.axis[:, None, None] * (1.0 - c)
                     if want_axes:
-                        axes[op.dof] = Ra_vec
+                        axes[op.dof] = Ra
 
 
 class SmallPlan:

@@ -1,3 +1,23 @@
-"""The application: scene files, the pyvista viewer and renderer, plots and the ``kinetoscope`` CLI."""
+"""The application: scene files, the pyvista viewer and renderer, plots and the ``kinetoscope`` CLI.
+
+Modules
+-------
+cli
+    The ``kinetoscope`` command (``main(argv) -> exit status``).
+scene_schema, scene
+    The YAML scene format (validation with file / line / field errors) and its evaluation into
+    animations (keys, pose keys, IK over time, the face, physics, camera, aids).
+animation
+    What the renderer draws: per-frame transforms and points.
+render, camera, stills, viewer
+    Off-screen rendering to PNG / GIF / MP4, camera paths, single-pose pictures, the interactive
+    window and the Jupyter path.
+scene_ik, face_track, physics, parts, props
+    Adapters composing ``kinematics.ik`` / ``figures.reach``, ``face``, ``dynamics`` and trimesh props.
+plots
+    Motion curves, P-curves, velocity, keyframed-vs-physics and workspace plots (matplotlib).
+demo, readme_images
+    ``kinetoscope demo`` and the README's pictures.
+"""
 
 __version__ = "0.1.0"

@@ -128,7 +128,7 @@ def build_parser() -> argparse.ArgumentParser:
                        ".png (one frame; with --frames A:B, or a path ending in '/', a folder of "
                        "frames), .gif, .mp4.")
     p.add_argument("scene", type=Path, help="scene YAML file")
-    p.add_argument("-o", "--out", type=Path, help="output file (default SCENE.mp4)")
+    p.add_argument("-o", "--out", type=Path, help="output file (default ./<scene name>.mp4)")
     p.add_argument("--fps", type=_positive_int, help="frames per second (default: the scene's)")
     p.add_argument("--size", type=_size, help="WxH (default: the scene's)")
     p.add_argument("--frames", type=_frames, help="A:B frame range (B excluded)")
@@ -270,7 +270,7 @@ def _cmd_render(args) -> int:
     from .render import render_scene
     from .scene import load_scene
     scene = load_scene(args.scene)
-    out = args.out or args.scene.with_suffix(".mp4")
+    out = args.out or Path(args.scene.stem + ".mp4")  # in the current folder, not beside the scene
     written = render_scene(scene, out, fps=args.fps, size=args.size, frames=args.frames,
                            representation=args.representation, progress=_progress())
     _emit(args, {"output": str(written.path), "frames": written.frames, "fps": written.fps,

@@ -222,4 +222,4 @@ def _sampled(times: np.ndarray, values: np.ndarray):
     from kinematics.curves import Channel, Key
     if len(times) == 1:
         return Channel([Key(float(times[0]), float(values[0]))])
-    return Channel([Key(float(a), float(b), "linear") for a, b in zip(times, values)])
+    return Channel.from_arrays(np.asarray(times, float), np.asarray(values, float), "linear")

@@ -151,6 +151,11 @@ class Scene:
             if task["effector"] and task["effector"] not in effectors:
                 raise unknown_name("effector", task["effector"], effectors,
                                    where=f"{self.loc.file}:{self.loc.line(('ik', i, 'effector'))}: ik[{i}].effector")
+            if task["method"] and parts.available("kinematics.ik", "METHODS"):
+                from kinematics.ik import METHODS
+                if task["method"] not in METHODS:
+                    raise unknown_name("IK method", task["method"], METHODS,
+                                       where=f"{self.loc.file}:{self.loc.line(('ik', i, 'method'))}: ik[{i}].method")
             if task["task"] == "pin":
                 continue  # a pin holds the effector where the keyed pose puts it
             if isinstance(task["target"], str):

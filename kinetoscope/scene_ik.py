@@ -233,6 +233,25 @@ def _collision(ik, fig, obstacles, pose):
                              self_collision=False, start_pose=pose)
 
 
+JACOBIAN_METHODS = ("dls", "sdls", "pinv", "transpose")
+
+
+def _reach_dofs(fig, specs) -> list[str] | None:
+    """DOFs a body solve may move: with a pinned foot every DOF (the pelvis and legs help);
+    otherwise only the reaching chains and the spine, so the lower body stays as keyed
+    (``figures.reach.reach_dofs``). None means every DOF."""
+    if any(s["task"] == "pin" for s in specs):
+        return None
+    reach_mod = parts.require("figures.reach", "reach_dofs")
+    effectors = [s["effector"] for s in specs if s["task"] == "reach"]
+    try:
+        # a foot is moved by its leg alone; hands and the head get the spine's help
+        spine = not all(e in FOOT_EFFECTORS for e in effectors)
+        return reach_mod.reach_dofs(fig, effectors, keep_feet=False, spine=spine)
+    except KinetoscopeError:
+        return None  # an effector without a chain of its own (head, pelvis): everything moves
+
+
 def _solve_body(ik, fig, specs, targets, ref_pose, starts, method, collision=None):
     """Best body solve over start poses and task variants; (pose, residuals) or None.
 
@@ -242,11 +261,17 @@ def _solve_body(ik, fig, specs, targets, ref_pose, starts, method, collision=Non
     """
     sk = fig.skeleton
     best, best_err = None, np.inf
-    for posture in (True, False):
+    dofs = _reach_dofs(fig, specs)
+    jacobian = method in JACOBIAN_METHODS
+    if not jacobian and (len(specs) != 1 or specs[0]["task"] != "reach"):
+        raise SolverError(f"IK method {method!r} solves a single reach only; pinned feet and "
+                          f"several tasks need one of {', '.join(JACOBIAN_METHODS)}")
+    for posture in ((True, False) if jacobian else (False,)):
         built = _build_tasks(ik, fig, specs, targets, ref_pose, posture)
         for start in starts:
+            extra = {"restarts": 0, "collision": collision} if jacobian else {}
             res = ik.solve(sk, built, pose=sk.clamp(np.asarray(start)[None])[0][0], method=method,
-                           restarts=0, collision=collision)
+                           dofs=dofs, **extra)
             pose = np.asarray(res.pose, float).reshape(-1)
             err = [float(np.asarray(res.residuals.get(built[k].name, np.inf)))
                    for k in range(len(specs))]
@@ -317,7 +342,7 @@ def reach(figure, effector: str, target, keep_feet: bool = False, look: bool = F
     best = _solve_body(ik, figure, specs, np.asarray(targets)[None], pose0, [pose0], method)
     if best is None:  # nothing acceptable: report the plain solve, unreached
         res = ik.solve(sk, _build_tasks(ik, figure, specs, np.asarray(targets)[None], pose0, False),
-                       pose=pose0, method=method, restarts=0)
+                       pose=pose0, method=method, dofs=_reach_dofs(figure, specs))
         best = (np.asarray(res.pose, float).reshape(-1), [np.inf], int(np.max(res.iterations)))
     pose, _, iterations = best
     if look:  # the head alone, after the body: it cannot disturb the reach or the feet

@@ -17,7 +17,7 @@ later by :mod:`kinetoscope.scene`, with the same line map.
 from __future__ import annotations
 
 import difflib
-from collections.abc import Callable, Mapping, Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any

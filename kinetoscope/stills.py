@@ -14,7 +14,7 @@ from . import parts
 from .animation import Aids, Animation, DeformTrack
 from .render import Renderer, write_animation
 
-__all__ = ["pose_animation", "face_animation", "render_pose", "render_face", "face_points",
+__all__ = ["pose_animation", "face_animation", "render_pose", "render_face", "render_images", "face_points",
            "FRONT_RIGHT", "FACE_VIEW"]
 
 #: Default viewing direction of full-figure stills (from the figure's front right, a little above).

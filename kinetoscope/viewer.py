@@ -70,7 +70,7 @@ def view_animations(animations, size=(640, 480), fps: float = 24.0) -> None:
 
     slider = pl.add_slider_widget(show, [0, max(n - 1, 1)], value=0, title="frame",
                                   pointa=(0.1, 0.06), pointb=(0.9, 0.06), fmt="%.0f",
-                                  style="modern")
+                                  style="modern", interaction_event="always")
 
     def step(delta: int) -> None:
         show((state["frame"] + delta) % n)

@@ -15,6 +15,7 @@ Only these documented parts of :class:`kinematics.skeleton.Skeleton` are read: `
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -36,6 +37,12 @@ def matrix_from_wxyz(q) -> np.ndarray:
     ndarray, shape (..., 3, 3)
     """
     q = np.asarray(q, dtype=float)
+    if q.shape == (4,):  # one quaternion: scalar arithmetic (set-up paths call this a lot)
+        n = math.sqrt(float(q @ q))
+        w, x, y, z = (float(v) / n for v in q)
+        return np.array([[1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],
+                         [2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)],
+                         [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)]])
     q = q / np.linalg.norm(q, axis=-1, keepdims=True)
     w, x, y, z = np.moveaxis(q, -1, 0)
     return np.stack(

@@ -295,17 +295,18 @@ def _jacobian_solve(model, tasks, pose0, F, method, iters, restarts, seed, dampi
     q, info = _attempt(prob, op, method, q0, rows_all, iters, damping, mu, record=F == 1)
     iterations = info["iterations"]
     restarts_used = np.zeros(F, dtype=int)
-    rng = np.random.default_rng(seed)
-    ranked = None
-    pinned = np.zeros(k, dtype=bool)
-    for t in tasks:
-        if t.kind == "pin":
-            rotm, trm, _ = model._masks[t.joints[0]]
-            pinned |= (rotm[0, :, 0] + trm[0, :, 0]) > 0
+    rng = ranked = pinned = None
     for r in range(restarts):
         todo = np.nonzero(~info["reached"])[0]
         if todo.size == 0:
             break
+        if rng is None:  # set up only when some target needs a restart
+            rng = np.random.default_rng(seed)
+            pinned = np.zeros(k, dtype=bool)
+            for t in tasks:
+                if t.kind == "pin":
+                    rotm, trm, _ = model._masks[t.joints[0]]
+                    pinned |= (rotm[0, :, 0] + trm[0, :, 0]) > 0
         if r < _SEED_RESTARTS:
             if ranked is None:
                 ranked = _rank_seeds(model, tasks, F, q0)
@@ -326,8 +327,15 @@ def _jacobian_solve(model, tasks, pose0, F, method, iters, restarts, seed, dampi
             info[key][sel] = info2[key][better]
         if F == 1 and better[0]:
             info["history"] = info2["history"]
+            info["resid"] = info2.get("resid")
     # Final evaluation: residuals at the returned poses, and why the others stopped.
-    st, levels, resid, reached, _ = prob.evaluate(q, rows_all)
+    last = info.get("resid")
+    if prob.positions_only and last is not None and np.array_equal(last[0], q[0]):
+        resid, reached = last[1], np.array([last[2]])
+    elif prob.positions_only:
+        resid, reached = _positions_residuals(prob, q[0])
+    else:
+        st, levels, resid, reached, _ = prob.evaluate(q, rows_all)
     why = np.where(reached, "", "unreachable").astype(object)
     nr = ~reached
     why[nr & info["limited"]] = "limits"
@@ -527,25 +535,46 @@ def _step_one(levels, lam2s, free, fixed, posture_last=False):
     return dq
 
 
-def _bounded_one(levels, lam2s, q, lo, hi, max_passes=8, posture_last=False):
-    """Active-set bounded step for one target (see :func:`.limits.bounded_step`). DOFs sitting on
-    a limit whose error gradient points outward start locked, which saves most re-solves."""
+def _bounded_one(levels, lam2s, q, lo, hi, max_passes=2, posture_last=False, warm=None):
+    """Active-set bounded step for one target (see :func:`.limits.bounded_step`).
+
+    The initial locks are the DOFs on a limit that the top level's error gradient pushes
+    outward, plus (``warm``) the DOFs locked in the previous iteration that still sit on their
+    limit, which saves most re-solves. A warm lock is released (one more solve) when the
+    remaining error's gradient pulls that DOF back inside. Two passes settle almost every step
+    (measured: same iterations and success as eight on the whole-body set); what still crosses
+    after them is clipped and starts locked in the next iteration.
+    """
     k = q.shape[0]
     los, his = lo - q, hi - q
-    # the top level's gradient decides the initial locks (a lower level must not lock a DOF
-    # the top level needs)
+    at_lo, at_hi = los > -1e-12, his < 1e-12
     J0, e0 = levels[0]
     g = J0.T.dot(e0)
-    free = ~(((los > -1e-12) & (g < 0)) | ((his < 1e-12) & (g > 0)))
-    fixed = np.zeros(k)
-    dq = _step_one(levels, lam2s, free, fixed, posture_last)
-    for _ in range(max_passes):
-        cross = ((dq < los - 1e-12) | (dq > his + 1e-12)) & free
-        if not cross.any():
-            break
-        fixed[cross] = np.clip(dq[cross], los[cross], his[cross])
-        free &= ~cross
+    lock = (at_lo & (g < 0)) | (at_hi & (g > 0))
+    warm_only = np.zeros(k, dtype=bool)
+    if warm is not None:
+        warm_only = warm & (at_lo | at_hi) & ~lock
+        lock |= warm_only
+    for attempt in range(2):
+        free = ~lock
+        fixed = np.zeros(k)
         dq = _step_one(levels, lam2s, free, fixed, posture_last)
+        for _ in range(max_passes):
+            cross = ((dq < los - 1e-12) | (dq > his + 1e-12)) & free
+            if not cross.any():
+                break
+            fixed[cross] = np.clip(dq[cross], los[cross], his[cross])
+            free &= ~cross
+            dq = _step_one(levels, lam2s, free, fixed, posture_last)
+        if attempt or not warm_only.any():
+            break
+        # release warm locks the remaining error pulls inward (the goal levels decide)
+        goal = levels[:-1] if posture_last else levels
+        gr = sum(J.T.dot(e - J.dot(dq)) for J, e in goal)
+        release = warm_only & ((at_lo & (gr > 1e-12)) | (at_hi & (gr < -1e-12)))
+        if not release.any():
+            break
+        lock = lock & ~release
     return np.clip(dq, los, his), ~free
 
 
@@ -566,6 +595,7 @@ def _attempt_one(prob, q, rows, iters, damping, mu):
     lo, hi = model.lower, model.upper
     kicked = False
     best, stall, best_q, best_score = np.inf, 0, q.copy(), np.inf
+    warm = None
     for it in range(iters + 1):
         _, levels, resid, reached, err2 = prob.evaluate(q[None], rows)
         info["score"][0] = prob.score[0]
@@ -574,7 +604,8 @@ def _attempt_one(prob, q, rows, iters, damping, mu):
             break
         lv2 = [(J[0], e[0]) for J, e, _ in levels]
         lam2s = [lam0 + mu * float(np.ravel(e2)[0]) if e2 is not None else lam0 for e2 in err2]
-        dq, locked = _bounded_one(lv2, lam2s, q, lo, hi, posture_last=prob.posture_last)
+        dq, locked = _bounded_one(lv2, lam2s, q, lo, hi, posture_last=prob.posture_last, warm=warm)
+        warm = locked
         step = float(np.max(np.abs(dq))) if dq.size else 0.0
         if step < 1e-9 and not kicked:  # singular start (straight chain pulled along itself)
             rng = np.random.default_rng(it)
@@ -603,6 +634,19 @@ def _attempt_one(prob, q, rows, iters, damping, mu):
         s = np.linalg.svd(J, compute_uv=False)
         info["singular"][0] = bool(s.size and s[-1] < 1e-3 * max(s[0], 1e-12))
     return q[None], info
+
+
+def _positions_residuals(prob, q):
+    """Residuals and reached flag of position tasks at one pose (the lean path's final check)."""
+    WR, WP, _, _ = prob.model.fk_one(q)
+    resid, ok = {}, True
+    for t in prob.tasks:
+        e = prob.model.ext(t.joint)
+        d = np.asarray(t.target, float).reshape(3) - (WR[e].dot(t.point) + WP[e])
+        n = float(np.sqrt(d.dot(d)))
+        resid[t.name] = np.array([n])
+        ok &= n <= t.tolerance
+    return resid, np.array([ok])
 
 
 def _solve3(A, b):
@@ -648,7 +692,7 @@ def _attempt_positions(prob, q, iters, damping, mu):
     J = None
     for it in range(iters + 1):
         WR, WP, axes, pivots = model.fk_one(q)
-        Js, es = [], []
+        Js, es, ns = [], [], []
         reached = True
         score = 0.0
         e2 = 0.0
@@ -656,6 +700,7 @@ def _attempt_positions(prob, q, iters, damping, mu):
             x = WR[ext].dot(p) + WP[ext]
             err = tgt - x
             n = float(np.sqrt(err.dot(err)))
+            ns.append(n)
             reached &= n <= tol
             score += w * n * n
             if n > clamp:
@@ -670,6 +715,7 @@ def _attempt_positions(prob, q, iters, damping, mu):
         info["score"][0] = score
         info["reached"][0] = reached
         if reached or it == iters:
+            info["resid"] = (q.copy(), {t.name: np.array([r]) for t, r in zip(prob.tasks, ns)}, reached)
             break
         J = Js[0] if len(Js) == 1 else np.concatenate(Js, 0)
         e = es[0] if len(es) == 1 else np.concatenate(es)
@@ -677,23 +723,27 @@ def _attempt_positions(prob, q, iters, damping, mu):
         los, his = lo - q, hi - q
         g = J.T.dot(e)
         free = ~(((los > -1e-12) & (g < 0)) | ((his < 1e-12) & (g > 0)))
-        fixed = np.zeros_like(q)
+        fixed = None
+        r3 = J.shape[0] == 3
         for _ in range(9):
             cols = np.nonzero(free)[0]
-            dq = fixed.copy()
+            dq = np.zeros_like(q) if fixed is None else fixed.copy()
             if cols.size:
                 Jc = J[:, cols]
-                rhs = e - J.dot(fixed)
+                rhs = e if fixed is None else e - J.dot(fixed)
                 A = Jc.dot(Jc.T)
                 A.flat[:: A.shape[0] + 1] += lam2
-                y = _solve3(A, rhs) if A.shape[0] == 3 else np.linalg.solve(A, rhs)
+                y = _solve3(A, rhs) if r3 else np.linalg.solve(A, rhs)
                 dq[cols] += Jc.T.dot(y)
-            cross = ((dq < los - 1e-12) | (dq > his + 1e-12)) & free
+            cross = (dq < los) | (dq > his)
+            cross &= free
             if not cross.any():
                 break
+            if fixed is None:
+                fixed = np.zeros_like(q)
             fixed[cross] = np.clip(dq[cross], los[cross], his[cross])
             free &= ~cross
-        dq = np.clip(dq, los, his)
+        np.clip(dq, los, his, out=dq)
         step = float(np.abs(dq).max()) if dq.size else 0.0
         if step < 1e-9 and not kicked:
             rng = np.random.default_rng(it)

@@ -11,6 +11,7 @@ ones above); ``weight`` weighs rows against the other tasks of the same level.
 
 from __future__ import annotations
 
+import abc
 import math
 
 import numpy as np
@@ -112,7 +113,7 @@ def _rotation_target(value, field) -> np.ndarray:
     return _as_target(arr, (3, 3), field)
 
 
-class Task:
+class Task(abc.ABC):
     """Base class: a named error with a Jacobian.
 
     Parameters
@@ -152,14 +153,14 @@ class Task:
         """Number of independent targets this task carries (1 if shared)."""
         return 1
 
+    @abc.abstractmethod
     def evaluate(self, model: KinematicModel, state: ModelState, rows=None):
         """Return ``(error (F, r), jacobian (F, r, k), residuals)``.
 
         ``error`` may be clamped (a bounded request per iteration); ``residuals`` maps a name
         suffix ('' for the main one, '.rotation' for a rotation part) to the true remaining error
-        (F,) in metres / radians. Every concrete task overrides this.
+        (F,) in metres / radians. Every concrete task defines this.
         """
-        raise NotImplementedError(f"{type(self).__name__} does not define evaluate()")
 
     def residuals(self, model: KinematicModel, state: ModelState, rows=None) -> dict[str, np.ndarray]:
         """Residuals (F,) in metres / radians, keyed by name suffix ('' for the main one)."""
@@ -572,7 +573,7 @@ class Posture(Task):
     kind = "posture"
     goal = False
 
-    def __init__(self, reference, weight=0.05, level=0, clamp=0.1, name=None):
+    def __init__(self, reference, weight=0.05, level=0, clamp=0.03, name=None):
         super().__init__(weight, level, np.inf, name)
         self.reference = check_finite(reference, "Posture.reference")
         # A small pull per iteration: a big null-space move knocks the goals off at second order.

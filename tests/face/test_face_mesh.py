@@ -101,3 +101,17 @@ def test_user_mesh_with_landmarks_gets_muscles_and_aus(tmp_path, mesh):
     y.write_text("".join(f"{k}: {v}\n" for k, v in {**lm, "chin": 10 ** 7}.items()))
     with pytest.raises(LimitError, match="chin"):
         face.load_user_face(obj, y)
+
+
+def test_colour_conformation():
+    from kinematics.errors import ShapeError
+    m = face.build_face(colors={"iris": (120, 80, 40), "skin": (200, 150, 120)}, resolution=0.6)
+    assert tuple(m.colors[0, :3]) == (200, 150, 120)
+    lid = m.colors[m.part_ranges["upper_lid_left"], :3]
+    assert np.all(lid == lid[0]) and lid[0, 0] == 190
+    iris = m.colors[m.part_ranges["eyeball_left"], :3]
+    assert (iris == (120, 80, 40)).all(1).any()
+    with pytest.raises(UnknownNameError, match="iris"):
+        face.build_face(colors={"irs": (1, 2, 3)})
+    with pytest.raises(ShapeError, match="0..255"):
+        face.build_face(colors={"iris": (1, 2, 300)})

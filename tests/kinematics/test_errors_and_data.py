@@ -53,10 +53,13 @@ def test_data_found_in_wheel_layout(tmp_path):
 
 def test_wheel_carries_data(tmp_path):
     """Build the wheel and check the data folder is inside it under share/kinetoscope/data."""
-    out = subprocess.run([sys.executable, "-m", "pip", "wheel", "--no-deps", "--no-build-isolation",
-                          "-w", str(tmp_path), str(ROOT)], capture_output=True, text=True)
+    base = [sys.executable, "-m", "pip", "wheel", "--no-deps", "-q", "-w", str(tmp_path), str(ROOT)]
+    # the installed setuptools first (fast, offline); an isolated build if it cannot make wheels
+    out = subprocess.run(base + ["--no-build-isolation"], capture_output=True, text=True)
     if out.returncode != 0:
-        pytest.skip(f"wheel build unavailable here: {out.stderr[-300:]}")
+        out = subprocess.run(base, capture_output=True, text=True)
+    if out.returncode != 0:
+        pytest.skip(f"no wheel could be built here: {out.stderr[-300:]}")
     wheel = next(tmp_path.glob("kinetoscope-*.whl"))
     names = zipfile.ZipFile(wheel).namelist()
     data_files = [n for n in names if "/share/kinetoscope/data/" in n]

@@ -34,6 +34,13 @@ def test_help_on_every_command(capsys, command):
     ["pose", "--pose", "no_such_pose"],
     ["reach", "--effector", "right_hnd", "--target", "0.3", "0", "1"],
     ["reach", "--effector", "right_hand"],
+    ["reach", "--effector", "right_hand", "--target", "0.3", "0", "1", "--method", "newton"],
+    ["reach", "--effector", "left_hand", "--target", "0.3", "0.3", "1.2", "--method", "fabrik",
+     "--keep-feet"],
+    ["reach", "--effector", "right_hand", "--target", "nan", "0", "1"],
+    ["face", "--expression", "happy"],
+    ["face", "--au", "12Z"],
+    ["render", "x.yaml", "-o", "out.avi"],
     ["nonsense"],
     [],
 ])

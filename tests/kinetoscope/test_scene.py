@@ -73,6 +73,13 @@ def test_demo_face_rides_the_head_and_smiles(demo_motion):
         return ((p[lm["mouth_corner_left"]] - p[lm["upper_lip"]]) @ R[:, 2])
     assert corner_lift(int(3.0 * 8)) > corner_lift(0) + 0.001  # smiling, not speaking
     assert "head" not in [r.name for r in anim.rigid]
+    # face.gaze = cup, faded in from 3.1 s: the eyes look down at it at the end, ahead at first
+    model = face_api().model
+    pitch = face.params[:, model.index("eye_pitch_left")]
+    assert abs(pitch[0]) < 0.02 and abs(pitch[-1]) > 0.2
+    # the explicit blink (face.au45 at 2.63 s) closes the eyes
+    blink = face.params[:, model.index("blink_left")]
+    assert blink[int(round(2.63 * 8))] > 0.5 > blink[0]
 
 
 def test_simulate_and_compare_json(tmp_path, capsys):
