@@ -10,9 +10,15 @@ does without a many-channel evaluator). Same data, same run, same machine:
 * ``evaluate_channels``: ours from 100 separate ``Channel`` objects, stacking included.
 
 Two key layouts: every channel keyed at the same times (a clip whose DOFs were keyed pose by pose,
-the common case) and every channel with its own key times. Catmull-Rom channels are compared
+the common case; the stack uses one merged table) and every channel with its own key times (the
+stack keeps each channel's own segment table in one flat table). Catmull-Rom channels are compared
 with scipy given the same Catmull-Rom slopes (computed with numpy inside scipy's build time).
-Times are the median of ``REPEATS`` runs. The last stdout line is one JSON object.
+
+With own key times our (F, C) result is column-major (each channel's column contiguous, which is
+how the flat table computes it); ``eval row-major`` adds ``np.ascontiguousarray`` to show what a
+row-major copy would cost. Times are the median of ``REPEATS`` runs, with ours and scipy
+interleaved so that load from other processes hits both alike. The last stdout line is one JSON
+object.
 
 Run: ``python bench/curves.py``
 """
@@ -30,17 +36,19 @@ from scipy.interpolate import CubicHermiteSpline
 from kinematics.curves import Channel, ChannelStack, evaluate_channels
 
 C, F, K = 100, 10_000, 50
-REPEATS = 7
+REPEATS = 11
 
 
-def median_time(fn):
-    out = None
-    runs = []
+def median_times(*fns):
+    """Median wall time of each function over REPEATS interleaved rounds, and its last output."""
+    runs = [[] for _ in fns]
+    outs = [None] * len(fns)
     for _ in range(REPEATS):
-        t0 = time.perf_counter()
-        out = fn()
-        runs.append(time.perf_counter() - t0)
-    return float(np.median(runs)), out
+        for i, fn in enumerate(fns):
+            t0 = time.perf_counter()
+            outs[i] = fn()
+            runs[i].append(time.perf_counter() - t0)
+    return [(float(np.median(r)), o) for r, o in zip(runs, outs)]
 
 
 def catmull_rom_slopes(t, v):
@@ -79,17 +87,19 @@ def run_case(t, v, m, times, mode):
 
     splines = scipy_build()
     stack = ours_build()
-    scipy_eval_s, ref = median_time(lambda: scipy_eval(splines))
-    ours_eval_s, ours = median_time(lambda: stack(times))
-    scipy_all_s, _ = median_time(lambda: scipy_eval(scipy_build()))
-    ours_all_s, _ = median_time(lambda: ours_build()(times))
     chans = ours_channels()
-    unstacked_s, other = median_time(lambda: evaluate_channels(chans, times))
+    (scipy_eval_s, ref), (ours_eval_s, ours), (row_major_s, _) = median_times(
+        lambda: scipy_eval(splines), lambda: stack(times), lambda: np.ascontiguousarray(stack(times)))
+    (scipy_all_s, _), (ours_all_s, _) = median_times(
+        lambda: scipy_eval(scipy_build()), lambda: ours_build()(times))
+    ((unstacked_s, other),) = median_times(lambda: evaluate_channels(chans, times))
     assert np.allclose(other, ref, atol=1e-9)
     return {
+        "layout": "+".join(type(g).__name__.strip("_") for g in stack._groups),
         "scipy_eval_s": scipy_eval_s,
         "ours_eval_s": ours_eval_s,
         "speedup_eval": scipy_eval_s / ours_eval_s,
+        "speedup_eval_row_major": scipy_eval_s / row_major_s,
         "scipy_build_eval_s": scipy_all_s,
         "ours_build_eval_s": ours_all_s,
         "speedup_build_eval": scipy_all_s / ours_all_s,
@@ -111,8 +121,9 @@ def main():
         for mode in ("hermite", "catmull_rom"):
             res = run_case(t, v, m, times, mode)
             results[f"{mode}_{layout}"] = res
-            print(f"{mode:12s} {layout:12s} eval: scipy {res['scipy_eval_s'] * 1e3:7.2f} ms  ours "
-                  f"{res['ours_eval_s'] * 1e3:7.2f} ms  x{res['speedup_eval']:.2f} | build+eval: scipy "
+            print(f"{mode:12s} {layout:12s} [{res['layout']}] eval: scipy {res['scipy_eval_s'] * 1e3:6.2f} ms  ours "
+                  f"{res['ours_eval_s'] * 1e3:6.2f} ms  x{res['speedup_eval']:.2f} (row-major "
+                  f"x{res['speedup_eval_row_major']:.2f}) | build+eval: scipy "
                   f"{res['scipy_build_eval_s'] * 1e3:7.2f} ms  ours {res['ours_build_eval_s'] * 1e3:7.2f} ms  "
                   f"x{res['speedup_build_eval']:.2f} | evaluate_channels {res['ours_evaluate_channels_s'] * 1e3:.2f} ms"
                   f" | max |diff| {res['max_abs_diff']:.1e}")
@@ -132,10 +143,18 @@ def main():
         "ours_build_eval_s": head["ours_build_eval_s"],
         "scipy_build_eval_s": head["scipy_build_eval_s"],
         "build_eval_ratio_vs_scipy": head["speedup_build_eval"],
+        "own_keys_ours_eval_s": own["ours_eval_s"],
+        "own_keys_scipy_eval_s": own["scipy_eval_s"],
         "own_keys_speedup_ratio_vs_scipy": own["speedup_eval"],
+        "own_keys_row_major_speedup_ratio_vs_scipy": own["speedup_eval_row_major"],
+        "own_keys_ours_build_eval_s": own["ours_build_eval_s"],
+        "own_keys_scipy_build_eval_s": own["scipy_build_eval_s"],
         "own_keys_build_eval_ratio_vs_scipy": own["speedup_build_eval"],
         "catmull_rom_shared_keys_speedup": results["catmull_rom_shared_keys"]["speedup_eval"],
+        "catmull_rom_shared_keys_build_eval_ratio": results["catmull_rom_shared_keys"]["speedup_build_eval"],
         "catmull_rom_own_keys_speedup": results["catmull_rom_own_keys"]["speedup_eval"],
+        "catmull_rom_own_keys_build_eval_ratio": results["catmull_rom_own_keys"]["speedup_build_eval"],
+        "layouts": {"shared_keys": head["layout"], "own_keys": own["layout"]},
         "max_abs_diff": max(r["max_abs_diff"] for r in results.values()),
     }
     print(json.dumps(summary))

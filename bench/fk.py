@@ -254,6 +254,8 @@ def main() -> dict:
         })
     except ImportError as exc:  # pragma: no cover - mujoco is a runtime dependency
         result["mujoco_error"] = str(exc)
+    for fn in fns.values():  # one untimed call each, right before the timed repeats
+        fn()
     times = interleaved(fns, REPEATS)
     ours_w, ours_c = times["ours"]
     us = 1e6 / N_POSES

@@ -90,9 +90,9 @@ sites:
 # group names the build factor that applies (builds.yaml); sole: true moves an ellipsoid's axis up or
 # down so that its underside rests exactly on the floor (z = 0) in the rest pose, whatever H, M and build.
 segments:
-  pelvis:         {joint: pelvis, from: [0, 0, 0.485], to: [0, 0, 0.575], shape: ellipsoid, mass: 0.082, com: 0.5, density: 1.03, width: 0.0955, group: pelvis}
-  lumbar_lower:   {joint: vertebra_1, from: [0, 0, 0.575], to: [0, 0, 0.620], shape: ellipsoid, mass: 0.0695, com: 0.5, density: 1.03, width: 0.080, group: abdomen}
-  lumbar_upper:   {joint: vertebra_2, from: [0, 0, 0.620], to: [0, 0, 0.665], shape: ellipsoid, mass: 0.0695, com: 0.5, density: 1.03, width: 0.080, group: abdomen}
+  pelvis:         {joint: pelvis, from: [0, 0, 0.485], to: [0, 0, 0.575], shape: ellipsoid, half_length: 0.55, mass: 0.082, com: 0.5, density: 1.03, width: 0.0955, group: pelvis}
+  lumbar_lower:   {joint: vertebra_1, from: [0, 0, 0.575], to: [0, 0, 0.620], shape: ellipsoid, half_length: 0.9, mass: 0.0695, com: 0.5, density: 1.03, width: 0.080, group: abdomen}
+  lumbar_upper:   {joint: vertebra_2, from: [0, 0, 0.620], to: [0, 0, 0.665], shape: ellipsoid, half_length: 0.9, mass: 0.0695, com: 0.5, density: 1.03, width: 0.080, group: abdomen}
   thorax_lower:   {joint: vertebra_3, from: [0, 0, 0.665], to: [0, 0, 0.710], shape: ellipsoid, mass: 0.068667, com: 0.5, density: 1.03, width: 0.085, group: thorax}
   thorax_middle:  {joint: vertebra_4, from: [0, 0, 0.710], to: [0, 0, 0.755], shape: ellipsoid, mass: 0.068667, com: 0.5, density: 1.03, width: 0.087, group: thorax}
   thorax_upper:   {joint: vertebra_5, from: [0, 0, 0.755], to: [0, 0, 0.818], shape: ellipsoid, mass: 0.068666, com: 0.5, density: 1.03, width: 0.087, group: thorax}

@@ -48,8 +48,11 @@ def head_layout(conf: dict) -> HeadLayout:
         z_mouth=0.046 * c2m,
         mouth_half_width=0.025 * conf["lip_width"],
         z_eye=(zl, zr),
-        eye_y=0.031 * conf["eye_separation"],
-        eye_x=0.081,
+        # eye centres 59 mm apart: with a ~30 mm lid opening the inner corners are about one eye
+        # width apart (Parke's proportion); set 1 mm back so the cornea sits inside the lids
+        # instead of bulging out of the profile
+        eye_y=0.0295 * conf["eye_separation"],
+        eye_x=0.080,
         eye_radius=0.012 * conf["eyeball_size"],
         z_brow=z_eye0 + 0.019,
         z_nose_tip=0.046 * c2m + 0.5 * (z_eye0 - 0.046 * c2m) - 0.003,
@@ -145,7 +148,8 @@ def head_sdf(p: np.ndarray, lay: HeadLayout) -> np.ndarray:
     cb = per_side(c["cheekbone_left"], c["cheekbone_right"])
     qc = p.copy()
     qc[..., 1] = np.abs(qc[..., 1])
-    d_cheek = _ell(qc, (0.050 + 0.010 * cb, 0.050 * fs, ze - 0.020), (0.030, 0.024, 0.018))
+    # (centred inside the face outline so the cheek bones shape the front, not lumps on the sides)
+    d_cheek = _ell(qc, (0.050 + 0.010 * cb, 0.045 * fs, ze - 0.020), (0.030, 0.021, 0.018))
     d = _smin(d, d_cheek, 0.012)
     ch = per_side(c["cheek_hollow_left"], c["cheek_hollow_right"])
     hollow = _ell(qc, (0.064, 0.066, zm + 0.006), (0.020, 0.016, 0.018))

@@ -170,6 +170,19 @@ def reach_tasks(figure, effector, target=None, orientation=None, keep_feet=True,
     # The posture pull gets its own, lowest level so it never trades against a goal.
     tasks.append(ik.Posture(ref, weight=posture_weight, level=3, name="posture"))
     dofs = reach_dofs(figure, list(goals), keep_feet, spine, look)
+    # keep only DOFs that move some task's point (the spine does not move a foot)
+    moved = set()
+    for t in tasks:
+        ref = getattr(t, "_ref", None) or getattr(t, "_pin_ref", None)
+        if not ref:
+            continue
+        joint, site = ref[0], ref[1]
+        j = sk.joint_index(sk.sites[site].joint if site is not None else joint)
+        while j >= 0 and j not in moved:
+            moved.add(j)
+            j = int(sk.parents[j])
+    names = {sk.joint_names[j] for j in moved}
+    dofs = [d for d in dofs if d.split(".", 1)[0] in names]
     return tasks, dofs
 
 

@@ -980,11 +980,13 @@ _MAX_MERGED_TABLE = 2_000_000
 #: times the entries of their own tables (two layouts of 50 columns: 1x-2x; 100 channels with
 #: their own 50 key times: ~100x, which costs more to build than to evaluate).
 _MERGE_RATIO = 2.0
-#: A key layout shared by at least this many columns keeps its own merged table (one search and
-#: four multiply-adds per value); smaller layouts go to the flat per-channel table.
+#: A merged table needs at least this many columns (one search and four multiply-adds per value
+#: pay for the per-group work); smaller layouts go to the flat per-channel table.
 _MIN_SHARED_COLUMNS = 8
 #: Values per block in :class:`_FlatGroup` (1 MB per temporary, so a block's passes stay in cache).
 _FLAT_BLOCK = 131_072
+#: Columns per block in :class:`_FlatGroup` (the times are tiled to fit ``_FLAT_BLOCK``).
+_FLAT_COLUMNS = 128
 
 
 class _FlatGroup:
@@ -1041,40 +1043,63 @@ class _FlatGroup:
         self._sknots = (self.knots - self.t0[col_of_knot]) + col_of_knot * self._shift
         self.contiguous = bool(n and np.array_equal(self.cols, np.arange(self.cols[0], self.cols[0] + n)))
 
-    def _counts(self, t):
-        """Times per segment for sorted times (the runs layout), shape (sum S_c,)."""
+    def _runs_bounds(self, t):
+        """For sorted times: each segment's first and end time index, shape (sum S_c,) each."""
         pos = np.searchsorted(t, self.knots, side="left")
         pos[self._first] = 0                       # the first segment also takes the held times before
         pos[self._last] = t.shape[0]               # the last one those after
-        return pos[self._seg_start + 1] - pos[self._seg_start]
+        return pos[self._seg_start], pos[self._seg_start + 1]
 
     def fill(self, t, out):
-        """Write the columns' values at times t (F,) into ``out[:, self.cols]``."""
+        """Write the columns' values at times t (F,) into ``out[:, self.cols]``.
+
+        ``out`` is (F, C), row- or column-major; column-major output whose columns are this
+        group's, in order, is computed in place (no transposed copy).
+        """
         f = t.shape[0]
         if f == 0:
             return
-        block = max(1, _FLAT_BLOCK // f)
         sorted_t = f == 1 or bool(np.all(t[1:] >= t[:-1]))
         tmin, tmax = float(t.min()), float(t.max())
         # Monotone mapping per column: held/linear sides, or no time beyond a periodic side.
         mono = ((tmin >= self.t0) | (self.before <= 1)) & ((tmax <= self.t1) | (self.after <= 1))
-        counts = self._counts(t) if sorted_t and np.any(mono) else None
-        for b0 in range(0, self.n, block):
-            b1 = min(self.n, b0 + block)
-            if counts is not None and np.all(mono[b0:b1]):
-                v = self._runs(t, b0, b1, counts)
-            else:
-                v = self._shifted(t, b0, b1)
-            self._linear(t, tmin, tmax, v, b0, b1)
-            if self.contiguous:
-                c0 = self.cols[0]
-                out[:, c0 + b0:c0 + b1] = v.T
-            else:
-                out[:, self.cols[b0:b1]] = v.T
+        bounds = self._runs_bounds(t) if sorted_t and np.any(mono) else None
+        in_place = self.contiguous and out.flags.f_contiguous
+        # Tiles of (columns x times) of about _FLAT_BLOCK values, so a tile's passes stay in cache.
+        # In place: few columns, all times (contiguous rows of out.T). Otherwise all columns of a
+        # block, so the tile's transposed write fills whole runs of output rows.
+        nb = max(1, min(_FLAT_COLUMNS, _FLAT_BLOCK // f)) if in_place else _FLAT_COLUMNS
+        for b0 in range(0, self.n, nb):
+            b1 = min(self.n, b0 + nb)
+            step = max(1, _FLAT_BLOCK // (b1 - b0))
+            runs = bounds is not None and bool(np.all(mono[b0:b1]))
+            c0 = self.cols[0] + b0 if self.contiguous else None
+            for f0 in range(0, f, step):
+                f1 = min(f, f0 + step)
+                tt = t[f0:f1]
+                dest = out.T[c0:c0 + b1 - b0, f0:f1] if in_place else None
+                if runs:
+                    v = self._runs(tt, b0, b1, bounds, f0, f1, f, dest)
+                else:
+                    v = self._shifted(tt, b0, b1)
+                    if dest is not None:
+                        dest[...] = v
+                        v = dest
+                self._linear(tt, tmin, tmax, v, b0, b1)
+                if dest is not None:
+                    continue
+                if c0 is not None:
+                    out[f0:f1, c0:c0 + b1 - b0] = v.T
+                else:
+                    out[f0:f1, self.cols[b0:b1]] = v.T
 
-    def _runs(self, t, b0, b1, counts):
+    def _runs(self, t, b0, b1, bounds, f0, f1, f_all, dest):
         sl = slice(self.soff[b0], self.soff[b1])
-        cnt = counts[sl]
+        start, end = bounds
+        if f0 == 0 and f1 == f_all:
+            cnt = end[sl] - start[sl]
+        else:
+            cnt = np.clip(end[sl], f0, f1) - np.clip(start[sl], f0, f1)     # this tile's times per segment
         nb, f = b1 - b0, t.shape[0]
 
         def rep(a):
@@ -1087,8 +1112,11 @@ class _FlatGroup:
         tm = np.clip(t, t0, t1) if clip else t
         np.subtract(tm, d, out=d)
         # Same operation order as Channel._inside, so the values are Channel's to the last bit.
-        v = rep(self.a[3])
-        v *= d
+        v = rep(self.a[3]) if dest is None else dest
+        if dest is None:
+            v *= d
+        else:
+            np.multiply(rep(self.a[3]), d, out=v)
         v += rep(self.a[2])
         v *= d
         v += rep(self.a[1])
@@ -1167,16 +1195,16 @@ def _plan(items):
         layouts: dict = {}
         for i in members:
             layouts.setdefault(items[i][1].tobytes(), []).append(i)
-        if len(layouts) == 1:
-            merged.append((rk, members))
-            continue
-        union = np.unique(np.concatenate([items[v[0]][1] for v in layouts.values()])).shape[0]
-        n_cols = sum(items[i][2] for i in members)
-        n_keys = sum(items[i][2] * items[i][1].shape[0] for i in members)
-        if union * n_cols <= min(_MAX_MERGED_TABLE, _MERGE_RATIO * n_keys):
-            merged.append((rk, members))
-            continue
-        for part in layouts.values():
+        parts = list(layouts.values())
+        if len(parts) > 1:
+            union = np.unique(np.concatenate([items[v[0]][1] for v in parts])).shape[0]
+            n_cols = sum(items[i][2] for i in members)
+            n_keys = sum(items[i][2] * items[i][1].shape[0] for i in members)
+            if union * n_cols <= min(_MAX_MERGED_TABLE, _MERGE_RATIO * n_keys):
+                parts = [members]
+        for part in parts:
+            # A merged table pays a search and a sparse product per group and evaluation, which
+            # only a few columns do not repay: those go to the flat table too.
             if sum(items[i][2] for i in part) >= _MIN_SHARED_COLUMNS:
                 merged.append((rk, part))
             else:
@@ -1392,10 +1420,16 @@ class ChannelStack:
             One column per scalar channel (``k`` columns per ``(k,)`` channel), in order.
         """
         t = check_finite(times, "times").ravel()
-        if len(self._groups) == 1 and not self._other and isinstance(self._groups[0], _Group) \
-                and self._groups[0].cols.shape[0] == self.n_columns \
-                and np.all(self._groups[0].cols == np.arange(self.n_columns)):
-            return self._groups[0](t)
+        only = self._groups[0] if len(self._groups) == 1 and not self._other else None
+        whole = only is not None and only.cols.shape[0] == self.n_columns \
+            and bool(np.all(only.cols == np.arange(self.n_columns)))
+        if whole and isinstance(only, _Group):
+            return only(t)
+        if whole:
+            # Every column from the flat table: compute straight into a column-major array.
+            out = np.empty((self.n_columns, t.shape[0])).T
+            only.fill(t, out)
+            return out
         out = np.empty((t.shape[0], self.n_columns))
         for g in self._groups:
             g.fill(t, out)

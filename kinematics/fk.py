@@ -10,7 +10,8 @@ is no Python loop over frames. The buffer is stored column-major per joint:
 :meth:`FKPlan.world` returns the row-major view ``W.transpose(0, 2, 1, 3)`` (J, 4, 4, F). Column
 major makes the columns that an update touches contiguous blocks of ``3 F`` numbers.
 
-How the work is kept small (each measured with ``bench/fk.py`` on the 59-DOF human):
+How the work is kept small (each choice measured with ``bench/fk.py`` on the 59-DOF human, 10,000
+poses, against the previous engine and the MuJoCo loop in the same process):
 
 * A rotation about a signed coordinate axis (every DOF of the human) is applied as a mix of the
   two columns it changes (rotating about ``e_i`` leaves column ``i`` alone): three array
@@ -18,13 +19,21 @@ How the work is kept small (each measured with ``bench/fk.py`` on the 59-DOF hum
   Rodrigues' formula.
 * The first rotation of a joint reads its parent's columns and writes its own, so a child's
   rotation is never first copied from its parent.
-* cos and sin of every rotation angle come from one vectorised ``tan`` of the half angle, with
-  the axis sign folded into the angle.
+* cos and sin come from one vectorised ``tan`` of the half angle, with the axis sign folded into
+  the angle. They are computed joint by joint, right before the joint, into a small scratch
+  reused by every joint, so they are still in cache when the column updates read them (one
+  table for all DOFs first measured ~12% slower overall).
+* Frames are evaluated in equal blocks of at most :attr:`FKPlan.BLOCK` (two blocks of 5,000 for
+  10,000 poses), which keeps one joint's working set near the per-core L2 cache.
 * Each update is an ``out=`` / in-place numpy call on views of the output; the only temporaries
-  are the trig table and two small scratch arrays reused by every joint.
+  are the trig scratch and two small arrays reused by every joint.
 * The output is allocated with ``np.empty`` and only the constant bottom row is written besides
-  the computed 3x4 part (a zero-filled buffer would cost a full extra pass over 33 MB for 10,000
-  poses of the human).
+  the computed 3x4 part (a zero-filled buffer costs an extra pass over its 33 MB for 10,000 poses
+  whenever the allocator hands back reused memory).
+
+Tried and dropped (no gain measured here): evaluating left/right limb pairs as one strided group
+(a third fewer numpy calls, but 4-D broadcasting calls cost more each), blocks of 2-3k frames,
+batching the trig over several joints, fusing the pose transpose into the first trig pass.
 
 :class:`SmallPlan`, a 4x4 ``matmul`` layout, is used for a handful of poses, where the number of
 numpy calls dominates.
@@ -90,10 +99,12 @@ class FKPlan:
         Length of a pose vector.
     """
 
-    #: frames per evaluation pass (see :meth:`world`); bounds the temporaries for huge batches.
-    #: 10,000 poses of the human are one pass: blocks of 2k-4k frames (to stay in the 2 MB L2)
-    #: measured no faster here, as the fixed cost of ~270 numpy calls per block grows.
-    BLOCK = 16384
+    #: most frames per evaluation block (see :meth:`world`); a batch is split into equal blocks
+    #: of at most this many frames (10,000 poses: two blocks of 5,000). Smaller blocks keep one
+    #: joint's working set (its and its parent's columns, the scratch) nearer the 2 MB per-core
+    #: L2 cache but pay the fixed cost of ~480 numpy calls per block more often; 5,000-frame
+    #: blocks measured 5-15% faster than one block of 10,000 and than blocks of 2-3k frames.
+    BLOCK = 6144
 
     def __init__(self, joint_ops: list[_JointOp], n_dofs: int):
         self.joint_ops = joint_ops
@@ -101,19 +112,32 @@ class FKPlan:
         self.n_dofs = n_dofs
         rot = [op for j in joint_ops for op in j.dofs if not op.translation]
         self.rot_dofs = np.array([op.dof for op in rot], dtype=np.intp)
-        r = self.rot_dofs
-        contiguous = r.size > 0 and np.array_equal(r, np.arange(r[0], r[0] + r.size))
-        # the angles as a slice of the pose rows (a view) when the rotation DOFs are consecutive
-        self._rot_rows = slice(int(r[0]), int(r[0]) + r.size) if contiguous else r
         # Rotating about e_i mixes the other two columns; they are the strided slice _PAIR[i] of
         # the rotation, in the order (a, b) for i = 0, 2 and (b, a) for i = 1 (a = i+1, b = i+2 mod 3).
         # The (b, a) order needs the opposite sine sign, as does a -e_i axis; both fold into the angle.
         self.pair_sign = np.array([-1.0 if (op.code is not None and op.code[0] == 1) else 1.0 for op in rot])
         axis_sign = np.array([op.code[1] if op.code is not None else 1.0 for op in rot])
         self.rot_half_sign = (0.5 * axis_sign * self.pair_sign)[:, None]
+        # Per joint: (first trig row r0, its angles' pose rows, their half signs). The trig of a
+        # joint's angles is computed right before the joint, into a small scratch reused by
+        # every joint, so it is still in cache when the column updates read it (a whole-table
+        # pass over all DOFs first measured ~12% slower: its 13 MB for 10,000 poses streams
+        # through memory twice).
+        self._joint_trig = []
+        for j in joint_ops:
+            rows = [op.trig for op in j.dofs if not op.translation]
+            if not rows:
+                self._joint_trig.append(None)
+                continue
+            src = self.rot_dofs[rows]
+            if np.array_equal(src, np.arange(src[0], src[0] + src.size)):
+                src = slice(int(src[0]), int(src[0]) + src.size)  # a view of the pose rows
+            self._joint_trig.append((rows[0], src, self.rot_half_sign[rows[0]:rows[-1] + 1]))
+        self._max_rot = max((len(t[2]) for t in self._joint_trig if t is not None), default=0)
 
-    def _trig(self, q_t: np.ndarray, cos: np.ndarray, sin2: np.ndarray) -> None:
-        """Fill ``cos`` (Dr, F) and ``sin2`` (Dr, 2, 1, F) for the rotation angles of ``q_t`` (D, F).
+    @staticmethod
+    def _trig(angles: np.ndarray, half_sign: np.ndarray, cos: np.ndarray, sin2: np.ndarray) -> None:
+        """Fill ``cos`` (k, F) and ``sin2`` (k, 2, 1, F) for rotation angles ``angles`` (k, F).
 
         ``sin2[:, 0] = pair_sign * sign * sin q`` and ``sin2[:, 1] = -sin2[:, 0]``: the sign of a
         ``-e_i`` axis and the order of the column pair (see :meth:`_fill`) are folded into the
@@ -124,14 +148,10 @@ class FKPlan:
         Uses the half-angle tangent, ``t = tan(q/2)``, ``cos q = 2/(1+t^2) - 1``,
         ``sin q = t 2/(1+t^2)``: numpy's float64 ``tan`` is vectorised (SIMD) while its ``sin`` and
         ``cos`` are not, so this is about 3x faster than calling both, at a few ulp of accuracy.
-        Eight in-place passes over the table, no temporaries.
+        Eight in-place passes over the ``k`` rows, no temporaries.
         """
         t = cos  # the tangent lives in the cos rows, which are overwritten last
-        if isinstance(self._rot_rows, slice):
-            np.multiply(q_t[self._rot_rows], self.rot_half_sign, out=t)
-        else:
-            np.take(q_t, self._rot_rows, axis=0, out=t)
-            t *= self.rot_half_sign
+        np.multiply(angles, half_sign, out=t)  # half_sign (k, 1) = 0.5 * pair_sign * sign
         np.tan(t, out=t)
         s, inv = sin2[:, 0, 0], sin2[:, 1, 0]  # inv = 2/(1+t^2) waits in the -sin rows
         np.multiply(t, t, out=inv)
@@ -166,6 +186,7 @@ class FKPlan:
         """
         n_frames = q_t.shape[1]
         block = self.BLOCK if block is None else max(1, int(block))
+        block = max(1, -(-n_frames // max(1, -(-n_frames // block))))  # equal blocks, none larger than asked
         # np.empty, not zeros: _fill writes every entry of the 3x4 part, so only the constant
         # bottom row is written here (zeros would add a full pass over the buffer when the
         # allocator hands back reused memory)
@@ -176,9 +197,10 @@ class FKPlan:
             axes = np.zeros((self.n_dofs, 3, n_frames))
             pivots = np.zeros((self.n_dofs, 3, n_frames))
         b = max(1, min(block, n_frames))
-        n_rot = self.rot_dofs.size
-        # scratch shared by all blocks: cos, (sin, -sin), one position and one column-pair temporary
-        work = (np.empty((n_rot, b)), np.empty((n_rot, 2, 1, b)), np.empty((3, b)), np.empty((2, 3, b)))
+        m = self._max_rot
+        # scratch shared by all joints and blocks: one joint's cos and (sin, -sin), one position
+        # and one column-pair temporary
+        work = (np.empty((m, b)), np.empty((m, 2, 1, b)), np.empty((3, b)), np.empty((2, 3, b)))
         for f0 in range(0, n_frames, block):
             sl = slice(f0, min(f0 + block, n_frames))
             n = sl.stop - sl.start
@@ -194,10 +216,13 @@ class FKPlan:
         """Evaluate one block of frames into the column-major views ``W`` (J, 4, 4, B) and
         ``axes`` / ``pivots`` (D, 3, B); ``work`` is the scratch made by :meth:`world`."""
         want_axes = axes is not None
-        cos, sin2, t1, t2 = work
-        if self.rot_dofs.size:
-            self._trig(q_t, cos, sin2)
-        for jop in self.joint_ops:
+        cos_all, sin_all, t1, t2 = work
+        for jop, jt in zip(self.joint_ops, self._joint_trig):
+            if jt is not None:
+                # this joint's rotation angles: cos[op.trig - r0], sin2[op.trig - r0]
+                r0, src, half = jt
+                cos, sin2 = cos_all[:len(half)], sin_all[:len(half)]
+                self._trig(q_t[src] if isinstance(src, slice) else q_t.take(src, axis=0), half, cos, sin2)
             C = W[jop.index]
             R, p = C[:3, :3], C[3, :3]  # R[c] is column c (3, B), p the position (3, B)
             dofs = jop.dofs
@@ -229,8 +254,8 @@ class FKPlan:
                     pair = _PAIR[i]
                     R[i] = Rp[i]
                     Xp = Rp[pair]
-                    np.multiply(Xp, cos[op.trig], out=R[pair])
-                    np.multiply(Xp[::-1], sin2[op.trig], out=t2)
+                    np.multiply(Xp, cos[op.trig - r0], out=R[pair])
+                    np.multiply(Xp[::-1], sin2[op.trig - r0], out=t2)
                     R[pair] += t2
                     if want_axes:
                         pivots[op.dof] = p
@@ -257,14 +282,14 @@ class FKPlan:
                     # R @ Rot(e_i) on the column pair X: a' = a c + b s, b' = b c - a s
                     i, sgn = op.code
                     X = R[_PAIR[i]]
-                    np.multiply(X[::-1], sin2[op.trig], out=t2)
-                    X *= cos[op.trig]
+                    np.multiply(X[::-1], sin2[op.trig - r0], out=t2)
+                    X *= cos[op.trig - r0]
                     X += t2
                     if want_axes:
                         np.multiply(R[i], sgn, out=axes[op.dof])
                 else:
                     # Rodrigues, column by column: R' = c R + s R [a]x + (1 - c) (R a) a^T
-                    c, s = cos[op.trig], sin2[op.trig, 0]
+                    c, s = cos[op.trig - r0], sin2[op.trig - r0, 0]
                     Ra = np.einsum("kif,k->if", R, op.axis)
                     RK = np.einsum("kif,kj->jif", R, _skew(op.axis))
                     R[...] = R * c + RK * s + Ra[None] * op.axis[:, None, None] * (1.0 - c)

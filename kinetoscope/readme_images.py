@@ -41,19 +41,26 @@ def _write_png(img: np.ndarray, path: Path) -> Path:
     return path
 
 
+#: Height (pixels) of the white strip under each panel that carries its caption: a caption drawn
+#: over the picture would cover the chin of a face close-up or the feet of a figure.
+CAPTION_HEIGHT = 30
+
+
 def _label(img: np.ndarray, text: str) -> np.ndarray:
-    """Write ``text`` centred at the bottom of an image (matplotlib's text rendering)."""
+    """Write ``text`` centred in a white strip added under an image (matplotlib's text)."""
     import matplotlib
     matplotlib.use("Agg", force=False)
     from matplotlib.figure import Figure
     from matplotlib.backends.backend_agg import FigureCanvasAgg
+    img = np.concatenate([img, np.full((CAPTION_HEIGHT,) + img.shape[1:], 255, img.dtype)])
     h, w = img.shape[:2]
     fig = Figure(figsize=(w / 100, h / 100), dpi=100)
     FigureCanvasAgg(fig)
     ax = fig.add_axes([0, 0, 1, 1])
     ax.imshow(img)
     ax.axis("off")
-    ax.text(0.5, 0.04, text, transform=ax.transAxes, ha="center", va="bottom", fontsize=13,
+    ax.text(0.5, 0.5 * CAPTION_HEIGHT / h, text, transform=ax.transAxes, ha="center",
+            va="center", fontsize=13,
             color="#222222")
     fig.canvas.draw()
     return np.asarray(fig.canvas.buffer_rgba())[..., :3].copy()

@@ -95,6 +95,36 @@ def _polydata(pv, vertices: np.ndarray, faces: np.ndarray):
     return mesh
 
 
+#: Material of the figure, its skin and face: mostly diffuse with a soft, broad highlight (skin
+#: is not glossy; a tight highlight makes it look like plastic).
+_SKIN = dict(ambient=0.14, diffuse=0.9, specular=0.12, specular_power=12.0)
+#: Material of props (table, cup): a little shinier than skin.
+_PROP = dict(ambient=0.14, diffuse=0.85, specular=0.25, specular_power=30.0)
+
+
+def _smooth(actor):
+    """Phong-interpolate an actor's shading from the mesh's point normals (set once in
+    :func:`_polydata` and refreshed in place per frame), instead of one flat colour per
+    triangle, which shows every facet of the head and limbs."""
+    actor.prop.interpolation = "phong"
+    return actor
+
+
+def _studio_lights(pv) -> list:
+    """A three-point light rig that follows the camera: a warm key light high at the camera's
+    left, a cool, weaker fill from the right, a rim light from above behind the subject that
+    separates it from the background, and a faint headlight so nothing facing the camera is
+    black. Positions are in VTK's camera-light frame (camera at +Z looking at the origin, +Y up).
+    """
+    def light(position, color, intensity):
+        return pv.Light(position=position, focal_point=(0.0, 0.0, 0.0), color=color,
+                        intensity=intensity, light_type="camera light")
+    return [light((-1.0, 1.1, 1.2), (1.0, 0.96, 0.9), 0.78),     # key
+            light((1.3, 0.1, 0.9), (0.86, 0.9, 1.0), 0.32),      # fill
+            light((0.3, 1.6, -1.4), (1.0, 1.0, 1.0), 0.45),      # rim
+            light((0.0, 0.0, 1.0), (1.0, 1.0, 1.0), 0.12)]       # headlight
+
+
 def _translation(points: np.ndarray) -> np.ndarray:
     m = np.broadcast_to(np.eye(4), points.shape[:-1] + (4, 4)).copy()
     m[..., :3, 3] = points
@@ -152,8 +182,11 @@ class Renderer:
         pl.subplot(0, index)
         pl.set_background(anim.background)
         ren = pl.renderer
-        if anim.lights:
-            ren.remove_all_lights()
+        ren.remove_all_lights()
+        if not anim.lights:
+            for light in _studio_lights(pv):
+                ren.add_light(light)
+        else:
             for light in anim.lights:
                 ren.add_light(pv.Light(position=tuple(light["position"]), focal_point=(0, 0, 0.9),
                                        color=tuple(light["color"]), intensity=light["intensity"],
@@ -162,8 +195,7 @@ class Renderer:
         if anim.floor.get("enabled", True):
             self._add_floor(anim.floor)
         rigid_meshes = [(_polydata(pv, p.vertices, p.faces), p) for p in anim.rigid]
-        rigid = [(pl.add_mesh(m, color=p.color, specular=0.25, specular_power=20,
-                              smooth_shading=False, name=f"{index}:{p.name}"), p.joint)
+        rigid = [(_smooth(pl.add_mesh(m, color=p.color, name=f"{index}:{p.name}", **_SKIN)), p.joint)
                  for m, p in rigid_meshes]
         ghosts = []
         for k in range(1, anim.aids.onion + 1):
@@ -179,12 +211,13 @@ class Renderer:
             color = np.asarray(d.color, dtype=float)
             if color.ndim == 2:
                 mesh.point_data["rgb"] = np.clip(color * 255, 0, 255).astype(np.uint8)
-                pl.add_mesh(mesh, scalars="rgb", rgb=True, specular=0.2, specular_power=15)
+                _smooth(pl.add_mesh(mesh, scalars="rgb", rgb=True, **_SKIN))
             else:
-                pl.add_mesh(mesh, color=tuple(color), specular=0.2, specular_power=15)
+                _smooth(pl.add_mesh(mesh, color=tuple(color), **_SKIN))
             deform.append((mesh, d))
         for prop in anim.props:
-            pl.add_mesh(_polydata(pv, prop.vertices, prop.faces), color=prop.color, specular=0.3)
+            # props are boxes and cylinders: flat shading keeps their edges crisp
+            pl.add_mesh(_polydata(pv, prop.vertices, prop.faces), color=prop.color, **_PROP)
         trails = []
         for name, path in anim.aids.trails.items():
             line = pv.lines_from_points(np.repeat(path[:1], len(path), axis=0))

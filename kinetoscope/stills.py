@@ -21,6 +21,8 @@ __all__ = ["pose_animation", "face_animation", "render_pose", "render_face", "re
 FRONT_RIGHT = (0.82, -0.5, 0.22)
 #: Default viewing direction of face close-ups (from the front, slightly to the face's left).
 FACE_VIEW = (1.0, 0.22, 0.08)
+#: Lowest face-frame height (metres, chin at about 0) a face close-up keeps in view.
+FACE_FRAME_BOTTOM = -0.02
 
 
 def face_points(figure, pose: np.ndarray, params: np.ndarray | None = None, model=None,
@@ -89,19 +91,25 @@ def pose_animation(figure, pose: np.ndarray, representation: str = "volume", fac
 
 def face_animation(figure, params: np.ndarray | None = None, pose: np.ndarray | None = None,
                    direction=FACE_VIEW, fov: float = 22.0, aspect: float = 1.0, model=None,
-                   vertices: np.ndarray | None = None) -> Animation:
+                   vertices: np.ndarray | None = None, margin: float = 1.06) -> Animation:
     """A one-frame close-up of the face mounted on the figure's head (body below it).
 
     Give rig ``params`` for the default face, or a ``model`` and its face-frame ``vertices``.
+    The camera fits the head from just below the chin to the crown, times ``margin``.
     """
     pose = figure.skeleton.defaults.copy() if pose is None else np.asarray(pose, float)
     anim = pose_animation(figure, pose, "volume", True, params, floor=False, face_model=model,
                           face_vertices=vertices)
+    from .face_track import mount_transforms
     face = next(d for d in anim.deform if d.name == "face")
     pts = face.points[0]
-    lo, hi = pts.min(axis=0), pts.max(axis=0)
-    box = np.array([lo, hi])
-    pos, focal = cameras.frame_points(box, fov=fov, direction=direction, aspect=aspect, margin=1.04)
+    # frame the head from just under the chin to the crown (face frame z >= FACE_FRAME_BOTTOM):
+    # the neck that the face mesh also carries would shrink the expression to a third of the image
+    m = mount_transforms(figure, pose[None])[0]
+    local = (pts - m[:3, 3]) @ np.linalg.inv(m[:3, :3]).T
+    head = pts[local[:, 2] >= FACE_FRAME_BOTTOM]
+    pos, focal = cameras.frame_points(head, fov=fov, direction=direction, aspect=aspect,
+                                      margin=margin)
     anim.camera = cameras.fixed(1, pos, focal, fov=fov)
     return anim
 

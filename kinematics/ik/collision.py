@@ -142,6 +142,39 @@ def _seg_box(a, b, box, iters=28):
     return s, d, n
 
 
+def _obstacle_distance(A, B, rad, o):
+    """Signed distances of capsules A-B (N, 3) with radii (N,) to one obstacle.
+
+    Returns
+    -------
+    s : ndarray (N,)
+        Parameter of the closest point on each capsule's segment.
+    d : ndarray (N,)
+        Signed distance, metres (negative: penetration depth).
+    n : ndarray (N, 3)
+        Unit normal from the obstacle toward the capsule.
+    """
+    if isinstance(o, Sphere):
+        sp = _seg_point(A, B, np.broadcast_to(o.centre, A.shape))
+        v = A + sp[:, None] * (B - A) - o.centre
+        dist = np.linalg.norm(v, axis=-1)
+        return sp, dist - o.radius - rad, v / np.maximum(dist, 1e-12)[:, None]
+    if isinstance(o, CapsuleObstacle):
+        OA = np.broadcast_to(o.a, A.shape)
+        OB = np.broadcast_to(o.b, A.shape)
+        sp, u = _seg_seg(A, B, OA, OB)
+        v = A + sp[:, None] * (B - A) - (OA + u[:, None] * (OB - OA))
+        dist = np.linalg.norm(v, axis=-1)
+        return sp, dist - o.radius - rad, v / np.maximum(dist, 1e-12)[:, None]
+    if isinstance(o, Plane):
+        da = (A - o.point) @ o.normal
+        db = (B - o.point) @ o.normal
+        sp = np.where(da <= db, 0.0, 1.0)
+        return sp, np.minimum(da, db) - rad, np.broadcast_to(o.normal, A.shape)
+    sp, dbox, n = _seg_box(A, B, o)
+    return sp, dbox - rad, n
+
+
 class CollisionModel:
     """Body primitives and scene obstacles for :func:`kinematics.ik.solve` (``collision=``).
 
@@ -187,9 +220,19 @@ class CollisionModel:
         self.joints = sorted(set(self.joint_idx))
         parents = np.asarray(skeleton.parents)
         self.pairs = []
+        pose = skeleton.defaults if start_pose is None else np.asarray(start_pose, dtype=float)
+        seg = self._world_segments(skeleton, pose) if self.body else []
+        # (capsule, obstacle) pairs already in contact in the start pose are left out: feet
+        # standing on a floor plane stay where their pins hold them
+        self.skip = set()
+        if self.body and self.obstacles:
+            A = np.array([s[0] for s in seg])
+            B = np.array([s[1] for s in seg])
+            rad = np.array([c.radius for c in self.body])
+            for oi, o in enumerate(self.obstacles):
+                d = _obstacle_distance(A, B, rad, o)[1]
+                self.skip |= {(i, oi) for i in np.nonzero(d < self.margin)[0].tolist()}
         if self_collision:
-            pose = skeleton.defaults if start_pose is None else np.asarray(start_pose, dtype=float)
-            seg = self._world_segments(skeleton, pose)
             for i in range(len(self.body)):
                 for j in range(i + 1, len(self.body)):
                     ji, jj = self.joint_idx[i], self.joint_idx[j]
@@ -232,38 +275,15 @@ class CollisionModel:
             rad = np.tile([c.radius for c in self.body], F)
             Rall = np.stack([sg[2] for sg in segs], 1).reshape(-1, 3, 3)
             tall = np.stack([sg[3] for sg in segs], 1).reshape(-1, 3)
-            for o in self.obstacles:
-                if isinstance(o, Sphere):
-                    sp = _seg_point(A, B, np.broadcast_to(o.centre, A.shape))
-                    p = A + sp[:, None] * (B - A)
-                    v = p - o.centre
-                    dist = np.linalg.norm(v, axis=-1)
-                    n = v / np.maximum(dist, 1e-12)[:, None]
-                    d = dist - o.radius - rad
-                elif isinstance(o, CapsuleObstacle):
-                    OA = np.broadcast_to(o.a, A.shape)
-                    OB = np.broadcast_to(o.b, A.shape)
-                    sp, u = _seg_seg(A, B, OA, OB)
-                    p = A + sp[:, None] * (B - A)
-                    v = p - (OA + u[:, None] * (OB - OA))
-                    dist = np.linalg.norm(v, axis=-1)
-                    n = v / np.maximum(dist, 1e-12)[:, None]
-                    d = dist - o.radius - rad
-                elif isinstance(o, Plane):
-                    da = (A - o.point) @ o.normal
-                    db = (B - o.point) @ o.normal
-                    sp = np.where(da <= db, 0.0, 1.0)
-                    p = A + sp[:, None] * (B - A)
-                    d = np.minimum(da, db) - rad
-                    n = np.broadcast_to(o.normal, A.shape)
-                else:
-                    sp, dbox, n = _seg_box(A, B, o)
-                    p = A + sp[:, None] * (B - A)
-                    d = dbox - rad
+            for oi, o in enumerate(self.obstacles):
+                sp, d, n = _obstacle_distance(A, B, rad, o)
+                p = A + sp[:, None] * (B - A)
                 local = np.einsum("fji,fj->fi", Rall, p - tall).reshape(F, nb, 3)
                 d = d.reshape(F, nb)
                 n = np.asarray(n).reshape(F, nb, 3)
                 for i in range(nb):
+                    if (i, oi) in self.skip:
+                        continue
                     out.append((d[:, i], n[:, i], i, local[:, i], None, None))
         for i, j in self.pairs:
             a1, b1, R1, t1 = segs[i]

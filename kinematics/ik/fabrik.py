@@ -179,7 +179,18 @@ def solve_fabrik(skeleton, tasks, pose=None, dofs=None, max_iterations=None, con
     for j in chain:
         if any(skeleton.dof_is_translation[d] for d in rot_dofs[j]):
             raise SolverError(f"fabrik: joint {names[j]!r} has a translation DOF; FABRIK keeps bone lengths")
-    half = {j: (cones or {}).get(names[j], cone if len(rot_dofs[j]) > 1 else None) for j in chain}
+    half = {}
+    for i_c, j in enumerate(chain):
+        if names[j] in (cones or {}):
+            half[j] = cones[names[j]]
+        elif cone is not None and len(rot_dofs[j]) > 1:
+            half[j] = cone
+        else:
+            # no cone given: the tightest bending limit (a clavicle's 15 degrees) bounds the cone
+            bend = _bending_dofs(skeleton, j, rot_dofs[j], _bone_local(skeleton, chain, i_c, task))
+            lim = [max(abs(skeleton.lower[d]), abs(skeleton.upper[d])) for d in bend]
+            lim = [v for v in lim if np.isfinite(v) and v < np.pi]
+            half[j] = min(lim) if len(bend) > 1 and lim else None
     tol = task.tolerance if tolerance is None else float(tolerance)
     target = task.target.reshape(3)
     iters = int(max_iterations or 200)
@@ -201,9 +212,10 @@ def solve_fabrik(skeleton, tasks, pose=None, dofs=None, max_iterations=None, con
             break
         # constraints in world terms from the current frames
         hinges, cone_list = [], []
-        for j in chain:
-            if len(rot_dofs[j]) == 1:
-                d = rot_dofs[j][0]
+        for i_c, j in enumerate(chain):
+            bend = _bending_dofs(skeleton, j, rot_dofs[j], _bone_local(skeleton, chain, i_c, task))
+            if len(bend) == 1:
+                d = bend[0]
                 p = int(skeleton.parents[j])
                 Rb = (W[p, :3, :3] if p >= 0 else np.eye(3)) @ _rest(skeleton, j)
                 hinges.append(_unit(Rb @ skeleton.dof_axis[d]))
@@ -241,6 +253,18 @@ def solve_fabrik(skeleton, tasks, pose=None, dofs=None, max_iterations=None, con
     return IKResult(pose=pose, residuals={task.name: r}, iterations=it, reached=reached, why=why,
                     method="fabrik", limits="cones/hinges in the passes, clamped when mapped to DOFs",
                     step_norms=np.asarray(history), dofs=used)
+
+
+def _bending_dofs(skeleton, j, dofs, bone):
+    """The DOFs of joint j whose axis is not along its bone (twists do not move the next point);
+    a joint with exactly one such DOF acts as a hinge. The test uses the rest directions, so it
+    is exact when the bending DOFs come before the twist (flexion, then twist)."""
+    b = np.asarray(bone, dtype=float)
+    n = np.linalg.norm(b)
+    if n < 1e-12:
+        return list(dofs)
+    b = b / n
+    return [d for d in dofs if abs(float(np.asarray(skeleton.dof_axis[d]) @ b)) < 1 - 1e-9]
 
 
 def _rest(skeleton, j):

@@ -252,6 +252,7 @@ class KinematicModel:
             self._masks[j] = ((mv & ~self.active_is_trans).astype(float)[None, :, None],
                               (mv & self.active_is_trans).astype(float)[None, :, None],
                               bool(np.any(mv & self.active_is_trans)))
+        self.dof_names = tuple(skeleton.dofs[int(d)] for d in active)
         self.lower = np.asarray(skeleton.lower, dtype=float)[active]
         self.upper = np.asarray(skeleton.upper, dtype=float)[active]
         self._static_order = [int(j) for j in needed if not dynamic[j]]

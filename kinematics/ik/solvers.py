@@ -3,8 +3,10 @@
 The Jacobian solvers (``"dls"`` — the default —, ``"sdls"``, ``"pinv"``, ``"transpose"``) share
 one loop, batched over independent targets: evaluate the compiled model once per iteration, stack
 the tasks level by level, take one bounded prioritized step (:mod:`.limits`), drop the targets that
-are done. Targets that end unreached are restarted from random in-limit poses and the best attempt
-is kept. ``"ccd"``, ``"fabrik"`` and ``"two_bone"`` dispatch to their own modules.
+are done (one target takes the leaner path of :mod:`.single`). Targets that end unreached are
+restarted from library poses whose effector lies nearest the target, then from random in-limit
+poses, and the best attempt is kept. ``"ccd"``, ``"fabrik"`` and ``"two_bone"`` dispatch to their
+own modules.
 
 Damping of ``"dls"`` adapts to the error (Sugihara's Levenberg-Marquardt rule,
 ``λ² = μ|e|² + λ₀²``): large steps far away are damped, and near the target it becomes
@@ -23,6 +25,7 @@ from .limits import STRATEGY, bounded_step, random_in_limits
 from .model import KinematicModel
 from .priority import OPERATORS
 from .result import IKResult
+from .single import _attempt_one, _attempt_positions, _positions_residuals
 from .tasks import Task
 
 __all__ = ["solve", "METHODS", "DEFAULT_METHOD", "prepare"]
@@ -31,7 +34,7 @@ JACOBIAN_METHODS = ("dls", "sdls", "pinv", "transpose")
 METHODS = JACOBIAN_METHODS + ("ccd", "fabrik", "two_bone")
 DEFAULT_METHOD = "dls"
 
-#: Per-method defaults: (max_iterations, restarts).
+#: Default iterations per attempt, per method.
 _DEFAULT_ITERS = {"dls": 60, "sdls": 200, "pinv": 60, "transpose": 400}
 
 
@@ -61,15 +64,18 @@ def _resolve_dofs(skeleton, dofs, joints) -> np.ndarray:
     return np.array(out, dtype=int)
 
 
-_DOF_INDEX: dict = {}
+_DOF_INDEX: "weakref.WeakKeyDictionary" = weakref.WeakKeyDictionary()
 
 
 def _dof_index(skeleton) -> dict:
-    key = id(skeleton)
-    idx = _DOF_INDEX.get(key)
-    if idx is None or idx[0] is not skeleton:
-        idx = _DOF_INDEX[key] = (skeleton, {n: i for i, n in enumerate(skeleton.dofs)})
-    return idx[1]
+    """DOF name -> index, built once per skeleton."""
+    try:
+        idx = _DOF_INDEX.get(skeleton)
+        if idx is None:
+            idx = _DOF_INDEX[skeleton] = {n: i for i, n in enumerate(skeleton.dofs)}
+        return idx
+    except TypeError:  # not weak-referenceable
+        return {n: i for i, n in enumerate(skeleton.dofs)}
 
 
 def prepare(skeleton, tasks, pose=None, dofs=None, extra_joints=()):
@@ -129,7 +135,7 @@ def _model(skeleton, joints, active, pose0) -> KinematicModel:
         cache = _MODELS.setdefault(skeleton, {})
     except TypeError:  # not weak-referenceable: no cache
         return KinematicModel(skeleton, joints, active, pose0)
-    key = (tuple(joints), tuple(int(a) for a in active))
+    key = (tuple(joints), np.asarray(active, dtype=np.int64).tobytes())
     model = cache.get(key)
     if model is None:
         if len(cache) > 32:
@@ -336,6 +342,28 @@ def _jacobian_solve(model, tasks, pose0, F, method, iters, restarts, seed, dampi
         resid, reached = _positions_residuals(prob, q[0])
     else:
         st, levels, resid, reached, _ = prob.evaluate(q, rows_all)
+    single = F == 1 and pose0.shape[0] == 1 and all(t.batch == 1 for t in tasks)
+    if single:  # one target: plain Python, no object arrays
+        ok = bool(reached[0])
+        if ok:
+            why1 = ""
+        elif collision is not None and resid["penetration"][0] > collision.tolerance:
+            why1 = "collision"
+        elif info["limited"][0]:
+            why1 = "limits"
+        elif not info["settled"][0]:
+            why1 = "singular" if info["singular"][0] else "iterations"
+        else:
+            why1 = "unreachable"
+        pose = model.base[0].copy()
+        pose[model.active] = q[0]
+        return IKResult(
+            pose=pose, residuals={n: float(v[0]) for n, v in resid.items()},
+            iterations=int(iterations[0]), reached=ok, why=why1,
+            method=method, limits=STRATEGY, restarts_used=int(restarts_used[0]),
+            step_norms=np.asarray(info["history"]),
+            penetration=float(resid["penetration"][0]) if "penetration" in resid else 0.0,
+            dofs=model.dof_names)
     why = np.where(reached, "", "unreachable").astype(object)
     nr = ~reached
     why[nr & info["limited"]] = "limits"
@@ -345,19 +373,9 @@ def _jacobian_solve(model, tasks, pose0, F, method, iters, restarts, seed, dampi
         pen = resid["penetration"]
         why[nr & (pen > collision.tolerance)] = "collision"
     pose = model.pose_from_q(q)
-    single = F == 1 and pose0.shape[0] == 1 and all(t.batch == 1 for t in tasks)
-    if single:
-        return IKResult(
-            pose=pose[0], residuals={n: float(v[0]) for n, v in resid.items()},
-            iterations=int(iterations[0]), reached=bool(reached[0]), why=str(why[0]),
-            method=method, limits=STRATEGY, restarts_used=int(restarts_used[0]),
-            step_norms=np.asarray(info["history"]),
-            penetration=float(resid.get("penetration", np.zeros(1))[0]),
-            dofs=tuple(model.skeleton.dofs[int(d)] for d in model.active))
     return IKResult(pose=pose, residuals=resid, iterations=iterations, reached=reached,
                     why=why.astype(str), method=method, limits=STRATEGY, restarts_used=restarts_used,
-                    penetration=resid.get("penetration", np.zeros(F)),
-                    dofs=tuple(model.skeleton.dofs[int(d)] for d in model.active))
+                    penetration=resid.get("penetration", np.zeros(F)), dofs=model.dof_names)
 
 
 _SEED_RESTARTS = 2
@@ -480,295 +498,3 @@ def _blocked(levels, locked, idx):
         g = g + np.einsum("frk,fr->fk", J[idx], e[idx])
     gl = np.linalg.norm(np.where(locked[idx], g, 0.0), axis=1)
     return gl > 0.1 * np.maximum(np.linalg.norm(g, axis=1), 1e-12) + 1e-9
-
-
-def _dls2(J, e, lam2):
-    """Damped least squares on 2-D arrays (one target): ``Jᵀ(JJᵀ + λ²I)⁻¹e``."""
-    r, k = J.shape
-    if r <= k:
-        A = J.dot(J.T)
-        A.flat[:: r + 1] += lam2
-        return J.T.dot(np.linalg.solve(A, e))
-    A = J.T.dot(J)
-    A.flat[:: k + 1] += lam2
-    return np.linalg.solve(A, J.T.dot(e))
-
-
-def _null2(A):
-    """Orthonormal null-space basis (k, k - rank) of A (r, k): complete QR of Aᵀ (cheaper than
-    an SVD), falling back to the SVD when the diagonal shows A rank-deficient."""
-    r, k = A.shape
-    if r >= k:
-        return np.zeros((k, 0))
-    Q, Rr = np.linalg.qr(A.T, mode="complete")
-    d = np.abs(np.diag(Rr))
-    if d.size and d.min() > 1e-9 * max(d.max(), 1e-300):
-        return Q[:, r:]
-    _, s, Vt = np.linalg.svd(A, full_matrices=True)
-    rank = int(np.sum(s > 1e-9 * max(s[0], 1e-300))) if s.size else 0
-    return Vt[rank:].T
-
-
-def _step_one(levels, lam2s, free, fixed, posture_last=False):
-    """Prioritized DLS step for one target over the free DOFs (2-D, columns selected)."""
-    dq = fixed.copy()
-    cols = np.nonzero(free)[0]
-    if cols.size == 0:
-        return dq
-    Z = None
-    last = len(levels) - 1
-    for li, (J, e) in enumerate(levels):
-        r = e - J.dot(dq)
-        if li == last and Z is not None and posture_last:
-            # a posture pull (J = √w·I) on the last level: its least-squares step in the null
-            # space is the projection Z Zᵀ r; no system to solve
-            dq[cols] += Z.dot(Z.T.dot(r[cols] / J[0, 0]))
-            break
-        A = J[:, cols] if Z is None else J[:, cols].dot(Z)
-        if A.shape[1] == 0:
-            break
-        x = _dls2(A, r, lam2s[li])
-        dq[cols] += x if Z is None else Z.dot(x)
-        if li < last:
-            B = _null2(A)
-            Z = B if Z is None else Z.dot(B)
-    return dq
-
-
-def _bounded_one(levels, lam2s, q, lo, hi, max_passes=2, posture_last=False, warm=None):
-    """Active-set bounded step for one target (see :func:`.limits.bounded_step`).
-
-    The initial locks are the DOFs on a limit that the top level's error gradient pushes
-    outward, plus (``warm``) the DOFs locked in the previous iteration that still sit on their
-    limit, which saves most re-solves. A warm lock is released (one more solve) when the
-    remaining error's gradient pulls that DOF back inside. Two passes settle almost every step
-    (measured: same iterations and success as eight on the whole-body set); what still crosses
-    after them is clipped and starts locked in the next iteration.
-    """
-    k = q.shape[0]
-    los, his = lo - q, hi - q
-    at_lo, at_hi = los > -1e-12, his < 1e-12
-    J0, e0 = levels[0]
-    g = J0.T.dot(e0)
-    lock = (at_lo & (g < 0)) | (at_hi & (g > 0))
-    warm_only = np.zeros(k, dtype=bool)
-    if warm is not None:
-        warm_only = warm & (at_lo | at_hi) & ~lock
-        lock |= warm_only
-    for attempt in range(2):
-        free = ~lock
-        fixed = np.zeros(k)
-        dq = _step_one(levels, lam2s, free, fixed, posture_last)
-        for _ in range(max_passes):
-            cross = ((dq < los - 1e-12) | (dq > his + 1e-12)) & free
-            if not cross.any():
-                break
-            fixed[cross] = np.clip(dq[cross], los[cross], his[cross])
-            free &= ~cross
-            dq = _step_one(levels, lam2s, free, fixed, posture_last)
-        if attempt or not warm_only.any():
-            break
-        # release warm locks the remaining error pulls inward (the goal levels decide)
-        goal = levels[:-1] if posture_last else levels
-        gr = sum(J.T.dot(e - J.dot(dq)) for J, e in goal)
-        release = warm_only & ((at_lo & (gr > 1e-12)) | (at_hi & (gr < -1e-12)))
-        if not release.any():
-            break
-        lock = lock & ~release
-    return np.clip(dq, los, his), ~free
-
-
-def _attempt_one(prob, q, rows, iters, damping, mu):
-    """:func:`_attempt` for one target with DLS: 2-D arrays and a column-selected active set."""
-    model = prob.model
-    q = q[0].copy()
-    info = {
-        "iterations": np.zeros(1, dtype=int),
-        "reached": np.zeros(1, dtype=bool),
-        "settled": np.zeros(1, dtype=bool),
-        "singular": np.zeros(1, dtype=bool),
-        "limited": np.zeros(1, dtype=bool),
-        "score": np.full(1, np.inf),
-        "history": [],
-    }
-    lam0 = damping * damping
-    lo, hi = model.lower, model.upper
-    kicked = False
-    best, stall, best_q, best_score = np.inf, 0, q.copy(), np.inf
-    warm = None
-    for it in range(iters + 1):
-        _, levels, resid, reached, err2 = prob.evaluate(q[None], rows)
-        info["score"][0] = prob.score[0]
-        info["reached"][0] = reached[0]
-        if reached[0] or it == iters:
-            break
-        lv2 = [(J[0], e[0]) for J, e, _ in levels]
-        lam2s = [lam0 + mu * float(np.ravel(e2)[0]) if e2 is not None else lam0 for e2 in err2]
-        dq, locked = _bounded_one(lv2, lam2s, q, lo, hi, posture_last=prob.posture_last, warm=warm)
-        warm = locked
-        step = float(np.max(np.abs(dq))) if dq.size else 0.0
-        if step < 1e-9 and not kicked:  # singular start (straight chain pulled along itself)
-            rng = np.random.default_rng(it)
-            dq = np.clip(1e-2 * rng.standard_normal(dq.shape), lo - q, hi - q)
-            kicked, step, stall = True, 1.0, 0
-        # stalled (no progress in the score for a while): stop and let a restart try
-        sc = float(prob.progress[0])
-        if sc < best * (1 - 1e-9):
-            best, stall, best_q, best_score = sc, 0, q.copy(), float(prob.score[0])
-        else:
-            stall += 1
-        if step < 1e-9 or stall >= 8:
-            if stall >= 8 and best < float(prob.progress[0]):
-                q = best_q  # the nudge or a limit bounce made it worse: keep the best iterate
-                info["score"][0] = best_score
-            info["settled"][0] = True
-            g = sum(J.T.dot(e) for J, e in lv2)
-            gl = np.linalg.norm(np.where(locked, g, 0.0))
-            info["limited"][0] = gl > 0.1 * max(np.linalg.norm(g), 1e-12) + 1e-9
-            break
-        info["history"].append(step)
-        info["iterations"][0] += 1
-        q += dq
-    if not info["reached"][0] and not info["settled"][0]:
-        J = levels[-1][0][0]
-        s = np.linalg.svd(J, compute_uv=False)
-        info["singular"][0] = bool(s.size and s[-1] < 1e-3 * max(s[0], 1e-12))
-    return q[None], info
-
-
-def _positions_residuals(prob, q):
-    """Residuals and reached flag of position tasks at one pose (the lean path's final check)."""
-    WR, WP, _, _ = prob.model.fk_one(q)
-    resid, ok = {}, True
-    for t in prob.tasks:
-        e = prob.model.ext(t.joint)
-        d = np.asarray(t.target, float).reshape(3) - (WR[e].dot(t.point) + WP[e])
-        n = float(np.sqrt(d.dot(d)))
-        resid[t.name] = np.array([n])
-        ok &= n <= t.tolerance
-    return resid, np.array([ok])
-
-
-def _solve3(A, b):
-    """Solve a 3x3 symmetric positive definite system with scalar arithmetic (no LAPACK call)."""
-    a00, a01, a02, _, a11, a12, _, _, a22 = A.ravel().tolist()
-    c00 = a11 * a22 - a12 * a12
-    c01 = a02 * a12 - a01 * a22
-    c02 = a01 * a12 - a02 * a11
-    det = a00 * c00 + a01 * c01 + a02 * c02
-    if not abs(det) > 1e-300:
-        return np.linalg.lstsq(A, b, rcond=None)[0]
-    c11 = a00 * a22 - a02 * a02
-    c12 = a01 * a02 - a00 * a12
-    c22 = a00 * a11 - a01 * a01
-    b0, b1, b2 = b.tolist()
-    return np.array([c00 * b0 + c01 * b1 + c02 * b2, c01 * b0 + c11 * b1 + c12 * b2,
-                     c02 * b0 + c12 * b1 + c22 * b2]) / det
-
-
-def _attempt_positions(prob, q, iters, damping, mu):
-    """The lean loop: one target, position tasks on one level, DLS with the active set.
-
-    Same algorithm as :func:`_attempt_one` (adaptive damping, error clamping, bounded step,
-    singular-start nudge, stall detection) with the per-iteration work cut to the few numpy
-    calls it needs.
-    """
-    model = prob.model
-    q = q[0].copy()
-    lo, hi = model.lower, model.upper
-    items = []
-    for t in prob.tasks:
-        rotm, trm, any_tr = model._masks[t.joint]
-        items.append((model.ext(t.joint), np.asarray(t.point, float), np.asarray(t.target, float).reshape(3),
-                      np.sqrt(t.weight), t.weight, t.tolerance, t.clamp, rotm[0, :, 0], trm[0, :, 0], any_tr))
-    info = {
-        "iterations": np.zeros(1, dtype=int), "reached": np.zeros(1, dtype=bool),
-        "settled": np.zeros(1, dtype=bool), "singular": np.zeros(1, dtype=bool),
-        "limited": np.zeros(1, dtype=bool), "score": np.full(1, np.inf), "history": [],
-    }
-    lam0 = damping * damping
-    kicked = False
-    best, stall, best_q = np.inf, 0, q.copy()
-    J = None
-    for it in range(iters + 1):
-        WR, WP, axes, pivots = model.fk_one(q)
-        Js, es, ns = [], [], []
-        reached = True
-        score = 0.0
-        e2 = 0.0
-        for ext, p, tgt, sw, w, tol, clamp, rotm, trm, any_tr in items:
-            x = WR[ext].dot(p) + WP[ext]
-            err = tgt - x
-            n = float(np.sqrt(err.dot(err)))
-            ns.append(n)
-            reached &= n <= tol
-            score += w * n * n
-            if n > clamp:
-                err = err * (clamp / n)
-            r = x - pivots
-            lin = (axes[:, _P1] * r[:, _P2] - axes[:, _P2] * r[:, _P1]) * rotm[:, None]
-            if any_tr:
-                lin += axes * trm[:, None]
-            Js.append(lin.T * sw if sw != 1.0 else lin.T)
-            es.append(err * sw if sw != 1.0 else err)
-            e2 += w * float(err.dot(err))
-        info["score"][0] = score
-        info["reached"][0] = reached
-        if reached or it == iters:
-            info["resid"] = (q.copy(), {t.name: np.array([r]) for t, r in zip(prob.tasks, ns)}, reached)
-            break
-        J = Js[0] if len(Js) == 1 else np.concatenate(Js, 0)
-        e = es[0] if len(es) == 1 else np.concatenate(es)
-        lam2 = lam0 + mu * e2
-        los, his = lo - q, hi - q
-        g = J.T.dot(e)
-        free = ~(((los > -1e-12) & (g < 0)) | ((his < 1e-12) & (g > 0)))
-        fixed = None
-        r3 = J.shape[0] == 3
-        for _ in range(9):
-            cols = np.nonzero(free)[0]
-            dq = np.zeros_like(q) if fixed is None else fixed.copy()
-            if cols.size:
-                Jc = J[:, cols]
-                rhs = e if fixed is None else e - J.dot(fixed)
-                A = Jc.dot(Jc.T)
-                A.flat[:: A.shape[0] + 1] += lam2
-                y = _solve3(A, rhs) if r3 else np.linalg.solve(A, rhs)
-                dq[cols] += Jc.T.dot(y)
-            cross = (dq < los) | (dq > his)
-            cross &= free
-            if not cross.any():
-                break
-            if fixed is None:
-                fixed = np.zeros_like(q)
-            fixed[cross] = np.clip(dq[cross], los[cross], his[cross])
-            free &= ~cross
-        np.clip(dq, los, his, out=dq)
-        step = float(np.abs(dq).max()) if dq.size else 0.0
-        if step < 1e-9 and not kicked:
-            rng = np.random.default_rng(it)
-            dq = np.clip(1e-2 * rng.standard_normal(dq.shape), los, his)
-            kicked, step, stall = True, 1.0, 0
-        if score < best * (1 - 1e-9):
-            best, stall, best_q = score, 0, q.copy()
-        else:
-            stall += 1
-        if step < 1e-9 or stall >= 8:
-            if stall >= 8 and best < info["score"][0]:
-                q = best_q  # the nudge or a limit bounce made it worse: keep the best iterate
-                info["score"][0] = best
-            info["settled"][0] = True
-            gl = np.linalg.norm(np.where(~free, g, 0.0))
-            info["limited"][0] = gl > 0.1 * max(np.linalg.norm(g), 1e-12) + 1e-9
-            break
-        info["history"].append(step)
-        info["iterations"][0] += 1
-        q += dq
-    if not info["reached"][0] and not info["settled"][0] and J is not None:
-        s = np.linalg.svd(J, compute_uv=False)
-        info["singular"][0] = bool(s.size and s[-1] < 1e-3 * max(s[0], 1e-12))
-    return q[None], info
-
-
-_P1 = np.array([1, 2, 0])
-_P2 = np.array([2, 0, 1])

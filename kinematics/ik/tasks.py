@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import abc
 import math
+import weakref
 
 import numpy as np
 
@@ -73,18 +74,22 @@ def rotvec_from_matrix(R: np.ndarray) -> np.ndarray:
     return out
 
 
-_FK_CACHE: dict = {}
+_FK_CACHE: "weakref.WeakKeyDictionary" = weakref.WeakKeyDictionary()
 
 
 def _world_cached(skeleton, pose: np.ndarray) -> np.ndarray:
-    """``skeleton.fk(pose)`` remembered for the last few (skeleton, pose) pairs: every pin of a
+    """``skeleton.fk(pose)`` remembered for the last few poses of each skeleton: every pin of a
     reach reads the same start pose, and repeated reaches start from the same one."""
-    key = (id(skeleton), pose.shape, pose.tobytes())
-    W = _FK_CACHE.get(key)
+    try:
+        cache = _FK_CACHE.setdefault(skeleton, {})
+    except TypeError:  # not weak-referenceable
+        return np.ascontiguousarray(skeleton.fk(pose), dtype=float)
+    key = (pose.shape, pose.tobytes())
+    W = cache.get(key)
     if W is None:
-        if len(_FK_CACHE) > 8:
-            _FK_CACHE.clear()
-        W = _FK_CACHE[key] = np.ascontiguousarray(skeleton.fk(pose), dtype=float)
+        if len(cache) > 8:
+            cache.clear()
+        W = cache[key] = np.ascontiguousarray(skeleton.fk(pose), dtype=float)
     return W
 
 

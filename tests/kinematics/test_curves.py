@@ -505,7 +505,8 @@ def test_channel_stack_keeps_unmergeable_layouts_apart(monkeypatch):
         t = np.concatenate([[0.0], np.sort(rng.uniform(0.1, 2.9, 5)), [3.0]])
         chans.append(Channel.from_arrays(t, rng.normal(size=7), "catmull_rom"))
     stack = ChannelStack(chans)
-    assert len(stack._groups) == 4
+    # No union grid: the four layouts keep their own tables, side by side in the flat layout.
+    assert [type(g).__name__ for g in stack._groups] == ["_FlatGroup"]
     tt = np.linspace(-1, 4, 101)
     np.testing.assert_allclose(stack(tt), np.column_stack([c(tt) for c in chans]), atol=1e-12)
 
