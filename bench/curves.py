@@ -15,10 +15,12 @@ stack keeps each channel's own segment table in one flat table). Catmull-Rom cha
 with scipy given the same Catmull-Rom slopes (computed with numpy inside scipy's build time).
 
 With own key times our (F, C) result is column-major (each channel's column contiguous, which is
-how the flat table computes it); ``eval row-major`` adds ``np.ascontiguousarray`` to show what a
-row-major copy would cost. Times are the median of ``REPEATS`` runs, with ours and scipy
-interleaved so that load from other processes hits both alike. The last stdout line is one JSON
-object.
+how the flat table computes it); ``row-major`` adds ``np.ascontiguousarray`` to show what a
+row-major copy would cost. ``layout='merged'`` is the eval figure of a stack forced onto the union
+of key times (slow to build with own keys, faster to evaluate: for a stack evaluated many times).
+
+Times are the median of ``REPEATS`` runs, with ours and scipy interleaved so that load from other
+processes hits both alike. The last stdout line is one JSON object.
 
 Run: ``python bench/curves.py``
 """
@@ -75,10 +77,10 @@ def run_case(t, v, m, times, mode):
     shared = bool(np.all(t == t[0]))
     tt = t[0] if shared else t
 
-    def ours_build():
+    def ours_build(layout="auto"):
         if mode == "catmull_rom":
-            return ChannelStack.from_arrays(tt, v, "catmull_rom")
-        return ChannelStack.from_arrays(tt, v, "hermite", in_slopes=m, out_slopes=m)
+            return ChannelStack.from_arrays(tt, v, "catmull_rom", layout=layout)
+        return ChannelStack.from_arrays(tt, v, "hermite", in_slopes=m, out_slopes=m, layout=layout)
 
     def ours_channels():
         if mode == "catmull_rom":
@@ -87,19 +89,22 @@ def run_case(t, v, m, times, mode):
 
     splines = scipy_build()
     stack = ours_build()
+    merged = ours_build("merged")
     chans = ours_channels()
-    (scipy_eval_s, ref), (ours_eval_s, ours), (row_major_s, _) = median_times(
-        lambda: scipy_eval(splines), lambda: stack(times), lambda: np.ascontiguousarray(stack(times)))
+    (scipy_eval_s, ref), (ours_eval_s, ours), (row_major_s, _), (merged_s, ours_m) = median_times(
+        lambda: scipy_eval(splines), lambda: stack(times), lambda: np.ascontiguousarray(stack(times)),
+        lambda: merged(times))
     (scipy_all_s, _), (ours_all_s, _) = median_times(
         lambda: scipy_eval(scipy_build()), lambda: ours_build()(times))
     ((unstacked_s, other),) = median_times(lambda: evaluate_channels(chans, times))
-    assert np.allclose(other, ref, atol=1e-9)
+    assert np.allclose(other, ref, atol=1e-9) and np.allclose(ours_m, ref, atol=1e-9)
     return {
         "layout": "+".join(type(g).__name__.strip("_") for g in stack._groups),
         "scipy_eval_s": scipy_eval_s,
         "ours_eval_s": ours_eval_s,
         "speedup_eval": scipy_eval_s / ours_eval_s,
         "speedup_eval_row_major": scipy_eval_s / row_major_s,
+        "speedup_eval_merged": scipy_eval_s / merged_s,
         "scipy_build_eval_s": scipy_all_s,
         "ours_build_eval_s": ours_all_s,
         "speedup_build_eval": scipy_all_s / ours_all_s,
@@ -123,7 +128,8 @@ def main():
             results[f"{mode}_{layout}"] = res
             print(f"{mode:12s} {layout:12s} [{res['layout']}] eval: scipy {res['scipy_eval_s'] * 1e3:6.2f} ms  ours "
                   f"{res['ours_eval_s'] * 1e3:6.2f} ms  x{res['speedup_eval']:.2f} (row-major "
-                  f"x{res['speedup_eval_row_major']:.2f}) | build+eval: scipy "
+                  f"x{res['speedup_eval_row_major']:.2f}, layout='merged' x{res['speedup_eval_merged']:.2f})"
+                  f" | build+eval: scipy "
                   f"{res['scipy_build_eval_s'] * 1e3:7.2f} ms  ours {res['ours_build_eval_s'] * 1e3:7.2f} ms  "
                   f"x{res['speedup_build_eval']:.2f} | evaluate_channels {res['ours_evaluate_channels_s'] * 1e3:.2f} ms"
                   f" | max |diff| {res['max_abs_diff']:.1e}")
@@ -147,6 +153,7 @@ def main():
         "own_keys_scipy_eval_s": own["scipy_eval_s"],
         "own_keys_speedup_ratio_vs_scipy": own["speedup_eval"],
         "own_keys_row_major_speedup_ratio_vs_scipy": own["speedup_eval_row_major"],
+        "own_keys_merged_layout_speedup_ratio_vs_scipy": own["speedup_eval_merged"],
         "own_keys_ours_build_eval_s": own["ours_build_eval_s"],
         "own_keys_scipy_build_eval_s": own["scipy_build_eval_s"],
         "own_keys_build_eval_ratio_vs_scipy": own["speedup_build_eval"],

@@ -39,7 +39,7 @@ from figures import human  # noqa: E402
 
 N_POSES = 10_000
 N_PER_POSE = 200  # poses for the slow scipy per-pose loop
-REPEATS = 15  # interleaved repeats of ours against the MuJoCo loops
+REPEATS = 21  # interleaved repeats of ours against the MuJoCo loops
 
 
 def best(fn, repeats=REPEATS) -> float:

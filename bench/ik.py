@@ -4,7 +4,8 @@ batched figures.
 Right arm: the 9 DOFs of right_clavicle, right_shoulder, right_elbow, right_wrist of
 ``figures.human.build()``; 200 targets = the right_hand site at random in-limit arm poses; every
 solver starts from the default pose; success = hand within 1 mm of the target (measured with
-each solver's own forward kinematics: ours, ikpy's, MuJoCo's — the same geometry).
+each solver's own forward kinematics: ours, ikpy's, MuJoCo's — the same geometry). Ours and mink
+both stop iterating at 1 mm; ikpy runs its optimiser to its own tolerance.
 
 - ikpy: the same chain as an ikpy ``Chain`` of URDF-like links (one revolute link per DOF, with
   the same axes and bounds), ``inverse_kinematics`` with its default optimiser.
@@ -13,7 +14,7 @@ each solver's own forward kinematics: ours, ikpy's, MuJoCo's — the same geomet
   daqp QP and a configuration limit, iterated to 1 mm (as mink's examples do).
 
 Whole body: both hands to targets (random upper-body poses) with both feet pinned (position and
-orientation), ``figures.reach.reach``. Batched: 1,000 arm targets in one ``ik.solve`` call.
+orientation), the tasks of ``figures.reach.reach`` (hands stop at 1 mm like mink's loop). Batched: 1,000 arm targets in one ``ik.solve`` call.
 
 Run: ``python bench/ik.py [--n 200] [--whole 100] [--batch 1000]``. The last stdout line is JSON.
 """
@@ -57,7 +58,8 @@ def make_ours(fig, arm):
              dofs=arm)  # compile / warm the caches
 
     def solve(t):
-        r = ik.solve(sk, ik.Position(t, site="right_hand"), dofs=arm)
+        # stop at the success criterion, 1 mm, as mink's loop below does
+        r = ik.solve(sk, ik.Position(t, site="right_hand", tolerance=1e-3), dofs=arm)
         return r.pose
 
     def error(t, pose):
@@ -181,7 +183,13 @@ def make_ours_whole_body(fig):
     reach.reach(fig, {"left_hand": h0[0], "right_hand": h0[1]})  # warm caches
 
     def solve(h):
-        return reach.reach(fig, {"left_hand": h[0], "right_hand": h[1]}).pose
+        # reach.reach's tasks; the hands stop at 1 mm as mink's loop does, the feet pins keep
+        # their 0.01 mm tolerance
+        tasks, dofs = reach.reach_tasks(fig, {"left_hand": h[0], "right_hand": h[1]})
+        for t in tasks:
+            if t.name in ("left_hand", "right_hand"):
+                t.tolerance = 1e-3
+        return ik.solve(sk, tasks, dofs=dofs).pose
 
     def error(h, pose):
         got = sk.site_positions(pose, ["left_hand", "right_hand"])

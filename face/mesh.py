@@ -593,10 +593,10 @@ def _build(conf_items: tuple, resolution: float, color_items: tuple = ()) -> Fac
     sf = capped_grid_faces(si["rows"], si["cols"])
     scol = np.tile(np.array(_COLORS["skin"], float), (len(sv), 1))
     # lips: closeness to the lip primitives (vermilion) and the mouth pocket
-    from .shape import _ell  # the same primitives the shape uses
-    zm, lw, lt = lay.z_mouth, lay.mouth_half_width / 0.025, conf["lip_thickness"]
-    d_up = _ell(sv, (0.0955 - 0.004 * (1 - lt), 0.0, zm + 0.0054), (0.0083 * lt, 0.0255 * lw, 0.0056 * lt))
-    d_lo = _ell(sv, (0.0935 - 0.004 * (1 - lt), 0.0, zm - 0.0064), (0.0083 * lt, 0.0225 * lw, 0.0063 * lt))
+    from .shape import _ell, lip_ellipsoids  # the same primitives the shape uses
+    (upper_c, upper_r), (lower_c, lower_r) = lip_ellipsoids(lay)
+    d_up = _ell(sv, upper_c, upper_r)
+    d_lo = _ell(sv, lower_c, lower_r)
     lipw = np.clip(1.0 - np.minimum(d_up, d_lo) / 0.0016, 0.0, 1.0)
     lipw *= (np.abs(sv[:, 1]) < lay.mouth_half_width * 1.05)
     scol = scol * (1 - lipw[:, None]) + np.array(_COLORS["lip"], float) * lipw[:, None]

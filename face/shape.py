@@ -16,7 +16,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["HeadLayout", "head_layout", "head_sdf"]
+__all__ = ["HeadLayout", "head_layout", "head_sdf", "lip_ellipsoids"]
 
 
 @dataclass(frozen=True)
@@ -48,18 +48,32 @@ def head_layout(conf: dict) -> HeadLayout:
         z_mouth=0.046 * c2m,
         mouth_half_width=0.025 * conf["lip_width"],
         z_eye=(zl, zr),
-        # eye centres 59 mm apart: with a ~30 mm lid opening the inner corners are about one eye
-        # width apart (Parke's proportion); set 1 mm back so the cornea sits inside the lids
-        # instead of bulging out of the profile
-        eye_y=0.0295 * conf["eye_separation"],
+        # eye centres 58 mm apart and eyeballs 25 mm across: the lid openings are then about one
+        # eye width apart (Parke's proportion) instead of close to two; set 1 mm back so the
+        # cornea sits inside the lids instead of bulging out of the profile
+        eye_y=0.029 * conf["eye_separation"],
         eye_x=0.080,
-        eye_radius=0.012 * conf["eyeball_size"],
+        eye_radius=0.0125 * conf["eyeball_size"],
         z_brow=z_eye0 + 0.019,
         z_nose_tip=0.046 * c2m + 0.5 * (z_eye0 - 0.046 * c2m) - 0.003,
         z_subnasale=0.046 * c2m + 0.019,
         hinge=((0.006, 0.056 * jw, 0.086 * c2e), (0.006, -0.056 * jw, 0.086 * c2e)),
         conf=conf,
     )
+
+
+def lip_ellipsoids(lay: HeadLayout):
+    """The upper and lower lips' ellipsoids ``((centre, semi_axes), (centre, semi_axes))``, metres.
+
+    Flat ellipsoids set into the muzzle (the corners would otherwise stand out like sausages);
+    the skin's shape and the mesh's vermilion colouring both use them.
+    """
+    zm = lay.z_mouth
+    lw = lay.mouth_half_width / 0.025
+    lt = lay.conf["lip_thickness"]
+    upper = ((0.0945 - 0.004 * (1 - lt), 0.0, zm + 0.0052), (0.0075 * lt, 0.0250 * lw, 0.0052 * lt))
+    lower = ((0.0925 - 0.004 * (1 - lt), 0.0, zm - 0.0060), (0.0075 * lt, 0.0220 * lw, 0.0060 * lt))
+    return upper, lower
 
 
 def _ell(p, c, r):
@@ -132,7 +146,8 @@ def head_sdf(p: np.ndarray, lay: HeadLayout) -> np.ndarray:
     # mandible: an ellipsoid that narrows toward the chin (a V in top view gives the jaw line)
     jw = c["jaw_width"]
     qj = p.copy()
-    taper = np.clip(1.0 - 0.42 * (p[..., 0] - 0.0) / 0.09, 0.55, 1.15)
+    # (a gentle taper: a steeper one gives a gaunt V-shaped lower face)
+    taper = np.clip(1.0 - 0.34 * (p[..., 0] - 0.0) / 0.09, 0.62, 1.15)
     qj[..., 1] = qj[..., 1] / taper
     d = _smin(d, _ell(qj, (0.028, 0.0, 0.038 * (zm / 0.046)), (0.064, 0.058 * jw, 0.045 * (zm / 0.046))), 0.010)
     # chin
@@ -140,10 +155,10 @@ def head_sdf(p: np.ndarray, lay: HeadLayout) -> np.ndarray:
     d = _smin(d, _ell(p, (0.076 + 0.006 * chin, 0.0, 0.013), (0.019, 0.021 * fs, 0.016)), 0.008)
     # muzzle (the rounded area around the mouth) and the lips
     lw = lay.mouth_half_width / 0.025
-    lt = c["lip_thickness"]
     d = _smin(d, _ell(p, (0.072, 0.0, zm + 0.003), (0.028, 0.034 * lw, 0.026)), 0.010)
-    d = _smin(d, _ell(p, (0.0955 - 0.004 * (1 - lt), 0.0, zm + 0.0054), (0.0083 * lt, 0.0255 * lw, 0.0056 * lt)), 0.004)
-    d = _smin(d, _ell(p, (0.0935 - 0.004 * (1 - lt), 0.0, zm - 0.0064), (0.0083 * lt, 0.0225 * lw, 0.0063 * lt)), 0.004)
+    (upper_c, upper_r), (lower_c, lower_r) = lip_ellipsoids(lay)
+    d = _smin(d, _ell(p, upper_c, upper_r), 0.005)
+    d = _smin(d, _ell(p, lower_c, lower_r), 0.005)
     # cheek bones (per side) and the hollow under them
     cb = per_side(c["cheekbone_left"], c["cheekbone_right"])
     qc = p.copy()
@@ -166,11 +181,12 @@ def head_sdf(p: np.ndarray, lay: HeadLayout) -> np.ndarray:
     nw = c["nostril_width"]
     d = _smin(d, _ell(qc, (0.099 + 0.004 * (nl - 1), 0.0135 * nw, lay.z_subnasale + 0.0045), (0.0085, 0.0065, 0.0065)), 0.004)
     # ears
-    d = _smin(d, _ell(qc, (-0.012, 0.072 * c["head_width"], ze - 0.006), (0.013, 0.006, 0.028)), 0.004)
+    # (their centre just inside the side of the cranium, so they stand out by about a centimetre)
+    d = _smin(d, _ell(qc, (-0.012, 0.075 * c["head_width"], ze - 0.006), (0.014, 0.009, 0.029)), 0.004)
     # eye sockets: carve so the skin passes behind the cornea inside the eye opening
     for s, z_e in ((1.0, lay.z_eye[0]), (-1.0, lay.z_eye[1])):
         cs = (lay.eye_x + 0.011, s * lay.eye_y, z_e)
-        d = _smax(d, -_ell(p, cs, (0.0115, 0.0175, 0.0105)), 0.0035)
+        d = _smax(d, -_ell(p, cs, (0.0115, 0.0190, 0.0105)), 0.0035)
     # neck: a vertical cylinder under the head, cut flat at the bottom
     rn = 0.052 * c["neck_width"]
     dn = np.sqrt((p[..., 0] + 0.012) ** 2 + (p[..., 1] / 1.08) ** 2) - rn

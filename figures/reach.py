@@ -173,7 +173,9 @@ def reach_tasks(figure, effector, target=None, orientation=None, keep_feet=True,
     # keep only DOFs that move some task's point (the spine does not move a foot)
     moved = set()
     for t in tasks:
-        ref = getattr(t, "_ref", None) or getattr(t, "_pin_ref", None)
+        inner = getattr(t, "pos", None)  # a Frame keeps its reference in its position part
+        ref = (getattr(t, "_pin_ref", None) or getattr(t, "_ref", None)
+               or getattr(inner, "_ref", None))
         if not ref:
             continue
         joint, site = ref[0], ref[1]

@@ -983,31 +983,37 @@ _MERGE_RATIO = 2.0
 #: A merged table needs at least this many columns (one search and four multiply-adds per value
 #: pay for the per-group work); smaller layouts go to the flat per-channel table.
 _MIN_SHARED_COLUMNS = 8
-#: Values per block in :class:`_FlatGroup` (1 MB per temporary, so a block's passes stay in cache).
-_FLAT_BLOCK = 131_072
+#: Values per tile in :class:`_FlatGroup` (512 KB per temporary, so a tile's passes stay in cache).
+_FLAT_BLOCK = 65_536
 #: Columns per block in :class:`_FlatGroup` (the times are tiled to fit ``_FLAT_BLOCK``).
 _FLAT_COLUMNS = 128
+#: Columns of one time mapping (range and extrapolation) that share one sort of the mapped
+#: times in :class:`_FlatGroup` when the times are unsorted or wrap; fewer use the shifted search.
+_MIN_SORT_COLUMNS = 4
 
 
 class _FlatGroup:
     """Polynomial columns that each keep their own segment table: no union of key times.
 
     All columns' segments are concatenated into one flat table (segment start knots and cubic
-    coefficients, ``sum S_c`` rows, with per-column offsets). Two ways to find the segment of
-    every (column, time) at once:
+    coefficients, ``sum S_c`` rows, with per-column offsets ``soff``). The segment of every
+    (column, time) is found at once, in one of three ways:
 
-    * *runs* (sorted times, and every time that leaves a column's range is held or continued
-      linearly, so the mapped times stay sorted): one ``searchsorted`` of every column's knots
-      into the F times gives how many times fall in each segment, and ``np.repeat`` of the
-      coefficients by those counts lays out the (column, time) table directly;
-    * *shifted* (any times and extrapolation): the times are mapped per column, then column c's
-      knots and times are shifted by ``c * L`` (``L`` a power of two above every column's span),
-      so ONE ``searchsorted`` of the (n * F,) shifted times into the (sum K_c,) shifted knots
-      finds every segment. The shift can only merge a time with a knot it is within rounding of,
-      which a check against the unshifted knot undoes, so the segment is exactly
-      :class:`Channel`'s.
+    * *runs* (sorted times that stay sorted once mapped: held or linear sides, or no time beyond
+      a periodic side): one ``searchsorted`` of the columns' knots into the F times gives how
+      many times fall in each segment, and ``np.repeat`` of the coefficients by those counts
+      lays out the (column, time) table directly, with no per-value search;
+    * *sorted once* (unsorted times, or times that wrap around a cycle, for a class of at least
+      ``_MIN_SORT_COLUMNS`` columns sharing range and extrapolation): the times are mapped once
+      for the class, sorted once, evaluated as *runs*, and un-sorted into the output;
+    * *shifted* (the few columns of a smaller class): column c's knots and mapped times are
+      shifted by ``c * L`` (``L`` a power of two above twice every column's span), so one
+      ``searchsorted`` of the (n * F,) shifted times into the shifted knots finds every segment.
+      The shift can only merge a time with a knot it is within rounding of, which a check
+      against the unshifted knot undoes, so the segment is exactly :class:`Channel`'s.
 
-    Then a Horner step, evaluated in column blocks of about ``_FLAT_BLOCK`` values.
+    Then a Horner step in Channel's operation order (the values are Channel's to the last bit),
+    in tiles of about ``_FLAT_BLOCK`` values. A column-major output is filled in place.
     """
 
     def __init__(self, cols, tks, coefs, p_first, p_last, last_constant, t0, t1, before, after):
@@ -1042,13 +1048,23 @@ class _FlatGroup:
         col_of_knot = np.repeat(np.arange(n), lens)
         self._sknots = (self.knots - self.t0[col_of_knot]) + col_of_knot * self._shift
         self.contiguous = bool(n and np.array_equal(self.cols, np.arange(self.cols[0], self.cols[0] + n)))
+        # Classes: runs of columns sharing range and extrapolation (the time mapping).
+        key = np.stack([self.t0, self.t1, self.before, self.after], axis=1)
+        cuts = np.flatnonzero(np.any(key[1:] != key[:-1], axis=1)) + 1
+        edges = np.concatenate([[0], cuts, [n]]).astype(int)
+        self._classes = list(zip(edges[:-1].tolist(), edges[1:].tolist()))
 
-    def _runs_bounds(self, t):
-        """For sorted times: each segment's first and end time index, shape (sum S_c,) each."""
-        pos = np.searchsorted(t, self.knots, side="left")
-        pos[self._first] = 0                       # the first segment also takes the held times before
-        pos[self._last] = t.shape[0]               # the last one those after
-        return pos[self._seg_start], pos[self._seg_start + 1]
+    def _runs_bounds(self, t, lo, hi):
+        """Sorted times: first and end time index of each segment of columns lo..hi-1.
+
+        Returns two arrays indexed by segment - ``soff[lo]``.
+        """
+        k0 = self.koff[lo]
+        pos = np.searchsorted(t, self.knots[k0:self.koff[hi]], side="left")
+        pos[self._first[lo:hi] - k0] = 0          # the first segment also takes the held times before
+        pos[self._last[lo:hi] - k0] = t.shape[0]  # the last one those after
+        ss = self._seg_start[self.soff[lo]:self.soff[hi]] - k0
+        return pos[ss], pos[ss + 1]
 
     def fill(self, t, out):
         """Write the columns' values at times t (F,) into ``out[:, self.cols]``.
@@ -1061,45 +1077,82 @@ class _FlatGroup:
             return
         sorted_t = f == 1 or bool(np.all(t[1:] >= t[:-1]))
         tmin, tmax = float(t.min()), float(t.max())
-        # Monotone mapping per column: held/linear sides, or no time beyond a periodic side.
-        mono = ((tmin >= self.t0) | (self.before <= 1)) & ((tmax <= self.t1) | (self.after <= 1))
-        bounds = self._runs_bounds(t) if sorted_t and np.any(mono) else None
         in_place = self.contiguous and out.flags.f_contiguous
-        # Tiles of (columns x times) of about _FLAT_BLOCK values, so a tile's passes stay in cache.
-        # In place: few columns, all times (contiguous rows of out.T). Otherwise all columns of a
-        # block, so the tile's transposed write fills whole runs of output rows.
-        nb = max(1, min(_FLAT_COLUMNS, _FLAT_BLOCK // f)) if in_place else _FLAT_COLUMNS
-        for b0 in range(0, self.n, nb):
-            b1 = min(self.n, b0 + nb)
-            step = max(1, _FLAT_BLOCK // (b1 - b0))
-            runs = bounds is not None and bool(np.all(mono[b0:b1]))
-            c0 = self.cols[0] + b0 if self.contiguous else None
-            for f0 in range(0, f, step):
-                f1 = min(f, f0 + step)
-                tt = t[f0:f1]
-                dest = out.T[c0:c0 + b1 - b0, f0:f1] if in_place else None
-                if runs:
-                    v = self._runs(tt, b0, b1, bounds, f0, f1, f, dest)
-                else:
-                    v = self._shifted(tt, b0, b1)
-                    if dest is not None:
-                        dest[...] = v
-                        v = dest
-                self._linear(tt, tmin, tmax, v, b0, b1)
-                if dest is not None:
-                    continue
-                if c0 is not None:
-                    out[f0:f1, c0:c0 + b1 - b0] = v.T
-                else:
-                    out[f0:f1, self.cols[b0:b1]] = v.T
+        # Runs of columns for the repeat layout on the given times: sorted times that stay sorted
+        # once mapped (held/linear sides, or no time beyond a periodic side). Neighbouring such
+        # classes go together (np.clip maps each column to its own range).
+        spans = []
+        for lo, hi in self._classes:
+            mono = (tmin >= self.t0[lo] or self.before[lo] <= 1) and (tmax <= self.t1[lo] or self.after[lo] <= 1)
+            runs = sorted_t and mono
+            if runs and spans and spans[-1][0] and spans[-1][2] == lo:
+                spans[-1][2] = hi
+            else:
+                spans.append([runs, lo, hi])
+        for runs, lo, hi in spans:
+            if runs:
+                self._eval_runs(t, t, None, None, lo, hi, out, in_place, tmin, tmax)
+                continue
+            # One class (shared range and extrapolation): map the times once for all its columns.
+            tm, ncyc = _map_times(t, self.t0[lo], self.t1[lo], self.before[lo], self.after[lo])[:2]
+            if hi - lo >= _MIN_SORT_COLUMNS:
+                # Sorting the mapped times once lets every column use the repeat layout.
+                order = np.argsort(tm, kind="stable")
+                self._eval_runs(t[order], tm[order], None if ncyc is None else ncyc[order], order,
+                                lo, hi, out, in_place, tmin, tmax)
+            else:
+                self._eval_shifted(t, tm, ncyc, lo, hi, out, tmin, tmax)
 
-    def _runs(self, t, b0, b1, bounds, f0, f1, f_all, dest):
+    def _tiles(self, lo, hi, f, in_place):
+        """(b0, b1, f0, f1) tiles of about _FLAT_BLOCK values over columns lo..hi-1 and f times.
+
+        In place: few columns, all times (contiguous rows of out.T). Otherwise up to
+        _FLAT_COLUMNS columns, so a tile's transposed write fills whole runs of output rows.
+        """
+        nb = max(1, min(_FLAT_COLUMNS, _FLAT_BLOCK // f)) if in_place else _FLAT_COLUMNS
+        for b0 in range(lo, hi, nb):
+            b1 = min(hi, b0 + nb)
+            step = max(1, _FLAT_BLOCK // (b1 - b0))
+            for f0 in range(0, f, step):
+                yield b0, b1, f0, min(f, f0 + step)
+
+    def _write(self, out, v, b0, b1, rows):
+        """out[rows, cols[b0:b1]] = v.T (rows a slice or an index array)."""
+        if self.contiguous:
+            c0 = self.cols[0]
+            out[rows, c0 + b0:c0 + b1] = v.T
+        elif isinstance(rows, slice):
+            out[rows, self.cols[b0:b1]] = v.T
+        else:
+            out[np.ix_(rows, self.cols[b0:b1])] = v.T
+
+    def _eval_runs(self, t, tm, ncyc, order, lo, hi, out, in_place, tmin, tmax):
+        """Repeat layout on sorted (mapped) times tm; t are the unmapped times in that order."""
+        f = tm.shape[0]
+        bounds = self._runs_bounds(tm, lo, hi)
+        direct = in_place and order is None
+        for b0, b1, f0, f1 in self._tiles(lo, hi, f, in_place):
+            dest = out.T[self.cols[0] + b0:self.cols[0] + b1, f0:f1] if direct else None
+            v = self._runs(tm[f0:f1], b0, b1, bounds, lo, f0, f1, f, dest)
+            if ncyc is not None:
+                v += ncyc[f0:f1] * self.offset[b0:b1, None]
+            self._linear(t[f0:f1], tmin, tmax, v, b0, b1)
+            if direct:
+                continue
+            if in_place:
+                # Un-sort within each output column (contiguous), not across rows.
+                out.T[self.cols[0] + b0:self.cols[0] + b1][:, order[f0:f1]] = v
+            else:
+                self._write(out, v, b0, b1, slice(f0, f1) if order is None else order[f0:f1])
+
+    def _runs(self, t, b0, b1, bounds, lo, f0, f1, f_all, dest):
         sl = slice(self.soff[b0], self.soff[b1])
+        bl = slice(self.soff[b0] - self.soff[lo], self.soff[b1] - self.soff[lo])
         start, end = bounds
         if f0 == 0 and f1 == f_all:
-            cnt = end[sl] - start[sl]
+            cnt = end[bl] - start[bl]
         else:
-            cnt = np.clip(end[sl], f0, f1) - np.clip(start[sl], f0, f1)     # this tile's times per segment
+            cnt = np.clip(end[bl], f0, f1) - np.clip(start[bl], f0, f1)     # this tile's times per segment
         nb, f = b1 - b0, t.shape[0]
 
         def rep(a):
@@ -1125,32 +1178,31 @@ class _FlatGroup:
         self._last_key(tm, v, b0, b1)
         return v
 
-    def _shifted(self, t, b0, b1):
-        nb = b1 - b0
-        t0 = self.t0[b0:b1, None]
-        t1 = self.t1[b0:b1, None]
-        tm, ncyc, _sign, _linear, _outside = _map_times(
-            t[None, :], t0, t1, self.before[b0:b1, None], self.after[b0:b1, None])
-        tm = np.broadcast_to(tm, (nb, t.shape[0]))
-        local = np.arange(b0, b1)[:, None]
-        q = (tm - t0) + local * self._shift
-        k = np.searchsorted(self._sknots, q.ravel(), side="right").reshape(q.shape) - 1
-        seg = k - local                                       # knot index -> segment index
-        np.clip(seg, self.soff[b0:b1, None], self.soff[b0 + 1:b1 + 1, None] - 1, out=seg)
-        knot = self.seg_knot[seg]
-        # The shift can round a time just below a knot onto it; step those back (rare, exact).
-        bad = tm < knot
-        while np.any(bad):
-            seg[bad] -= 1
-            knot[bad] = self.seg_knot[seg[bad]]
-            bad = tm < knot
-        d = tm - knot
-        a0, a1, a2, a3 = (a[seg] for a in self.a)
-        v = ((a3 * d + a2) * d + a1) * d + a0
-        self._last_key(tm, v, b0, b1)
-        if ncyc is not None:
-            v += ncyc * self.offset[b0:b1, None]
-        return v
+    def _eval_shifted(self, t, tm, ncyc, lo, hi, out, tmin, tmax):
+        """Shifted search for a few columns of one class at any times; tm, ncyc from _map_times."""
+        for b0, b1, f0, f1 in self._tiles(lo, hi, t.shape[0], False):
+            tmb = tm[f0:f1]
+            local = np.arange(b0, b1)[:, None]
+            k0, k1 = self.koff[b0], self.koff[b1]
+            q = (tmb - self.t0[b0:b1, None]) + local * self._shift
+            k = np.searchsorted(self._sknots[k0:k1], q.ravel(), side="right").reshape(q.shape) + (k0 - 1)
+            seg = k - local                                       # knot index -> segment index
+            np.clip(seg, self.soff[b0:b1, None], self.soff[b0 + 1:b1 + 1, None] - 1, out=seg)
+            knot = self.seg_knot[seg]
+            # The shift can round a time just below a knot onto it; step those back (rare, exact).
+            bad = tmb < knot
+            while np.any(bad):
+                seg[bad] -= 1
+                knot[bad] = self.seg_knot[seg[bad]]
+                bad = tmb < knot
+            d = tmb - knot
+            a0, a1, a2, a3 = (a[seg] for a in self.a)
+            v = ((a3 * d + a2) * d + a1) * d + a0
+            self._last_key(tmb, v, b0, b1)
+            if ncyc is not None:
+                v += ncyc[f0:f1] * self.offset[b0:b1, None]
+            self._linear(t[f0:f1], tmin, tmax, v, b0, b1)
+            self._write(out, v, b0, b1, slice(f0, f1))
 
     def _last_key(self, tm, v, b0, b1):
         """Columns whose last segment is ``constant`` land on the last key at t1 (as Channel)."""
@@ -1172,13 +1224,20 @@ class _FlatGroup:
             v[rows] += self.slope1[c, None] * np.maximum(t - self.t1[c, None], 0.0)
 
 
-def _plan(items):
+#: Table layouts a :class:`ChannelStack` accepts.
+STACK_LAYOUTS: tuple[str, ...] = ("auto", "merged", "flat")
+
+
+def _plan(items, layout="auto"):
     """Choose the table layout for polynomial items (channels, or rows of ``from_arrays``).
 
     Parameters
     ----------
     items : list of (range_key, tk, n_cols)
         ``range_key`` = (t0, t1, before, after); ``tk`` the key times; ``n_cols`` the columns.
+    layout : {"auto", "merged", "flat"}
+        ``merged`` merges every range group (split per key layout only beyond
+        ``_MAX_MERGED_TABLE``); ``flat`` puts every item in the flat table.
 
     Returns
     -------
@@ -1187,6 +1246,8 @@ def _plan(items):
     flat : list of int
         Items for the flat per-channel table (:class:`_FlatGroup`).
     """
+    if layout == "flat":
+        return [], list(range(len(items)))
     by_range: dict = {}
     for i, (rk, _tk, _n) in enumerate(items):
         by_range.setdefault(rk, []).append(i)
@@ -1200,8 +1261,12 @@ def _plan(items):
             union = np.unique(np.concatenate([items[v[0]][1] for v in parts])).shape[0]
             n_cols = sum(items[i][2] for i in members)
             n_keys = sum(items[i][2] * items[i][1].shape[0] for i in members)
-            if union * n_cols <= min(_MAX_MERGED_TABLE, _MERGE_RATIO * n_keys):
+            limit = _MAX_MERGED_TABLE if layout == "merged" else min(_MAX_MERGED_TABLE, _MERGE_RATIO * n_keys)
+            if union * n_cols <= limit:
                 parts = [members]
+        if layout == "merged":
+            merged.extend((rk, part) for part in parts)
+            continue
         for part in parts:
             # A merged table pays a search and a sparse product per group and evaluation, which
             # only a few columns do not repay: those go to the flat table too.
@@ -1209,7 +1274,8 @@ def _plan(items):
                 merged.append((rk, part))
             else:
                 flat.extend(part)
-    return merged, sorted(flat)
+    # Flat items ordered by time mapping (a stable sort), so each mapping is one run of columns.
+    return merged, sorted(flat, key=lambda i: (items[i][0], i))
 
 
 def _taylor_shift(a, delta):
@@ -1229,8 +1295,8 @@ class ChannelStack:
       (a clip keyed pose by pose) or nearly so have their cubic pieces re-centred on the union
       of their key times, so one ``searchsorted`` serves all of them and the evaluation is a
       single sparse-times-dense product (4 multiply-adds per value, no per-channel work). Used
-      while the merged table is at most ``_MERGE_RATIO`` (2) times the channels' own tables;
-      a key layout shared by ``_MIN_SHARED_COLUMNS`` (8) or more columns always gets one.
+      while the merged table is at most ``_MERGE_RATIO`` (2) times the channels' own tables,
+      else per key layout; it needs ``_MIN_SHARED_COLUMNS`` (8) columns to pay for itself.
     * *flat*: the other channels (each with its own key times, any ranges and extrapolations)
       keep their own segment tables, concatenated with per-channel offsets; every (channel,
       time) segment is found at once (see :class:`_FlatGroup`), so building costs nothing beyond
@@ -1238,11 +1304,24 @@ class ChannelStack:
 
     Other channels (general Bezier handles, eases, single keys) are evaluated one by one, each
     vectorised over the times. A vector channel of ``k`` components fills ``k`` consecutive
-    columns. Every layout gives :class:`Channel`'s values (to rounding, ~1e-15).
+    columns. Every layout gives :class:`Channel`'s values (the flat table to the last bit, the
+    merged one to rounding, ~1e-15).
 
     Parameters
     ----------
     channels : sequence of Channel
+    layout : {"auto", "merged", "flat"}
+        ``auto`` chooses as above. ``merged`` merges every group sharing a key range and
+        extrapolation (up to ``_MAX_MERGED_TABLE`` entries): slower to build when key times
+        differ, but about twice as fast to evaluate, so it pays when one stack is evaluated many
+        times. ``flat`` puts every polynomial channel in the flat table.
+
+    Raises
+    ------
+    KeyframeError
+        No channels, or an item that is not a :class:`Channel`.
+    UnknownNameError
+        Unknown ``layout``.
 
     Attributes
     ----------
@@ -1250,7 +1329,8 @@ class ChannelStack:
         For each channel, its column slice ``(start, stop)`` in the output.
     """
 
-    def __init__(self, channels: Sequence[Channel]):
+    def __init__(self, channels: Sequence[Channel], layout: str = "auto"):
+        _check_name("layout", layout, STACK_LAYOUTS, "ChannelStack")
         channels = list(channels)
         if not channels:
             raise KeyframeError("evaluate_channels needs at least one channel")
@@ -1269,7 +1349,7 @@ class ChannelStack:
             (poly if ch.is_polynomial and len(ch) > 1 else self._other).append(i)
         items = [((float(channels[i]._t[0]), float(channels[i]._t[-1]), channels[i]._before,
                    channels[i]._after), channels[i]._t, channels[i]._k) for i in poly]
-        merged, flat = _plan(items)
+        merged, flat = _plan(items, layout)
         self._groups = []
         for (t0, t1, before, after), part in merged:
             self._groups.append(_Group(*self._columns_of([poly[j] for j in part]), t0, t1, before, after))
@@ -1298,7 +1378,7 @@ class ChannelStack:
 
     @classmethod
     def from_arrays(cls, times, values, interpolation="hermite", in_slopes=None, out_slopes=None,
-                    tension=0.0, extrapolation="constant") -> "ChannelStack":
+                    tension=0.0, extrapolation="constant", layout="auto") -> "ChannelStack":
         """Build C scalar channels at once from arrays (the fast path for many channels).
 
         Parameters
@@ -1309,6 +1389,8 @@ class ChannelStack:
             Key values, one row per channel.
         interpolation, in_slopes, out_slopes, tension, extrapolation
             As for :meth:`Channel.from_arrays`; slopes have the shape of ``values``.
+        layout : {"auto", "merged", "flat"}
+            Table layout, as for :class:`ChannelStack`.
 
         Returns
         -------
@@ -1318,6 +1400,7 @@ class ChannelStack:
             directly (``stack.channels`` is then None). Either way the construction is vectorised
             over channels.
         """
+        _check_name("layout", layout, STACK_LAYOUTS, "ChannelStack.from_arrays")
         times = np.asarray(times, dtype=np.float64)
         values = np.asarray(values, dtype=np.float64)
         if values.ndim != 2:
@@ -1326,12 +1409,13 @@ class ChannelStack:
             tr = (lambda a: None if a is None else np.asarray(a, dtype=np.float64).T)
             ch = Channel.from_arrays(times, values.T, interpolation, tr(in_slopes), tr(out_slopes),
                                      tension=tension, extrapolation=extrapolation)
-            return cls([ch])
+            return cls([ch], layout)
         if times.shape != values.shape:
             raise ShapeError(f"times: shape {times.shape} is neither (K,) nor the values' {values.shape}")
         if isinstance(interpolation, str) and interpolation in ("hermite", "catmull_rom", "cardinal", "linear") \
                 and np.ndim(tension) == 0 and values.shape[1] >= 2:
-            return cls._from_rows(times, values, interpolation, in_slopes, out_slopes, float(tension), extrapolation)
+            return cls._from_rows(times, values, interpolation, in_slopes, out_slopes, float(tension), extrapolation,
+                                  layout)
         row = (lambda a, c: None if a is None else np.asarray(a, dtype=np.float64)[c])
         chans = []
         for c in range(values.shape[0]):
@@ -1340,10 +1424,10 @@ class ChannelStack:
                                                  row(out_slopes, c), tension=tension, extrapolation=extrapolation))
             except KinetoscopeError as err:
                 raise type(err)(f"channel {c}: {err}") from None
-        return cls(chans)
+        return cls(chans, layout)
 
     @classmethod
-    def _from_rows(cls, times, values, interpolation, in_slopes, out_slopes, tension, extrapolation):
+    def _from_rows(cls, times, values, interpolation, in_slopes, out_slopes, tension, extrapolation, layout):
         """Vectorised build of C channels with their own key times (no Channel objects)."""
         before, after = _parse_extrapolation(extrapolation)
         t = check_finite(times, "times")
@@ -1393,7 +1477,7 @@ class ChannelStack:
         self._other = []
         self._groups = []
         bcode, acode = _EXTRAP_CODE[before], _EXTRAP_CODE[after]
-        merged, flat = _plan([((float(t[i, 0]), float(t[i, -1]), bcode, acode), t[i], 1) for i in range(n)])
+        merged, flat = _plan([((float(t[i, 0]), float(t[i, -1]), bcode, acode), t[i], 1) for i in range(n)], layout)
         no_step = np.zeros(n, dtype=bool)          # these interpolations never end on a constant segment
         for (t0, t1, _b, _a), part in merged:
             cols = np.array(part)
@@ -1417,7 +1501,10 @@ class ChannelStack:
         Returns
         -------
         ndarray, shape (F, C)
-            One column per scalar channel (``k`` columns per ``(k,)`` channel), in order.
+            One column per scalar channel (``k`` columns per ``(k,)`` channel), in order. When
+            every column comes from the flat table the array is column-major (each channel's
+            column contiguous: that is how the table computes it, and a row-major copy would
+            cost about a tenth of the evaluation); otherwise row-major.
         """
         t = check_finite(times, "times").ravel()
         only = self._groups[0] if len(self._groups) == 1 and not self._other else None
@@ -1452,6 +1539,8 @@ def evaluate_channels(channels: Sequence[Channel], times) -> np.ndarray:
     Returns
     -------
     ndarray, shape (F, C)
+        Row-major, or column-major when every column comes from the flat table (see
+        :meth:`ChannelStack.__call__`).
 
     See Also
     --------

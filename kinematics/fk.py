@@ -171,9 +171,9 @@ class FKPlan:
         want_axes : bool
             Also return each DOF's world axis and the world point it acts at.
         block : int, optional
-            Frames evaluated per pass (default :attr:`BLOCK`). Only bounds the size of the
-            temporaries for very large batches; each pass is evaluated with whole-array
-            operations, there is no loop over single frames.
+            Most frames per pass (default :attr:`BLOCK`); the batch is split into equal blocks
+            of at most this size. Each block is evaluated with whole-array operations, there is
+            no loop over single frames; the result does not depend on the block size.
 
         Returns
         -------

@@ -94,11 +94,16 @@ def faces_image(path: Path, size=(300, 340)) -> Path:
     return _write_png(np.concatenate(labelled, axis=1), path)
 
 
+#: Time (seconds) of the demo still in the README: the hand at the cup, the head turned to look
+#: at it, the feet planted, still smiling -- the end of the story (anticipation and wave are the
+#: video's first half).
+STILL_TIME = 4.5
+
+
 def demo_image(path: Path) -> Path:
-    """The demo's still (the same frame ``kinetoscope demo`` writes as demo.png)."""
+    """The demo's still at :data:`STILL_TIME`."""
     from kinematics.data import data_path
 
-    from .demo import DEMO_STILL_TIME
     from .render import write_animation
     from .scene import load_scene
     scene = load_scene(data_path("scenes", "demo.yaml"), strict=False)
@@ -106,7 +111,7 @@ def demo_image(path: Path) -> Path:
     for a in anims:
         a.aids.time = False
     return write_animation(anims, path, size=scene.size,
-                           still=int(round(DEMO_STILL_TIME * scene.fps))).path
+                           still=int(round(STILL_TIME * scene.fps))).path
 
 
 def render_all(out_dir: str | Path = "docs/images") -> list[Path]:

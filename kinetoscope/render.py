@@ -125,6 +125,38 @@ def _studio_lights(pv) -> list:
             light((0.0, 0.0, 1.0), (1.0, 1.0, 1.0), 0.12)]       # headlight
 
 
+def _shadow_disc(pv, rings: int = 12, sectors: int = 48):
+    """A unit disc on the floor whose opacity falls from the centre to zero at the rim: a soft
+    contact shadow, far cheaper than shadow maps (which VTK's EGL build cannot draw with lines)."""
+    disc = pv.Disc(center=(0.0, 0.0, 0.0), inner=0.0, outer=1.0, normal=(0, 0, 1), r_res=rings,
+                   c_res=sectors).triangulate()
+    r = np.linalg.norm(disc.points[:, :2], axis=1)
+    t = np.clip((r - 0.15) / 0.85, 0.0, 1.0)
+    alpha = 0.6 * (1.0 - t * t * (3.0 - 2.0 * t))               # smoothstep fall-off to the rim
+    rgba = np.zeros((disc.n_points, 4), np.uint8)
+    rgba[:, :3] = (40, 38, 36)
+    rgba[:, 3] = np.round(alpha * 255).astype(np.uint8)
+    disc.point_data["rgba"] = rgba
+    return disc
+
+
+def _shadow_matrices(world: np.ndarray) -> np.ndarray:
+    """Per-frame transforms (F, 4, 4) of the unit shadow disc: centred under the joints, an
+    ellipse twice their horizontal spread (from the covariance of their x, y) plus a margin."""
+    xy = world[:, :, :2, 3]                                     # (F, J, 2)
+    centre = xy.mean(axis=1)
+    d = xy - centre[:, None]
+    cov = np.einsum("fji,fjk->fik", d, d) / xy.shape[1] + (0.09 ** 2) * np.eye(2)
+    w, v = np.linalg.eigh(cov)                                  # cov = v diag(w) v^T
+    half_axes = v * (2.0 * np.sqrt(w))[:, None, :]              # columns: semi-axes
+    m = np.broadcast_to(np.eye(4), (len(world), 4, 4)).copy()
+    m[:, :2, :2] = half_axes
+    m[:, :2, 3] = centre
+    # above the floor plane (z = -0.004) by more than the depth buffer resolves at a few metres
+    m[:, 2, 3] = 0.003
+    return m
+
+
 def _translation(points: np.ndarray) -> np.ndarray:
     m = np.broadcast_to(np.eye(4), points.shape[:-1] + (4, 4)).copy()
     m[..., :3, 3] = points
@@ -143,6 +175,7 @@ class _Viewport:
     contacts: list         # actors, one per contact point
     time_text: object
     renderer: object
+    shadow: object = None  # (actor, (F, 4, 4) matrices) of the soft contact shadow, or None
 
 
 class Renderer:
@@ -172,6 +205,9 @@ class Renderer:
         self.plotter = pv.Plotter(off_screen=off_screen, window_size=self.size,
                                   shape=(1, n) if n > 1 else (1, 1), border=False)
         self.viewports = [self._build(i, a) for i, a in enumerate(self.animations)]
+        # supersampling smooths the stair-stepped silhouettes and grid lines (VTK built for EGL has
+        # no FXAA; SSAA is what it would fall back to, with a warning)
+        self.plotter.enable_anti_aliasing("ssaa", all_renderers=True)
         self._frame = -1
 
     # -- building (once) -------------------------------------------------------------------
@@ -192,8 +228,11 @@ class Renderer:
                                        color=tuple(light["color"]), intensity=light["intensity"],
                                        light_type=f"{light['type']} light" if light["type"] != "headlight"
                                        else "headlight"))
+        shadow = None
         if anim.floor.get("enabled", True):
             self._add_floor(anim.floor)
+            shadow = (pl.add_mesh(_shadow_disc(pv), scalars="rgba", rgb=True, lighting=False,
+                                  show_scalar_bar=False), _shadow_matrices(anim.world))
         rigid_meshes = [(_polydata(pv, p.vertices, p.faces), p) for p in anim.rigid]
         rigid = [(_smooth(pl.add_mesh(m, color=p.color, name=f"{index}:{p.name}", **_SKIN)), p.joint)
                  for m, p in rigid_meshes]
@@ -255,12 +294,13 @@ class Renderer:
         cam = ren.camera
         if anim.camera is not None:
             cam.view_angle = float(anim.camera.fov)
-        return _Viewport(anim, rigid, ghosts, deform, trails, axes, targets, contacts, time_text, ren)
+        return _Viewport(anim, rigid, ghosts, deform, trails, axes, targets, contacts, time_text, ren,
+                         shadow)
 
     def _add_floor(self, floor: dict) -> None:
         pv = _pv()
         size = float(floor.get("size", 6.0))
-        self.plotter.add_mesh(pv.Plane(center=(0, 0, -0.002), direction=(0, 0, 1), i_size=size,
+        self.plotter.add_mesh(pv.Plane(center=(0, 0, -0.004), direction=(0, 0, 1), i_size=size,
                                        j_size=size), color=floor.get("color", (0.85, 0.85, 0.82)),
                               ambient=0.25, specular=0.0)
         if floor.get("grid", True):
@@ -286,6 +326,8 @@ class Renderer:
             world = a.world[i]
             for actor, j in vp.rigid:
                 actor.user_matrix = world[j]
+            if vp.shadow is not None:
+                vp.shadow[0].user_matrix = vp.shadow[1][i]
             for off, acts in vp.ghosts:
                 k = i + off
                 if not 0 <= k < self.n_frames:

@@ -12,7 +12,7 @@ figure:
   height: 1.75
   mass: 70
   build: average
-  representation: volume
+  representation: surface   # the skin: one smooth body, no gaps at the joints
   color: "#e0b48c"
 
 face:
@@ -74,10 +74,12 @@ ik:
   - {task: reach, effector: right_hand, target: cup, offset: [-0.055, 0.0, 0.0], start: 3.4, blend: 1.2}
   - {task: look_at, target: cup, start: 3.1, blend: 0.6}
 
+# from the figure's front left, a little below head height: the whole figure (raised hand
+# included), the table and the cup fit the frame, and the reach crosses the picture toward us
 camera:
   type: fixed
-  position: [3.4, 1.8, 1.4]
-  target: [0.28, -0.2, 0.87]
+  position: [3.9, 0.9, 1.35]
+  target: [0.35, -0.25, 0.97]
   fov: 30
 
 aids:

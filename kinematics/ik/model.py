@@ -269,6 +269,13 @@ class KinematicModel:
             (i, si) for i in range(m) for si in range(S) if slot_dof[i, si] >= 0)}
         self._act_flat = np.array([flat[(int(a), int(b))] for a, b in zip(self._act_j, self._act_s)], dtype=int)
         self._flat_axes = np.array([axes[i, si] for i in range(m) for si in range(S) if slot_dof[i, si] >= 0]).reshape(-1, 3)
+        real = [(i, si) for i in range(m) for si in range(S) if slot_dof[i, si] >= 0]
+        self._flat_slot_dof = np.array([slot_dof[i, si] for i, si in real], dtype=int)
+        self._flat_rot = np.array([0.0 if is_trans[i, si] else 1.0 for i, si in real])
+        self._flat_K = _skew(self._flat_axes) if real else np.zeros((0, 3, 3))
+        self._flat_K2 = self._flat_K @ self._flat_K
+        self._all_rot = bool(np.all(self._flat_rot == 1.0))
+        self._act_all = bool(len(self._act_flat) == len(real) and np.array_equal(self._act_flat, np.arange(len(real))))
         self._base_key = None
         self.set_base(base)
 
@@ -303,6 +310,7 @@ class KinematicModel:
         ok = self.slot_dof >= 0
         vals[:, ok] = base[:, self.slot_dof[ok]]
         self._passive = vals
+        self._flat_passive = base[0, self._flat_slot_dof].copy()
 
     def _static_frames(self, base):
         """World frames of the static (unsolved) ancestors, walked joint by joint (Fb, 3, 3)."""
@@ -415,31 +423,40 @@ class KinematicModel:
         axes, pivots : ndarray, shape (k, 3)
             World axis and pivot of each solved DOF.
         """
-        vals = self._passive[0].copy()
-        vals[self._act_j, self._act_s] = q
-        th = vals * self._rot_mask
-        Rs = np.sin(th)[..., None, None] * self._K + (1.0 - np.cos(th))[..., None, None] * self._K2
+        if self._act_all:  # every slot solved (an arm chain): the values are q itself
+            vals = q
+        else:
+            vals = self._flat_passive.copy()
+            vals[self._act_flat] = q
+        th = vals if self._all_rot else vals * self._flat_rot
+        Rs = np.sin(th)[:, None, None] * self._flat_K
+        Rs += (1.0 - np.cos(th))[:, None, None] * self._flat_K2
         Rs += _EYE3
         WR = list(self._bR0)
         WP = list(self._bt0)
-        pre_R, pre_t = self._pre_Rl, self._pre_tl
+        pre_R, pre_t, ident = self._pre_Rl, self._pre_tl, self._pre_identity
         Rbefore, tbefore = [], []
+        n = 0
         for e, pe, i, slots in self._plan:
             Rp = WR[pe]
-            R = Rp if self._pre_identity[i] else Rp.dot(pre_R[i])
+            R = Rp if ident[i] else Rp.dot(pre_R[i])
             t = Rp.dot(pre_t[i]) + WP[pe]
             for si, tr in slots:
                 Rbefore.append(R)
                 tbefore.append(t)
                 if tr:
-                    t = t + R.dot(self.slot_axes[i, si] * vals[i, si])
+                    t = t + R.dot(self._flat_axes[n] * vals[n])
                 else:
-                    R = R.dot(Rs[i, si])
+                    R = R.dot(Rs[n])
+                n += 1
             WR.append(R)
             WP.append(t)
-        Rb = np.array(Rbefore)
-        axes = np.einsum("kij,kj->ki", Rb[self._act_flat], self._act_axes)
-        pivots = np.array(tbefore)[self._act_flat]
+        if self._act_all:
+            axes = np.einsum("kij,kj->ki", np.array(Rbefore), self._act_axes)
+            pivots = np.array(tbefore)
+        else:
+            axes = np.einsum("kij,kj->ki", np.array(Rbefore)[self._act_flat], self._act_axes)
+            pivots = np.array(tbefore)[self._act_flat]
         return WR, WP, axes, pivots
 
     def _evaluate_one(self, q) -> ModelState:

@@ -11,7 +11,11 @@ position tasks on one level to the few numpy calls it needs.
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
+
+from .tasks import _rotvec_one, rotvec_from_matrix
 
 __all__: list[str] = []
 
@@ -122,6 +126,106 @@ def _bounded_one(levels, lam2s, q, lo, hi, max_passes=2, posture_last=False, war
     return np.clip(dq, los, his), ~free
 
 
+_LEAN_KINDS = {"position", "frame", "pin", "orientation", "posture"}
+
+
+def lean_supported(tasks) -> bool:
+    """Can :func:`_lean_evaluate` handle these tasks (one target, shared targets)?"""
+    return all(t.kind in _LEAN_KINDS and t.batch == 1 for t in tasks)
+
+
+def _lean_evaluate(prob, q):
+    """Task rows of one target straight from :meth:`KinematicModel.fk_one` (2-D, no ModelState).
+
+    Same rows, clamping, weights, tolerances and scores as ``_Problem.evaluate`` for Position,
+    Frame, Pin, Orientation and Posture tasks.
+
+    Returns
+    -------
+    levels : list of (J (r, k), e (r,))
+    err2 : list of float
+    reached : bool
+    score, progress : float
+    """
+    model = prob.model
+    WR, WP, axes, pivots = model.fk_one(q)
+    a1, a2 = axes[:, _P1], axes[:, _P2]
+    mom = a1 * pivots[:, _P2] - a2 * pivots[:, _P1]  # v x p per DOF
+    k = q.shape[0]
+    reached, score, progress = True, 0.0, 0.0
+    levels, err2 = [], []
+
+    def lin_ang(joint, x):
+        rotm, trm, any_tr = model._masks[joint]
+        lin = a1 * x[_P2] - a2 * x[_P1] - mom
+        rm = rotm[0]
+        lin *= rm
+        if any_tr:
+            lin += axes * trm[0]
+        return lin.T, (axes * rm).T
+
+    for lv, group in zip(prob.levels, prob.by_level):
+        Js, es, e2 = [], [], 0.0
+        for t in group:
+            kind = t.kind
+            if kind == "posture":
+                e = t.reference[model.active] - q
+                n = math.sqrt(float(e.dot(e)))
+                if n > t.clamp:
+                    e = e * (t.clamp / n)
+                J = np.eye(k)
+                res = None
+            else:
+                pos = t if kind == "position" else (None if kind == "orientation" else t.pos)
+                ori = t if kind == "orientation" else (None if kind == "position" else t.ori)
+                if kind == "pin" and not t.orient:
+                    ori = None
+                rows_J, rows_e, res = [], [], {}
+                if pos is not None:
+                    ext = model.ext(pos.joint)
+                    x = WR[ext].dot(pos.point) + WP[ext]
+                    d = pos.target.reshape(3) - x
+                    n = math.sqrt(float(d.dot(d)))
+                    res[""] = n
+                    if n > pos.clamp:
+                        d = d * (pos.clamp / n)
+                    Jl, Ja = lin_ang(pos.joint, x)
+                    rows_J.append(Jl)
+                    rows_e.append(d)
+                if ori is not None:
+                    ext = model.ext(ori.joint)
+                    E = ori.target.reshape(3, 3).dot(WR[ext].dot(ori.rot).T)
+                    w = _rotvec_one(E)
+                    if w is None:
+                        w = rotvec_from_matrix(E[None])[0]
+                    n = math.sqrt(float(w.dot(w)))
+                    res[".rotation" if pos is not None else ""] = n
+                    if n > ori.clamp:
+                        w = w * (ori.clamp / n)
+                    if pos is None:
+                        Ja = lin_ang(ori.joint, WP[ext])[1]
+                    rw = t.rotation_weight if pos is not None else 1.0
+                    rows_J.append(Ja * rw if rw != 1.0 else Ja)
+                    rows_e.append(w * rw if rw != 1.0 else w)
+                J = rows_J[0] if len(rows_J) == 1 else np.concatenate(rows_J, 0)
+                e = rows_e[0] if len(rows_e) == 1 else np.concatenate(rows_e)
+            if t.weight != 1.0:
+                sw = math.sqrt(t.weight)
+                J, e = J * sw, e * sw
+            Js.append(J)
+            es.append(e)
+            if t.goal and res is not None:
+                e2 += t.weight * float(e.dot(e))
+                tols = t.tolerances
+                for suffix, v in res.items():
+                    reached &= v <= tols.get(suffix, t.tolerance)
+                    score += t.weight * 1e-8 ** lv * v * v
+                    progress += t.weight * v * v
+        levels.append((Js[0], es[0]) if len(Js) == 1 else (np.concatenate(Js, 0), np.concatenate(es)))
+        err2.append(e2)
+    return levels, err2, reached, score, progress
+
+
 def _attempt_one(prob, q, rows, iters, damping, mu):
     """:func:`_attempt` for one target with DLS: 2-D arrays and a column-selected active set."""
     model = prob.model
@@ -140,29 +244,38 @@ def _attempt_one(prob, q, rows, iters, damping, mu):
     kicked = False
     best, stall, best_q, best_score = np.inf, 0, q.copy(), np.inf
     warm = None
+    lean = getattr(prob, "lean", False)
     for it in range(iters + 1):
-        _, levels, resid, reached, err2 = prob.evaluate(q[None], rows)
+        if lean:
+            lv2, err2, ok, sc, pr = _lean_evaluate(prob, q)
+            prob.score, prob.progress = np.array([sc]), np.array([pr])
+            reached = np.array([ok])
+        else:
+            _, levels, resid, reached, err2 = prob.evaluate(q[None], rows)
+            lv2 = [(J[0], e[0]) for J, e, _ in levels]
         info["score"][0] = prob.score[0]
         info["reached"][0] = reached[0]
         if reached[0] or it == iters:
             break
-        lv2 = [(J[0], e[0]) for J, e, _ in levels]
         lam2s = [lam0 + mu * float(np.ravel(e2)[0]) if e2 is not None else lam0 for e2 in err2]
         dq, locked = _bounded_one(lv2, lam2s, q, lo, hi, posture_last=prob.posture_last, warm=warm)
         warm = locked
         step = float(np.max(np.abs(dq))) if dq.size else 0.0
-        if step < 1e-9 and not kicked:  # singular start (straight chain pulled along itself)
+        if step < 1e-9 and not kicked and it == 0:  # singular start (straight chain pulled along itself)
             rng = np.random.default_rng(it)
             dq = np.clip(1e-2 * rng.standard_normal(dq.shape), lo - q, hi - q)
             kicked, step, stall = True, 1.0, 0
         # stalled (no progress in the score for a while): stop and let a restart try
         sc = float(prob.progress[0])
-        if sc < best * (1 - 1e-9):
-            best, stall, best_q, best_score = sc, 0, q.copy(), float(prob.score[0])
+        if sc < best * (1 - 1e-9):  # progress (plain sum) decides stalling ...
+            best, stall = sc, 0
         else:
             stall += 1
+        lex = float(prob.score[0])
+        if lex < best_score:  # ... the priority-weighted score decides which iterate is best
+            best_score, best_q = lex, q.copy()
         if step < 1e-9 or stall >= 8:
-            if stall >= 8 and best < float(prob.progress[0]):
+            if best_score < float(prob.score[0]):
                 q = best_q  # the nudge or a limit bounce made it worse: keep the best iterate
                 info["score"][0] = best_score
             info["settled"][0] = True
@@ -173,8 +286,11 @@ def _attempt_one(prob, q, rows, iters, damping, mu):
         info["history"].append(step)
         info["iterations"][0] += 1
         q += dq
+    if not info["reached"][0] and best_score < float(prob.score[0]) * (1 - 1e-12):
+        q = best_q  # an earlier iterate was better (a limit bounce): return that one
+        info["score"][0] = best_score
     if not info["reached"][0] and not info["settled"][0]:
-        J = levels[-1][0][0]
+        J = lv2[-1][0]
         s = np.linalg.svd(J, compute_uv=False)
         info["singular"][0] = bool(s.size and s[-1] < 1e-3 * max(s[0], 1e-12))
     return q[None], info
@@ -224,7 +340,8 @@ def _attempt_positions(prob, q, iters, damping, mu):
     for t in prob.tasks:
         rotm, trm, any_tr = model._masks[t.joint]
         items.append((model.ext(t.joint), np.asarray(t.point, float), np.asarray(t.target, float).reshape(3),
-                      np.sqrt(t.weight), t.weight, t.tolerance, t.clamp, rotm[0, :, 0], trm[0, :, 0], any_tr))
+                      np.sqrt(t.weight), t.weight, t.tolerance, t.clamp, rotm[0, :, 0], trm[0, :, 0], any_tr,
+                      bool(np.all(rotm == 1.0))))
     info = {
         "iterations": np.zeros(1, dtype=int), "reached": np.zeros(1, dtype=bool),
         "settled": np.zeros(1, dtype=bool), "singular": np.zeros(1, dtype=bool),
@@ -240,22 +357,27 @@ def _attempt_positions(prob, q, iters, damping, mu):
         reached = True
         score = 0.0
         e2 = 0.0
-        for ext, p, tgt, sw, w, tol, clamp, rotm, trm, any_tr in items:
+        for ext, p, tgt, sw, w, tol, clamp, rotm, trm, any_tr, full in items:
             x = WR[ext].dot(p) + WP[ext]
             err = tgt - x
-            n = float(np.sqrt(err.dot(err)))
+            n2 = float(err.dot(err))
+            n = math.sqrt(n2)
             ns.append(n)
             reached &= n <= tol
-            score += w * n * n
+            score += w * n2
             if n > clamp:
                 err = err * (clamp / n)
+                n2 = clamp * clamp
             r = x - pivots
-            lin = (axes[:, _P1] * r[:, _P2] - axes[:, _P2] * r[:, _P1]) * rotm[:, None]
+            lin = axes[:, _P1] * r[:, _P2]
+            lin -= axes[:, _P2] * r[:, _P1]
+            if not full:
+                lin *= rotm[:, None]
             if any_tr:
                 lin += axes * trm[:, None]
             Js.append(lin.T * sw if sw != 1.0 else lin.T)
             es.append(err * sw if sw != 1.0 else err)
-            e2 += w * float(err.dot(err))
+            e2 += w * n2
         info["score"][0] = score
         info["reached"][0] = reached
         if reached or it == iters:
@@ -265,21 +387,33 @@ def _attempt_positions(prob, q, iters, damping, mu):
         e = es[0] if len(es) == 1 else np.concatenate(es)
         lam2 = lam0 + mu * e2
         los, his = lo - q, hi - q
-        g = J.T.dot(e)
-        free = ~(((los > -1e-12) & (g < 0)) | ((his < 1e-12) & (g > 0)))
+        at_lo, at_hi = los > -1e-12, his < 1e-12
+        if at_lo.any() or at_hi.any():
+            g = J.T.dot(e)
+            free = ~((at_lo & (g < 0)) | (at_hi & (g > 0)))
+        else:
+            g = None
+            free = np.ones(q.shape[0], dtype=bool)
         fixed = None
         r3 = J.shape[0] == 3
         for _ in range(9):
-            cols = np.nonzero(free)[0]
-            dq = np.zeros_like(q) if fixed is None else fixed.copy()
-            if cols.size:
-                Jc = J[:, cols]
-                rhs = e if fixed is None else e - J.dot(fixed)
-                A = Jc.dot(Jc.T)
+            if fixed is None and free.all():  # nothing locked: no column selection
+                A = J.dot(J.T)
                 A.flat[:: A.shape[0] + 1] += lam2
-                y = _solve3(A, rhs) if r3 else np.linalg.solve(A, rhs)
-                dq[cols] += Jc.T.dot(y)
+                dq = J.T.dot(_solve3(A, e) if r3 else np.linalg.solve(A, e))
+            else:
+                cols = np.nonzero(free)[0]
+                dq = np.zeros_like(q) if fixed is None else fixed.copy()
+                if cols.size:
+                    Jc = J[:, cols]
+                    rhs = e if fixed is None else e - J.dot(fixed)
+                    A = Jc.dot(Jc.T)
+                    A.flat[:: A.shape[0] + 1] += lam2
+                    y = _solve3(A, rhs) if r3 else np.linalg.solve(A, rhs)
+                    dq[cols] += Jc.T.dot(y)
             cross = (dq < los) | (dq > his)
+            if not cross.any():
+                break
             cross &= free
             if not cross.any():
                 break
@@ -289,7 +423,7 @@ def _attempt_positions(prob, q, iters, damping, mu):
             free &= ~cross
         np.clip(dq, los, his, out=dq)
         step = float(np.abs(dq).max()) if dq.size else 0.0
-        if step < 1e-9 and not kicked:
+        if step < 1e-9 and not kicked and it == 0:  # singular start
             rng = np.random.default_rng(it)
             dq = np.clip(1e-2 * rng.standard_normal(dq.shape), los, his)
             kicked, step, stall = True, 1.0, 0
@@ -302,6 +436,8 @@ def _attempt_positions(prob, q, iters, damping, mu):
                 q = best_q  # the nudge or a limit bounce made it worse: keep the best iterate
                 info["score"][0] = best
             info["settled"][0] = True
+            if g is None:
+                g = J.T.dot(e)
             gl = np.linalg.norm(np.where(~free, g, 0.0))
             info["limited"][0] = gl > 0.1 * max(np.linalg.norm(g), 1e-12) + 1e-9
             break

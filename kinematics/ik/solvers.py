@@ -25,7 +25,7 @@ from .limits import STRATEGY, bounded_step, random_in_limits
 from .model import KinematicModel
 from .priority import OPERATORS
 from .result import IKResult
-from .single import _attempt_one, _attempt_positions, _positions_residuals
+from .single import _attempt_one, _attempt_positions, _positions_residuals, lean_supported
 from .tasks import Task
 
 __all__ = ["solve", "METHODS", "DEFAULT_METHOD", "prepare"]
@@ -49,6 +49,14 @@ def _resolve_dofs(skeleton, dofs, joints) -> np.ndarray:
                 j = int(parents[j])
         dj = np.asarray(skeleton.dof_joint)
         return np.array([d for d in range(len(skeleton.dofs)) if int(dj[d]) in anc], dtype=int)
+    try:
+        key = tuple(dofs)
+        hash(key)
+    except TypeError:
+        key = None
+    cache = _dof_lists(skeleton)
+    if key is not None and key in cache:
+        return cache[key]
     index = _dof_index(skeleton)
     out = []
     for d in dofs:
@@ -61,7 +69,25 @@ def _resolve_dofs(skeleton, dofs, joints) -> np.ndarray:
             if i is None:
                 raise unknown_name("DOF", d, skeleton.dofs, where="dofs")
             out.append(i)
-    return np.array(out, dtype=int)
+    arr = np.array(out, dtype=int)
+    arr.setflags(write=False)  # shared by every solve that names the same DOFs
+    if key is not None:
+        if len(cache) > 64:
+            cache.clear()
+        cache[key] = arr
+    return arr
+
+
+_DOF_LISTS: "weakref.WeakKeyDictionary" = weakref.WeakKeyDictionary()
+
+
+def _dof_lists(skeleton) -> dict:
+    """Resolved ``dofs=`` name lists, remembered per skeleton (a reach resolves the same list
+    every call)."""
+    try:
+        return _DOF_LISTS.setdefault(skeleton, {})
+    except TypeError:
+        return {}
 
 
 _DOF_INDEX: "weakref.WeakKeyDictionary" = weakref.WeakKeyDictionary()
@@ -98,8 +124,10 @@ def prepare(skeleton, tasks, pose=None, dofs=None, extra_joints=()):
         if not isinstance(t, Task):
             raise SolverError(f"tasks[{i}]: {t!r} is not a kinematics.ik task")
     D = len(skeleton.dofs)
-    pose0 = np.asarray(skeleton.defaults if pose is None else pose, dtype=float)
-    pose0 = check_finite(pose0, "pose")
+    if pose is None:  # the skeleton's defaults are finite by construction
+        pose0 = np.asarray(skeleton.defaults, dtype=float)
+    else:
+        pose0 = check_finite(pose, "pose")
     if pose0.shape[-1:] != (D,) or pose0.ndim > 2:
         raise SolverError(f"pose: shape {pose0.shape} is not ({D},) or (F, {D})")
     pose0 = np.atleast_2d(pose0)
@@ -224,6 +252,7 @@ class _Problem:
         # the common reach case (points to positions, one level, one target) has a lean loop
         last = self.by_level[-1] if self.by_level else []
         self.posture_last = (len(self.by_level) > 1 and len(last) == 1 and last[0].kind == "posture")
+        self.lean = collision is None and F == 1 and lean_supported(tasks)
         self.positions_only = (F == 1 and len(self.levels) == 1 and collision is None
                                and all(type(t).__name__ == "Position" for t in tasks))
 
@@ -295,8 +324,10 @@ def _jacobian_solve(model, tasks, pose0, F, method, iters, restarts, seed, dampi
     prob.need_blocks = method == "sdls"
     op = OPERATORS[method]
     k = model.k
-    q0 = np.broadcast_to(model.q_from_pose(pose0), (F, k)).copy()
-    q0 = np.clip(q0, model.lower, model.upper)
+    q0 = model.q_from_pose(pose0)
+    if q0.shape[0] != F:
+        q0 = np.broadcast_to(q0, (F, k)).copy()
+    q0 = np.minimum(np.maximum(q0, model.lower), model.upper)
     rows_all = np.arange(F)
     q, info = _attempt(prob, op, method, q0, rows_all, iters, damping, mu, record=F == 1)
     iterations = info["iterations"]
@@ -460,7 +491,7 @@ def _attempt(prob, op, method, q, rows, iters, damping, mu, record=False):
         settled = step < 1e-9
         # A zero step far from the goal at a singular pose (a straight chain pulled along its
         # axis) is not a minimum: nudge such targets once, off the singularity.
-        kick = settled & ~reached & ~kicked[act]
+        kick = settled & ~reached & ~kicked[act] & (it == 0)
         if kick.any():
             rng = np.random.default_rng(it)
             dq[kick] = np.clip(1e-2 * rng.standard_normal((int(kick.sum()), dq.shape[1])),

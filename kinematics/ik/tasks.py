@@ -186,7 +186,7 @@ class Task(abc.ABC):
             s = sites[site]
             j = _joint_index(skeleton, s.joint)
             off = np.asarray(s.offset, dtype=float)
-            rot = matrix_from_wxyz(getattr(s, "rotation", (1.0, 0.0, 0.0, 0.0)))
+            rot = _site_rotation(s)
             if point is not None:
                 off = off + rot @ np.asarray(point, dtype=float)
             return j, off, rot
@@ -197,6 +197,21 @@ class Task(abc.ABC):
 
     def label(self, ref) -> str:
         return self.name or f"{self.kind}:{ref}"
+
+
+_SITE_ROT: "weakref.WeakKeyDictionary" = weakref.WeakKeyDictionary()
+
+
+def _site_rotation(site) -> np.ndarray:
+    """A site's rotation matrix, computed once per Site object."""
+    try:
+        R = _SITE_ROT.get(site)
+    except TypeError:
+        return matrix_from_wxyz(getattr(site, "rotation", (1.0, 0.0, 0.0, 0.0)))
+    if R is None:
+        R = _SITE_ROT[site] = matrix_from_wxyz(getattr(site, "rotation", (1.0, 0.0, 0.0, 0.0)))
+        R.setflags(write=False)
+    return R
 
 
 def _joint_index(skeleton, joint) -> int:

@@ -232,3 +232,14 @@ def test_mass_model_and_balance(fig):
 
     assert Delaunay(poly).find_simplex(com[:2]) >= 0
     assert r.residuals["balance"] <= 1e-3
+
+
+def test_reach_with_orientation_and_other_effectors(fig):
+    sk = fig.skeleton
+    r = reach.reach(fig, "right_hand", [0.4, -0.25, 1.1], orientation=[1, 0, 0, 0])
+    assert r.reached and "right_shoulder.flexion" in r.dofs
+    R = sk.site_transforms(r.pose, ["right_hand"])[0, :3, :3]
+    assert np.degrees(np.arccos(np.clip((np.trace(R) - 1) / 2, -1, 1))) < 0.1
+    foot = reach.reach(fig, "left_foot", [0.2, 0.1, 0.2])  # the spine cannot help a foot
+    assert foot.reached and not any(d.startswith("vertebra") for d in foot.dofs)
+    assert foot.residuals["pin:right_foot"] < 1e-4

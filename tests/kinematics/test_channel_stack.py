@@ -46,7 +46,8 @@ def test_flat_table_matches_channels(force_flat, monkeypatch, sorted_times, tile
         tt = rng.permutation(tt)
     stack = ChannelStack(chans)
     assert [type(g).__name__ for g in stack._groups] == ["_FlatGroup"]
-    np.testing.assert_allclose(stack(tt), one_by_one(chans, tt), rtol=0, atol=1e-12)
+    # Same segments, same operation order as Channel: the very same numbers.
+    np.testing.assert_array_equal(stack(tt), one_by_one(chans, tt))
 
 
 @pytest.mark.parametrize("ext", EXTRAPOLATIONS)
@@ -149,3 +150,50 @@ def test_empty_times():
     rng = np.random.default_rng(18)
     chans = own_key_channels(rng, 4)
     assert evaluate_channels(chans, np.zeros(0)).shape == (0, 4)
+
+
+@pytest.mark.parametrize("layout", ["merged", "flat"])
+def test_forced_layouts_give_the_same_values(layout):
+    rng = np.random.default_rng(19)
+    chans = own_key_channels(rng, 12, extrapolations=["cycle_offset"], modes=["catmull_rom", "linear"])
+    tt = np.linspace(-4, 8, 211)
+    stack = ChannelStack(chans, layout=layout)
+    kinds = {type(g).__name__ for g in stack._groups}
+    assert kinds == ({"_Group"} if layout == "merged" else {"_FlatGroup"})
+    np.testing.assert_allclose(stack(tt), one_by_one(chans, tt), rtol=0, atol=1e-11)
+    t = np.sort(rng.uniform(0, 3, (10, 6)), axis=1)
+    v = rng.normal(size=(10, 6))
+    rows = ChannelStack.from_arrays(t, v, "catmull_rom", layout=layout)
+    ref = np.column_stack([Channel.from_arrays(t[c], v[c], "catmull_rom")(tt) for c in range(10)])
+    np.testing.assert_allclose(rows(tt), ref, rtol=0, atol=1e-11)
+
+
+def test_unknown_layout_names_the_choices():
+    from kinematics.errors import UnknownNameError
+
+    with pytest.raises(UnknownNameError, match="flat"):
+        ChannelStack([Channel([Key(0, 0.0), Key(1, 1.0)])], layout="union")
+    with pytest.raises(UnknownNameError, match="merged"):
+        ChannelStack.from_arrays(np.arange(3.0), np.zeros((2, 3)), layout="fast")
+
+
+@pytest.mark.parametrize("other", ["none", "between", "after"])
+@pytest.mark.parametrize("tile", [(curves._FLAT_BLOCK, curves._FLAT_COLUMNS), (50, 4)])
+def test_one_time_mapping_sorted_once(monkeypatch, other, tile):
+    # Channels sharing range and extrapolation map the times once and sort them once (unsorted
+    # times, or times that wrap around a cycle); the result is un-sorted into the output, which
+    # is row-major here (an ease channel is evaluated on its own) and column-major without it.
+    monkeypatch.setattr(curves, "_FLAT_BLOCK", tile[0])
+    monkeypatch.setattr(curves, "_FLAT_COLUMNS", tile[1])
+    rng = np.random.default_rng(20)
+    chans = []
+    for i in range(9):
+        t = np.concatenate([[0.0], np.sort(rng.uniform(0.1, 2.9, 5)), [3.0]])
+        keys = [Key(a, b, "catmull_rom") for a, b in zip(t, rng.normal(size=7))]
+        keys[-2] = Key(t[-2], keys[-2].value, ["constant", "hermite"][i % 2])
+        chans.append(Channel(keys, ("linear", "cycle_offset")))
+        if (other == "between" and i % 3 == 0) or (other == "after" and i == 8):
+            chans.append(Channel([Key(0, 0.0, "back_out"), Key(1, 1.0)], "mirror"))
+    for tt in (np.linspace(-2, 11, 157), rng.permutation(np.linspace(-2, 11, 157)),
+               rng.permutation(np.linspace(0.5, 2.5, 40))):
+        np.testing.assert_array_equal(evaluate_channels(chans, tt), one_by_one(chans, tt))
