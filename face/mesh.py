@@ -544,7 +544,9 @@ def _brow(lay: HeadLayout, side: float, res: float):
     n_st = max(10, int(round(22 * res)))
     u = np.linspace(0.0, 1.0, n_st)
     sep = conf["eyebrow_separation"]
-    y = side * (0.0115 * sep + 0.034 * u)
+    # the brow ends above the outer eye corner: a longer one reaches round the temple, where the
+    # ray along +x meets the skin at a grazing angle and the brow stands off it like a slab
+    y = side * (0.0115 * sep + 0.031 * u)
     z_e = lay.z_eye[0] if side > 0 else lay.z_eye[1]
     z = z_e + 0.0165 + 0.0055 * np.sin(np.pi * np.clip(u * 1.15, 0, 1) ** 0.85) - 0.004 * u ** 3
     o = np.stack([np.zeros(n_st), y, z], -1)
