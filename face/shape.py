@@ -190,7 +190,9 @@ def head_sdf(p: np.ndarray, lay: HeadLayout) -> np.ndarray:
     # neck: a vertical cylinder under the head, cut flat at the bottom
     rn = 0.052 * c["neck_width"]
     dn = np.sqrt((p[..., 0] + 0.012) ** 2 + (p[..., 1] / 1.08) ** 2) - rn
-    dn = np.maximum(dn, -(p[..., 2] + 0.085))
+    # cut 5 cm under the chin: the body's own neck (skin or capsule) carries on below, and a
+    # longer face neck, turning with the head, sticks out behind the body's neck when it nods
+    dn = np.maximum(dn, -(p[..., 2] + 0.05))
     dn = np.maximum(dn, p[..., 2] - 0.15)
     d = _smin(d, dn, 0.018)
     return d

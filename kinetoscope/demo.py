@@ -18,8 +18,10 @@ from .scene import load_scene
 
 __all__ = ["run_demo", "DEMO_STILL_TIME"]
 
-#: Time (seconds) of the still ``demo.png``: mid-wave, smiling.
-DEMO_STILL_TIME = 1.9
+#: Time (seconds) of the still ``demo.png`` (and of the README's picture): the hand at the cup,
+#: the head turned to look at it, the feet planted -- the end of the story (anticipation and the
+#: wave are the video's first half).
+DEMO_STILL_TIME = 4.5
 
 
 def run_demo(out_dir: str | Path = "kinetoscope-demo", size=None, fps=None,

@@ -16,6 +16,7 @@ import numpy as np
 
 from . import parts
 from .atomic import atomic_path
+from .demo import DEMO_STILL_TIME
 from .stills import face_animation, pose_animation, render_images
 
 __all__ = ["render_all", "representations_image", "faces_image", "demo_image", "FACES"]
@@ -94,10 +95,8 @@ def faces_image(path: Path, size=(300, 340)) -> Path:
     return _write_png(np.concatenate(labelled, axis=1), path)
 
 
-#: Time (seconds) of the demo still in the README: the hand at the cup, the head turned to look
-#: at it, the feet planted, still smiling -- the end of the story (anticipation and wave are the
-#: video's first half).
-STILL_TIME = 4.5
+#: Time (seconds) of the demo still in the README: the same still ``kinetoscope demo`` writes.
+STILL_TIME = DEMO_STILL_TIME
 
 
 def demo_image(path: Path) -> Path:

@@ -5,6 +5,13 @@ segments (and their onion-skin ghosts, joint axes, IK-target and contact markers
 vertex positions, in place, into the deformable meshes (skin, face) and the trails. Several
 animations render into side-by-side viewports of one image (keyframed vs physics).
 
+The look: the figure, skin and face are Phong-shaded from per-vertex normals (no facets), lit by
+a three-point rig that follows the camera (warm key, cool fill, rim, faint headlight) unless the
+scene gives its own lights; a soft contact shadow (a disc whose opacity fades to its rim, laid on
+the floor under the joints and stretched to their spread) grounds the figure; the image is
+supersampled (SSAA) so silhouettes and grid lines are not stair-stepped. Props keep flat shading
+so boxes stay crisp.
+
 With no ``DISPLAY`` the renderer selects VTK's EGL window (``VTK_DEFAULT_OPENGL_WINDOW``) before
 VTK is loaded, so it works on headless machines. Output files are written under a temporary name
 and renamed when complete (:func:`kinetoscope.atomic.atomic_path`); a progress bar is drawn on

@@ -30,7 +30,7 @@ from kinematics.errors import KinetoscopeError
 
 from .render import Renderer, ensure_offscreen
 
-__all__ = ["view_scene", "view_animations", "notebook", "has_display"]
+__all__ = ["Viewer", "view_scene", "view_animations", "notebook", "has_display"]
 
 
 def has_display() -> bool:
@@ -51,45 +51,78 @@ def view_scene(scene, fps: float | None = None) -> None:
     view_animations(scene.animations(fps=fps), scene.size, float(fps or scene.fps))
 
 
+class Viewer:
+    """The interactive viewer's state and controls around a :class:`Renderer`.
+
+    Built once: a frame slider at the bottom (scrubbing only updates transforms and points),
+    keys Space (play / pause), Right / Left (step), Home (first frame), and a timer that advances
+    the frame while playing. :meth:`show` opens the window; everything else works off screen too,
+    which is how the controls are tested.
+
+    Parameters
+    ----------
+    animations : sequence of Animation
+        One per viewport, side by side.
+    size : (int, int)
+        Pixels of one viewport.
+    fps : float
+        Playback rate.
+    off_screen : bool
+        Build without a window (tests, or a display-less machine).
+    """
+
+    def __init__(self, animations, size=(640, 480), fps: float = 24.0, off_screen: bool = False):
+        n_views = len(animations)
+        self.renderer = Renderer(animations, size=(size[0] * n_views, size[1]), off_screen=off_screen)
+        self.plotter = self.renderer.plotter
+        self.n_frames = self.renderer.n_frames
+        self.frame = 0
+        self.playing = False
+        self.fps = float(fps)
+        self.slider = self.plotter.add_slider_widget(
+            self.show_frame, [0, max(self.n_frames - 1, 1)], value=0, title="frame",
+            pointa=(0.1, 0.06), pointb=(0.9, 0.06), fmt="%.0f", style="modern",
+            interaction_event="always")
+        self.plotter.add_key_event("space", self.toggle)
+        self.plotter.add_key_event("Right", lambda: self.step(1))
+        self.plotter.add_key_event("Left", lambda: self.step(-1))
+        self.plotter.add_key_event("Home", lambda: self.step(-self.frame))
+        self.renderer.set_frame(0)
+
+    def show_frame(self, i: float) -> None:
+        """Display frame ``i`` (rounded and clipped to the clip); the slider's callback."""
+        self.frame = int(np.clip(round(i), 0, self.n_frames - 1))
+        self.renderer.set_frame(self.frame)
+        self.plotter.render()
+
+    def step(self, delta: int) -> None:
+        """Move ``delta`` frames, wrapping around, and move the slider with it."""
+        self.show_frame((self.frame + delta) % self.n_frames)
+        self.slider.GetRepresentation().SetValue(self.frame)
+
+    def toggle(self) -> None:
+        """Play or pause."""
+        self.playing = not self.playing
+
+    def tick(self, _step=None) -> None:
+        """Timer callback: advance one frame while playing."""
+        if self.playing:
+            self.step(1)
+
+    def show(self) -> None:
+        """Open the window and run until it is closed."""
+        self.plotter.add_timer_event(max_steps=10 ** 9, duration=max(1, int(1000 / self.fps)),
+                                     callback=self.tick)
+        self.plotter.show()
+
+
 def view_animations(animations, size=(640, 480), fps: float = 24.0) -> None:
     """Open animations (side by side) in an interactive window."""
     if not has_display():
         raise KinetoscopeError("no display to open a window on (DISPLAY is not set); render to a "
                                "file with `kinetoscope render SCENE -o out.mp4`, or use "
                                "kinetoscope.viewer.notebook in Jupyter")
-    n_views = len(animations)
-    ren = Renderer(animations, size=(size[0] * n_views, size[1]), off_screen=False)
-    pl = ren.plotter
-    n = ren.n_frames
-    state = {"frame": 0, "playing": False}
-
-    def show(i: float) -> None:
-        state["frame"] = int(np.clip(round(i), 0, n - 1))
-        ren.set_frame(state["frame"])
-        pl.render()
-
-    slider = pl.add_slider_widget(show, [0, max(n - 1, 1)], value=0, title="frame",
-                                  pointa=(0.1, 0.06), pointb=(0.9, 0.06), fmt="%.0f",
-                                  style="modern", interaction_event="always")
-
-    def step(delta: int) -> None:
-        show((state["frame"] + delta) % n)
-        slider.GetRepresentation().SetValue(state["frame"])
-
-    def toggle() -> None:
-        state["playing"] = not state["playing"]
-
-    def tick(_step=None) -> None:
-        if state["playing"]:
-            step(1)
-
-    pl.add_key_event("space", toggle)
-    pl.add_key_event("Right", lambda: step(1))
-    pl.add_key_event("Left", lambda: step(-1))
-    pl.add_key_event("Home", lambda: step(-state["frame"]))
-    pl.add_timer_event(max_steps=10 ** 9, duration=max(1, int(1000 / fps)), callback=tick)
-    ren.set_frame(0)
-    pl.show()
+    Viewer(animations, size=size, fps=fps).show()
 
 
 def notebook(scene, time: float = 0.0, fps: float | None = None, size=None):

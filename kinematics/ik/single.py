@@ -19,6 +19,13 @@ from .tasks import _rotvec_one, rotvec_from_matrix
 
 __all__: list[str] = []
 
+#: Trust region of one iteration: the largest change of any solved DOF (radians, or metres for
+#: a translation). A damped step over several priority levels can still ask for a DOF to swing
+#: from limit to limit (measured: 3-4 rad steps with pins + balance + reach + look), which
+#: thrashes and ends far from easy targets; scaling the whole step (every level by the same
+#: factor, so the priority structure and the limits still hold) keeps it a descent step.
+MAX_STEP = 0.5
+
 
 def _dls2(J, e, lam2):
     """Damped least squares on 2-D arrays (one target): ``Jᵀ(JJᵀ + λ²I)⁻¹e``."""
@@ -261,6 +268,9 @@ def _attempt_one(prob, q, rows, iters, damping, mu):
         dq, locked = _bounded_one(lv2, lam2s, q, lo, hi, posture_last=prob.posture_last, warm=warm)
         warm = locked
         step = float(np.max(np.abs(dq))) if dq.size else 0.0
+        if step > MAX_STEP:  # trust region: see MAX_STEP
+            dq *= MAX_STEP / step
+            step = MAX_STEP
         if step < 1e-9 and not kicked and it == 0:  # singular start (straight chain pulled along itself)
             rng = np.random.default_rng(it)
             dq = np.clip(1e-2 * rng.standard_normal(dq.shape), lo - q, hi - q)
@@ -423,6 +433,9 @@ def _attempt_positions(prob, q, iters, damping, mu):
             free &= ~cross
         np.clip(dq, los, his, out=dq)
         step = float(np.abs(dq).max()) if dq.size else 0.0
+        if step > MAX_STEP:  # trust region: see MAX_STEP
+            dq *= MAX_STEP / step
+            step = MAX_STEP
         if step < 1e-9 and not kicked and it == 0:  # singular start
             rng = np.random.default_rng(it)
             dq = np.clip(1e-2 * rng.standard_normal(dq.shape), los, his)

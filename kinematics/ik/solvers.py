@@ -25,7 +25,7 @@ from .limits import STRATEGY, bounded_step, random_in_limits
 from .model import KinematicModel
 from .priority import OPERATORS
 from .result import IKResult
-from .single import _attempt_one, _attempt_positions, _positions_residuals, lean_supported
+from .single import MAX_STEP, _attempt_one, _attempt_positions, _positions_residuals, lean_supported
 from .tasks import Task
 
 __all__ = ["solve", "METHODS", "DEFAULT_METHOD", "prepare"]
@@ -488,6 +488,10 @@ def _attempt(prob, op, method, q, rows, iters, damping, mu, record=False):
             lam2s = [np.full(len(act), lam0) for _ in levels]
         dq, locked = bounded_step(levels, op, lam2s, q[act], lo, hi)
         step = np.max(np.abs(dq), axis=1) if dq.shape[1] else np.zeros(len(act))
+        big = step > MAX_STEP
+        if big.any():  # trust region (see single.MAX_STEP): scale the whole step of those rows
+            dq[big] *= (MAX_STEP / step[big])[:, None]
+            step = np.minimum(step, MAX_STEP)
         settled = step < 1e-9
         # A zero step far from the goal at a singular pose (a straight chain pulled along its
         # axis) is not a minimum: nudge such targets once, off the singularity.
