@@ -17,7 +17,9 @@ repeat is taken between neighbours in time. ``speedup_ratio_vs_mujoco`` is the M
 per-repeat ratios (MuJoCo time over ours, wall clock); the JSON also has the ratio of the best
 times, the interquartile range of the per-repeat ratios, and the same on CPU time
 (``time.process_time``, which leaves out the time the process waits for a core while other
-processes run; both sides are single-threaded). The last line is one JSON object.
+processes run; both sides are single-threaded: ``fk_threads`` is 1, and ``ours_cores_used``, CPU
+over wall time, shows it). A thread pool over the frame blocks was measured and dropped (see the
+``kinematics.fk`` docstring). The last line is one JSON object.
 Run: ``python bench/fk.py``.
 """
 
@@ -203,6 +205,8 @@ def main() -> dict:
         "scipy_per_pose_loop_us_per_pose": t_scipy_pp / N_PER_POSE * 1e6,
         "max_abs_error_vs_scipy_m": err_scipy,
     }
+    # the engine evaluates its frame blocks one after another in the calling thread
+    result["fk_threads"] = 1
     fns = {"ours": lambda: skel.fk(poses)}
     try:
         import mujoco
@@ -262,6 +266,7 @@ def main() -> dict:
     result["ours_us_per_pose"] = float(np.median(ours_w)) * us
     result["ours_best_us_per_pose"] = float(ours_w.min()) * us
     result["ours_cpu_us_per_pose"] = float(np.median(ours_c)) * us
+    result["ours_cores_used"] = float(np.median(ours_c / ours_w))
     if "mujoco" in times:
         for name, key in (("mujoco", "mujoco_loop"), ("mujoco_tight", "mujoco_tight_loop"),
                           ("mujoco_copy", "mujoco_loop_copy")):

@@ -33,7 +33,12 @@ poses, against the previous engine and the MuJoCo loop in the same process):
 
 Tried and dropped (no gain measured here): evaluating left/right limb pairs as one strided group
 (a third fewer numpy calls, but 4-D broadcasting calls cost more each), blocks of 2-3k frames,
-batching the trig over several joints, fusing the pose transpose into the first trig pass.
+batching the trig over several joints, fusing the pose transpose into the first trig pass, and
+evaluating the blocks concurrently on a thread pool (2 workers, each block writing its own slice,
+results bit-identical): on this 2-core machine, timed against serial in the same runs, it was
+0.85-1.16x serial at 10,000 poses and 0.64-0.72x at 4,096, with up to 55% more CPU time: each
+block makes ~480 numpy calls, and handing the GIL back and forth between them costs about what
+the second core saves (threads were a gain only for a few large, GIL-free calls).
 
 :class:`SmallPlan`, a 4x4 ``matmul`` layout, is used for a handful of poses, where the number of
 numpy calls dominates.
