@@ -3,8 +3,9 @@
 One target (``F = 1``) is the common interactive case ("put the hand on the cup") and there the
 cost is numpy call overhead, not arithmetic. These functions run the same algorithm as the
 batched loop in :mod:`.solvers` — Levenberg-Marquardt damped least squares with error clamping,
-strict priority levels through an orthonormal null-space basis, joint limits by an active set —
-on 2-D arrays with ``ndarray.dot``, select the free columns instead of masking them, warm-start
+strict priority levels by null-space projection, joint limits by an active set —
+on 2-D arrays with ``ndarray.dot``, select the free columns instead of masking them, project
+each level off the rows of the levels above instead of forming null-space bases, warm-start
 the active set from the previous iteration, and (``_attempt_positions``) cut the common case of
 position tasks on one level to the few numpy calls it needs.
 """
@@ -14,6 +15,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
+from scipy.linalg.lapack import dposv as _dposv
 
 from .tasks import _rotvec_one, rotvec_from_matrix
 
@@ -27,66 +29,113 @@ __all__: list[str] = []
 MAX_STEP = 0.5
 
 
+def _spd_solve(A, b):
+    """Solve ``A x = b`` for a small symmetric positive definite A (a damped normal matrix) by
+    Cholesky, straight through LAPACK ``dposv`` (a fifth of ``np.linalg.solve``'s call overhead
+    on these 3-48 row systems); a matrix that is not numerically positive definite falls back
+    to the LU solve."""
+    _, x, info = _dposv(A, b)
+    if info != 0:
+        return np.linalg.solve(A, b)
+    return x
+
+
 def _dls2(J, e, lam2):
     """Damped least squares on 2-D arrays (one target): ``Jᵀ(JJᵀ + λ²I)⁻¹e``."""
     r, k = J.shape
     if r <= k:
         A = J.dot(J.T)
         A.flat[:: r + 1] += lam2
-        return J.T.dot(np.linalg.solve(A, e))
+        return J.T.dot(_spd_solve(A, e))
     A = J.T.dot(J)
     A.flat[:: k + 1] += lam2
-    return np.linalg.solve(A, J.T.dot(e))
-
-
-def _null2(A):
-    """Orthonormal null-space basis (k, k - rank) of A (r, k): complete QR of Aᵀ (cheaper than
-    an SVD), falling back to the SVD when the diagonal shows A rank-deficient."""
-    r, k = A.shape
-    if r >= k:
-        return np.zeros((k, 0))
-    Q, Rr = np.linalg.qr(A.T, mode="complete")
-    d = np.abs(np.diag(Rr))
-    if d.size and d.min() > 1e-9 * max(d.max(), 1e-300):
-        return Q[:, r:]
-    _, s, Vt = np.linalg.svd(A, full_matrices=True)
-    rank = int(np.sum(s > 1e-9 * max(s[0], 1e-300))) if s.size else 0
-    return Vt[rank:].T
+    return _spd_solve(A, J.T.dot(e))
 
 
 def _step_one(levels, lam2s, free, fixed, posture_last=False):
-    """Prioritized DLS step for one target over the free DOFs (2-D, columns selected)."""
+    """Prioritized DLS step for one target over the free DOFs (2-D, columns selected).
+
+    Each level is solved with its rows projected off the row spaces of the levels above:
+    ``Ã = A − Σ Aᵢᵀ-projections``, ``x = Ãᵀ(ÃÃᵀ + λ²I)⁻¹r``, so ``x`` lies in their null space
+    and the levels above are untouched (to round-off). The projected rows of successive levels
+    are mutually orthogonal, so each projection is one small ``r x r`` solve; no null-space
+    basis (a complete QR of a k x k matrix per level) is formed — the same step as the basis
+    form (``N Aᵀ(A N Aᵀ + λ²I)⁻¹r`` either way) with fewer and smaller LAPACK calls. A posture
+    pull (``J = √w·I``) on the last level is its own least-squares step, projected the same way.
+    """
     dq = fixed.copy()
     cols = np.nonzero(free)[0]
     if cols.size == 0:
         return dq
-    Z = None
+    every = cols.size == dq.size
+    moved = bool(fixed.any())  # dq is still zero until a level (or a locked DOF) moves it
     last = len(levels) - 1
-    prev_A = None  # the level just above the posture, kept as rows instead of a QR basis
+    proj = []  # (Ã, G⁻¹Ã) of the levels above: y -> y − Ãᵀ(G⁻¹Ã y) projects y off their rows
+    for li, (J, e) in enumerate(levels):
+        if li == last and posture_last and proj:
+            y = e / J[0, 0] - dq  # J = √w·I: the residual over √w, without a k x k product
+            if not every:
+                y = y[cols]
+            for Ai, Mi in proj:
+                y -= Ai.T.dot(Mi.dot(y))
+            if every:
+                dq += y
+            else:
+                dq[cols] += y
+            break
+        r = e - J.dot(dq) if moved else e
+        A = J if every else J[:, cols]
+        for Ai, Mi in proj:
+            A = A - A.dot(Ai.T).dot(Mi)
+        nr = A.shape[0]
+        if nr <= A.shape[1]:
+            AAt = A.dot(A.T)  # shared by the damped solve and the projection below
+            D = AAt.copy()
+            D.flat[:: nr + 1] += lam2s[li]
+            x = A.T.dot(_spd_solve(D, r))
+        else:
+            AAt = None
+            x = _dls2(A, r, lam2s[li])
+        if every:
+            dq += x
+        else:
+            dq[cols] += x
+        moved = True
+        if li < last:
+            G = A.dot(A.T) if AAt is None else AAt
+            # a relative floor keeps a rank-deficient level solvable; its leak into the levels
+            # above is below sqrt(1e-14) of the step (and the next iteration corrects it)
+            G.flat[:: nr + 1] += 1e-14 * max(float(G.trace()), 1e-300)
+            proj.append((A, _spd_solve(G, A)))
+    return dq
+    every = cols.size == dq.size
+    last = len(levels) - 1
+    proj = []  # (Ã, G⁻¹Ã) of the levels above: y -> y − Ãᵀ(G⁻¹Ã y) projects y off their rows
     for li, (J, e) in enumerate(levels):
         r = e - J.dot(dq)
-        if li == last and Z is not None and posture_last:
-            # a posture pull (J = √w·I) on the last level: its least-squares step in the null
-            # space of the levels above is a projection; the level just above enters through
-            # its rows (y − Aᵀ(AAᵀ)⁻¹A y), which is cheaper than another complete QR
-            y = Z.T.dot(r[cols] / J[0, 0])
-            if prev_A is not None:
-                G = prev_A.dot(prev_A.T)
-                G.flat[:: G.shape[0] + 1] += 1e-12 * max(float(np.trace(G)), 1e-300)
-                y -= prev_A.T.dot(np.linalg.solve(G, prev_A.dot(y)))
-            dq[cols] += Z.dot(y)
+        if li == last and posture_last and proj:
+            y = r / J[0, 0] if every else r[cols] / J[0, 0]
+            for Ai, Mi in proj:
+                y -= Ai.T.dot(Mi.dot(y))
+            if every:
+                dq += y
+            else:
+                dq[cols] += y
             break
-        A = J[:, cols] if Z is None else J[:, cols].dot(Z)
-        if A.shape[1] == 0:
-            break
+        A = J if every else J[:, cols]
+        for Ai, Mi in proj:
+            A = A - A.dot(Ai.T).dot(Mi)
         x = _dls2(A, r, lam2s[li])
-        dq[cols] += x if Z is None else Z.dot(x)
+        if every:
+            dq += x
+        else:
+            dq[cols] += x
         if li < last:
-            if posture_last and li == last - 1 and Z is not None:
-                prev_A = A
-                continue
-            B = _null2(A)
-            Z = B if Z is None else Z.dot(B)
+            G = A.dot(A.T)
+            # a relative floor keeps a rank-deficient level solvable; its leak into the levels
+            # above is below sqrt(1e-14) of the step (and the next iteration corrects it)
+            G.flat[:: G.shape[0] + 1] += 1e-14 * max(float(G.trace()), 1e-300)
+            proj.append((A, _spd_solve(G, A)))
     return dq
 
 
@@ -95,10 +144,10 @@ def _bounded_one(levels, lam2s, q, lo, hi, max_passes=2, posture_last=False, war
 
     The initial locks are the DOFs on a limit that the top level's error gradient pushes
     outward, plus (``warm``) the DOFs locked in the previous iteration that still sit on their
-    limit, which saves most re-solves. A warm lock is released (one more solve) when the
-    remaining error's gradient pulls that DOF back inside. Two passes settle almost every step
-    (measured: same iterations and success as eight on the whole-body set); what still crosses
-    after them is clipped and starts locked in the next iteration.
+    limit, which saves most re-solves. A warm lock whose DOF the remaining error's gradient pulls
+    back inside is released for the next iteration (not re-solved now). Two passes settle
+    almost every step (measured: same iterations and success as eight on the whole-body set);
+    what still crosses after them is clipped and starts locked in the next iteration.
     """
     k = q.shape[0]
     los, his = lo - q, hi - q
@@ -110,27 +159,26 @@ def _bounded_one(levels, lam2s, q, lo, hi, max_passes=2, posture_last=False, war
     if warm is not None:
         warm_only = warm & (at_lo | at_hi) & ~lock
         lock |= warm_only
-    for attempt in range(2):
-        free = ~lock
-        fixed = np.zeros(k)
-        dq = _step_one(levels, lam2s, free, fixed, posture_last)
-        for _ in range(max_passes):
-            cross = ((dq < los - 1e-12) | (dq > his + 1e-12)) & free
-            if not cross.any():
-                break
-            fixed[cross] = np.clip(dq[cross], los[cross], his[cross])
-            free &= ~cross
-            dq = _step_one(levels, lam2s, free, fixed, posture_last)
-        if attempt or not warm_only.any():
+    free = ~lock
+    fixed = np.zeros(k)
+    dq = _step_one(levels, lam2s, free, fixed, posture_last)
+    for _ in range(max_passes):
+        cross = ((dq < los - 1e-12) | (dq > his + 1e-12)) & free
+        if not cross.any():
             break
-        # release warm locks the remaining error pulls inward (the goal levels decide)
+        fixed[cross] = np.clip(dq[cross], los[cross], his[cross])
+        free &= ~cross
+        dq = _step_one(levels, lam2s, free, fixed, posture_last)
+    locked = ~free
+    if warm_only.any():
+        # release warm locks the remaining error pulls inward (the goal levels decide). They
+        # are not re-solved now (a third solve per iteration, measured 23% of the whole-body
+        # time for +0.2 iterations): they start free in the next iteration.
         goal = levels[:-1] if posture_last else levels
         gr = sum(J.T.dot(e - J.dot(dq)) for J, e in goal)
         release = warm_only & ((at_lo & (gr > 1e-12)) | (at_hi & (gr < -1e-12)))
-        if not release.any():
-            break
-        lock = lock & ~release
-    return np.clip(dq, los, his), ~free
+        locked &= ~release
+    return np.clip(dq, los, his), locked
 
 
 _LEAN_KINDS = {"position", "frame", "pin", "orientation", "posture"}
@@ -153,6 +201,8 @@ def _lean_evaluate(prob, q):
     err2 : list of float
     reached : bool
     score, progress : float
+    resid : dict
+        Residual per task name (and ``.rotation`` suffix), as ``IKResult.residuals``.
     """
     model = prob.model
     WR, WP, axes, pivots = model.fk_one(q)
@@ -160,7 +210,10 @@ def _lean_evaluate(prob, q):
     mom = a1 * pivots[:, _P2] - a2 * pivots[:, _P1]  # v x p per DOF
     k = q.shape[0]
     reached, score, progress = True, 0.0, 0.0
-    levels, err2 = [], []
+    levels, err2, resid = [], [], {}
+    eye = getattr(prob, "_eye", None)
+    if eye is None or eye.shape[0] != k:
+        eye = prob._eye = np.eye(k)  # the posture Jacobian, built once per problem
 
     def lin_ang(joint, x):
         rotm, trm, any_tr = model._masks[joint]
@@ -178,9 +231,10 @@ def _lean_evaluate(prob, q):
             if kind == "posture":
                 e = t.reference[model.active] - q
                 n = math.sqrt(float(e.dot(e)))
+                resid[t.name] = n
                 if n > t.clamp:
                     e = e * (t.clamp / n)
-                J = np.eye(k)
+                J = eye
                 res = None
             else:
                 pos = t if kind == "position" else (None if kind == "orientation" else t.pos)
@@ -221,8 +275,11 @@ def _lean_evaluate(prob, q):
                 J, e = J * sw, e * sw
             Js.append(J)
             es.append(e)
-            if t.goal and res is not None:
+            if res is not None:  # damping sees wishes (goal=False) too, as _Problem.evaluate
                 e2 += t.weight * float(e.dot(e))
+                for suffix, v in res.items():
+                    resid[t.name + suffix] = v
+            if t.goal and res is not None:
                 tols = t.tolerances
                 for suffix, v in res.items():
                     reached &= v <= tols.get(suffix, t.tolerance)
@@ -230,7 +287,7 @@ def _lean_evaluate(prob, q):
                     progress += t.weight * v * v
         levels.append((Js[0], es[0]) if len(Js) == 1 else (np.concatenate(Js, 0), np.concatenate(es)))
         err2.append(e2)
-    return levels, err2, reached, score, progress
+    return levels, err2, reached, score, progress, resid
 
 
 def _attempt_one(prob, q, rows, iters, damping, mu):
@@ -254,9 +311,11 @@ def _attempt_one(prob, q, rows, iters, damping, mu):
     lean = getattr(prob, "lean", False)
     for it in range(iters + 1):
         if lean:
-            lv2, err2, ok, sc, pr = _lean_evaluate(prob, q)
+            lv2, err2, ok, sc, pr, res = _lean_evaluate(prob, q)
             prob.score, prob.progress = np.array([sc]), np.array([pr])
             reached = np.array([ok])
+            # the final residuals come with this evaluation (no extra batched evaluate)
+            info["resid"] = (q.copy(), res, ok)
         else:
             _, levels, resid, reached, err2 = prob.evaluate(q[None], rows)
             lv2 = [(J[0], e[0]) for J, e, _ in levels]
@@ -410,7 +469,7 @@ def _attempt_positions(prob, q, iters, damping, mu):
             if fixed is None and free.all():  # nothing locked: no column selection
                 A = J.dot(J.T)
                 A.flat[:: A.shape[0] + 1] += lam2
-                dq = J.T.dot(_solve3(A, e) if r3 else np.linalg.solve(A, e))
+                dq = J.T.dot(_solve3(A, e) if r3 else _spd_solve(A, e))
             else:
                 cols = np.nonzero(free)[0]
                 dq = np.zeros_like(q) if fixed is None else fixed.copy()
@@ -419,7 +478,7 @@ def _attempt_positions(prob, q, iters, damping, mu):
                     rhs = e if fixed is None else e - J.dot(fixed)
                     A = Jc.dot(Jc.T)
                     A.flat[:: A.shape[0] + 1] += lam2
-                    y = _solve3(A, rhs) if r3 else np.linalg.solve(A, rhs)
+                    y = _solve3(A, rhs) if r3 else _spd_solve(A, rhs)
                     dq[cols] += Jc.T.dot(y)
             cross = (dq < los) | (dq > his)
             if not cross.any():

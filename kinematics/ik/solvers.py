@@ -289,8 +289,11 @@ class _Problem:
                     e, J = e * w, J * w
                 es.append(e)
                 Js.append(J)
-                if t.goal:
+                if t.kind != "posture":
+                    # adaptive damping sees every task's error, wishes (goal=False) too: an
+                    # undamped look-at otherwise swings the neck from limit to limit
                     e2 = e2 + t.weight * np.einsum("fr,fr->f", e, e)
+                if t.goal:
                     tols = t.tolerances
                     for suffix, v in res.items():
                         resid[t.name + suffix] = v
@@ -367,8 +370,8 @@ def _jacobian_solve(model, tasks, pose0, F, method, iters, restarts, seed, dampi
             info["resid"] = info2.get("resid")
     # Final evaluation: residuals at the returned poses, and why the others stopped.
     last = info.get("resid")
-    if prob.positions_only and last is not None and np.array_equal(last[0], q[0]):
-        resid, reached = last[1], np.array([last[2]])
+    if (prob.positions_only or prob.lean) and last is not None and np.array_equal(last[0], q[0]):
+        resid, reached = {n: np.atleast_1d(v) for n, v in last[1].items()}, np.array([last[2]])
     elif prob.positions_only:
         resid, reached = _positions_residuals(prob, q[0])
     else:

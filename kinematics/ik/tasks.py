@@ -433,13 +433,17 @@ class Aim(Task):
         Direction in the joint (site) frame; default +X (the figure's forward).
     origin : array_like, shape (3,), optional
         Point the direction starts from, in the joint (site) frame.
+    clamp : float
+        Error clamping: at most this much of the unit-sphere error ``|d - a|`` (at most 2) is
+        asked for per iteration; an unclamped half-turn look asks the neck for radians at once.
     """
 
     kind = "aim"
 
     def __init__(self, target, joint=None, site=None, axis=(1.0, 0.0, 0.0), origin=None,
-                 weight=1.0, level=0, tolerance=np.radians(0.1), name=None):
+                 weight=1.0, level=0, tolerance=np.radians(0.1), clamp=0.4, name=None):
         super().__init__(weight, level, tolerance, name)
+        self.clamp = float(clamp)
         self.target = _as_target(target, (3,), "Aim.target")
         a = check_finite(axis, "Aim.axis")
         if a.shape != (3,) or np.linalg.norm(a) < 1e-12:
@@ -476,6 +480,9 @@ class Aim(Task):
         P = (np.eye(3) - d[..., :, None] * d[..., None, :]) / dist[..., None]
         J = -ax @ Jw + P @ Jv
         e = d - a
+        n = np.linalg.norm(e, axis=-1, keepdims=True)
+        if np.any(n > self.clamp):
+            e = e * np.minimum(1.0, self.clamp / np.maximum(n, 1e-300))
         return e, J, {"": np.arccos(np.clip(np.sum(a * d, -1), -1.0, 1.0))}
 
 

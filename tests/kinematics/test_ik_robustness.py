@@ -98,3 +98,19 @@ def test_easy_reaches_are_reached(fig):
                     if not (r.reached and r.residuals["right_hand"] < 1e-3):
                         bad.append(((x, y, z), kw, r.why, r.residuals["right_hand"]))
     assert not bad, bad
+
+
+def test_batched_four_level_reaches_agree_and_keep_the_feet(fig):
+    # before the damping / clamping / trust-region fixes: row 1 ended 383 mm away ("limits")
+    # in the batched call, and single solves of rows 0-1 stopped 0.13 mm / 333 mm away
+    sk = fig.skeleton
+    feet = _feet(fig)
+    f0 = sk.site_positions(sk.defaults, feet)
+    T = np.array([[0.45, -0.1, 0.9], [0.3, -0.1, 0.9], [0.3, -0.35, 1.25], [0.45, -0.35, 0.9]])
+    r = reach.reach(fig, "right_hand", T, look=True, balance=True)
+    assert r.reached.all(), (r.why, r.residuals["right_hand"])
+    assert np.all(r.residuals["right_hand"] < 1e-3)
+    assert np.abs(sk.site_positions(r.pose, feet) - f0).max() <= 1e-4
+    for t in T[:2]:
+        s = reach.reach(fig, "right_hand", t, look=True, balance=True)
+        assert s.reached and s.residuals["right_hand"] < 1e-3
