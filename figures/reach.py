@@ -23,19 +23,13 @@ from kinematics import ik
 from kinematics.easing import ease as ease_fn
 from kinematics.errors import SolverError, check_finite, unknown_name
 
+from .human import CHAINS as HUMAN_CHAINS
+
 __all__ = ["CHAINS", "EFFECTOR_CHAINS", "reach", "reach_dofs", "reach_tasks", "body_capsules",
            "mass_model", "support_polygon", "reach_clip", "ReachClip", "workspace_map", "WorkspaceMap"]
 
-#: Reach chains (joint names from base to tip), as the issue names them.
-CHAINS: dict[str, list[str]] = {
-    "right_arm": ["right_clavicle", "right_shoulder", "right_elbow", "right_wrist"],
-    "left_arm": ["left_clavicle", "left_shoulder", "left_elbow", "left_wrist"],
-    "right_leg": ["right_thigh", "right_knee", "right_ankle"],
-    "left_leg": ["left_thigh", "left_knee", "left_ankle"],
-    "spine": ["vertebra_1", "vertebra_2", "vertebra_3", "vertebra_4", "vertebra_5"],
-    "neck": ["neck", "head"],
-    "eyes": ["neck", "head"],
-}
+#: Reach chains (joint names from base to tip): the human's own table, one source for both.
+CHAINS = HUMAN_CHAINS
 
 #: Effector -> the chain that moves it.
 EFFECTOR_CHAINS = {
@@ -49,6 +43,7 @@ _LOWER = ["pelvis", "left_hip", "right_hip", "left_thigh", "left_knee", "left_an
 
 
 def _chains(figure) -> dict[str, list[str]]:
+    # a figure may carry chains of its own (another skeleton built like the human's)
     return {**CHAINS, **dict(getattr(figure, "chains", {}) or {})}
 
 
