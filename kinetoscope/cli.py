@@ -292,52 +292,22 @@ def _cmd_demo(args) -> int:
     return EXIT_OK
 
 
-def _cmd_pose(args) -> int:
-    from . import commands
-    result = commands.pose(args)
-    _emit(args, result.payload, result.text)
-    return EXIT_OK
-
-
-def _cmd_reach(args) -> int:
-    from . import commands
-    result = commands.reach(args)
-    _emit(args, result.payload, result.text)
-    return EXIT_OK
-
-
-def _cmd_face(args) -> int:
-    from . import commands
-    result = commands.face(args)
-    _emit(args, result.payload, result.text)
-    return EXIT_OK
-
-
-def _cmd_simulate(args) -> int:
-    from . import commands
-    result = commands.simulate(args)
-    _emit(args, result.payload, result.text)
-    return EXIT_OK
-
-
-def _cmd_compare(args) -> int:
-    from . import commands
-    result = commands.compare(args)
-    _emit(args, result.payload, result.text)
-    return EXIT_OK
-
-
-def _cmd_curves(args) -> int:
-    from . import commands
-    result = commands.curves(args)
-    _emit(args, result.payload, result.text)
-    return EXIT_OK
+def _run_command(name: str):
+    """The handler of a command whose work lives in :mod:`kinetoscope.commands` under ``name``:
+    it returns a result with a JSON ``payload`` and a human ``text``."""
+    def handler(args) -> int:
+        from . import commands
+        result = getattr(commands, name)(args)
+        _emit(args, result.payload, result.text)
+        return EXIT_OK
+    handler.__name__ = f"_cmd_{name}"
+    return handler
 
 
 _COMMANDS = {"info": _cmd_info, "validate": _cmd_validate, "render": _cmd_render,
-             "view": _cmd_view, "demo": _cmd_demo, "pose": _cmd_pose, "reach": _cmd_reach,
-             "face": _cmd_face, "simulate": _cmd_simulate, "compare": _cmd_compare,
-             "curves": _cmd_curves}
+             "view": _cmd_view, "demo": _cmd_demo}
+_COMMANDS.update({name: _run_command(name)
+                  for name in ("pose", "reach", "face", "simulate", "compare", "curves")})
 
 
 def main(argv: Sequence[str] | None = None) -> int:

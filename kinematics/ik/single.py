@@ -400,34 +400,44 @@ def _attempt_positions(prob, q, iters, damping, mu):
 
     Same algorithm as :func:`_attempt_one` (adaptive damping, error clamping, bounded step,
     singular-start nudge, stall detection) with the per-iteration work cut to the few numpy
-    calls it needs.
+    calls it needs: task constants are gathered once per attempt, the Jacobian rows come from
+    one Levi-Civita product (:data:`_EPS`), bounds are checked with ``count_nonzero`` and
+    applied with ``minimum`` / ``maximum`` (ufuncs, no Python wrappers), and the counters are
+    plain Python values until the end.
     """
     model = prob.model
+    fk = model.fk_one
     q = q[0].copy()
+    k = q.shape[0]
     lo, hi = model.lower, model.upper
     items = []
     for t in prob.tasks:
         rotm, trm, any_tr = model._masks[t.joint]
         items.append((model.ext(t.joint), np.asarray(t.point, float), np.asarray(t.target, float).reshape(3),
-                      np.sqrt(t.weight), t.weight, t.tolerance, t.clamp, rotm[0, :, 0], trm[0, :, 0], any_tr,
+                      math.sqrt(t.weight), t.weight, t.tolerance, t.clamp, rotm[0, :, 0], trm[0, :, 0], any_tr,
                       bool(np.all(rotm == 1.0))))
+    one = len(items) == 1
     info = {
         "iterations": np.zeros(1, dtype=int), "reached": np.zeros(1, dtype=bool),
         "settled": np.zeros(1, dtype=bool), "singular": np.zeros(1, dtype=bool),
         "limited": np.zeros(1, dtype=bool), "score": np.full(1, np.inf), "history": [],
     }
+    history = info["history"]
+    n_iter = 0
     lam0 = damping * damping
     kicked = False
     best, stall, best_q = np.inf, 0, q.copy()
     J = None
+    score = np.inf
     for it in range(iters + 1):
-        WR, WP, axes, pivots = model.fk_one(q)
+        WR, WP, axes, pivots = fk(q)
         Js, es, ns = [], [], []
         reached = True
         score = 0.0
         e2 = 0.0
         for ext, p, tgt, sw, w, tol, clamp, rotm, trm, any_tr, full in items:
-            x = WR[ext].dot(p) + WP[ext]
+            x = WR[ext].dot(p)
+            x += WP[ext]
             err = tgt - x
             n2 = float(err.dot(err))
             n = math.sqrt(n2)
@@ -435,11 +445,11 @@ def _attempt_positions(prob, q, iters, damping, mu):
             reached &= n <= tol
             score += w * n2
             if n > clamp:
-                err = err * (clamp / n)
+                err *= clamp / n
                 n2 = clamp * clamp
+            # rows of v x (x - p) per DOF: (v_j r_k) contracted with the Levi-Civita symbol
             r = x - pivots
-            lin = axes[:, _P1] * r[:, _P2]
-            lin -= axes[:, _P2] * r[:, _P1]
+            lin = (axes[:, :, None] * r[:, None, :]).reshape(k, 9).dot(_EPS)
             if not full:
                 lin *= rotm[:, None]
             if any_tr:
@@ -447,32 +457,36 @@ def _attempt_positions(prob, q, iters, damping, mu):
             Js.append(lin.T * sw if sw != 1.0 else lin.T)
             es.append(err * sw if sw != 1.0 else err)
             e2 += w * n2
-        info["score"][0] = score
-        info["reached"][0] = reached
         if reached or it == iters:
             info["resid"] = (q.copy(), {t.name: np.array([r]) for t, r in zip(prob.tasks, ns)}, reached)
             break
-        J = Js[0] if len(Js) == 1 else np.concatenate(Js, 0)
-        e = es[0] if len(es) == 1 else np.concatenate(es)
+        if one:
+            J, e = Js[0], es[0]
+        else:
+            J, e = np.concatenate(Js, 0), np.concatenate(es)
         lam2 = lam0 + mu * e2
         los, his = lo - q, hi - q
         at_lo, at_hi = los > -1e-12, his < 1e-12
-        if at_lo.any() or at_hi.any():
+        if np.count_nonzero(at_lo) or np.count_nonzero(at_hi):
             g = J.T.dot(e)
             free = ~((at_lo & (g < 0)) | (at_hi & (g > 0)))
+            all_free = bool(free.all())
         else:
             g = None
-            free = np.ones(q.shape[0], dtype=bool)
+            free = None  # every DOF free
+            all_free = True
         fixed = None
         r3 = J.shape[0] == 3
         for _ in range(9):
-            if fixed is None and free.all():  # nothing locked: no column selection
+            if fixed is None and all_free:  # nothing locked: no column selection
                 A = J.dot(J.T)
                 A.flat[:: A.shape[0] + 1] += lam2
                 dq = J.T.dot(_solve3(A, e) if r3 else _spd_solve(A, e))
             else:
+                if free is None:
+                    free = np.ones(k, dtype=bool)
                 cols = np.nonzero(free)[0]
-                dq = np.zeros_like(q) if fixed is None else fixed.copy()
+                dq = np.zeros(k) if fixed is None else fixed.copy()
                 if cols.size:
                     Jc = J[:, cols]
                     rhs = e if fixed is None else e - J.dot(fixed)
@@ -481,17 +495,20 @@ def _attempt_positions(prob, q, iters, damping, mu):
                     y = _solve3(A, rhs) if r3 else _spd_solve(A, rhs)
                     dq[cols] += Jc.T.dot(y)
             cross = (dq < los) | (dq > his)
-            if not cross.any():
+            if not np.count_nonzero(cross):
                 break
+            if free is None:
+                free = np.ones(k, dtype=bool)
             cross &= free
-            if not cross.any():
+            if not np.count_nonzero(cross):
                 break
             if fixed is None:
-                fixed = np.zeros_like(q)
-            fixed[cross] = np.clip(dq[cross], los[cross], his[cross])
+                fixed = np.zeros(k)
+            fixed[cross] = np.minimum(np.maximum(dq[cross], los[cross]), his[cross])
             free &= ~cross
-        np.clip(dq, los, his, out=dq)
-        step = float(np.abs(dq).max()) if dq.size else 0.0
+            all_free = False
+        np.minimum(np.maximum(dq, los, out=dq), his, out=dq)  # np.clip, without its wrapper
+        step = float(np.maximum.reduce(np.abs(dq))) if k else 0.0
         if step > MAX_STEP:  # trust region: see MAX_STEP
             dq *= MAX_STEP / step
             step = MAX_STEP
@@ -504,22 +521,33 @@ def _attempt_positions(prob, q, iters, damping, mu):
         else:
             stall += 1
         if step < 1e-9 or stall >= 8:
-            if stall >= 8 and best < info["score"][0]:
+            if stall >= 8 and best < score:
                 q = best_q  # the nudge or a limit bounce made it worse: keep the best iterate
-                info["score"][0] = best
+                score = best
             info["settled"][0] = True
             if g is None:
                 g = J.T.dot(e)
-            gl = np.linalg.norm(np.where(~free, g, 0.0))
+            gl = 0.0 if free is None else np.linalg.norm(np.where(~free, g, 0.0))
             info["limited"][0] = gl > 0.1 * max(np.linalg.norm(g), 1e-12) + 1e-9
             break
-        info["history"].append(step)
-        info["iterations"][0] += 1
+        history.append(step)
+        n_iter += 1
         q += dq
-    if not info["reached"][0] and not info["settled"][0] and J is not None:
+    info["score"][0] = score
+    info["reached"][0] = reached
+    info["iterations"][0] = n_iter
+    if not reached and not info["settled"][0] and J is not None:
         s = np.linalg.svd(J, compute_uv=False)
         info["singular"][0] = bool(s.size and s[-1] < 1e-3 * max(s[0], 1e-12))
     return q[None], info
+
+
+#: Levi-Civita symbol as a (9, 3) matrix: ``(a[:, :, None] * b[:, None, :]).reshape(-1, 9) @ _EPS``
+#: is the row-wise cross product ``a x b`` (one product instead of four fancy-indexed copies).
+_EPS = np.zeros((9, 3))
+_EPS[5, 0], _EPS[7, 0] = 1.0, -1.0  # x = a_y b_z - a_z b_y
+_EPS[6, 1], _EPS[2, 1] = 1.0, -1.0  # y = a_z b_x - a_x b_z
+_EPS[1, 2], _EPS[3, 2] = 1.0, -1.0  # z = a_x b_y - a_y b_x
 
 
 _P1 = np.array([1, 2, 0])
