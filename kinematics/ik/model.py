@@ -276,6 +276,13 @@ class KinematicModel:
         self._flat_K2 = self._flat_K @ self._flat_K
         self._all_rot = bool(np.all(self._flat_rot == 1.0))
         self._act_all = bool(len(self._act_flat) == len(real) and np.array_equal(self._act_flat, np.arange(len(real))))
+        # Joint-local plan of fk_one for longer trees: the local frame of every dynamic joint
+        # (rest rotation times its DOF rotations) does not depend on the parent, so it is
+        # built for all joints at once, slot position by slot position (S batched products),
+        # and the serial walk is left with two 3x3 dots per joint.
+        self._walk = [(int(par_ext[i]), i) for i in range(m)]
+        self._use_local = m >= 8  # measured: the serial slot walk is cheaper on short chains
+        self._act_axes3 = self._act_axes[:, :, None].copy()
         self._base_key = None
         self.set_base(base)
 
@@ -423,6 +430,8 @@ class KinematicModel:
         axes, pivots : ndarray, shape (k, 3)
             World axis and pivot of each solved DOF.
         """
+        if self._use_local:
+            return self._fk_one_local(q)
         if self._act_all:  # every slot solved (an arm chain): the values are q itself
             vals = q
         else:
@@ -457,6 +466,42 @@ class KinematicModel:
         else:
             axes = np.einsum("kij,kj->ki", np.array(Rbefore)[self._act_flat], self._act_axes)
             pivots = np.array(tbefore)[self._act_flat]
+        return WR, WP, axes, pivots
+
+    def _fk_one_local(self, q):
+        """:meth:`fk_one` for longer trees: joint-local frames batched over joints (one 3x3
+        matmul per slot position on the padded slots, as :meth:`evaluate`), then a serial walk
+        of two 3x3 dots per joint (the same frames as the slot walk, to round-off)."""
+        m, S = self.m, self.S
+        vals = self._passive[0].copy()
+        vals[self._act_j, self._act_s] = q
+        th = vals * self._rot_mask
+        Rs = np.sin(th)[..., None, None] * self._K
+        Rs += (1.0 - np.cos(th))[..., None, None] * self._K2
+        Rs += _EYE3
+        Rb = np.empty((m, S + 1, 3, 3))  # local rotation before each slot
+        tb = np.empty((m, S + 1, 3))  # local translation before each slot (the pivot)
+        Rb[:, 0] = self._pre_R
+        tb[:, 0] = self._pre_t
+        for si in range(S):
+            np.matmul(Rb[:, si], Rs[:, si], out=Rb[:, si + 1])
+            if self._trans_slot[si]:
+                d = np.matmul(Rb[:, si], (self._trans_axes[:, si] * vals[:, si, None])[:, :, None])[:, :, 0]
+                np.add(tb[:, si], d, out=tb[:, si + 1])
+            else:
+                tb[:, si + 1] = tb[:, si]
+        WR = list(self._bR0)
+        WP = list(self._bt0)
+        Pl, tll = list(Rb[:, S]), list(tb[:, S])
+        for pe, i in self._walk:
+            Rp = WR[pe]
+            WR.append(Rp.dot(Pl[i]))
+            WP.append(Rp.dot(tll[i]) + WP[pe])
+        Rpar = np.array(WR)[self._act_par]
+        aj, asl = self._act_j, self._act_s
+        axes = np.matmul(Rpar, np.matmul(Rb[aj, asl], self._act_axes3))[:, :, 0]
+        pivots = np.matmul(Rpar, tb[aj, asl][:, :, None])[:, :, 0]
+        pivots += np.array(WP)[self._act_par]
         return WR, WP, axes, pivots
 
     def _evaluate_one(self, q) -> ModelState:

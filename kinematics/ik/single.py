@@ -189,11 +189,68 @@ def lean_supported(tasks) -> bool:
     return all(t.kind in _LEAN_KINDS and t.batch == 1 for t in tasks)
 
 
+def _lean_plan(prob):
+    """Per-problem constants of :func:`_lean_evaluate`, gathered once per solve.
+
+    One entry per level, a list of task tuples: for a posture ``(None, name, reference of the
+    solved DOFs, clamp, √w·I)``; otherwise ``(name, weight, √w, goal, level factor, pos, ori,
+    checks)`` with ``pos = (ext, point, target, clamp, rotation mask, translation mask,
+    coefficient)`` and ``ori = (ext, target, local rotation, clamp, rotation mask,
+    coefficient)`` (``None`` when absent; a mask is ``None`` when every DOF moves the joint) and
+    ``checks`` the (residual key, tolerance) pairs.
+    """
+    plan = getattr(prob, "_lean", None)
+    if plan is not None:
+        return plan
+    model = prob.model
+    k = model.k
+    plan = []
+    for lv, group in zip(prob.levels, prob.by_level):
+        entries = []
+        for t in group:
+            sw = math.sqrt(t.weight)
+            if t.kind == "posture":
+                eye = np.eye(k)
+                if t.weight != 1.0:
+                    eye *= sw
+                ref = t.reference[model.active].copy()
+                entries.append((None, t.name, ref, t.clamp, eye, sw))
+                continue
+            kind = t.kind
+            pos = t if kind == "position" else (None if kind == "orientation" else t.pos)
+            ori = t if kind == "orientation" else (None if kind == "position" else t.ori)
+            if kind == "pin" and not t.orient:
+                ori = None
+            rw = t.rotation_weight if (pos is not None and ori is not None) else 1.0
+            pe = oe = None
+            keys = []
+            if pos is not None:
+                rotm, trm, any_tr = model._masks[pos.joint]
+                rm = None if bool(np.all(rotm == 1.0)) else rotm[0].copy()
+                tm = trm[0].copy() if any_tr else None
+                pe = (model.ext(pos.joint), np.asarray(pos.point, float), np.asarray(pos.target, float).reshape(3),
+                      pos.clamp, rm, tm, sw)
+                keys.append("")
+            if ori is not None:
+                rotm, _, _ = model._masks[ori.joint]
+                rm = None if bool(np.all(rotm == 1.0)) else rotm[0].copy()
+                oe = (model.ext(ori.joint), np.asarray(ori.target, float).reshape(3, 3), ori.rot, ori.clamp, rm,
+                      rw * sw)
+                keys.append(".rotation" if pos is not None else "")
+            tols = t.tolerances
+            checks = [(t.name + sfx, tols.get(sfx, t.tolerance)) for sfx in keys]
+            entries.append((t.name, t.weight, sw, bool(t.goal), 1e-8 ** lv, pe, oe, checks))
+        plan.append(entries)
+    prob._lean = plan
+    return plan
+
+
 def _lean_evaluate(prob, q):
     """Task rows of one target straight from :meth:`KinematicModel.fk_one` (2-D, no ModelState).
 
     Same rows, clamping, weights, tolerances and scores as ``_Problem.evaluate`` for Position,
-    Frame, Pin, Orientation and Posture tasks.
+    Frame, Pin, Orientation and Posture tasks (to round-off: the weights are folded into one
+    coefficient per row block, and the rows of a level are concatenated in one call).
 
     Returns
     -------
@@ -206,85 +263,78 @@ def _lean_evaluate(prob, q):
     """
     model = prob.model
     WR, WP, axes, pivots = model.fk_one(q)
-    a1, a2 = axes[:, _P1], axes[:, _P2]
-    mom = a1 * pivots[:, _P2] - a2 * pivots[:, _P1]  # v x p per DOF
     k = q.shape[0]
     reached, score, progress = True, 0.0, 0.0
     levels, err2, resid = [], [], {}
-    eye = getattr(prob, "_eye", None)
-    if eye is None or eye.shape[0] != k:
-        eye = prob._eye = np.eye(k)  # the posture Jacobian, built once per problem
-
-    def lin_ang(joint, x):
-        rotm, trm, any_tr = model._masks[joint]
-        lin = a1 * x[_P2] - a2 * x[_P1] - mom
-        rm = rotm[0]
-        lin *= rm
-        if any_tr:
-            lin += axes * trm[0]
-        return lin.T, (axes * rm).T
-
-    for lv, group in zip(prob.levels, prob.by_level):
+    axes3 = axes[:, :, None]
+    for entries in _lean_plan(prob):
         Js, es, e2 = [], [], 0.0
-        for t in group:
-            kind = t.kind
-            if kind == "posture":
-                e = t.reference[model.active] - q
+        for entry in entries:
+            if entry[0] is None:  # posture
+                _, name, ref, clamp, eye, sw = entry
+                e = ref - q
                 n = math.sqrt(float(e.dot(e)))
-                resid[t.name] = n
-                if n > t.clamp:
-                    e = e * (t.clamp / n)
-                J = eye
-                res = None
-            else:
-                pos = t if kind == "position" else (None if kind == "orientation" else t.pos)
-                ori = t if kind == "orientation" else (None if kind == "position" else t.ori)
-                if kind == "pin" and not t.orient:
-                    ori = None
-                rows_J, rows_e, res = [], [], {}
-                if pos is not None:
-                    ext = model.ext(pos.joint)
-                    x = WR[ext].dot(pos.point) + WP[ext]
-                    d = pos.target.reshape(3) - x
-                    n = math.sqrt(float(d.dot(d)))
-                    res[""] = n
-                    if n > pos.clamp:
-                        d = d * (pos.clamp / n)
-                    Jl, Ja = lin_ang(pos.joint, x)
-                    rows_J.append(Jl)
-                    rows_e.append(d)
-                if ori is not None:
-                    ext = model.ext(ori.joint)
-                    E = ori.target.reshape(3, 3).dot(WR[ext].dot(ori.rot).T)
-                    w = _rotvec_one(E)
-                    if w is None:
-                        w = rotvec_from_matrix(E[None])[0]
-                    n = math.sqrt(float(w.dot(w)))
-                    res[".rotation" if pos is not None else ""] = n
-                    if n > ori.clamp:
-                        w = w * (ori.clamp / n)
-                    if pos is None:
-                        Ja = lin_ang(ori.joint, WP[ext])[1]
-                    rw = t.rotation_weight if pos is not None else 1.0
-                    rows_J.append(Ja * rw if rw != 1.0 else Ja)
-                    rows_e.append(w * rw if rw != 1.0 else w)
-                J = rows_J[0] if len(rows_J) == 1 else np.concatenate(rows_J, 0)
-                e = rows_e[0] if len(rows_e) == 1 else np.concatenate(rows_e)
-            if t.weight != 1.0:
-                sw = math.sqrt(t.weight)
-                J, e = J * sw, e * sw
-            Js.append(J)
-            es.append(e)
-            if res is not None:  # damping sees wishes (goal=False) too, as _Problem.evaluate
-                e2 += t.weight * float(e.dot(e))
-                for suffix, v in res.items():
-                    resid[t.name + suffix] = v
-            if t.goal and res is not None:
-                tols = t.tolerances
-                for suffix, v in res.items():
-                    reached &= v <= tols.get(suffix, t.tolerance)
-                    score += t.weight * 1e-8 ** lv * v * v
-                    progress += t.weight * v * v
+                resid[name] = n
+                if n > clamp:
+                    e = e * (clamp / n)
+                Js.append(eye)
+                es.append(e * sw if sw != 1.0 else e)
+                continue
+            name, w, sw, goal, fl, pe, oe, checks = entry
+            vals = []
+            te2 = 0.0
+            Ja = None
+            if pe is not None:
+                ext, p, tgt, clamp, rm, tm, c = pe
+                x = WR[ext].dot(p)
+                x += WP[ext]
+                d = tgt - x
+                n = math.sqrt(float(d.dot(d)))
+                vals.append(n)
+                if n > clamp:
+                    d *= clamp / n
+                # v x (x - p) per DOF, one Levi-Civita product (see _EPS)
+                lin = (axes3 * (x - pivots)[:, None, :]).reshape(k, 9).dot(_EPS)
+                if rm is not None:
+                    lin *= rm
+                    if oe is not None:
+                        Ja = axes * rm
+                elif oe is not None:
+                    Ja = axes
+                if tm is not None:
+                    lin += axes * tm
+                if c != 1.0:
+                    lin *= c
+                    d *= c
+                Js.append(lin.T)
+                es.append(d)
+                te2 += float(d.dot(d))
+            if oe is not None:
+                ext, T, rot, clamp, rm, c = oe
+                E = T.dot(WR[ext].dot(rot).T)
+                wv = _rotvec_one(E)
+                if wv is None:
+                    wv = rotvec_from_matrix(E[None])[0]
+                n = math.sqrt(float(wv.dot(wv)))
+                vals.append(n)
+                if n > clamp:
+                    wv = wv * (clamp / n)
+                if Ja is None:
+                    Ja = axes if rm is None else axes * rm
+                if c != 1.0:
+                    Ja = Ja * c
+                    wv = wv * c
+                Js.append(Ja.T)
+                es.append(wv)
+                te2 += float(wv.dot(wv))
+            # damping sees wishes (goal=False) too, as _Problem.evaluate
+            e2 += w * te2
+            for (key, tol), v in zip(checks, vals):
+                resid[key] = v
+                if goal:
+                    reached &= v <= tol
+                    score += w * fl * v * v
+                    progress += w * v * v
         levels.append((Js[0], es[0]) if len(Js) == 1 else (np.concatenate(Js, 0), np.concatenate(es)))
         err2.append(e2)
     return levels, err2, reached, score, progress, resid
