@@ -276,13 +276,37 @@ class KinematicModel:
         self._flat_K2 = self._flat_K @ self._flat_K
         self._all_rot = bool(np.all(self._flat_rot == 1.0))
         self._act_all = bool(len(self._act_flat) == len(real) and np.array_equal(self._act_flat, np.arange(len(real))))
-        # Joint-local plan of fk_one for longer trees: the local frame of every dynamic joint
-        # (rest rotation times its DOF rotations) does not depend on the parent, so it is
-        # built for all joints at once, slot position by slot position (S batched products),
-        # and the serial walk is left with two 3x3 dots per joint.
-        self._walk = [(int(par_ext[i]), i) for i in range(m)]
-        self._use_local = m >= 8  # measured: the serial slot walk is cheaper on short chains
+        # Homogeneous plan of fk_one for longer trees (22 joints for a whole figure): one 4x4
+        # dot per joint and per DOF slot carries rotation and translation together, instead of
+        # a rotation dot, a translation dot and an add per joint.
+        self._use_h = m >= 8
         self._act_axes3 = self._act_axes[:, :, None].copy()
+        self._pre_T = []
+        for i in range(m):
+            T = np.eye(4)
+            T[:3, :3] = self._pre_R[i]
+            T[:3, 3] = self._pre_t[i]
+            self._pre_T.append(T)
+        # A joint whose first slot rotates gets its rest transform folded into that slot's
+        # matrix (one batched product per call instead of a dot per joint); a rotation slot's
+        # axis and pivot are read after it turns (it moves neither), a translation slot's before.
+        self._plan_h = []
+        first, first_pre = [], []
+        n = 0
+        for _, pe, i, slots in self._plan:
+            ident = self._pre_identity[i] and not self._pre_t[i].any()
+            sl = [(n + j, tr) for j, (_, tr) in enumerate(slots)]
+            if sl and not sl[0][1] and not ident:
+                mode = 1  # rest transform folded into the first slot
+                first.append(n)
+                first_pre.append(self._pre_T[i])
+            else:
+                mode = 0 if ident else 2
+            self._plan_h.append((int(pe), i, mode, sl))
+            n += len(slots)
+        self._h_first = np.array(first, dtype=int)
+        self._h_first_pre = np.array(first_pre).reshape(-1, 4, 4)
+        self._flat_trans = np.nonzero(self._flat_rot == 0.0)[0]
         self._base_key = None
         self.set_base(base)
 
@@ -313,6 +337,10 @@ class KinematicModel:
         self._bR, self._bt = bR, bt
         self._bR0 = [bR[0, i] for i in range(self.nb)]
         self._bt0 = [bt[0, i] for i in range(self.nb)]
+        bT = np.tile(np.eye(4), (self.nb, 1, 1))
+        bT[:, :3, :3] = bR[0]
+        bT[:, :3, 3] = bt[0]
+        self._bT0 = list(bT)
         vals = np.zeros((Fb, self.m, self.S))
         ok = self.slot_dof >= 0
         vals[:, ok] = base[:, self.slot_dof[ok]]
@@ -421,17 +449,18 @@ class KinematicModel:
     def fk_one(self, q):
         """Forward kinematics of one pose of the solved DOFs ``q`` (k,): a serial walk over the
         real DOF slots with 2-D ``ndarray.dot`` (several times cheaper than batched ``matmul``
-        on 3x3 blocks).
+        on 3x3 blocks); on trees of 8 or more dynamic joints the walk runs on 4x4 homogeneous
+        frames (:meth:`_fk_one_h`, fewer dots per joint).
 
         Returns
         -------
-        WR, WP : list of ndarray (3, 3) / (3,)
-            World rotation / position per ext index (bases, then dynamic joints).
+        WR, WP : sequence of ndarray (3, 3) / (3,)
+            World rotation / position per ext index (bases, then dynamic joints): lists on the
+            3x3 walk, (n, 3, 3) / (n, 3) array views on the 4x4 walk; index them, do not
+            append.
         axes, pivots : ndarray, shape (k, 3)
             World axis and pivot of each solved DOF.
         """
-        if self._use_local:
-            return self._fk_one_local(q)
         if self._act_all:  # every slot solved (an arm chain): the values are q itself
             vals = q
         else:
@@ -441,6 +470,8 @@ class KinematicModel:
         Rs = np.sin(th)[:, None, None] * self._flat_K
         Rs += (1.0 - np.cos(th))[:, None, None] * self._flat_K2
         Rs += _EYE3
+        if self._use_h:
+            return self._fk_one_h(vals, Rs)
         WR = list(self._bR0)
         WP = list(self._bt0)
         pre_R, pre_t, ident = self._pre_Rl, self._pre_tl, self._pre_identity
@@ -468,41 +499,38 @@ class KinematicModel:
             pivots = np.array(tbefore)[self._act_flat]
         return WR, WP, axes, pivots
 
-    def _fk_one_local(self, q):
-        """:meth:`fk_one` for longer trees: joint-local frames batched over joints (one 3x3
-        matmul per slot position on the padded slots, as :meth:`evaluate`), then a serial walk
-        of two 3x3 dots per joint (the same frames as the slot walk, to round-off)."""
-        m, S = self.m, self.S
-        vals = self._passive[0].copy()
-        vals[self._act_j, self._act_s] = q
-        th = vals * self._rot_mask
-        Rs = np.sin(th)[..., None, None] * self._K
-        Rs += (1.0 - np.cos(th))[..., None, None] * self._K2
-        Rs += _EYE3
-        Rb = np.empty((m, S + 1, 3, 3))  # local rotation before each slot
-        tb = np.empty((m, S + 1, 3))  # local translation before each slot (the pivot)
-        Rb[:, 0] = self._pre_R
-        tb[:, 0] = self._pre_t
-        for si in range(S):
-            np.matmul(Rb[:, si], Rs[:, si], out=Rb[:, si + 1])
-            if self._trans_slot[si]:
-                d = np.matmul(Rb[:, si], (self._trans_axes[:, si] * vals[:, si, None])[:, :, None])[:, :, 0]
-                np.add(tb[:, si], d, out=tb[:, si + 1])
-            else:
-                tb[:, si + 1] = tb[:, si]
-        WR = list(self._bR0)
-        WP = list(self._bt0)
-        Pl, tll = list(Rb[:, S]), list(tb[:, S])
-        for pe, i in self._walk:
-            Rp = WR[pe]
-            WR.append(Rp.dot(Pl[i]))
-            WP.append(Rp.dot(tll[i]) + WP[pe])
-        Rpar = np.array(WR)[self._act_par]
-        aj, asl = self._act_j, self._act_s
-        axes = np.matmul(Rpar, np.matmul(Rb[aj, asl], self._act_axes3))[:, :, 0]
-        pivots = np.matmul(Rpar, tb[aj, asl][:, :, None])[:, :, 0]
-        pivots += np.array(WP)[self._act_par]
-        return WR, WP, axes, pivots
+    def _fk_one_h(self, vals, Rs):
+        """:meth:`fk_one` on 4x4 homogeneous frames (longer trees; the same frames, to
+        round-off). ``WR`` / ``WP`` are then (n, 3, 3) / (n, 3) views of one stacked array."""
+        H = np.zeros((Rs.shape[0], 4, 4))
+        H[:, :3, :3] = Rs
+        H[:, 3, 3] = 1.0
+        tr = self._flat_trans
+        if tr.size:  # a translation slot: identity rotation, its displacement along the axis
+            H[tr, :3, 3] = self._flat_axes[tr] * vals[tr, None]
+        if self._h_first.size:
+            H[self._h_first] = np.matmul(self._h_first_pre, H[self._h_first])
+        Hl = list(H)
+        WT = list(self._bT0)
+        pre = self._pre_T
+        before = []
+        for pe, i, mode, slots in self._plan_h:
+            T = WT[pe] if mode < 2 else WT[pe].dot(pre[i])
+            for si, is_tr in slots:
+                if is_tr:  # a translation moves its own pivot: read the frame before it
+                    before.append(T)
+                    T = T.dot(Hl[si])
+                else:  # a rotation moves neither its axis nor its pivot: read it after
+                    T = T.dot(Hl[si])
+                    before.append(T)
+            WT.append(T)
+        W = np.array(WT)
+        B = np.array(before)
+        af = self._act_flat
+        if not self._act_all:
+            B = B[af]
+        axes = np.matmul(B[:, :3, :3], self._act_axes3)[:, :, 0]
+        return W[:, :3, :3], W[:, :3, 3], axes, B[:, :3, 3]
 
     def _evaluate_one(self, q) -> ModelState:
         """:meth:`evaluate` for a single pose (see :meth:`fk_one`)."""

@@ -7,7 +7,10 @@ strict priority levels by null-space projection, joint limits by an active set �
 on 2-D arrays with ``ndarray.dot``, select the free columns instead of masking them, project
 each level off the rows of the levels above instead of forming null-space bases, warm-start
 the active set from the previous iteration, and (``_attempt_positions``) cut the common case of
-position tasks on one level to the few numpy calls it needs.
+position tasks on one level to the few numpy calls it needs. Everything constant over a solve
+(task slots, targets, weights, tolerance keys, column masks, the posture Jacobian) is gathered
+once (:func:`_lean_plan`), and bounds are applied with ``minimum`` / ``maximum`` and tested with
+``count_nonzero``: at 3-51 columns numpy's per-call overhead, not arithmetic, is the cost.
 """
 
 from __future__ import annotations
@@ -68,7 +71,7 @@ def _step_one(levels, lam2s, free, fixed, posture_last=False):
     if cols.size == 0:
         return dq
     every = cols.size == dq.size
-    moved = bool(fixed.any())  # dq is still zero until a level (or a locked DOF) moves it
+    moved = bool(np.count_nonzero(fixed))  # dq is still zero until a level (or a locked DOF) moves it
     last = len(levels) - 1
     proj = []  # (Ã, G⁻¹Ã) of the levels above: y -> y − Ãᵀ(G⁻¹Ã y) projects y off their rows
     for li, (J, e) in enumerate(levels):
@@ -108,35 +111,6 @@ def _step_one(levels, lam2s, free, fixed, posture_last=False):
             G.flat[:: nr + 1] += 1e-14 * max(float(G.trace()), 1e-300)
             proj.append((A, _spd_solve(G, A)))
     return dq
-    every = cols.size == dq.size
-    last = len(levels) - 1
-    proj = []  # (Ã, G⁻¹Ã) of the levels above: y -> y − Ãᵀ(G⁻¹Ã y) projects y off their rows
-    for li, (J, e) in enumerate(levels):
-        r = e - J.dot(dq)
-        if li == last and posture_last and proj:
-            y = r / J[0, 0] if every else r[cols] / J[0, 0]
-            for Ai, Mi in proj:
-                y -= Ai.T.dot(Mi.dot(y))
-            if every:
-                dq += y
-            else:
-                dq[cols] += y
-            break
-        A = J if every else J[:, cols]
-        for Ai, Mi in proj:
-            A = A - A.dot(Ai.T).dot(Mi)
-        x = _dls2(A, r, lam2s[li])
-        if every:
-            dq += x
-        else:
-            dq[cols] += x
-        if li < last:
-            G = A.dot(A.T)
-            # a relative floor keeps a rank-deficient level solvable; its leak into the levels
-            # above is below sqrt(1e-14) of the step (and the next iteration corrects it)
-            G.flat[:: G.shape[0] + 1] += 1e-14 * max(float(G.trace()), 1e-300)
-            proj.append((A, _spd_solve(G, A)))
-    return dq
 
 
 def _bounded_one(levels, lam2s, q, lo, hi, max_passes=2, posture_last=False, warm=None):
@@ -155,22 +129,23 @@ def _bounded_one(levels, lam2s, q, lo, hi, max_passes=2, posture_last=False, war
     J0, e0 = levels[0]
     g = J0.T.dot(e0)
     lock = (at_lo & (g < 0)) | (at_hi & (g > 0))
-    warm_only = np.zeros(k, dtype=bool)
+    warm_only = None
     if warm is not None:
         warm_only = warm & (at_lo | at_hi) & ~lock
         lock |= warm_only
     free = ~lock
     fixed = np.zeros(k)
     dq = _step_one(levels, lam2s, free, fixed, posture_last)
+    lo_t, hi_t = los - 1e-12, his + 1e-12
     for _ in range(max_passes):
-        cross = ((dq < los - 1e-12) | (dq > his + 1e-12)) & free
-        if not cross.any():
+        cross = ((dq < lo_t) | (dq > hi_t)) & free
+        if not np.count_nonzero(cross):
             break
-        fixed[cross] = np.clip(dq[cross], los[cross], his[cross])
+        fixed[cross] = np.minimum(np.maximum(dq[cross], los[cross]), his[cross])
         free &= ~cross
         dq = _step_one(levels, lam2s, free, fixed, posture_last)
     locked = ~free
-    if warm_only.any():
+    if warm_only is not None and np.count_nonzero(warm_only):
         # release warm locks the remaining error pulls inward (the goal levels decide). They
         # are not re-solved now (a third solve per iteration, measured 23% of the whole-body
         # time for +0.2 iterations): they start free in the next iteration.
@@ -178,7 +153,7 @@ def _bounded_one(levels, lam2s, q, lo, hi, max_passes=2, posture_last=False, war
         gr = sum(J.T.dot(e - J.dot(dq)) for J, e in goal)
         release = warm_only & ((at_lo & (gr > 1e-12)) | (at_hi & (gr < -1e-12)))
         locked &= ~release
-    return np.clip(dq, los, his), locked
+    return np.minimum(np.maximum(dq, los, out=dq), his, out=dq), locked  # np.clip, no wrapper
 
 
 _LEAN_KINDS = {"position", "frame", "pin", "orientation", "posture"}
@@ -187,6 +162,18 @@ _LEAN_KINDS = {"position", "frame", "pin", "orientation", "posture"}
 def lean_supported(tasks) -> bool:
     """Can :func:`_lean_evaluate` handle these tasks (one target, shared targets)?"""
     return all(t.kind in _LEAN_KINDS and t.batch == 1 for t in tasks)
+
+
+def _joint_masks(model, joint):
+    """Column masks (k, 1) of the solved DOFs that rotate / translate ``joint``, ``None`` for
+    "every DOF rotates it" / "none translates it"; computed once per compiled model."""
+    masks = model.__dict__.setdefault("_lean_masks", {})
+    got = masks.get(joint)
+    if got is None:
+        rotm, trm, any_tr = model._masks[joint]
+        got = masks[joint] = (None if bool(np.all(rotm == 1.0)) else rotm[0].copy(),
+                              trm[0].copy() if any_tr else None)
+    return got
 
 
 def _lean_plan(prob):
@@ -204,16 +191,27 @@ def _lean_plan(prob):
         return plan
     model = prob.model
     k = model.k
+    # constant per compiled model (reused across solves): the column masks per joint and the
+    # posture Jacobians √w·I (read only)
+    eyes = model.__dict__.setdefault("_lean_eyes", {})
+
+    def joint_masks(joint):
+        return _joint_masks(model, joint)
+
     plan = []
     for lv, group in zip(prob.levels, prob.by_level):
         entries = []
         for t in group:
             sw = math.sqrt(t.weight)
             if t.kind == "posture":
-                eye = np.eye(k)
-                if t.weight != 1.0:
-                    eye *= sw
-                ref = t.reference[model.active].copy()
+                eye = eyes.get(sw)
+                if eye is None:
+                    eye = np.eye(k)
+                    if t.weight != 1.0:
+                        eye *= sw
+                    eye.setflags(write=False)
+                    eyes[sw] = eye
+                ref = t.reference[model.active]
                 entries.append((None, t.name, ref, t.clamp, eye, sw))
                 continue
             kind = t.kind
@@ -225,15 +223,12 @@ def _lean_plan(prob):
             pe = oe = None
             keys = []
             if pos is not None:
-                rotm, trm, any_tr = model._masks[pos.joint]
-                rm = None if bool(np.all(rotm == 1.0)) else rotm[0].copy()
-                tm = trm[0].copy() if any_tr else None
+                rm, tm = joint_masks(pos.joint)
                 pe = (model.ext(pos.joint), np.asarray(pos.point, float), np.asarray(pos.target, float).reshape(3),
                       pos.clamp, rm, tm, sw)
                 keys.append("")
             if ori is not None:
-                rotm, _, _ = model._masks[ori.joint]
-                rm = None if bool(np.all(rotm == 1.0)) else rotm[0].copy()
+                rm = joint_masks(ori.joint)[0]
                 oe = (model.ext(ori.joint), np.asarray(ori.target, float).reshape(3, 3), ori.rot, ori.clamp, rm,
                       rw * sw)
                 keys.append(".rotation" if pos is not None else "")
@@ -266,7 +261,7 @@ def _lean_evaluate(prob, q):
     k = q.shape[0]
     reached, score, progress = True, 0.0, 0.0
     levels, err2, resid = [], [], {}
-    axes3 = axes[:, :, None]
+    mom = None  # v x p per DOF, shared by every point task of this evaluation
     for entries in _lean_plan(prob):
         Js, es, e2 = [], [], 0.0
         for entry in entries:
@@ -293,8 +288,12 @@ def _lean_evaluate(prob, q):
                 vals.append(n)
                 if n > clamp:
                     d *= clamp / n
-                # v x (x - p) per DOF, one Levi-Civita product (see _EPS)
-                lin = (axes3 * (x - pivots)[:, None, :]).reshape(k, 9).dot(_EPS)
+                # v x (x - p) = v x x - v x p per DOF: v x x is one (k, 3) x (3, 3) product
+                if mom is None:
+                    mom = (axes[:, :, None] * pivots[:, None, :]).reshape(k, 9).dot(_EPS)
+                x0, x1, x2 = x.tolist()
+                lin = axes.dot(np.array([[0.0, -x2, x1], [x2, 0.0, -x0], [-x1, x0, 0.0]]))
+                lin -= mom
                 if rm is not None:
                     lin *= rm
                     if oe is not None:
@@ -361,22 +360,22 @@ def _attempt_one(prob, q, rows, iters, damping, mu):
     lean = getattr(prob, "lean", False)
     for it in range(iters + 1):
         if lean:
-            lv2, err2, ok, sc, pr, res = _lean_evaluate(prob, q)
-            prob.score, prob.progress = np.array([sc]), np.array([pr])
-            reached = np.array([ok])
+            lv2, err2, ok, lex, sc, res = _lean_evaluate(prob, q)
             # the final residuals come with this evaluation (no extra batched evaluate)
             info["resid"] = (q.copy(), res, ok)
+            lam2s = [lam0 + mu * e2 for e2 in err2]  # floats (0.0 for the posture level)
         else:
             _, levels, resid, reached, err2 = prob.evaluate(q[None], rows)
             lv2 = [(J[0], e[0]) for J, e, _ in levels]
-        info["score"][0] = prob.score[0]
-        info["reached"][0] = reached[0]
-        if reached[0] or it == iters:
+            ok, lex, sc = bool(reached[0]), float(prob.score[0]), float(prob.progress[0])
+            lam2s = [lam0 + mu * float(np.ravel(e2)[0]) if e2 is not None else lam0 for e2 in err2]
+        info["score"][0] = lex
+        info["reached"][0] = ok
+        if ok or it == iters:
             break
-        lam2s = [lam0 + mu * float(np.ravel(e2)[0]) if e2 is not None else lam0 for e2 in err2]
         dq, locked = _bounded_one(lv2, lam2s, q, lo, hi, posture_last=prob.posture_last, warm=warm)
         warm = locked
-        step = float(np.max(np.abs(dq))) if dq.size else 0.0
+        step = float(np.maximum.reduce(np.abs(dq))) if dq.size else 0.0
         if step > MAX_STEP:  # trust region: see MAX_STEP
             dq *= MAX_STEP / step
             step = MAX_STEP
@@ -385,16 +384,14 @@ def _attempt_one(prob, q, rows, iters, damping, mu):
             dq = np.clip(1e-2 * rng.standard_normal(dq.shape), lo - q, hi - q)
             kicked, step, stall = True, 1.0, 0
         # stalled (no progress in the score for a while): stop and let a restart try
-        sc = float(prob.progress[0])
         if sc < best * (1 - 1e-9):  # progress (plain sum) decides stalling ...
             best, stall = sc, 0
         else:
             stall += 1
-        lex = float(prob.score[0])
         if lex < best_score:  # ... the priority-weighted score decides which iterate is best
             best_score, best_q = lex, q.copy()
         if step < 1e-9 or stall >= 8:
-            if best_score < float(prob.score[0]):
+            if best_score < lex:
                 q = best_q  # the nudge or a limit bounce made it worse: keep the best iterate
                 info["score"][0] = best_score
             info["settled"][0] = True
@@ -405,7 +402,7 @@ def _attempt_one(prob, q, rows, iters, damping, mu):
         info["history"].append(step)
         info["iterations"][0] += 1
         q += dq
-    if not info["reached"][0] and best_score < float(prob.score[0]) * (1 - 1e-12):
+    if not info["reached"][0] and best_score < lex * (1 - 1e-12):
         q = best_q  # an earlier iterate was better (a limit bounce): return that one
         info["score"][0] = best_score
     if not info["reached"][0] and not info["settled"][0]:
@@ -428,9 +425,15 @@ def _positions_residuals(prob, q):
     return resid, np.array([ok])
 
 
-def _solve3(A, b):
-    """Solve a 3x3 symmetric positive definite system with scalar arithmetic (no LAPACK call)."""
+def _solve3(A, b, lam2=0.0):
+    """Solve ``(A + lam2 I) x = b`` for a 3x3 symmetric positive definite system with scalar
+    arithmetic (no LAPACK call; the damping goes on the diagonal as Python floats)."""
     a00, a01, a02, _, a11, a12, _, _, a22 = A.ravel().tolist()
+    if lam2:
+        a00 += lam2
+        a11 += lam2
+        a22 += lam2
+        A = A + lam2 * _EYE3  # only read by the singular fallback below
     c00 = a11 * a22 - a12 * a12
     c01 = a02 * a12 - a01 * a22
     c02 = a01 * a12 - a02 * a11
@@ -462,10 +465,9 @@ def _attempt_positions(prob, q, iters, damping, mu):
     lo, hi = model.lower, model.upper
     items = []
     for t in prob.tasks:
-        rotm, trm, any_tr = model._masks[t.joint]
+        rm, tm = _joint_masks(model, t.joint)
         items.append((model.ext(t.joint), np.asarray(t.point, float), np.asarray(t.target, float).reshape(3),
-                      math.sqrt(t.weight), t.weight, t.tolerance, t.clamp, rotm[0, :, 0], trm[0, :, 0], any_tr,
-                      bool(np.all(rotm == 1.0))))
+                      math.sqrt(t.weight), t.weight, t.tolerance, t.clamp, rm, tm))
     one = len(items) == 1
     info = {
         "iterations": np.zeros(1, dtype=int), "reached": np.zeros(1, dtype=bool),
@@ -485,7 +487,7 @@ def _attempt_positions(prob, q, iters, damping, mu):
         reached = True
         score = 0.0
         e2 = 0.0
-        for ext, p, tgt, sw, w, tol, clamp, rotm, trm, any_tr, full in items:
+        for ext, p, tgt, sw, w, tol, clamp, rm, tm in items:
             x = WR[ext].dot(p)
             x += WP[ext]
             err = tgt - x
@@ -500,10 +502,10 @@ def _attempt_positions(prob, q, iters, damping, mu):
             # rows of v x (x - p) per DOF: (v_j r_k) contracted with the Levi-Civita symbol
             r = x - pivots
             lin = (axes[:, :, None] * r[:, None, :]).reshape(k, 9).dot(_EPS)
-            if not full:
-                lin *= rotm[:, None]
-            if any_tr:
-                lin += axes * trm[:, None]
+            if rm is not None:
+                lin *= rm
+            if tm is not None:
+                lin += axes * tm
             Js.append(lin.T * sw if sw != 1.0 else lin.T)
             es.append(err * sw if sw != 1.0 else err)
             e2 += w * n2
@@ -530,8 +532,11 @@ def _attempt_positions(prob, q, iters, damping, mu):
         for _ in range(9):
             if fixed is None and all_free:  # nothing locked: no column selection
                 A = J.dot(J.T)
-                A.flat[:: A.shape[0] + 1] += lam2
-                dq = J.T.dot(_solve3(A, e) if r3 else _spd_solve(A, e))
+                if r3:
+                    dq = J.T.dot(_solve3(A, e, lam2))
+                else:
+                    A.flat[:: A.shape[0] + 1] += lam2
+                    dq = J.T.dot(_spd_solve(A, e))
             else:
                 if free is None:
                     free = np.ones(k, dtype=bool)
@@ -541,12 +546,17 @@ def _attempt_positions(prob, q, iters, damping, mu):
                     Jc = J[:, cols]
                     rhs = e if fixed is None else e - J.dot(fixed)
                     A = Jc.dot(Jc.T)
-                    A.flat[:: A.shape[0] + 1] += lam2
-                    y = _solve3(A, rhs) if r3 else _spd_solve(A, rhs)
+                    if r3:
+                        y = _solve3(A, rhs, lam2)
+                    else:
+                        A.flat[:: A.shape[0] + 1] += lam2
+                        y = _spd_solve(A, rhs)
                     dq[cols] += Jc.T.dot(y)
-            cross = (dq < los) | (dq > his)
-            if not np.count_nonzero(cross):
+            # the bounded step, and whether any DOF crossed (it then differs from dq)
+            dqc = np.minimum(np.maximum(dq, los), his)
+            if not np.count_nonzero(dqc != dq):
                 break
+            cross = dqc != dq
             if free is None:
                 free = np.ones(k, dtype=bool)
             cross &= free
@@ -554,10 +564,10 @@ def _attempt_positions(prob, q, iters, damping, mu):
                 break
             if fixed is None:
                 fixed = np.zeros(k)
-            fixed[cross] = np.minimum(np.maximum(dq[cross], los[cross]), his[cross])
+            fixed[cross] = dqc[cross]
             free &= ~cross
             all_free = False
-        np.minimum(np.maximum(dq, los, out=dq), his, out=dq)  # np.clip, without its wrapper
+        dq = dqc  # np.clip(dq, los, his), without its wrapper
         step = float(np.maximum.reduce(np.abs(dq))) if k else 0.0
         if step > MAX_STEP:  # trust region: see MAX_STEP
             dq *= MAX_STEP / step
@@ -600,5 +610,4 @@ _EPS[6, 1], _EPS[2, 1] = 1.0, -1.0  # y = a_z b_x - a_x b_z
 _EPS[1, 2], _EPS[3, 2] = 1.0, -1.0  # z = a_x b_y - a_y b_x
 
 
-_P1 = np.array([1, 2, 0])
-_P2 = np.array([2, 0, 1])
+_EYE3 = np.eye(3)

@@ -370,8 +370,9 @@ def _jacobian_solve(model, tasks, pose0, F, method, iters, restarts, seed, dampi
             info["resid"] = info2.get("resid")
     # Final evaluation: residuals at the returned poses, and why the others stopped.
     last = info.get("resid")
-    if (prob.positions_only or prob.lean) and last is not None and np.array_equal(last[0], q[0]):
-        resid, reached = {n: np.atleast_1d(v) for n, v in last[1].items()}, np.array([last[2]])
+    if (prob.positions_only or prob.lean) and last is not None and not np.count_nonzero(last[0] != q[0]):
+        # one target: plain floats (or (1,) arrays) straight from the last lean evaluation
+        resid, reached = {n: np.reshape(v, 1) for n, v in last[1].items()}, np.array([last[2]])
     elif prob.positions_only:
         resid, reached = _positions_residuals(prob, q[0])
     else:
