@@ -12,13 +12,13 @@ OBJ and PLY carry no axis convention and are written in Kinetoscope's Z-up frame
 from __future__ import annotations
 
 import os
-import tempfile
 from pathlib import Path
 
 import numpy as np
 import trimesh
 
 from kinematics.errors import ShapeError, check_shape, unknown_name
+from kinematics.files import atomic_path
 
 from . import geometry
 from .skin import build_skin
@@ -74,18 +74,11 @@ def write_atomic(path, data: bytes | str) -> Path:
         raise ShapeError(f"path: folder {str(folder)!r} of {str(path)!r} does not exist")
     if isinstance(data, str):
         data = data.encode("utf-8")
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".part", dir=folder)
-    try:
-        with os.fdopen(fd, "wb") as fh:
+    with atomic_path(path) as tmp:  # removes the temporary on any error: no half file
+        with open(tmp, "wb") as fh:
             fh.write(data)
             fh.flush()
             os.fsync(fh.fileno())
-        os.replace(tmp, path)
-    except BaseException:
-        # Leave nothing behind: not the half file, not the temporary.
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
     return path
 
 

@@ -186,7 +186,7 @@ def simulate(args) -> Result:
 
 def compare(args) -> Result:
     """``kinetoscope compare``: DIR/metrics.json, DIR/compare.png, DIR/compare.mp4 (side by side)."""
-    from .atomic import atomic_path
+    from kinematics.files import atomic_path
     from .physics import metrics, simulate_poses
     from .render import write_animation
     scene, times, poses, ik = _scene_motion(args.scene)

@@ -1,7 +1,7 @@
 """Motion plots with matplotlib: curves with keys and handles, P-curves, velocity and acceleration,
 keyframed-versus-physics comparisons and reach-workspace maps.
 
-Every function draws onto a fresh figure, writes it atomically (see :mod:`kinetoscope.atomic`) and
+Every function draws onto a fresh figure, writes it atomically (see :mod:`kinematics.files`) and
 returns the path written. Angles are given in radians and shown in degrees.
 """
 
@@ -19,7 +19,7 @@ import numpy as np  # noqa: E402
 
 from kinematics.errors import KinetoscopeError, ShapeError  # noqa: E402
 
-from .atomic import atomic_path  # noqa: E402
+from kinematics.files import atomic_path  # noqa: E402
 
 __all__ = ["plot_curves", "plot_velocity", "plot_pcurve", "plot_compare", "plot_workspace",
            "channels_of"]

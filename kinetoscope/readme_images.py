@@ -15,7 +15,7 @@ from pathlib import Path
 import numpy as np
 
 from . import parts
-from .atomic import atomic_path
+from kinematics.files import atomic_path
 from .demo import DEMO_STILL_TIME
 from .stills import face_animation, pose_animation, render_images
 

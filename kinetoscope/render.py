@@ -14,7 +14,7 @@ so boxes stay crisp.
 
 With no ``DISPLAY`` the renderer selects VTK's EGL window (``VTK_DEFAULT_OPENGL_WINDOW``) before
 VTK is loaded, so it works on headless machines. Output files are written under a temporary name
-and renamed when complete (:func:`kinetoscope.atomic.atomic_path`); a progress bar is drawn on
+and renamed when complete (:func:`kinematics.files.atomic_path`); a progress bar is drawn on
 stderr only when stderr is a terminal.
 
 Examples
@@ -37,7 +37,7 @@ import numpy as np
 from kinematics.errors import KinetoscopeError
 
 from .animation import Animation
-from .atomic import atomic_path
+from kinematics.files import atomic_path
 
 __all__ = ["Renderer", "RenderResult", "write_animation", "render_scene", "output_kind",
            "ensure_offscreen", "vertex_normals"]

@@ -1,7 +1,7 @@
 """Atomic output files: write to a temporary name in the destination folder, rename when complete.
 
-An interrupted render or plot therefore never leaves a half-written file behind under the
-requested name.
+An interrupted render, plot or export therefore never leaves a half-written file behind under the
+requested name. It lives in the lowest layer so that every package writes files the same way.
 """
 
 from __future__ import annotations
