@@ -95,22 +95,27 @@ def faces_image(path: Path, size=(300, 340)) -> Path:
     return _write_png(np.concatenate(labelled, axis=1), path)
 
 
-#: Time (seconds) of the demo still in the README: the same still ``kinetoscope demo`` writes.
-STILL_TIME = DEMO_STILL_TIME
+#: Times (seconds) of the two demo stills side by side at the top of the README: mid-wave,
+#: smiling and saying "hello"; then the reach (the same still ``kinetoscope demo`` writes).
+STILL_TIMES = (1.9, DEMO_STILL_TIME)
 
 
 def demo_image(path: Path) -> Path:
-    """The demo's still at :data:`STILL_TIME`."""
+    """The demo's story in two stills, at :data:`STILL_TIMES`, side by side."""
     from kinematics.data import data_path
 
-    from .render import write_animation
+    from .render import Renderer
     from .scene import load_scene
     scene = load_scene(data_path("scenes", "demo.yaml"), strict=False)
     anims = scene.animations()
     for a in anims:
         a.aids.time = False
-    return write_animation(anims, path, size=scene.size,
-                           still=int(round(STILL_TIME * scene.fps))).path
+    with Renderer(anims, size=scene.size) as ren:
+        stills = []
+        for t in STILL_TIMES:
+            ren.set_frame(int(round(t * scene.fps)))
+            stills.append(ren.image())
+    return _write_png(np.concatenate(stills, axis=1), path)
 
 
 def render_all(out_dir: str | Path = "docs/images") -> list[Path]:

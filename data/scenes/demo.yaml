@@ -29,8 +29,8 @@ face:
       - [1.80, 2.10, OW]
 
 props:
-  - {name: table, type: box, position: [0.62, -0.40, 0.0], size: [0.45, 0.55, 0.72], color: "#a47551", avoid: false}
-  - {name: cup, type: cylinder, position: [0.47, -0.30, 0.72], radius: 0.04, height: 0.10, color: "#3f6fb5", avoid: false}
+  - {name: table, type: box, position: [0.58, -0.40, 0.0], size: [0.45, 0.55, 0.80], color: "#a47551", avoid: false}
+  - {name: cup, type: cylinder, position: [0.42, -0.30, 0.80], radius: 0.04, height: 0.10, color: "#3f6fb5", avoid: false}
 
 keys:
   # relaxed arms
