@@ -576,7 +576,7 @@ def validate(loc: Located) -> dict:
             key["time"] = _key_time(key, path, fps, loc)
             if key["time"] <= last:
                 raise loc.error(path + ("time",), f"key time {key['time']:g} s is not after the "
-                                "previous key's ({last:g} s); keys must be in increasing time")
+                                f"previous key's ({last:g} s); keys must be in increasing time")
             last = key["time"]
     last = -1.0
     for i, pk in enumerate(out["poses"]):

@@ -37,7 +37,7 @@ def test_key_errors_point_at_the_key_line():
     text = "keys:\n  left_elbow.flexion:\n    - [0, 0]\n    - [1, 10]\n    - [1, 20]\n"
     msg = _error(text)
     assert msg.startswith("s.yaml:5: keys[left_elbow.flexion].keys[2].time:")
-    assert "increasing" in msg
+    assert "increasing" in msg and "previous key's (1 s)" in msg
     msg = _error("keys:\n  a.b:\n    - {time: 0, value: 1, interpolation: linearr}\n")
     assert msg.startswith("s.yaml:3:") and "did you mean 'linear'" in msg
 
