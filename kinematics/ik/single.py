@@ -43,6 +43,19 @@ def _spd_solve(A, b):
     return x
 
 
+#: Identities by size for the damped normal matrices: ``AAᵀ + λ²·I`` is one multiply-add,
+#: cheaper than a copy plus a strided update of its diagonal (measured 0.9 against 1.4 µs).
+_EYES: dict = {}
+
+
+def _eye(n):
+    """A cached n x n identity (read only by its callers)."""
+    eye = _EYES.get(n)
+    if eye is None:
+        eye = _EYES[n] = np.eye(n)
+    return eye
+
+
 def _dls2(J, e, lam2):
     """Damped least squares on 2-D arrays (one target): ``Jᵀ(JJᵀ + λ²I)⁻¹e``."""
     r, k = J.shape
@@ -93,9 +106,7 @@ def _step_one(levels, lam2s, free, fixed, posture_last=False):
         nr = A.shape[0]
         if nr <= A.shape[1]:
             AAt = A.dot(A.T)  # shared by the damped solve and the projection below
-            D = AAt.copy()
-            D.flat[:: nr + 1] += lam2s[li]
-            x = A.T.dot(_spd_solve(D, r))
+            x = A.T.dot(_spd_solve(AAt + lam2s[li] * _eye(nr), r))
         else:
             AAt = None
             x = _dls2(A, r, lam2s[li])
@@ -108,7 +119,7 @@ def _step_one(levels, lam2s, free, fixed, posture_last=False):
             G = A.dot(A.T) if AAt is None else AAt
             # a relative floor keeps a rank-deficient level solvable; its leak into the levels
             # above is below sqrt(1e-14) of the step (and the next iteration corrects it)
-            G.flat[:: nr + 1] += 1e-14 * max(float(G.trace()), 1e-300)
+            G.ravel()[:: nr + 1] += 1e-14 * max(float(G.trace()), 1e-300)  # a view: G is contiguous
             proj.append((A, _spd_solve(G, A)))
     return dq
 
@@ -131,18 +142,22 @@ def _bounded_one(levels, lam2s, q, lo, hi, max_passes=2, posture_last=False, war
     lock = (at_lo & (g < 0)) | (at_hi & (g > 0))
     warm_only = None
     if warm is not None:
-        warm_only = warm & (at_lo | at_hi) & ~lock
+        warm_only = warm & (at_lo | at_hi)
+        warm_only &= ~lock
         lock |= warm_only
     free = ~lock
     fixed = np.zeros(k)
     dq = _step_one(levels, lam2s, free, fixed, posture_last)
     lo_t, hi_t = los - 1e-12, his + 1e-12
     for _ in range(max_passes):
-        cross = ((dq < lo_t) | (dq > hi_t)) & free
+        cross = dq < lo_t
+        cross |= dq > hi_t
+        cross &= free
         if not np.count_nonzero(cross):
             break
-        fixed[cross] = np.minimum(np.maximum(dq[cross], los[cross]), his[cross])
-        free &= ~cross
+        # clip the crossing DOFs onto their bound: one where over whole vectors, no fancy indexing
+        fixed = np.where(cross, np.minimum(np.maximum(dq, los), his), fixed)
+        free ^= cross  # cross ⊆ free
         dq = _step_one(levels, lam2s, free, fixed, posture_last)
     locked = ~free
     if warm_only is not None and np.count_nonzero(warm_only):
