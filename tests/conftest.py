@@ -7,6 +7,7 @@ if not os.environ.get("DISPLAY"):
     os.environ.setdefault("VTK_DEFAULT_OPENGL_WINDOW", "vtkEGLRenderWindow")
 os.environ.setdefault("MPLBACKEND", "Agg")
 
+import pytest  # noqa: E402
 from hypothesis import HealthCheck, settings  # noqa: E402
 
 settings.register_profile(
@@ -17,3 +18,47 @@ settings.register_profile(
     derandomize=True,
 )
 settings.load_profile(os.environ.get("HYPOTHESIS_PROFILE", "kinetoscope"))
+
+
+def _scipy_world(skel, poses):
+    """Independent FK oracle: compose scipy Rotations joint by joint along the tree.
+
+    Parameters
+    ----------
+    skel : kinematics.skeleton.Skeleton
+    poses : ndarray, shape (F, D)
+
+    Returns
+    -------
+    R : ndarray, shape (F, J, 3, 3)
+        World rotation matrices.
+    p : ndarray, shape (F, J, 3)
+        World joint positions (m).
+    """
+    import numpy as np
+    from scipy.spatial.transform import Rotation
+
+    n = len(poses)
+    R, p = [None] * skel.n_joints, [None] * skel.n_joints
+    for j, jt in enumerate(skel.joints):
+        par = skel.parents[j]
+        off = np.array(jt.offset)
+        rest = Rotation.from_quat(np.array(jt.rest_rotation), scalar_first=True)
+        if par < 0:
+            Rj, pj = Rotation.concatenate([rest] * n), np.tile(off, (n, 1))
+        else:
+            Rj, pj = R[par] * rest, p[par] + R[par].apply(off)
+        for d in jt.dofs:
+            q = poses[:, skel.dof_index(f"{jt.name}.{d.name}")][:, None]
+            if d.kind == "translation":
+                pj = pj + Rj.apply(np.array(d.axis)[None] * q)
+            else:
+                Rj = Rj * Rotation.from_rotvec(np.array(d.axis)[None] * q)
+        R[j], p[j] = Rj, pj
+    return np.stack([r.as_matrix() for r in R], axis=1), np.stack(p, axis=1)
+
+
+@pytest.fixture(scope="session")
+def scipy_world():
+    """The scipy FK oracle (:func:`_scipy_world`), shared by the skeleton, FK-engine and human tests."""
+    return _scipy_world

@@ -3,7 +3,6 @@
 import numpy as np
 import pytest
 from hypothesis import given, strategies as st
-from scipy.spatial.transform import Rotation
 
 from figures import human
 from figures.anthropometry import tables
@@ -155,25 +154,13 @@ def test_other_signs():
 
 
 # ---------------------------------------------------------------- FK oracle, mirror, Jacobian
-def test_fk_matches_scipy_composition_1000_poses():
+def test_fk_matches_scipy_composition_1000_poses(scipy_world):
     poses = _random_poses(1000, seed=1)
     T = SK.fk(poses)
-    R, p = [None] * SK.n_joints, [None] * SK.n_joints
-    for j, jt in enumerate(SK.joints):
-        par = SK.parents[j]
-        if par < 0:
-            Rj, pj = Rotation.identity(len(poses)), np.tile(np.array(jt.offset), (len(poses), 1))
-        else:
-            Rj, pj = R[par], p[par] + R[par].apply(np.array(jt.offset))
-        for d in jt.dofs:
-            q = poses[:, SK.dof_index(f"{jt.name}.{d.name}")][:, None]
-            if d.kind == "translation":
-                pj = pj + Rj.apply(np.array(d.axis) * q)
-            else:
-                Rj = Rj * Rotation.from_rotvec(np.array(d.axis) * q)
-        R[j], p[j] = Rj, pj
-        np.testing.assert_allclose(T[:, j, :3, 3], pj, atol=1e-12, rtol=0, err_msg=jt.name)
-        np.testing.assert_allclose(T[:, j, :3, :3], Rj.as_matrix(), atol=1e-12, rtol=0, err_msg=jt.name)
+    R, p = scipy_world(SK, poses)
+    for j, name in enumerate(SK.joint_names):
+        np.testing.assert_allclose(T[:, j, :3, 3], p[:, j], atol=1e-12, rtol=0, err_msg=name)
+        np.testing.assert_allclose(T[:, j, :3, :3], R[:, j], atol=1e-12, rtol=0, err_msg=name)
 
 
 @given(st.integers(0, 2**31 - 1))

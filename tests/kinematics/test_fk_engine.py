@@ -10,30 +10,8 @@ shortcut against scipy composition and against the independent 4x4 evaluator (Sm
 import numpy as np
 import pytest
 from hypothesis import given, settings, strategies as st
-from scipy.spatial.transform import Rotation
 
 from kinematics.skeleton import Dof, Joint, Skeleton
-
-
-def _scipy_world(skel: Skeleton, poses: np.ndarray):
-    """World rotations (F, J, 3, 3) and positions (F, J, 3) by composing scipy Rotations."""
-    n = len(poses)
-    R, p = [None] * skel.n_joints, [None] * skel.n_joints
-    for j, jt in enumerate(skel.joints):
-        par = skel.parents[j]
-        rest = Rotation.from_quat(np.array(jt.rest_rotation), scalar_first=True)
-        if par < 0:
-            Rj, pj = Rotation.concatenate([rest] * n), np.tile(np.array(jt.offset), (n, 1))
-        else:
-            Rj, pj = R[par] * rest, p[par] + R[par].apply(np.array(jt.offset))
-        for d in jt.dofs:
-            q = poses[:, skel.dof_index(f"{jt.name}.{d.name}")][:, None]
-            if d.kind == "translation":
-                pj = pj + Rj.apply(np.array(d.axis)[None] * q)
-            else:
-                Rj = Rj * Rotation.from_rotvec(np.array(d.axis)[None] * q)
-        R[j], p[j] = Rj, pj
-    return np.stack([r.as_matrix() for r in R], axis=1), np.stack(p, axis=1)
 
 
 def _mixed_tree() -> Skeleton:
@@ -62,13 +40,13 @@ def _poses(skel, n, seed):
     return np.random.default_rng(seed).uniform(-2.5, 2.5, size=(n, skel.n_dofs))
 
 
-def test_mixed_tree_matches_scipy():
+def test_mixed_tree_matches_scipy(scipy_world):
     skel = _mixed_tree()
     assert not np.array_equal(skel._plan.rot_dofs, np.arange(skel._plan.rot_dofs[0],
                                                               skel._plan.rot_dofs[0] + skel._plan.rot_dofs.size))
     poses = _poses(skel, 300, 0)
     T = skel.fk(poses)
-    R, p = _scipy_world(skel, poses)
+    R, p = scipy_world(skel, poses)
     np.testing.assert_allclose(T[..., :3, :3], R, atol=1e-12)
     np.testing.assert_allclose(T[..., :3, 3], p, atol=1e-12)
     np.testing.assert_array_equal(T[..., 3, :], np.broadcast_to([0.0, 0.0, 0.0, 1.0], T[..., 3, :].shape))
@@ -96,7 +74,7 @@ def test_axes_and_pivots_match_the_small_evaluator():
     np.testing.assert_allclose(pivots, pivots_s, atol=1e-12)
 
 
-def test_world_is_a_row_major_view_and_fk_is_its_transpose():
+def test_world_is_a_row_major_view_and_fk_is_its_transpose(scipy_world):
     skel = _mixed_tree()
     poses = _poses(skel, 30, 3)
     W = skel._plan.world(np.ascontiguousarray(poses.T))
@@ -104,7 +82,7 @@ def test_world_is_a_row_major_view_and_fk_is_its_transpose():
     T = skel.fk(poses)
     np.testing.assert_array_equal(T, W.transpose(3, 0, 1, 2))
     # a position is column 3 of the transform, read the row-major way
-    R, p = _scipy_world(skel, poses)
+    R, p = scipy_world(skel, poses)
     np.testing.assert_allclose(W[:, :3, 3, :].transpose(2, 0, 1), p, atol=1e-12)
 
 
@@ -135,9 +113,9 @@ def _trees(draw):
 
 @settings(max_examples=40, deadline=None)
 @given(_trees(), st.integers(1, 50), st.integers(0, 2**31 - 1))
-def test_random_trees_and_blocks_match_scipy(skel, block, seed):
+def test_random_trees_and_blocks_match_scipy(scipy_world, skel, block, seed):
     poses = _poses(skel, 23, seed)
     W = skel._plan.world(np.ascontiguousarray(poses.T), block=block).transpose(3, 0, 1, 2)
-    R, p = _scipy_world(skel, poses)
+    R, p = scipy_world(skel, poses)
     np.testing.assert_allclose(W[..., :3, :3], R, atol=1e-12)
     np.testing.assert_allclose(W[..., :3, 3], p, atol=1e-12)

@@ -33,28 +33,6 @@ def _random_tree(seed: int, n: int = 9) -> Skeleton:
     return Skeleton(joints, sites)
 
 
-def _scipy_world(skel: Skeleton, poses: np.ndarray):
-    """Independent FK: compose scipy Rotations along each chain."""
-    R, p = [None] * skel.n_joints, [None] * skel.n_joints
-    n = len(poses)
-    for j, jt in enumerate(skel.joints):
-        par = skel.parents[j]
-        off = np.array(jt.offset)
-        rest = Rotation.from_quat(np.array(jt.rest_rotation), scalar_first=True)
-        if par < 0:
-            Rj, pj = Rotation.concatenate([rest] * n), np.tile(off, (n, 1))
-        else:
-            Rj, pj = R[par] * rest, p[par] + R[par].apply(off)
-        for d in jt.dofs:
-            q = poses[:, skel.dof_index(f"{jt.name}.{d.name}")][:, None]
-            if d.kind == "translation":
-                pj = pj + Rj.apply(np.array(d.axis)[None] * q)
-            else:
-                Rj = Rj * Rotation.from_rotvec(np.array(d.axis)[None] * q)
-        R[j], p[j] = Rj, pj
-    return R, p
-
-
 def _arm(**kw):
     return Skeleton([
         Joint("shoulder", None, dofs=[Dof("flexion", axis=(0, -1, 0), lower=-1.0, upper=3.0)]),
@@ -136,16 +114,15 @@ def test_bad_pose_shape():
 
 # ---------------------------------------------------------------- FK
 @pytest.mark.parametrize("seed", [0, 1, 2, 3])
-def test_fk_matches_scipy_on_random_trees(seed):
+def test_fk_matches_scipy_on_random_trees(scipy_world, seed):
     skel = _random_tree(seed)
     rng = np.random.default_rng(seed + 100)
     poses = rng.uniform(-2, 2, size=(200, skel.n_dofs))
     T = skel.fk(poses)
     assert T.shape == (200, skel.n_joints, 4, 4)
-    R, p = _scipy_world(skel, poses)
-    for j in range(skel.n_joints):
-        np.testing.assert_allclose(T[:, j, :3, 3], p[j], atol=1e-12)
-        np.testing.assert_allclose(T[:, j, :3, :3], R[j].as_matrix(), atol=1e-12)
+    R, p = scipy_world(skel, poses)
+    np.testing.assert_allclose(T[..., :3, 3], p, atol=1e-12)
+    np.testing.assert_allclose(T[..., :3, :3], R, atol=1e-12)
     np.testing.assert_array_equal(T[:, :, 3], np.broadcast_to([0, 0, 0, 1.0], (200, skel.n_joints, 4)))
 
 
