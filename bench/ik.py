@@ -16,6 +16,10 @@ both stop iterating at 1 mm; ikpy runs its optimiser to its own tolerance.
 Whole body: both hands to targets (random upper-body poses) with both feet pinned (position and
 orientation), the tasks of ``figures.reach.reach`` (hands stop at 1 mm like mink's loop). Batched: 1,000 arm targets in one ``ik.solve`` call.
 
+Ours runs twice, interleaved with the peers: with its default analytic start (each arm first
+placed by the two-bone solution, then the Jacobian solve polishes; ``kinematics.ik.seed``) and
+with ``start="pose"`` (iterating from the rest pose, as mink and ikpy do); the JSON has both.
+
 Run: ``python bench/ik.py [--n 200] [--whole 100] [--batch 1000]``. The last stdout line is JSON.
 """
 
@@ -52,14 +56,14 @@ def arm_problem(fig, n, seed=7):
     return arm, idx, sk.site_positions(P, ["right_hand"])[:, 0]
 
 
-def make_ours(fig, arm):
+def make_ours(fig, arm, start="analytic"):
     sk = fig.skeleton
     ik.solve(sk, ik.Position(sk.site_positions(sk.defaults, ["right_hand"])[0] + 0.1, site="right_hand"),
-             dofs=arm)  # compile / warm the caches
+             dofs=arm, start=start)  # compile / warm the caches
 
     def solve(t):
         # stop at the success criterion, 1 mm, as mink's loop below does
-        r = ik.solve(sk, ik.Position(t, site="right_hand", tolerance=1e-3), dofs=arm)
+        r = ik.solve(sk, ik.Position(t, site="right_hand", tolerance=1e-3), dofs=arm, start=start)
         return r.pose
 
     def error(t, pose):
@@ -176,11 +180,11 @@ def whole_body_targets(fig, n, seed=3):
     return sk.site_positions(P, ["left_hand", "right_hand"])
 
 
-def make_ours_whole_body(fig):
+def make_ours_whole_body(fig, start="analytic"):
     sk = fig.skeleton
     feet0 = sk.site_positions(sk.defaults, ["left_sole", "right_sole"])
     h0 = sk.site_positions(sk.defaults, ["left_hand", "right_hand"]) + [0.2, 0, 0.2]
-    reach.reach(fig, {"left_hand": h0[0], "right_hand": h0[1]})  # warm caches
+    reach.reach(fig, {"left_hand": h0[0], "right_hand": h0[1]}, start=start)  # warm caches
 
     def solve(h):
         # reach.reach's tasks; the hands stop at 1 mm as mink's loop does, the feet pins keep
@@ -189,7 +193,7 @@ def make_ours_whole_body(fig):
         for t in tasks:
             if t.name in ("left_hand", "right_hand"):
                 t.tolerance = 1e-3
-        return ik.solve(sk, tasks, dofs=dofs).pose
+        return ik.solve(sk, tasks, dofs=dofs, start=start).pose
 
     def error(h, pose):
         got = sk.site_positions(pose, ["left_hand", "right_hand"])
@@ -275,7 +279,8 @@ def main():
     arm, idx, targets = arm_problem(fig, args.n)
 
     solvers = {"ours": make_ours(fig, arm), "ikpy": make_ikpy(fig, idx),
-               "mink": make_mink(mujoco.MjModel.from_xml_string(arm_mjcf(fig, idx)))}
+               "mink": make_mink(mujoco.MjModel.from_xml_string(arm_mjcf(fig, idx))),
+               "ours_pose_start": make_ours(fig, arm, start="pose")}
     arm_res = interleaved(solvers, targets)
     out = {}
     if args.figure_mink:
@@ -293,9 +298,11 @@ def main():
 
     hands = whole_body_targets(fig, args.whole)
     ms, me, nv = make_mink_whole_body(fig)
-    wb = interleaved({"ours": make_ours_whole_body(fig), "mink": (ms, me)}, hands)
+    wb = interleaved({"ours": make_ours_whole_body(fig), "mink": (ms, me),
+                      "ours_pose_start": make_ours_whole_body(fig, start="pose")}, hands)
     t_wb, e_wb = wb["ours"]
     t_mwb, e_mwb = wb["mink"]
+    t_wbp, e_wbp = wb["ours_pose_start"]
 
     bt = np.repeat(targets, int(np.ceil(args.batch / len(targets))), axis=0)[: args.batch]
     ik.solve(sk, ik.Position(bt[:10], site="right_hand"), dofs=arm)
@@ -305,7 +312,10 @@ def main():
     e_b = np.linalg.norm(sk.site_positions(rb.pose, ["right_hand"])[:, 0] - bt, axis=1)
 
     (t_o, e_o), (t_i, e_i), (t_m, e_m) = arm_res["ours"], arm_res["ikpy"], arm_res["mink"]
+    t_op, e_op = arm_res["ours_pose_start"]
     m_ours, m_ikpy, m_mink = (1e3 * float(np.median(t)) for t in (t_o, t_i, t_m))
+    # "at mink's success rate": our time per solve over the targets mink reaches, too
+    both = e_m < 1e-3
     nd = len(reach.reach_dofs(fig, ["left_hand", "right_hand"]))
     res = {
         "bench": "ik",
@@ -321,6 +331,11 @@ def main():
         "mink_success_rate": float(np.mean(e_m < 1e-3)),
         "speedup_ratio_vs_ikpy": round(m_ikpy / m_ours, 2),
         "speedup_ratio_vs_mink": round(m_mink / m_ours, 2),
+        "speedup_ratio_vs_mink_on_targets_mink_reaches": round(
+            float(np.median(t_m[both]) / np.median(t_o[both])), 2) if both.any() else None,
+        "ours_pose_start_median_ms": round(1e3 * float(np.median(t_op)), 4),
+        "ours_pose_start_success_rate": float(np.mean(e_op < 1e-3)),
+        "pose_start_speedup_ratio_vs_mink": round(float(m_mink / (1e3 * np.median(t_op))), 2),
         **out,
         "whole_body_dofs": nd,
         "whole_body_targets": len(hands),
@@ -333,6 +348,10 @@ def main():
         "mink_whole_body_success_rate": float(np.mean(e_mwb[:, 0] < 1e-3)),
         "mink_whole_body_max_feet_drift_mm": round(1e3 * float(np.max(e_mwb[:, 1])), 5),
         "whole_body_speedup_ratio_vs_mink": round(float(np.median(t_mwb) / np.median(t_wb)), 2),
+        "whole_body_pose_start_median_ms": round(1e3 * float(np.median(t_wbp)), 4),
+        "whole_body_pose_start_success_rate": float(np.mean(e_wbp[:, 0] < 1e-3)),
+        "whole_body_pose_start_max_feet_drift_mm": round(1e3 * float(np.max(e_wbp[:, 1])), 5),
+        "whole_body_pose_start_speedup_ratio_vs_mink": round(float(np.median(t_mwb) / np.median(t_wbp)), 2),
         "batched_targets": len(bt),
         "batched_ms_per_target": round(1e3 * t_batch / len(bt), 4),
         "batched_success_rate": float(np.mean(e_b < 1e-3)),
@@ -344,6 +363,8 @@ def main():
           f"{res['whole_body_success_rate']:.1%} reached, feet drift <= {res['whole_body_max_feet_drift_mm']} mm; "
           f"mink {res['mink_whole_body_median_ms']:.3f} ms, {res['mink_whole_body_success_rate']:.1%}, "
           f"feet drift <= {res['mink_whole_body_max_feet_drift_mm']} mm")
+    print(f"from the given pose (start='pose'): arm {res['ours_pose_start_median_ms']:.3f} ms, "
+          f"whole body {res['whole_body_pose_start_median_ms']:.3f} ms")
     print(f"batched: {len(bt)} targets in one call, {res['batched_ms_per_target']:.4f} ms per target")
     print(json.dumps(res))
 

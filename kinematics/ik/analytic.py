@@ -12,6 +12,7 @@ can be softened (the exponential "soft IK" ease) so the limb never snaps straigh
 from __future__ import annotations
 
 import math
+import weakref
 
 import numpy as np
 from scipy.spatial.transform import Rotation
@@ -44,6 +45,19 @@ def _rot(axis, angle):
                      [z * x * C - y * s, z * y * C + x * s, c + z * z * C]])
 
 
+def _cross(a, b):
+    """Cross product of two 3-vectors with scalar arithmetic (``np.cross`` costs ~10 µs a call)."""
+    a0, a1, a2 = (float(v) for v in a)
+    b0, b1, b2 = (float(v) for v in b)
+    return np.array([a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0])
+
+
+def _norm(v) -> float:
+    """Euclidean norm of a 3-vector."""
+    v = np.asarray(v, dtype=float)
+    return math.sqrt(float(v @ v))
+
+
 def _joint(skeleton, name):
     names = list(skeleton.joint_names)
     if isinstance(name, (int, np.integer)):
@@ -59,7 +73,8 @@ def _frames_before(skeleton, pose, j, W):
     Rp = W[p, :3, :3] if p >= 0 else np.eye(3)
     tp = W[p, :3, 3] if p >= 0 else np.zeros(3)
     jt = skeleton.joints[j]
-    R = Rp @ matrix_from_wxyz(jt.rest_rotation)
+    rest = getattr(skeleton, "_rest_mats", None)
+    R = Rp @ (rest[j] if rest is not None else matrix_from_wxyz(jt.rest_rotation))
     t = Rp @ np.asarray(jt.offset, dtype=float) + tp
     dofs = np.nonzero(np.asarray(skeleton.dof_joint) == j)[0]
     out = []
@@ -73,10 +88,61 @@ def _frames_before(skeleton, pose, j, W):
     return out, R, t
 
 
-def _davenport(L, axes, current, lower, upper):
+def _coordinate_axes(axes):
+    """``[(i, sign), ...]`` if every axis is a signed coordinate axis, else None."""
+    out = []
+    for a in axes:
+        i = int(np.argmax(np.abs(a)))
+        if abs(abs(a[i]) - 1.0) > 1e-12 or np.sum(np.abs(a)) - abs(a[i]) > 1e-12:
+            return None
+        out.append((i, 1.0 if a[i] > 0 else -1.0))
+    return out
+
+
+def _euler_candidates(L, codes):
+    """Both intrinsic Euler / Tait-Bryan solutions (2, 3) of ``L = R_i(a) R_j(b) R_k(c)`` for
+    signed coordinate axes ``codes = [(i, s), (j, s), (k, s)]`` (closed form, scalar), in the
+    DOFs' own signs; None at gimbal lock (the middle angle's cosine near 0), where the general
+    path picks the split."""
+    (i, si), (j, sj), (k, sk) = codes
+    if i == j or j == k:
+        return None
+    M = L.tolist() if isinstance(L, np.ndarray) else L
+    if i != k:  # Tait-Bryan: eps = parity of (i, j, k)
+        eps = 1.0 if (i, j, k) in ((0, 1, 2), (1, 2, 0), (2, 0, 1)) else -1.0
+        sb = eps * M[i][k]
+        if abs(sb) > 1.0 - 1e-12:
+            return None
+        b = math.asin(max(-1.0, min(1.0, sb)))
+        a = math.atan2(-eps * M[j][k], M[k][k])
+        c = math.atan2(-eps * M[i][j], M[i][i])
+        alt = (a + math.pi, math.pi - b, c + math.pi)
+    else:  # proper Euler (i, j, i): the third axis m completes the frame
+        m = 3 - i - j
+        eps = 1.0 if (i, j, m) in ((0, 1, 2), (1, 2, 0), (2, 0, 1)) else -1.0
+        cb = M[i][i]
+        if abs(cb) > 1.0 - 1e-12:
+            return None
+        b = math.acos(max(-1.0, min(1.0, cb)))
+        a = math.atan2(M[j][i], -eps * M[m][i])
+        c = math.atan2(M[i][j], eps * M[i][m])
+        alt = (a + math.pi, -b, c + math.pi)
+    return [[a * si, b * sj, c * sk], [alt[0] * si, alt[1] * sj, alt[2] * sk]]
+
+
+def _davenport(L, axes, current, lower, upper, codes=False):
     """Angles (3,) with ``L = Rot(a1,q1) Rot(a2,q2) Rot(a3,q3)``: the in-limit solution nearest
-    ``current`` (or the least violating one)."""
+    ``current`` (or the least violating one). ``codes``: :func:`_coordinate_axes` of ``axes`` if
+    the caller has it (False: compute it)."""
     axes = np.asarray(axes, dtype=float)
+    if codes is False:
+        codes = _coordinate_axes(axes)
+    cands = _euler_candidates(L, codes) if codes is not None else None
+    if cands is not None:  # coordinate axes (every joint of the human): closed form, exact
+        if np.all(np.isfinite(lower)) and np.all(np.isfinite(upper)):
+            return _pick_finite(cands, current, lower, upper)
+        return _pick_angles(np.asarray(cands), current, lower, upper)
+    L = np.asarray(L, dtype=float)
     if abs(axes[0] @ axes[1]) > 1e-9 or abs(axes[1] @ axes[2]) > 1e-9:
         raise SolverError("two_bone: the root joint's DOF axes must be consecutively orthogonal "
                           f"(got {axes.tolist()}) to be decomposed exactly")
@@ -98,6 +164,54 @@ def _davenport(L, axes, current, lower, upper):
         if np.abs(M - L).max() < 1e-9:
             good.append(c + shifts)  # +-2pi variants may fit the limits better
     good = np.concatenate(good) if good else np.array([q])
+    return _pick_angles(good, current, lower, upper, shifted=True)
+
+
+def _pick_finite(cands, current, lower, upper):
+    """:func:`_pick_angles` for finite limits and unshifted candidates (lists), in scalars.
+
+    Violation and distance are sums over the three angles, so each angle's best +-2 pi shift
+    (least violation, then nearest) is chosen on its own: 2 x 3 x 3 scalar tests, not 54 rows.
+    """
+    cur, lo, hi = current.tolist(), lower.tolist(), upper.tolist()
+    two_pi = 2 * math.pi
+    best_key, best = None, None
+    for c in cands:
+        tot_v = tot_d = 0.0
+        pick = []
+        for x, q0, l, u in zip(c, cur, lo, hi):
+            x = (x + math.pi) % two_pi - math.pi
+            bk = by = None
+            for y in (x - two_pi, x, x + two_pi):
+                v = max(l - y, 0.0) + max(y - u, 0.0)
+                key = (v if v > 1e-12 else 0.0, abs(y - q0))
+                if bk is None or key < bk:
+                    bk, by = key, y
+            tot_v += bk[0]
+            tot_d += bk[1]
+            pick.append(by)
+        key = (tot_v if tot_v > 1e-12 else 0.0, tot_d)
+        if best_key is None or key < best_key:
+            best_key, best = key, pick
+    return np.array(best), best_key[0] > 1e-12
+
+
+#: +-2 pi shifts of three angles (27, 3): a variant may fit the limits better
+_SHIFTS = (np.array(list(np.ndindex(3, 3, 3))) - 1) * 2 * np.pi
+
+
+def _pick_angles(cands, current, lower, upper, shifted=False):
+    """The in-limit candidate (rows of ``cands``) nearest ``current``, else the least violating;
+    returns ``(angles (3,), violated)``. Candidates are wrapped to (-pi, pi] and, with finite
+    limits, tried with every +-2 pi shift (``shifted``: the caller already did)."""
+    finite = bool(np.all(np.isfinite(lower)) and np.all(np.isfinite(upper)))
+    if finite and not shifted:
+        return _pick_finite(cands.tolist(), current, lower, upper)
+    good = cands
+    if not shifted:
+        good = (good + np.pi) % (2 * np.pi) - np.pi
+        if finite:
+            good = (good[:, None, :] + _SHIFTS[None]).reshape(-1, 3)
     if not finite:
         # open limits: the solution nearest the current angles, modulo 2pi
         good = good + 2 * np.pi * np.round((current - good) / (2 * np.pi))
@@ -108,7 +222,7 @@ def _davenport(L, axes, current, lower, upper):
 
 
 def two_bone(skeleton, pose, root, mid, target, site=None, joint=None, point=None, pole=None,
-             swivel=None, softness=0.0, hinge=None):
+             swivel=None, softness=0.0, hinge=None, world=None):
     """Place an effector on ``target`` with root (3-DOF ball) and mid (hinge) joints, exactly.
 
     Parameters
@@ -133,6 +247,9 @@ def two_bone(skeleton, pose, root, mid, target, site=None, joint=None, point=Non
         Metres before full extension where the soft-IK ease starts (0: exact).
     hinge : str, optional
         The mid joint's hinge DOF name (default its ``flexion`` DOF, else its first rotation DOF).
+    world : ndarray, shape (J, 4, 4), optional
+        World transforms of ``pose`` if the caller has them (only the root's parent, the root
+        and the effector's joint are read); computed with ``skeleton.fk`` otherwise.
 
     Returns
     -------
@@ -146,20 +263,7 @@ def two_bone(skeleton, pose, root, mid, target, site=None, joint=None, point=Non
         raise SolverError(f"two_bone: pose shape {pose.shape} is not ({len(skeleton.dofs)},)")
     target = check_finite(target, "target")
     r, m = _joint(skeleton, root), _joint(skeleton, mid)
-    dof_joint = np.asarray(skeleton.dof_joint)
-    root_dofs = [d for d in np.nonzero(dof_joint == r)[0] if not skeleton.dof_is_translation[d]]
-    if len(root_dofs) != 3:
-        raise SolverError(f"two_bone: root joint {skeleton.joint_names[r]!r} needs 3 rotation DOFs, "
-                          f"has {len(root_dofs)}")
-    mid_dofs = np.nonzero(dof_joint == m)[0]
-    if hinge is None:
-        names = [skeleton.dofs[d].split(".", 1)[1] for d in mid_dofs]
-        h = int(mid_dofs[names.index("flexion")]) if "flexion" in names else int(mid_dofs[0])
-    else:
-        full = f"{skeleton.joint_names[m]}.{hinge}"
-        if full not in skeleton.dofs:
-            raise unknown_name("DOF", full, [skeleton.dofs[d] for d in mid_dofs], where="two_bone.hinge")
-        h = list(skeleton.dofs).index(full)
+    limb = limb_constants(skeleton, r, m, hinge)
     # effector: a point on a joint below mid
     if site is not None:
         if site not in skeleton.sites:
@@ -174,94 +278,249 @@ def two_bone(skeleton, pose, root, mid, target, site=None, joint=None, point=Non
             raise SolverError(f"two_bone: {skeleton.joint_names[m]!r} has no child; give site= or joint=")
         ej, ep = kids[0], np.zeros(3)
 
-    W = np.asarray(skeleton.fk(pose), dtype=float)
-    before_r, _, _ = _frames_before(skeleton, pose, r, W)
-    R0, S = before_r[0][1], before_r[0][2]
-    Wr = W[r, :3, :3]
-    before_m, _, _ = _frames_before(skeleton, pose, m, W)
-    hb = [b for b in before_m if b[0] == h][0]
-    HR, Hp = hb[1], hb[2]
-    a = np.asarray(skeleton.dof_axis[h], dtype=float)
-    E = W[ej, :3, :3] @ ep + W[ej, :3, 3]
-    w0 = _rot(a, -pose[h]) @ (HR.T @ (E - Hp))
-    u = Wr.T @ (Hp - S)
-    R_rH = Wr.T @ HR
-    ut = R_rH.T @ u
-    wpar = a * (a @ w0)
-    A = ut @ wpar
-    B = ut @ (w0 - wpar)
-    C = ut @ np.cross(a, w0)
-    dist_t = float(np.linalg.norm(target - S))
-    n_u, n_w = float(u @ u), float(w0 @ w0)
+    W = np.asarray(skeleton.fk(pose), dtype=float) if world is None else world
+    return pose, _two_bone_core(skeleton, limb, pose, W, ej, ep, target, pole, swivel, softness)
+
+
+_LIMBS: "weakref.WeakKeyDictionary" = weakref.WeakKeyDictionary()
+
+
+def limb_constants(skeleton, r: int, m: int, hinge: str | None = None) -> dict:
+    """What :func:`two_bone` needs of a root / middle joint pair, computed once per skeleton.
+
+    Returns
+    -------
+    dict
+        ``r``, ``m``, ``h`` (the hinge's DOF index), ``root_dofs`` (the root's three rotation
+        DOF indices), ``axes`` (3, 3) their local axes, ``codes`` (their signed coordinate axes
+        or None), ``lower`` / ``upper`` (3,) their limits.
+
+    Raises
+    ------
+    SolverError
+        The root has not exactly three rotation DOFs, or ``hinge`` is not a DOF of ``m``.
+    """
+    try:
+        cache = _LIMBS.setdefault(skeleton, {})
+    except TypeError:  # not weak-referenceable
+        cache = {}
+    key = (int(r), int(m), hinge)
+    got = cache.get(key)
+    if got is not None:
+        return got
+    dof_joint = np.asarray(skeleton.dof_joint)
+    root_dofs = [int(d) for d in np.nonzero(dof_joint == r)[0] if not skeleton.dof_is_translation[d]]
+    if len(root_dofs) != 3:
+        raise SolverError(f"two_bone: root joint {skeleton.joint_names[r]!r} needs 3 rotation DOFs, "
+                          f"has {len(root_dofs)}")
+    mid_dofs = np.nonzero(dof_joint == m)[0]
+    if hinge is None:
+        names = [skeleton.dofs[d].split(".", 1)[1] for d in mid_dofs]
+        h = int(mid_dofs[names.index("flexion")]) if "flexion" in names else int(mid_dofs[0])
+    else:
+        full = f"{skeleton.joint_names[m]}.{hinge}"
+        if full not in skeleton.dofs:
+            raise unknown_name("DOF", full, [skeleton.dofs[d] for d in mid_dofs], where="two_bone.hinge")
+        h = list(skeleton.dofs).index(full)
+    axes = np.array([np.asarray(skeleton.dof_axis[d], dtype=float) for d in root_dofs])
+
+    def frame(j, stop):
+        # (parent, rest rotation, offset, the joint's DOFs before `stop` as (index, axis, translation))
+        rest = getattr(skeleton, "_rest_mats", None)
+        jt = skeleton.joints[j]
+        R = rest[j] if rest is not None else matrix_from_wxyz(jt.rest_rotation)
+        before = []
+        for d in np.nonzero(dof_joint == j)[0]:
+            if d == stop:
+                break
+            before.append((int(d), _v(skeleton.dof_axis[d]), bool(skeleton.dof_is_translation[d])))
+        return int(skeleton.parents[j]), _m(R), _v(jt.offset), before
+
+    got = cache[key] = {
+        "r": int(r), "m": int(m), "h": h, "root_dofs": root_dofs, "axes": axes,
+        "codes": _coordinate_axes(axes), "lower": np.asarray(skeleton.lower, float)[root_dofs],
+        "upper": np.asarray(skeleton.upper, float)[root_dofs],
+        "root_frame": frame(r, root_dofs[0]), "hinge_frame": frame(m, h),
+        "hinge_axis": np.asarray(skeleton.dof_axis[h], dtype=float),
+    }
+    return got
+
+
+def _frame_before(frame, pose, W):
+    """World rotation (rows) and origin of a joint's frame right before one of its DOFs, from
+    its parent's world transform in ``W`` and the DOFs before it (``frame`` from
+    :func:`limb_constants`); nested tuples of floats."""
+    p, rest, offset, before = frame
+    if p >= 0:
+        Rp, tp = _m(W[p, :3, :3]), _v(W[p, :3, 3])
+        R, t = _mm(Rp, rest), _add(_mv(Rp, offset), tp)
+    else:
+        R, t = rest, offset
+    for d, a, is_t in before:
+        if is_t:
+            t = _add(t, _scale(_mv(R, a), float(pose[d])))
+        else:
+            R = _mm(R, _rotm(a, float(pose[d])))
+    return R, t
+
+
+# 3-vectors and 3x3 matrices as tuples of floats: the two-bone step is ~150 scalar operations,
+# where numpy's per-call overhead (about 1 us) would cost several times the arithmetic.
+def _v(x):
+    return tuple(float(c) for c in np.asarray(x, dtype=float).reshape(3))
+
+
+def _m(M):
+    return tuple(tuple(r) for r in np.asarray(M, dtype=float).reshape(3, 3).tolist())
+
+
+def _dot(a, b):
+    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+
+
+def _add(a, b):
+    return (a[0] + b[0], a[1] + b[1], a[2] + b[2])
+
+
+def _sub(a, b):
+    return (a[0] - b[0], a[1] - b[1], a[2] - b[2])
+
+
+def _scale(a, s):
+    return (a[0] * s, a[1] * s, a[2] * s)
+
+
+def _crossv(a, b):
+    return (a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0])
+
+
+def _len(a):
+    return math.sqrt(_dot(a, a))
+
+
+def _mv(M, v):
+    return (_dot(M[0], v), _dot(M[1], v), _dot(M[2], v))
+
+
+def _mtv(M, v):  # M^T v
+    return (M[0][0] * v[0] + M[1][0] * v[1] + M[2][0] * v[2],
+            M[0][1] * v[0] + M[1][1] * v[1] + M[2][1] * v[2],
+            M[0][2] * v[0] + M[1][2] * v[1] + M[2][2] * v[2])
+
+
+def _mm(A, B):
+    cols = tuple(zip(*B))
+    return tuple(tuple(_dot(r, c) for c in cols) for r in A)
+
+
+def _mtm(A, B):  # A^T B
+    return _mm(tuple(zip(*A)), B)
+
+
+def _rotm(axis, angle):
+    x, y, z = axis
+    c, s = math.cos(angle), math.sin(angle)
+    C = 1.0 - c
+    return ((c + x * x * C, x * y * C - z * s, x * z * C + y * s),
+            (y * x * C + z * s, c + y * y * C, y * z * C - x * s),
+            (z * x * C - y * s, z * y * C + x * s, c + z * z * C))
+
+
+def _unit(a):
+    n = _len(a)
+    return (a[0] / n, a[1] / n, a[2] / n)
+
+
+def _two_bone_core(skeleton, limb, pose, W, ej, ep, target, pole=None, swivel=None, softness=0.0):
+    """The law-of-cosines solve of :func:`two_bone`; writes the root's and the hinge's DOFs into
+    ``pose`` (D,) in place and returns the info dict. ``W`` (J, 4, 4): world transforms of
+    ``pose`` (the root's parent, the root and joint ``ej`` are read)."""
+    r, h, root_dofs = limb["r"], limb["h"], limb["root_dofs"]
+    R0, S = _frame_before(limb["root_frame"], pose, W)
+    Wr = _m(W[r, :3, :3])
+    HR, Hp = _frame_before(limb["hinge_frame"], pose, W)
+    a = _v(limb["hinge_axis"])
+    target = _v(target)
+    E = _add(_mv(_m(W[ej, :3, :3]), _v(ep)), _v(W[ej, :3, 3]))
+    q_h = float(pose[h])
+    w0 = _mv(_rotm(a, -q_h), _mtv(HR, _sub(E, Hp)))
+    u = _mtv(Wr, _sub(Hp, S))
+    R_rH = _mtm(Wr, HR)
+    ut = _mtv(R_rH, u)
+    wpar = _scale(a, _dot(a, w0))
+    A = _dot(ut, wpar)
+    B = _dot(ut, _sub(w0, wpar))
+    C = _dot(ut, _crossv(a, w0))
+    t_dir = _sub(target, S)
+    dist_t = _len(t_dir)
+    n_u, n_w = _dot(u, u), _dot(w0, w0)
     # reach range over the hinge angle: d² = |u|² + |w|² + 2 (A + ρ cos(θ - φ))
-    rho = float(np.hypot(B, C))
-    d_max = np.sqrt(max(n_u + n_w + 2 * (A + rho), 0.0))
-    d_min = np.sqrt(max(n_u + n_w + 2 * (A - rho), 0.0))
-    d = soften(dist_t, d_max, float(softness))
+    rho = math.hypot(B, C)
+    d_max = math.sqrt(max(n_u + n_w + 2 * (A + rho), 0.0))
+    d_min = math.sqrt(max(n_u + n_w + 2 * (A - rho), 0.0))
+    d = float(soften(dist_t, d_max, float(softness)))
     reachable = d_min - 1e-12 <= dist_t <= d_max + 1e-12
-    d = float(np.clip(d, d_min, d_max))
+    d = min(max(d, d_min), d_max)
     K = (d * d - n_u - n_w) / 2.0 - A
-    phi = np.arctan2(C, B)
-    c = np.clip(K / rho, -1.0, 1.0) if rho > 1e-15 else 1.0
-    delta = np.arccos(c)
-    lo, hi = skeleton.lower[h], skeleton.upper[h]
-    cands = []
-    for th in (phi + delta, phi - delta):
+    phi = math.atan2(C, B)
+    c = min(max(K / rho, -1.0), 1.0) if rho > 1e-15 else 1.0
+    delta = math.acos(c)
+    lo, hi = float(skeleton.lower[h]), float(skeleton.upper[h])
+    best = None
+    for th in (phi + delta, phi - delta):  # the in-limit angle nearest the current one
         for k in (-1, 0, 1):
-            cands.append(th + 2 * np.pi * k)
-    cands = np.array(cands)
-    viol = np.maximum(lo - cands, 0) + np.maximum(cands - hi, 0)
-    order = np.lexsort((np.abs(cands - pose[h]), np.round(viol, 12)))
-    theta = float(cands[order[0]])
-    limited = bool(viol[order[0]] > 1e-12)
-    theta = float(np.clip(theta, lo, hi))
+            x = th + 2 * math.pi * k
+            key = (round(max(lo - x, 0.0) + max(x - hi, 0.0), 12), abs(x - q_h), x)
+            if best is None or key < best:
+                best = key
+    limited = best[0] > 1e-12
+    theta = min(max(best[2], lo), hi)
     pose[h] = theta
 
     # root rotation: effector onto the target direction, middle joint toward the pole
-    e_vec = u + R_rH @ (_rot(a, theta) @ w0)
-    L_cur = R0.T @ Wr
-    t_dir = target - S
-    t_loc = R0.T @ t_dir
-    if np.linalg.norm(t_loc) < 1e-12:
+    e_vec = _add(u, _mv(R_rH, _mv(_rotm(a, theta), w0)))
+    L_cur = _mtm(R0, Wr)
+    t_loc = _mtv(R0, t_dir)
+    if _len(t_loc) < 1e-12:
         raise SolverError("two_bone: target coincides with the root joint centre")
-    t_hat = t_loc / np.linalg.norm(t_loc)
+    t_hat = _unit(t_loc)
     if pole is not None:
-        p_loc = R0.T @ (check_finite(pole, "pole") - S)
+        p_loc = _mtv(R0, _sub(_v(check_finite(pole, "pole")), S))
     elif swivel is not None:
-        down = R0.T @ np.array([0.0, 0.0, -1.0])
-        ref = down - (down @ t_hat) * t_hat
-        if np.linalg.norm(ref) < 1e-9:
-            ref = R0.T @ np.array([1.0, 0.0, 0.0])
-            ref = ref - (ref @ t_hat) * t_hat
-        ref /= np.linalg.norm(ref)
-        p_loc = np.cos(swivel) * ref + np.sin(swivel) * np.cross(t_hat, ref)
+        down = _mtv(R0, (0.0, 0.0, -1.0))
+        ref = _sub(down, _scale(t_hat, _dot(down, t_hat)))
+        if _len(ref) < 1e-9:
+            ref = _mtv(R0, (1.0, 0.0, 0.0))
+            ref = _sub(ref, _scale(t_hat, _dot(ref, t_hat)))
+        ref = _unit(ref)
+        p_loc = _add(_scale(ref, math.cos(swivel)), _scale(_crossv(t_hat, ref), math.sin(swivel)))
     else:
-        p_loc = L_cur @ u  # keep the current bending plane: the current mid position
-    p_perp = p_loc - (p_loc @ t_hat) * t_hat
-    e_hat = e_vec / np.linalg.norm(e_vec)
-    n_vec = u - (u @ e_hat) * e_hat
-    if np.linalg.norm(p_perp) < 1e-12 or np.linalg.norm(n_vec) < 1e-12:
+        p_loc = _mv(L_cur, u)  # keep the current bending plane: the current mid position
+    p_perp = _sub(p_loc, _scale(t_hat, _dot(p_loc, t_hat)))
+    e_hat = _unit(e_vec)
+    n_vec = _sub(u, _scale(e_hat, _dot(u, e_hat)))
+    if _len(p_perp) < 1e-12 or _len(n_vec) < 1e-12:
         # straight limb or pole on the axis: only the direction matters; minimal rotation
-        cur = L_cur @ e_hat
-        p_perp = np.cross(t_hat, np.cross(cur, t_hat))
-        if np.linalg.norm(p_perp) < 1e-12:
-            p_perp = np.cross(t_hat, [1.0, 0.0, 0.0])
-            if np.linalg.norm(p_perp) < 1e-9:
-                p_perp = np.cross(t_hat, [0.0, 1.0, 0.0])
-        if np.linalg.norm(n_vec) < 1e-12:
-            n_vec = np.cross(e_hat, [1.0, 0.0, 0.0])
-            if np.linalg.norm(n_vec) < 1e-9:
-                n_vec = np.cross(e_hat, [0.0, 1.0, 0.0])
-    p_hat = p_perp / np.linalg.norm(p_perp)
-    n_hat = n_vec / np.linalg.norm(n_vec)
-    Fd = np.stack([t_hat, p_hat, np.cross(t_hat, p_hat)], 1)
-    Fe = np.stack([e_hat, n_hat, np.cross(e_hat, n_hat)], 1)
-    L = Fd @ Fe.T
-    axes = [np.asarray(skeleton.dof_axis[d], dtype=float) for d in root_dofs]
-    q, lim = _davenport(L, axes, pose[root_dofs], skeleton.lower[root_dofs], skeleton.upper[root_dofs])
+        cur = _mv(L_cur, e_hat)
+        p_perp = _crossv(t_hat, _crossv(cur, t_hat))
+        if _len(p_perp) < 1e-12:
+            p_perp = _crossv(t_hat, (1.0, 0.0, 0.0))
+            if _len(p_perp) < 1e-9:
+                p_perp = _crossv(t_hat, (0.0, 1.0, 0.0))
+        if _len(n_vec) < 1e-12:
+            n_vec = _crossv(e_hat, (1.0, 0.0, 0.0))
+            if _len(n_vec) < 1e-9:
+                n_vec = _crossv(e_hat, (0.0, 1.0, 0.0))
+    p_hat, n_hat = _unit(p_perp), _unit(n_vec)
+    # L = Fd Fe^T with the frames' columns (t, p, t x p) and (e, n, e x n)
+    Fd = (t_hat, p_hat, _crossv(t_hat, p_hat))
+    Fe = (e_hat, n_hat, _crossv(e_hat, n_hat))
+    L = [[Fd[0][i] * Fe[0][j] + Fd[1][i] * Fe[1][j] + Fd[2][i] * Fe[2][j] for j in range(3)] for i in range(3)]
+    lower, upper = limb["lower"], limb["upper"]
+    q, lim = _davenport(L, limb["axes"], pose[root_dofs], lower, upper, codes=limb["codes"])
     limited |= bool(lim)
-    pose[root_dofs] = np.clip(q, skeleton.lower[root_dofs], skeleton.upper[root_dofs])
-    return pose, {"reachable": bool(reachable), "limited": limited, "hinge_angle": theta, "distance": d}
+    pose[root_dofs] = np.minimum(np.maximum(q, lower), upper)
+    return {"reachable": bool(reachable), "limited": bool(limited), "hinge_angle": theta, "distance": d}
 
 
 def solve_two_bone(skeleton, tasks, pose=None, dofs=None, max_iterations=None, root=None, mid=None,

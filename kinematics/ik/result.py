@@ -50,6 +50,9 @@ class IKResult:
         on, else 0.
     dofs : tuple of str
         Names of the DOFs that were solved.
+    start : str
+        Where the iterations started: ``"pose"`` (the given pose) or ``"analytic"`` (limbs
+        first placed by the two-bone solution, see :mod:`kinematics.ik.seed`).
     """
 
     pose: np.ndarray
@@ -63,6 +66,7 @@ class IKResult:
     step_norms: np.ndarray = field(default_factory=lambda: np.zeros(0))
     penetration: object = 0.0
     dofs: tuple = ()
+    start: str = "pose"
 
     @property
     def batched(self) -> bool:

@@ -25,6 +25,7 @@ from .limits import STRATEGY, bounded_step, random_in_limits
 from .model import KinematicModel
 from .priority import OPERATORS
 from .result import IKResult
+from .seed import analytic_start
 from .single import MAX_STEP, _attempt_one, _attempt_positions, _positions_residuals, lean_supported
 from .tasks import Task
 
@@ -176,7 +177,7 @@ def _model(skeleton, joints, active, pose0) -> KinematicModel:
 
 def solve(skeleton, tasks, pose=None, method: str = DEFAULT_METHOD, dofs=None,
           max_iterations: int | None = None, restarts: int = 4, seed: int = 0,
-          damping: float = 1e-3, collision=None, **options) -> IKResult:
+          damping: float = 1e-3, collision=None, start: str = "analytic", **options) -> IKResult:
     """Solve inverse kinematics for one target set or many independent ones.
 
     Parameters
@@ -203,6 +204,14 @@ def solve(skeleton, tasks, pose=None, method: str = DEFAULT_METHOD, dofs=None,
         λ₀, the damping floor of ``"dls"`` (metres).
     collision : kinematics.ik.collision.CollisionModel, optional
         Body primitives and obstacles to keep apart (adds top-priority inequality rows).
+    start : {"analytic", "pose"}
+        Where a single-target Jacobian solve starts iterating. ``"analytic"`` (default): from
+        ``pose`` with each limb that carries a position goal (a ball root and a hinge middle
+        joint, like shoulder-elbow or thigh-knee, with nothing else on it) first placed by
+        :func:`kinematics.ik.analytic.two_bone`; the iterations then only polish
+        (:mod:`kinematics.ik.seed`). ``"pose"``: from ``pose`` exactly. Batched solves,
+        collision avoidance and targets already within tolerance start from ``pose``.
+        ``IKResult.start`` says which start was used.
     **options
         Method-specific: ``mu`` (dls error damping factor), ``cones`` / ``cone`` (fabrik),
         ``pole`` / ``swivel`` / ``softness`` (two_bone), ``tolerance`` override for all tasks.
@@ -232,9 +241,15 @@ def solve(skeleton, tasks, pose=None, method: str = DEFAULT_METHOD, dofs=None,
     mu = float(options.pop("mu", 0.5))
     if options:
         raise SolverError(f"solve: unknown option(s) {sorted(options)} for method {method!r}")
+    if start not in STARTS:
+        raise unknown_name("IK start", start, STARTS, where="solve")
     iters = int(max_iterations or _DEFAULT_ITERS[method])
     return _jacobian_solve(model, tasks, pose0, F, method, iters, int(restarts), seed,
-                           float(damping), mu, collision)
+                           float(damping), mu, collision, start=start, skeleton=skeleton)
+
+
+#: Starts of a Jacobian solve (see :func:`solve`).
+STARTS = ("analytic", "pose")
 
 
 class _Problem:
@@ -322,7 +337,8 @@ class _Problem:
         return st, levels, resid, reached, err2
 
 
-def _jacobian_solve(model, tasks, pose0, F, method, iters, restarts, seed, damping, mu, collision):
+def _jacobian_solve(model, tasks, pose0, F, method, iters, restarts, seed, damping, mu, collision,
+                    start="pose", skeleton=None):
     prob = _Problem(model, tasks, F, collision)
     prob.need_blocks = method == "sdls"
     op = OPERATORS[method]
@@ -332,7 +348,12 @@ def _jacobian_solve(model, tasks, pose0, F, method, iters, restarts, seed, dampi
         q0 = np.broadcast_to(q0, (F, k)).copy()
     q0 = np.minimum(np.maximum(q0, model.lower), model.upper)
     rows_all = np.arange(F)
-    q, info = _attempt(prob, op, method, q0, rows_all, iters, damping, mu, record=F == 1)
+    q_start, used = q0, "pose"
+    if start == "analytic" and F == 1 and collision is None and skeleton is not None:
+        qa, seeded = analytic_start(skeleton, tasks, model, q0[0])
+        if seeded:
+            q_start, used = qa[None], "analytic"
+    q, info = _attempt(prob, op, method, q_start, rows_all, iters, damping, mu, record=F == 1)
     iterations = info["iterations"]
     restarts_used = np.zeros(F, dtype=int)
     rng = ranked = pinned = None
@@ -398,7 +419,7 @@ def _jacobian_solve(model, tasks, pose0, F, method, iters, restarts, seed, dampi
             method=method, limits=STRATEGY, restarts_used=int(restarts_used[0]),
             step_norms=np.asarray(info["history"]),
             penetration=float(resid["penetration"][0]) if "penetration" in resid else 0.0,
-            dofs=model.dof_names)
+            dofs=model.dof_names, start=used)
     why = np.where(reached, "", "unreachable").astype(object)
     nr = ~reached
     why[nr & info["limited"]] = "limits"

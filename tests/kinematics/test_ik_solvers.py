@@ -96,7 +96,8 @@ def test_batched_equals_single():
     targets = _bent_targets(sk, 6, seed=3)
     rb = ik.solve(sk, ik.Position(targets, joint="tip"), restarts=0)
     for i, t in enumerate(targets):
-        r1 = ik.solve(sk, ik.Position(t, joint="tip"), restarts=0)
+        # the same algorithm from the same start (a batched solve has no analytic start)
+        r1 = ik.solve(sk, ik.Position(t, joint="tip"), restarts=0, start="pose")
         assert np.allclose(r1.pose, rb.pose[i], atol=1e-9)
         assert r1.iterations == rb.iterations[i]
 

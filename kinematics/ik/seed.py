@@ -1,0 +1,140 @@
+"""Analytic starts for the Jacobian solvers: each limb's two-bone solution before iterating.
+
+A Jacobian solver started at the rest pose spends most of its iterations swinging a limb
+through a large rotation, a few tenths of a radian per step, because the linearisation holds
+only that far (measured on the human's right arm, 200 random targets: 7 iterations median,
+12 mean). The law-of-cosines solution of :func:`.analytic.two_bone` puts a limb's effector on
+its target in one closed-form step, so the solver starts where it would otherwise arrive and
+only polishes: the remaining DOFs (clavicle, wrist, spine, pelvis), the limits, the other tasks.
+
+A limb qualifies for a goal :class:`~.tasks.Position` task when the task's joint has a parent
+(the middle joint, with a hinge DOF) and a grandparent (the root, with exactly three rotation
+DOFs, no translations) whose DOFs are all being solved, and when no pin or other goal task sits
+on the root's subtree (the analytic step would move it). Limbs whose subtrees overlap keep the
+first. Problems with wishes (``goal=False`` tasks other than the posture pull, such as
+a look-at) keep the given start: a solve stops once its goals are reached, and the wish would
+get no iterations. The start is the given pose with only those roots' and hinges' DOFs changed, clamped to
+the limits; ``solve(..., start="pose")`` skips it.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..errors import SolverError
+from .analytic import _two_bone_core, limb_constants
+
+__all__ = ["analytic_start", "limb_tasks"]
+
+
+def _subtree(parents, r: int) -> set[int]:
+    """Joint ``r`` and every joint below it."""
+    out = {r}
+    for j in range(r + 1, len(parents)):  # joints are in topological order
+        if int(parents[j]) in out:
+            out.add(j)
+    return out
+
+
+def limb_tasks(skeleton, tasks, model) -> list[tuple]:
+    """The tasks that get an analytic start, with their limbs.
+
+    Returns
+    -------
+    list of (task, limb constants (:func:`.analytic.limb_constants`), effector joint index)
+    """
+    key = tuple((t.kind, tuple(getattr(t, "joints", ())), bool(t.goal), t.level) for t in tasks)
+    cache = model.__dict__.setdefault("_limb_tasks", {})
+    plan = cache.get(key)
+    if plan is None:
+        plan = cache[key] = _limb_plan(skeleton, tasks, model)
+    return [(tasks[i], limb, ej) for i, limb, ej in plan]
+
+
+def _limb_plan(skeleton, tasks, model) -> list[tuple]:
+    parents = skeleton.parents
+    active = set(int(d) for d in model.active)
+    trans = np.asarray(skeleton.dof_is_translation)
+    dof_joint = np.asarray(skeleton.dof_joint)
+    plan, taken = [], set()
+    if any(not t.goal and t.kind != "posture" for t in tasks):
+        # a wish (look at the target) is only pursued while the goals still iterate: a solve
+        # that starts with its goals reached would stop before turning the head
+        return plan
+    for i, t in enumerate(tasks):
+        if t.kind != "position" or not t.goal or t.batch != 1:
+            continue
+        ej = int(t.joint)
+        m = int(parents[ej])
+        r = int(parents[m]) if m >= 0 else -1
+        if r < 0:
+            continue
+        if np.any(trans[dof_joint == r]):
+            continue
+        try:
+            limb = limb_constants(skeleton, r, m)
+        except SolverError:  # not a ball-and-hinge pair
+            continue
+        if not set(limb["root_dofs"]) | {limb["h"]} <= active:
+            continue
+        sub = _subtree(parents, r)
+        if sub & taken:
+            continue
+        # another task on the subtree (a pin, a second effector) would be moved by the step
+        others = [u for k, u in enumerate(tasks) if k != i and u.kind != "posture"]
+        if any(set(int(j) for j in getattr(u, "joints", ())) & sub for u in others):
+            continue
+        try:  # the frames the step reads must be in the compiled model
+            for j in (int(parents[r]), r, ej):
+                if j >= 0:
+                    model.ext(j)
+        except SolverError:
+            continue
+        taken |= sub
+        plan.append((i, limb, ej))
+    return plan
+
+
+def analytic_start(skeleton, tasks, model, q0: np.ndarray):
+    """The start of a single-target solve with each qualifying limb solved analytically.
+
+    Parameters
+    ----------
+    skeleton : Skeleton
+    tasks : list of Task
+        Bound tasks of the solve.
+    model : KinematicModel
+        The compiled model (one base pose).
+    q0 : ndarray, shape (k,)
+        The given start of the solved DOFs (inside the limits).
+
+    Returns
+    -------
+    q : ndarray, shape (k,)
+        The start to iterate from (``q0`` itself when no limb moved).
+    seeded : int
+        How many limbs were placed analytically (0: none qualified or all already reached).
+    """
+    limbs = limb_tasks(skeleton, tasks, model)
+    if not limbs:
+        return q0, 0
+    WR, WP, _, _ = model.fk_one(q0)
+    pose = model.pose_from_q(q0[None])[0]
+    W = np.zeros((len(skeleton.joints), 4, 4))
+    for _, limb, ej in limbs:
+        for j in (int(skeleton.parents[limb["r"]]), limb["r"], ej):
+            if j >= 0:
+                e = model.ext(j)
+                W[j, :3, :3], W[j, :3, 3] = WR[e], WP[e]
+    seeded = 0
+    for t, limb, ej in limbs:
+        target = np.asarray(t.target, dtype=float).reshape(3)
+        x = W[ej, :3, :3] @ t.point + W[ej, :3, 3]
+        if float(np.linalg.norm(target - x)) <= t.tolerance:
+            continue  # already there: keep the given pose
+        _two_bone_core(skeleton, limb, pose, W, ej, np.asarray(t.point, dtype=float), target)
+        seeded += 1
+    if not seeded:
+        return q0, 0
+    q = np.minimum(np.maximum(model.q_from_pose(pose[None])[0], model.lower), model.upper)
+    return q, seeded

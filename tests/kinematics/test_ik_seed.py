@@ -1,0 +1,158 @@
+"""The analytic start of the Jacobian solvers (``kinematics.ik.seed``) and the closed-form pieces
+of the two-bone solve it relies on, against scipy and brute force."""
+
+import itertools
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from scipy.spatial.transform import Rotation
+
+from figures import human, reach
+from kinematics import ik
+from kinematics.errors import UnknownNameError
+from kinematics.ik import analytic, seed, solvers
+
+_SEQS = [((i, si), (j, sj), (k, sk))
+         for i, j, k in itertools.product(range(3), repeat=3) if i != j and j != k
+         for si, sj, sk in itertools.product((1.0, -1.0), repeat=3)]
+
+
+@pytest.fixture(scope="module")
+def fig():
+    return human.build()
+
+
+@settings(max_examples=80, deadline=None)
+@given(st.sampled_from(_SEQS), st.lists(st.floats(-1, 1), min_size=4, max_size=4))
+def test_euler_candidates_compose_back(codes, qv):
+    """Both closed-form solutions rebuild the matrix (scipy composes the three rotations)."""
+    q = np.array(qv)
+    if np.linalg.norm(q) < 1e-6:
+        return
+    L = Rotation.from_quat(q / np.linalg.norm(q)).as_matrix()
+    cands = analytic._euler_candidates(L, list(codes))
+    if cands is None:  # gimbal lock: the general path decides
+        return
+    E = np.eye(3)
+    for c in cands:
+        R = Rotation.identity()
+        for (axis, sign), angle in zip(codes, c):
+            R = R * Rotation.from_rotvec(E[axis] * sign * angle)
+        np.testing.assert_allclose(R.as_matrix(), L, atol=1e-9)
+
+
+@settings(max_examples=60, deadline=None)
+@given(st.lists(st.floats(-7, 7), min_size=6, max_size=6), st.lists(st.floats(-3, 3), min_size=3, max_size=3),
+       st.lists(st.floats(0.05, 3), min_size=6, max_size=6))
+def test_pick_finite_matches_the_54_row_search(cv, cur, bounds):
+    """The per-angle shift choice picks what the search over every +-2 pi shift picks."""
+    cands = np.array(cv).reshape(2, 3)
+    lower = -np.array(bounds[:3])
+    upper = np.array(bounds[3:])
+    current = np.array(cur)
+    got, viol = analytic._pick_finite(cands.tolist(), current, lower, upper)
+    wrapped = (cands + np.pi) % (2 * np.pi) - np.pi
+    rows = (wrapped[:, None, :] + analytic._SHIFTS[None]).reshape(-1, 3)
+    ref, ref_viol = analytic._pick_angles(rows, current, lower, upper, shifted=True)
+    assert viol == ref_viol
+    v = lambda x: np.sum(np.maximum(lower - x, 0) + np.maximum(x - upper, 0))  # noqa: E731
+    assert v(got) == pytest.approx(v(ref), abs=1e-9)
+    assert np.sum(np.abs(got - current)) == pytest.approx(np.sum(np.abs(ref - current)), abs=1e-9)
+
+
+def _arm_targets(fig, n, seed_=5, joints=("right_clavicle", "right_shoulder", "right_elbow", "right_wrist")):
+    sk = fig.skeleton
+    idx = [i for i, d in enumerate(sk.dofs) if d.split(".")[0] in joints]
+    rng = np.random.default_rng(seed_)
+    P = np.tile(sk.defaults, (n, 1))
+    P[:, idx] = sk.lower[idx] + (sk.upper[idx] - sk.lower[idx]) * rng.random((n, len(idx)))
+    return [d for d in sk.dofs if d.split(".")[0] in fig.chains["right_arm"]], sk.site_positions(P, ["right_hand"])[:, 0]
+
+
+def test_analytic_start_places_the_hand_exactly(fig):
+    """Targets the shoulder and elbow alone reach: the start is on them unless a shoulder limit
+    clips the answer (the start keeps the rest pose's bending plane, not the generating one)."""
+    sk = fig.skeleton
+    arm, targets = _arm_targets(fig, 40, joints=("right_shoulder", "right_elbow"))
+    exact = 0
+    for t in targets:
+        tasks, pose0, F, model = solvers.prepare(sk, ik.Position(t, site="right_hand"), None, arm)
+        q0 = np.clip(model.q_from_pose(pose0)[0], model.lower, model.upper)
+        q, n = seed.analytic_start(sk, tasks, model, q0)
+        assert n == 1
+        assert np.all(q >= model.lower) and np.all(q <= model.upper)
+        # only the shoulder's three DOFs and the elbow's hinge moved
+        moved = {model.dof_names[i] for i in np.flatnonzero(q != q0)}
+        assert moved <= {"right_shoulder.flexion", "right_shoulder.twist", "right_shoulder.pivot",
+                         "right_elbow.flexion"}
+        # the same answer as the public two-bone solve; on target (Skeleton's own FK) unless a
+        # limit clipped it
+        ref, info = analytic.two_bone(sk, sk.defaults, "right_shoulder", "right_elbow", t, site="right_hand")
+        np.testing.assert_allclose(model.pose_from_q(q[None])[0], ref, atol=1e-12)
+        x = sk.site_positions(ref, ["right_hand"])[0]
+        if not info["limited"]:
+            assert np.linalg.norm(x - t) < 1e-9
+            exact += 1
+    assert exact >= 0.3 * len(targets)
+
+
+def test_default_solve_starts_analytically_and_polishes(fig):
+    sk = fig.skeleton
+    arm, targets = _arm_targets(fig, 60)
+    its, its_pose = [], []
+    for t in targets:
+        r = ik.solve(sk, ik.Position(t, site="right_hand"), dofs=arm)
+        r_pose = ik.solve(sk, ik.Position(t, site="right_hand"), dofs=arm, start="pose")
+        assert r.reached and r.start == "analytic"
+        assert r_pose.reached and r_pose.start == "pose"
+        assert np.all(r.pose >= sk.lower - 1e-12) and np.all(r.pose <= sk.upper + 1e-12)
+        assert np.linalg.norm(sk.site_positions(r.pose, ["right_hand"])[0] - t) <= 1e-4 + 1e-12
+        its.append(r.iterations)
+        its_pose.append(r_pose.iterations)
+    # the start does the travelling: far fewer iterations than from the rest pose
+    assert np.median(its) <= 1 < 3 <= np.median(its_pose)
+    assert np.mean(its) < 0.5 * np.mean(its_pose)
+
+
+def test_whole_body_reach_keeps_feet_and_starts_analytically(fig):
+    sk = fig.skeleton
+    feet0 = sk.site_positions(sk.defaults, ["left_sole", "right_sole"])
+    rng = np.random.default_rng(11)
+    for _ in range(12):
+        P = sk.defaults.copy()
+        idx = [i for i, d in enumerate(sk.dofs) if d.split(".")[0] in fig.chains["right_arm"] + fig.chains["left_arm"]]
+        P[idx] = sk.lower[idx] + (sk.upper[idx] - sk.lower[idx]) * rng.random(len(idx))
+        h = sk.site_positions(P, ["left_hand", "right_hand"])
+        r = reach.reach(fig, {"left_hand": h[0], "right_hand": h[1]})
+        assert r.reached and r.start == "analytic"
+        feet = sk.site_positions(r.pose, ["left_sole", "right_sole"])
+        assert np.max(np.linalg.norm(feet - feet0, axis=1)) <= 1e-4
+
+
+def test_no_analytic_start_when_something_else_rides_the_limb(fig):
+    sk = fig.skeleton
+    arm, targets = _arm_targets(fig, 1)
+    t = targets[0]
+    # an orientation goal on the wrist sits on the shoulder's subtree: the step would move it
+    ori = ik.Orientation(np.eye(3), site="right_hand")
+    r = ik.solve(sk, [ik.Position(t, site="right_hand"), ori], dofs=arm)
+    assert r.start == "pose"
+    # a wish (look at the target) gets iterations only while the goals still iterate
+    r = reach.reach(fig, "right_hand", [0.45, -0.25, 1.2], look=True)
+    assert r.start == "pose" and r.residuals["look"] < np.radians(1)
+    # already on target: nothing to place
+    here = sk.site_positions(sk.defaults, ["right_hand"])[0]
+    assert ik.solve(sk, ik.Position(here, site="right_hand"), dofs=arm).start == "pose"
+    # batched targets, and collision avoidance, start from the pose as given
+    assert ik.solve(sk, ik.Position(np.stack([t, t]), site="right_hand"), dofs=arm).start == "pose"
+    box = ik.Box(centre=np.array([0.33, -0.2, 1.15]), half_extents=np.array([0.03, 0.1, 0.1]))
+    r = reach.reach(fig, "right_hand", [0.45, -0.2, 1.15], keep_feet=False, spine=False, obstacles=[box])
+    assert r.start == "pose"
+
+
+def test_start_option_is_validated(fig):
+    sk = fig.skeleton
+    with pytest.raises(UnknownNameError, match="analytic, pose"):
+        ik.solve(sk, ik.Position([0.3, -0.3, 1.0], site="right_hand"), start="guess")
