@@ -110,6 +110,9 @@ class FKPlan:
     #: L2 cache but pay the fixed cost of ~480 numpy calls per block more often; 5,000-frame
     #: blocks measured 5-15% faster than one block of 10,000 and than blocks of 2-3k frames.
     BLOCK = 6144
+    #: most rotation angles per trig group (see ``__init__``): groups of up to six angles measured
+    #: 3-7% faster than one joint at a time (fewer numpy calls) in paired runs of 10,000 poses
+    TRIG_GROUP = 6
 
     def __init__(self, joint_ops: list[_JointOp], n_dofs: int):
         self.joint_ops = joint_ops
@@ -123,22 +126,46 @@ class FKPlan:
         self.pair_sign = np.array([-1.0 if (op.code is not None and op.code[0] == 1) else 1.0 for op in rot])
         axis_sign = np.array([op.code[1] if op.code is not None else 1.0 for op in rot])
         self.rot_half_sign = (0.5 * axis_sign * self.pair_sign)[:, None]
-        # Per joint: (first trig row r0, its angles' pose rows, their half signs). The trig of a
-        # joint's angles is computed right before the joint, into a small scratch reused by
-        # every joint, so it is still in cache when the column updates read it (a whole-table
+        # The trig of the rotation angles is computed in groups of consecutive joints (at most
+        # TRIG_GROUP angles), right before the group's first joint, into a small scratch reused
+        # by every group, so it is still in cache when the column updates read it (a whole-table
         # pass over all DOFs first measured ~12% slower: its 13 MB for 10,000 poses streams
-        # through memory twice).
+        # through memory twice; one joint at a time makes 8 numpy calls per joint instead of
+        # per group). Per joint: the group it starts (pose rows, half signs, size) or None.
         self._joint_trig = []
-        for j in joint_ops:
+        self._trig_row = []  # per joint: row of its first angle in the group scratch
+        group_rows: list[int] = []
+        starts: list[int] = []
+        for n, j in enumerate(joint_ops):
             rows = [op.trig for op in j.dofs if not op.translation]
-            if not rows:
-                self._joint_trig.append(None)
-                continue
+            if rows and (not group_rows or len(group_rows) + len(rows) > self.TRIG_GROUP):
+                starts.append(n)
+                group_rows = []
+            self._trig_row.append(len(group_rows))
+            group_rows += rows
+        bounds = starts + [len(joint_ops)]
+        for n in range(len(joint_ops)):
+            self._joint_trig.append(None)
+        for a, b in zip(bounds[:-1], bounds[1:]):
+            rows = [op.trig for j in joint_ops[a:b] for op in j.dofs if not op.translation]
             src = self.rot_dofs[rows]
             if np.array_equal(src, np.arange(src[0], src[0] + src.size)):
                 src = slice(int(src[0]), int(src[0]) + src.size)  # a view of the pose rows
-            self._joint_trig.append((rows[0], src, self.rot_half_sign[rows[0]:rows[-1] + 1]))
-        self._max_rot = max((len(t[2]) for t in self._joint_trig if t is not None), default=0)
+            self._joint_trig[a] = (src, self.rot_half_sign[rows], len(rows))
+        self._max_rot = max((t[2] for t in self._joint_trig if t is not None), default=0)
+        # Per joint, everything _fill reads as plain tuples (no attribute lookups per block):
+        # (index, parent, offset, non-zero offset components, rest, ops) with ops of
+        # (translation, code or None, scratch row or -1, dof index, axis).
+        self._ops = []
+        for n, j in enumerate(joint_ops):
+            ops, r = [], self._trig_row[n]
+            for op in j.dofs:
+                if op.translation:
+                    ops.append((True, op.code, -1, op.dof, op.axis))
+                else:
+                    ops.append((False, op.code, r, op.dof, op.axis))
+                    r += 1
+            self._ops.append((j.index, j.parent, j.offset, j.offset_nz, j.rest, ops))
 
     @staticmethod
     def _trig(angles: np.ndarray, half_sign: np.ndarray, cos: np.ndarray, sin2: np.ndarray) -> None:
@@ -221,85 +248,81 @@ class FKPlan:
         """Evaluate one block of frames into the column-major views ``W`` (J, 4, 4, B) and
         ``axes`` / ``pivots`` (D, 3, B); ``work`` is the scratch made by :meth:`world`."""
         want_axes = axes is not None
-        cos_all, sin_all, t1, t2 = work
-        for jop, jt in zip(self.joint_ops, self._joint_trig):
-            if jt is not None:
-                # this joint's rotation angles: cos[op.trig - r0], sin2[op.trig - r0]
-                r0, src, half = jt
-                cos, sin2 = cos_all[:len(half)], sin_all[:len(half)]
-                self._trig(q_t[src] if isinstance(src, slice) else q_t.take(src, axis=0), half, cos, sin2)
-            C = W[jop.index]
+        cos, sin2, t1, t2 = work
+        trig = self._trig
+        for (ji, parent, offset, nz, rest, ops), jt in zip(self._ops, self._joint_trig):
+            if jt is not None:  # this joint starts a trig group: its angles and the next joints'
+                src, half, k = jt
+                trig(q_t[src] if isinstance(src, slice) else q_t.take(src, axis=0), half, cos[:k], sin2[:k])
+            C = W[ji]
             R, p = C[:3, :3], C[3, :3]  # R[c] is column c (3, B), p the position (3, B)
-            dofs = jop.dofs
-            if jop.parent < 0:
-                rest = np.eye(3) if jop.rest is None else jop.rest
-                R[...] = rest.T[:, :, None]
-                p[...] = jop.offset[:, None]
+            if parent < 0:
+                R[...] = (np.eye(3) if rest is None else rest).T[:, :, None]
+                p[...] = offset[:, None]
             else:
-                P = W[jop.parent]
+                P = W[parent]
                 Rp, pp = P[:3, :3], P[3, :3]
                 # p = pp + Rp @ offset, over the offset's non-zero components only
-                if jop.offset_nz:
-                    k0, *rest_k = jop.offset_nz
-                    np.multiply(Rp[k0], jop.offset[k0], out=p)
+                if nz:
+                    np.multiply(Rp[nz[0]], offset[nz[0]], out=p)
                     p += pp
-                    for k in rest_k:
-                        np.multiply(Rp[k], jop.offset[k], out=t1)
+                    for k in nz[1:]:
+                        np.multiply(Rp[k], offset[k], out=t1)
                         p += t1
                 else:
                     p[...] = pp
-                if jop.rest is not None:
+                first = ops[0] if ops else None
+                if rest is not None:
                     # (Rp @ rest)[:, j] = sum_k Rp[:, k] rest[k, j]
-                    R[...] = np.einsum("kif,kj->jif", Rp, jop.rest)
-                elif dofs and not dofs[0].translation and dofs[0].code is not None:
+                    R[...] = np.einsum("kif,kj->jif", Rp, rest)
+                elif first is not None and not first[0] and first[1] is not None:
                     # the first rotation reads the parent's columns and writes this joint's, so
                     # the parent's rotation is never copied first: a' = a c + b s, b' = b c - a s
-                    op = dofs[0]
-                    i, sgn = op.code
+                    _, (i, sgn), r, dof, _ = first
                     pair = _PAIR[i]
                     R[i] = Rp[i]
                     Xp = Rp[pair]
-                    np.multiply(Xp, cos[op.trig - r0], out=R[pair])
-                    np.multiply(Xp[::-1], sin2[op.trig - r0], out=t2)
+                    np.multiply(Xp, cos[r], out=R[pair])
+                    np.multiply(Xp[::-1], sin2[r], out=t2)
                     R[pair] += t2
                     if want_axes:
-                        pivots[op.dof] = p
-                        np.multiply(R[i], sgn, out=axes[op.dof])
-                    dofs = dofs[1:]
+                        pivots[dof] = p
+                        np.multiply(R[i], sgn, out=axes[dof])
+                    ops = ops[1:]
                 else:
                     R[...] = Rp
-            for op in dofs:
-                if op.translation:
-                    if op.code is not None:
-                        i, sgn = op.code
+            for is_t, code, r, dof, axis in ops:
+                if is_t:
+                    if code is not None:
+                        i, sgn = code
                         world_axis = R[i] * sgn if sgn < 0 else R[i]
                     else:
-                        world_axis = np.einsum("kif,k->if", R, op.axis)
+                        world_axis = np.einsum("kif,k->if", R, axis)
                     if want_axes:
-                        axes[op.dof] = world_axis
-                        pivots[op.dof] = p
-                    np.multiply(world_axis, q_t[op.dof], out=t1)
+                        axes[dof] = world_axis
+                        pivots[dof] = p
+                    np.multiply(world_axis, q_t[dof], out=t1)
                     p += t1
                     continue
                 if want_axes:
-                    pivots[op.dof] = p
-                if op.code is not None:
+                    pivots[dof] = p
+                if code is not None:
                     # R @ Rot(e_i) on the column pair X: a' = a c + b s, b' = b c - a s
-                    i, sgn = op.code
+                    i, sgn = code
                     X = R[_PAIR[i]]
-                    np.multiply(X[::-1], sin2[op.trig - r0], out=t2)
-                    X *= cos[op.trig - r0]
+                    np.multiply(X[::-1], sin2[r], out=t2)
+                    X *= cos[r]
                     X += t2
                     if want_axes:
-                        np.multiply(R[i], sgn, out=axes[op.dof])
+                        np.multiply(R[i], sgn, out=axes[dof])
                 else:
                     # Rodrigues, column by column: R' = c R + s R [a]x + (1 - c) (R a) a^T
-                    c, s = cos[op.trig - r0], sin2[op.trig - r0, 0]
-                    Ra = np.einsum("kif,k->if", R, op.axis)
-                    RK = np.einsum("kif,kj->jif", R, _skew(op.axis))
-                    R[...] = R * c + RK * s + Ra[None] * op.axis[:, None, None] * (1.0 - c)
+                    c, s = cos[r], sin2[r, 0]
+                    Ra = np.einsum("kif,k->if", R, axis)
+                    RK = np.einsum("kif,kj->jif", R, _skew(axis))
+                    R[...] = R * c + RK * s + Ra[None] * axis[:, None, None] * (1.0 - c)
                     if want_axes:
-                        axes[op.dof] = Ra
+                        axes[dof] = Ra
 
 
 class SmallPlan:
