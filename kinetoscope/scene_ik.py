@@ -135,7 +135,7 @@ def _track(ik, fig, tasks, targets, active, poses, collision=None):
         if which and solves_body:
             starts = [poses[f] + delta, poses[f]] if prev_active else [poses[f]]
             best = _solve_body(ik, fig, [tasks[i] for i in which], targets[f][None, which],
-                               poses[f], starts, _method(tasks, which), collision)
+                               poses[f], starts, _method(tasks, which), collision, ik_start="pose")
             if best is not None:
                 out[f], err, _ = best
                 delta = out[f] - poses[f]
@@ -252,12 +252,14 @@ def _reach_dofs(fig, specs) -> list[str] | None:
         return None  # an effector without a chain of its own (head, pelvis): everything moves
 
 
-def _solve_body(ik, fig, specs, targets, ref_pose, starts, method, collision=None):
+def _solve_body(ik, fig, specs, targets, ref_pose, starts, method, collision=None, ik_start="analytic"):
     """Best body solve over start poses and task variants; (pose, residuals) or None.
 
     Tried in order until one is accepted (every pin and reach within ``_ACCEPT_M``): each start
     with the posture term, then without it. Without any accepted solve, the one with the
     smallest worst residual is returned only if it is finite and within 10 x ``_ACCEPT_M``.
+    ``ik_start`` is :func:`kinematics.ik.solve`'s ``start``: frames of a scene pass ``"pose"``, so each one
+    iterates from the previous frame's solution and the motion stays continuous.
     """
     sk = fig.skeleton
     best, best_err = None, np.inf
@@ -269,7 +271,7 @@ def _solve_body(ik, fig, specs, targets, ref_pose, starts, method, collision=Non
     for posture in ((True, False) if jacobian else (False,)):
         built = _build_tasks(ik, fig, specs, targets, ref_pose, posture)
         for start in starts:
-            extra = {"restarts": 0, "collision": collision} if jacobian else {}
+            extra = {"restarts": 0, "collision": collision, "start": ik_start} if jacobian else {}
             res = ik.solve(sk, built, pose=sk.clamp(np.asarray(start)[None])[0][0], method=method,
                            dofs=dofs, **extra)
             pose = np.asarray(res.pose, float).reshape(-1)
