@@ -11,9 +11,7 @@ A limb qualifies for a goal :class:`~.tasks.Position` task when the task's joint
 (the middle joint, with a hinge DOF) and a grandparent (the root, with exactly three rotation
 DOFs, no translations) whose DOFs are all being solved, and when no pin or other goal task sits
 on the root's subtree (the analytic step would move it). Limbs whose subtrees overlap keep the
-first. Problems with wishes (``goal=False`` tasks other than the posture pull, such as
-a look-at) keep the given start: a solve stops once its goals are reached, and the wish would
-get no iterations. The start is the given pose with only those roots' and hinges' DOFs changed, clamped to
+first. The start is the given pose with only those roots' and hinges' DOFs changed, clamped to
 the limits; ``solve(..., start="pose")`` skips it.
 """
 
@@ -57,10 +55,6 @@ def _limb_plan(skeleton, tasks, model) -> list[tuple]:
     trans = np.asarray(skeleton.dof_is_translation)
     dof_joint = np.asarray(skeleton.dof_joint)
     plan, taken = [], set()
-    if any(not t.goal and t.kind != "posture" for t in tasks):
-        # a wish (look at the target) is only pursued while the goals still iterate: a solve
-        # that starts with its goals reached would stop before turning the head
-        return plan
     for i, t in enumerate(tasks):
         if t.kind != "position" or not t.goal or t.batch != 1:
             continue

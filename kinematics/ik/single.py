@@ -354,10 +354,38 @@ def _lean_evaluate(prob, q):
     return levels, err2, reached, score, progress, resid
 
 
+def _wish_checks(prob) -> list[tuple[str, float, float]]:
+    """(residual key, tolerance, weight) of the wishes: tasks with ``goal=False`` other than the
+    posture pull (a look-at), which do not decide ``reached``."""
+    return [(t.name + sfx, tol, t.weight) for t in prob.tasks if not t.goal and t.kind != "posture"
+            for sfx, tol in t.tolerances.items()]
+
+
+def _wish_state(wishes, resid) -> tuple[float, bool]:
+    """(weighted sum of squared wish residuals, every wish within its tolerance)."""
+    score, met = 0.0, True
+    for key, tol, w in wishes:
+        v = resid.get(key)
+        if v is None:
+            continue
+        v = float(np.ravel(v)[0])
+        score += w * v * v
+        met &= v <= tol
+    return score, met
+
+
 def _attempt_one(prob, q, rows, iters, damping, mu):
-    """:func:`_attempt` for one target with DLS: 2-D arrays and a column-selected active set."""
+    """:func:`_attempt` for one target with DLS: 2-D arrays and a column-selected active set.
+
+    Once the goals are reached, iterations go on while a wish (a look-at) is unmet and still
+    improving (its weighted squared residual falls by 1e-6 within three iterations), and the
+    reached iterate best for the wishes is returned: a solve that starts with its goals reached
+    (an analytic start, a hand already on its target) still turns the head.
+    """
     model = prob.model
     q = q[0].copy()
+    wishes = _wish_checks(prob)
+    wish_best, wish_q, wish_stall = np.inf, None, 0
     info = {
         "iterations": np.zeros(1, dtype=int),
         "reached": np.zeros(1, dtype=bool),
@@ -386,7 +414,17 @@ def _attempt_one(prob, q, rows, iters, damping, mu):
             lam2s = [lam0 + mu * float(np.ravel(e2)[0]) if e2 is not None else lam0 for e2 in err2]
         info["score"][0] = lex
         info["reached"][0] = ok
-        if ok or it == iters:
+        if ok:
+            wsc, met = _wish_state(wishes, res if lean else resid) if wishes else (0.0, True)
+            if met:
+                break
+            if wsc < wish_best * (1 - 1e-6):
+                wish_best, wish_q, wish_stall = wsc, q.copy(), 0
+            else:
+                wish_stall += 1
+                if wish_stall >= 3:
+                    break
+        if it == iters:
             break
         dq, locked = _bounded_one(lv2, lam2s, q, lo, hi, posture_last=prob.posture_last, warm=warm)
         warm = locked
@@ -394,6 +432,13 @@ def _attempt_one(prob, q, rows, iters, damping, mu):
         if step > MAX_STEP:  # trust region: see MAX_STEP
             dq *= MAX_STEP / step
             step = MAX_STEP
+        if ok:  # goals held, iterating for the wishes: no goal-stall bookkeeping
+            if step < 1e-9:
+                break
+            info["history"].append(step)
+            info["iterations"][0] += 1
+            q += dq
+            continue
         if step < 1e-9 and not kicked and it == 0:  # singular start (straight chain pulled along itself)
             rng = np.random.default_rng(it)
             dq = np.clip(1e-2 * rng.standard_normal(dq.shape), lo - q, hi - q)
@@ -417,7 +462,13 @@ def _attempt_one(prob, q, rows, iters, damping, mu):
         info["history"].append(step)
         info["iterations"][0] += 1
         q += dq
-    if not info["reached"][0] and best_score < lex * (1 - 1e-12):
+    if wish_q is not None and (not info["reached"][0] or _wish_state(wishes, res if lean else resid)[0] > wish_best):
+        # the wishes' best iterate among those that held the goals (the final residuals are
+        # evaluated again at the returned pose)
+        q = wish_q
+        info["reached"][0] = True
+        info["settled"][0] = False
+    elif not info["reached"][0] and best_score < lex * (1 - 1e-12):
         q = best_q  # an earlier iterate was better (a limit bounce): return that one
         info["score"][0] = best_score
     if not info["reached"][0] and not info["settled"][0]:

@@ -139,9 +139,6 @@ def test_no_analytic_start_when_something_else_rides_the_limb(fig):
     ori = ik.Orientation(np.eye(3), site="right_hand")
     r = ik.solve(sk, [ik.Position(t, site="right_hand"), ori], dofs=arm)
     assert r.start == "pose"
-    # a wish (look at the target) gets iterations only while the goals still iterate
-    r = reach.reach(fig, "right_hand", [0.45, -0.25, 1.2], look=True)
-    assert r.start == "pose" and r.residuals["look"] < np.radians(1)
     # already on target: nothing to place
     here = sk.site_positions(sk.defaults, ["right_hand"])[0]
     assert ik.solve(sk, ik.Position(here, site="right_hand"), dofs=arm).start == "pose"
@@ -156,3 +153,22 @@ def test_start_option_is_validated(fig):
     sk = fig.skeleton
     with pytest.raises(UnknownNameError, match="analytic, pose"):
         ik.solve(sk, ik.Position([0.3, -0.3, 1.0], site="right_hand"), start="guess")
+
+
+def test_wishes_get_iterations_once_the_goals_are_reached(fig):
+    """A look-at is a wish (it does not decide ``reached``): a solve whose goals are reached at
+    the start, analytically or because the hand is already there, still turns the head."""
+    sk = fig.skeleton
+    here = sk.site_positions(sk.defaults, ["right_hand"])[0]
+    for target, start in ((here, "pose"), ([0.45, -0.25, 1.2], "analytic")):
+        r = reach.reach(fig, "right_hand", target, look=True)
+        assert r.reached and r.start == start
+        assert r.residuals["look"] < np.radians(1)
+        assert r.residuals["right_hand"] <= 1e-4
+        assert r.residuals["pin:left_foot"] < 1e-4 and r.residuals["pin:right_foot"] < 1e-4
+        # checked with Skeleton's own FK: the head's forward axis (+X), from between the eyes,
+        # points at the target
+        head = sk.fk(r.pose)[sk.joint_index("head")]
+        eyes = sk.site_positions(r.pose, ["left_eye", "right_eye"]).mean(axis=0)
+        to_target = np.asarray(target) - eyes
+        assert head[:3, 0] @ to_target / np.linalg.norm(to_target) > np.cos(np.radians(1))
