@@ -7,7 +7,8 @@ only that far (measured on the human's right arm, 200 random targets: 7 iteratio
 its target in one closed-form step, so the solver starts where it would otherwise arrive and
 only polishes: the remaining DOFs (clavicle, wrist, spine, pelvis), the limits, the other tasks.
 
-A limb qualifies for a goal :class:`~.tasks.Position` task when the task's joint has a parent
+A limb qualifies for a goal :class:`~.tasks.Position` task (or the position part of a
+:class:`~.tasks.Frame`: the iterations then turn the wrist) when the task's joint has a parent
 (the middle joint, with a hinge DOF) and a grandparent (the root, with exactly three rotation
 DOFs, no translations) whose DOFs are all being solved, and when no pin or other goal task sits
 on the root's subtree (the analytic step would move it). Limbs whose subtrees overlap keep the
@@ -56,9 +57,9 @@ def _limb_plan(skeleton, tasks, model) -> list[tuple]:
     dof_joint = np.asarray(skeleton.dof_joint)
     plan, taken = [], set()
     for i, t in enumerate(tasks):
-        if t.kind != "position" or not t.goal or t.batch != 1:
+        if t.kind not in ("position", "frame") or not t.goal or t.batch != 1:
             continue
-        ej = int(t.joint)
+        ej = int(t.joint if t.kind == "position" else t.pos.joint)
         m = int(parents[ej])
         r = int(parents[m]) if m >= 0 else -1
         if r < 0:
@@ -122,11 +123,12 @@ def analytic_start(skeleton, tasks, model, q0: np.ndarray):
                 W[j, :3, :3], W[j, :3, 3] = WR[e], WP[e]
     seeded = 0
     for t, limb, ej in limbs:
-        target = np.asarray(t.target, dtype=float).reshape(3)
-        x = W[ej, :3, :3] @ t.point + W[ej, :3, 3]
-        if float(np.linalg.norm(target - x)) <= t.tolerance:
+        pos = t if t.kind == "position" else t.pos  # a frame: its position part (the polish turns the wrist)
+        target = np.asarray(pos.target, dtype=float).reshape(3)
+        x = W[ej, :3, :3] @ pos.point + W[ej, :3, 3]
+        if float(np.linalg.norm(target - x)) <= pos.tolerance:
             continue  # already there: keep the given pose
-        _two_bone_core(skeleton, limb, pose, W, ej, np.asarray(t.point, dtype=float), target)
+        _two_bone_core(skeleton, limb, pose, W, ej, np.asarray(pos.point, dtype=float), target)
         seeded += 1
     if not seeded:
         return q0, 0

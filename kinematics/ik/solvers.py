@@ -206,8 +206,9 @@ def solve(skeleton, tasks, pose=None, method: str = DEFAULT_METHOD, dofs=None,
         Body primitives and obstacles to keep apart (adds top-priority inequality rows).
     start : {"analytic", "pose"}
         Where a single-target Jacobian solve starts iterating. ``"analytic"`` (default): from
-        ``pose`` with each limb that carries a position goal (a ball root and a hinge middle
-        joint, like shoulder-elbow or thigh-knee, with nothing else on it) first placed by
+        ``pose`` with each limb that carries a position goal or a frame goal's position part (a
+        ball root and a hinge middle joint, like shoulder-elbow or thigh-knee, with nothing
+        else on it) first placed by
         :func:`kinematics.ik.analytic.two_bone`; the iterations then only polish
         (:mod:`kinematics.ik.seed`). ``"pose"``: from ``pose`` exactly. Batched solves,
         collision avoidance and targets already within tolerance start from ``pose``.

@@ -172,3 +172,26 @@ def test_wishes_get_iterations_once_the_goals_are_reached(fig):
         eyes = sk.site_positions(r.pose, ["left_eye", "right_eye"]).mean(axis=0)
         to_target = np.asarray(target) - eyes
         assert head[:3, 0] @ to_target / np.linalg.norm(to_target) > np.cos(np.radians(1))
+
+
+def test_frame_goals_start_from_their_position_part(fig):
+    """A hand frame (position and orientation): the limb is placed on the position, the
+    iterations turn the wrist; both parts end within tolerance."""
+    sk = fig.skeleton
+    arm = [d for d in sk.dofs if d.split(".")[0] in fig.chains["right_arm"]]
+    idx = sk.dof_indices(arm)
+    rng = np.random.default_rng(2)
+    its = {"analytic": [], "pose": []}
+    for _ in range(15):
+        P = sk.defaults.copy()
+        P[idx] = sk.lower[idx] + (sk.upper[idx] - sk.lower[idx]) * rng.random(len(idx))
+        T = sk.site_transforms(P, ["right_hand"])[0]
+        quat = Rotation.from_matrix(T[:3, :3]).as_quat(scalar_first=True)
+        for start in its:
+            r = ik.solve(sk, ik.Frame(T[:3, 3], quat, site="right_hand"), dofs=arm, start=start)
+            assert r.reached and r.start == start
+            got = sk.site_transforms(r.pose, ["right_hand"])[0]
+            assert np.linalg.norm(got[:3, 3] - T[:3, 3]) <= 1e-4 + 1e-12
+            assert Rotation.from_matrix(got[:3, :3] @ T[:3, :3].T).magnitude() <= 1e-3 + 1e-9
+            its[start].append(r.iterations)
+    assert np.mean(its["analytic"]) < np.mean(its["pose"])
