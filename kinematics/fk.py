@@ -110,8 +110,9 @@ class FKPlan:
     #: L2 cache but pay the fixed cost of ~480 numpy calls per block more often; 5,000-frame
     #: blocks measured 5-15% faster than one block of 10,000 and than blocks of 2-3k frames.
     BLOCK = 6144
-    #: most rotation angles per trig group (see ``__init__``): groups of up to six angles measured
-    #: 3-7% faster than one joint at a time (fewer numpy calls) in paired runs of 10,000 poses
+    #: most rotation angles per trig group (see ``__init__``): with groups of up to six angles the
+    #: engine measured 1-2% faster than one joint at a time (fewer numpy calls) in paired,
+    #: interleaved runs of 10,000 poses; 12 and 24 were no better, all 56 at once slower
     TRIG_GROUP = 6
 
     def __init__(self, joint_ops: list[_JointOp], n_dofs: int):

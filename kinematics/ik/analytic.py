@@ -428,6 +428,9 @@ def _rotm(axis, angle):
 
 def _unit(a):
     n = _len(a)
+    if not n > 1e-300:
+        raise SolverError("two_bone: degenerate limb geometry (a zero-length bone, or the "
+                          "effector on the root joint's centre)")
     return (a[0] / n, a[1] / n, a[2] / n)
 
 

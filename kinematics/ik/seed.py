@@ -128,7 +128,14 @@ def analytic_start(skeleton, tasks, model, q0: np.ndarray):
         x = W[ej, :3, :3] @ pos.point + W[ej, :3, 3]
         if float(np.linalg.norm(target - x)) <= pos.tolerance:
             continue  # already there: keep the given pose
-        _two_bone_core(skeleton, limb, pose, W, ej, np.asarray(pos.point, dtype=float), target)
+        trial = pose.copy()
+        try:
+            _two_bone_core(skeleton, limb, trial, W, ej, np.asarray(pos.point, dtype=float), target)
+        except SolverError:  # a target on the root's centre, a degenerate limb: iterate instead
+            continue
+        if not np.all(np.isfinite(trial)):
+            continue
+        pose = trial
         seeded += 1
     if not seeded:
         return q0, 0

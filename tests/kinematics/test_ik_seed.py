@@ -11,7 +11,7 @@ from scipy.spatial.transform import Rotation
 
 from figures import human, reach
 from kinematics import ik
-from kinematics.errors import UnknownNameError
+from kinematics.errors import SolverError, UnknownNameError
 from kinematics.ik import analytic, seed, solvers
 
 _SEQS = [((i, si), (j, sj), (k, sk))
@@ -195,3 +195,15 @@ def test_frame_goals_start_from_their_position_part(fig):
             assert Rotation.from_matrix(got[:3, :3] @ T[:3, :3].T).magnitude() <= 1e-3 + 1e-9
             its[start].append(r.iterations)
     assert np.mean(its["analytic"]) < np.mean(its["pose"])
+
+
+def test_a_target_on_the_shoulder_centre_is_solved_not_raised(fig):
+    """The two-bone step cannot aim at its own root's centre; the solve iterates instead."""
+    sk = fig.skeleton
+    arm = [d for d in sk.dofs if d.split(".")[0] in fig.chains["right_arm"]]
+    shoulder = sk.fk(sk.defaults)[sk.joint_index("right_shoulder"), :3, 3]
+    r = ik.solve(sk, ik.Position(shoulder, site="right_hand"), dofs=arm)
+    assert r.start == "pose"
+    assert np.all(np.isfinite(r.pose)) and not r.reached  # the hand cannot fold onto the shoulder
+    with pytest.raises(SolverError, match="root joint"):
+        analytic.two_bone(sk, sk.defaults, "right_shoulder", "right_elbow", shoulder, site="right_hand")
