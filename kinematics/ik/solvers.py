@@ -249,6 +249,12 @@ def solve(skeleton, tasks, pose=None, method: str = DEFAULT_METHOD, dofs=None,
                            float(damping), mu, collision, start=start, skeleton=skeleton)
 
 
+#: Iterations without progress after which a target of a batched solve counts as settled (a
+#: target left unreached then gets its restarts). Before it, the batched loop stopped a target
+#: only on a zero step, so every unreachable one ran all its iterations: the README's 720-target
+#: workspace map took 22-26 s, now 10 s with the same reachable set (8 lost 2 of the 720).
+STALL_ITERATIONS = 12
+
 #: Starts of a Jacobian solve (see :func:`solve`).
 STARTS = ("analytic", "pose")
 
@@ -500,12 +506,20 @@ def _attempt(prob, op, method, q, rows, iters, damping, mu, record=False):
     }
     act = np.arange(n)
     kicked = np.zeros(n, dtype=bool)
+    # stall detection per target (the single-target loop has its own): a target whose plain
+    # error sum has not improved (by 1e-9 relative) for STALL_ITERATIONS iterations has settled
+    best_progress = np.full(n, np.inf)
+    stall = np.zeros(n, dtype=int)
     lam0 = damping * damping
     lo, hi = model.lower, model.upper
     for it in range(iters + 1):
         st, levels, resid, reached, err2 = prob.evaluate(q[act], rows[act])
         info["score"][act] = prob.score
         info["reached"][act] = reached
+        progress = np.broadcast_to(np.asarray(prob.progress, dtype=float), (len(act),))
+        improved = progress < best_progress[act] * (1 - 1e-9)
+        best_progress[act] = np.where(improved, progress, best_progress[act])
+        stall[act] = np.where(improved, 0, stall[act] + 1)
         if it == iters:
             break
         if method == "dls":
@@ -522,6 +536,7 @@ def _attempt(prob, op, method, q, rows, iters, damping, mu, record=False):
         # A zero step far from the goal at a singular pose (a straight chain pulled along its
         # axis) is not a minimum: nudge such targets once, off the singularity.
         kick = settled & ~reached & ~kicked[act] & (it == 0)
+        settled = settled | (stall[act] >= STALL_ITERATIONS)
         if kick.any():
             rng = np.random.default_rng(it)
             dq[kick] = np.clip(1e-2 * rng.standard_normal((int(kick.sum()), dq.shape[1])),

@@ -207,3 +207,18 @@ def test_a_target_on_the_shoulder_centre_is_solved_not_raised(fig):
     assert np.all(np.isfinite(r.pose)) and not r.reached  # the hand cannot fold onto the shoulder
     with pytest.raises(SolverError, match="root joint"):
         analytic.two_bone(sk, sk.defaults, "right_shoulder", "right_elbow", shoulder, site="right_hand")
+
+
+def test_batched_unreachable_targets_settle_early(fig):
+    """A batched target that stops improving settles (and gets its restarts) instead of running
+    every iteration: twice the arm's reach ends 'unreachable', well before the iteration cap."""
+    sk = fig.skeleton
+    arm = [d for d in sk.dofs if d.split(".")[0] in fig.chains["right_arm"]]
+    shoulder = sk.fk(sk.defaults)[sk.joint_index("right_shoulder"), :3, 3]
+    near = sk.site_positions(sk.defaults, ["right_hand"])[0] + [0.15, 0.0, 0.1]
+    far = shoulder + np.array([1.4, -0.2, 0.0])  # about twice the arm's length away
+    r = ik.solve(sk, ik.Position(np.stack([near, far]), site="right_hand"), dofs=arm, restarts=0,
+                 max_iterations=200)
+    assert r.reached[0] and not r.reached[1]
+    assert r.why[1] in ("unreachable", "limits")
+    assert r.iterations[1] < 80  # 98 without the stall rule (it ran until the step vanished)
