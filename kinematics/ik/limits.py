@@ -20,7 +20,7 @@ __all__ = ["bounded_step", "random_in_limits", "STRATEGY"]
 STRATEGY = "active-set+restarts"
 
 
-def bounded_step(levels, operator, lam2s, q, lower, upper, max_passes=8, tol=1e-12):
+def bounded_step(levels, operator, lam2s, q, lower, upper, max_passes=8, tol=1e-12, posture_last=False):
     """Step ``Δq`` over priority levels with ``lower <= q + Δq <= upper``.
 
     Parameters
@@ -34,6 +34,8 @@ def bounded_step(levels, operator, lam2s, q, lower, upper, max_passes=8, tol=1e-
     lower, upper : ndarray, shape (k,)
     max_passes : int
         Active-set passes (each locks at least one DOF per target that still crosses).
+    posture_last : bool
+        The last level is one posture task (see :func:`kinematics.ik.priority.prioritized_step`).
 
     Returns
     -------
@@ -46,7 +48,7 @@ def bounded_step(levels, operator, lam2s, q, lower, upper, max_passes=8, tol=1e-
     hi = upper - q
     free = np.ones((F, k))
     fixed = np.zeros((F, k))
-    dq = prioritized_step(levels, free, fixed, operator, lam2s)
+    dq = prioritized_step(levels, free, fixed, operator, lam2s, posture_last)
     for _ in range(max_passes):
         cross = ((dq < lo - tol) | (dq > hi + tol)) & (free > 0)
         if not cross.any():
@@ -55,10 +57,11 @@ def bounded_step(levels, operator, lam2s, q, lower, upper, max_passes=8, tol=1e-
         free = np.where(cross, 0.0, free)
         todo = np.nonzero(cross.any(1))[0]
         if len(todo) == F:
-            dq = prioritized_step(levels, free, fixed, operator, lam2s)
+            dq = prioritized_step(levels, free, fixed, operator, lam2s, posture_last)
         else:  # re-solve only the targets whose active set changed
             sub = [(J[todo], e[todo], b) for J, e, b in levels]
-            dq[todo] = prioritized_step(sub, free[todo], fixed[todo], operator, [l2[todo] for l2 in lam2s])
+            dq[todo] = prioritized_step(sub, free[todo], fixed[todo], operator, [l2[todo] for l2 in lam2s],
+                                        posture_last)
     dq = np.clip(dq, lo, hi)
     return dq, free == 0
 

@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["OPERATORS", "prioritized_step"]
+__all__ = ["OPERATORS", "prioritized_step", "basis_step"]
 
 
 def _dls(J, e, lam2, blocks=None):
@@ -85,12 +85,19 @@ def _null_basis(A, tol=1e-9):
     return np.swapaxes(Vt, 1, 2) * null[:, None, :]
 
 
-def prioritized_step(levels, free, fixed, operator, lam2s):
+def prioritized_step(levels, free, fixed, operator, lam2s, posture_last=False):
     """One step for all targets over strict priority levels.
 
-    Lower levels are solved in an orthonormal basis ``Z`` of the higher levels' null space (from
-    an SVD): ``Δq += Z op(J Z, e − J Δq)``. Working in the basis, not with a projector built
-    from a damped pseudo-inverse, keeps the higher levels exactly untouched (to round-off).
+    Each level is solved with its rows projected off the row spaces of the levels above,
+    ``Ã = A − Σ (A Ãᵢᵀ) Gᵢ⁻¹ Ãᵢ``, then ``Δq += op(Ã, e − J Δq)``: the step lies in the null space
+    of the levels above, which stay untouched (to round-off). The projected rows of successive
+    levels are mutually orthogonal, so each projection is one small ``r x r`` solve per target,
+    and no null-space basis (a full SVD of a k x k matrix per level and target) is formed. For
+    the damped least squares, pseudo-inverse and transpose operators this is the same step as
+    the basis form ``Z op(J Z, ...)`` (:func:`basis_step`; ``op(J Z) = Z^T op(J N)`` for them);
+    SDLS, whose clamps look at the columns of the Jacobian it is given, uses the basis form.
+    A posture pull (``J = √w·I``) on the last level is its own least-squares step, projected the
+    same way (``posture_last``).
 
     Parameters
     ----------
@@ -103,10 +110,47 @@ def prioritized_step(levels, free, fixed, operator, lam2s):
         One of :data:`OPERATORS`.
     lam2s : list of ndarray (F,)
         Damping λ² per level.
+    posture_last : bool
+        The last level is one posture task (``J = √w·I``).
 
     Returns
     -------
     ndarray, shape (F, k)
+    """
+    if operator is _sdls:
+        return basis_step(levels, free, fixed, operator, lam2s)
+    dq = fixed.copy()
+    proj = []  # (Ã (F, r, k), G⁻¹Ã (F, r, k)) of the levels above
+    last = len(levels) - 1
+    for li, (J, e, blocks) in enumerate(levels):
+        if li == last and posture_last and proj:
+            # J = √w·I: the residual over √w, restricted to the free DOFs and projected
+            y = (e / J[:, :1, 0] - dq) * free
+            for Ai, Mi in proj:
+                y = y - np.einsum("frk,fr->fk", Ai, np.einsum("frk,fk->fr", Mi, y))
+            return dq + y
+        r = e - np.einsum("frk,fk->fr", J, dq)
+        A = J * free[:, None, :]
+        for Ai, Mi in proj:
+            A = A - (A @ np.swapaxes(Ai, 1, 2)) @ Mi
+        dq = dq + operator(A, r, lam2s[li], blocks)
+        if li < last:
+            G = A @ np.swapaxes(A, 1, 2)
+            nr = G.shape[1]
+            # a relative floor keeps a rank-deficient level solvable (as in single._step_one);
+            # the absolute one a level whose DOFs are all locked (A = 0, so G⁻¹A = 0)
+            tr = np.einsum("frr->f", G)
+            G[:, np.arange(nr), np.arange(nr)] += np.maximum(1e-14 * tr, 1e-200)[:, None]
+            proj.append((A, np.linalg.solve(G, A)))
+    return dq
+
+
+def basis_step(levels, free, fixed, operator, lam2s):
+    """:func:`prioritized_step` in an orthonormal basis of the higher levels' null space.
+
+    Lower levels are solved in a basis ``Z`` (from an SVD): ``Δq += Z op(J Z, e − J Δq)``.
+    Exact for every operator, and the oracle of the projected form in the tests; a full SVD per
+    level and target makes it the slower one.
     """
     dq = fixed.copy()
     Z = None

@@ -526,7 +526,7 @@ def _attempt(prob, op, method, q, rows, iters, damping, mu, record=False):
             lam2s = [lam0 + mu * (e if e is not None else 0.0) * np.ones(len(act)) for e in err2]
         else:
             lam2s = [np.full(len(act), lam0) for _ in levels]
-        dq, locked = bounded_step(levels, op, lam2s, q[act], lo, hi)
+        dq, locked = bounded_step(levels, op, lam2s, q[act], lo, hi, posture_last=prob.posture_last)
         step = np.max(np.abs(dq), axis=1) if dq.shape[1] else np.zeros(len(act))
         big = step > MAX_STEP
         if big.any():  # trust region (see single.MAX_STEP): scale the whole step of those rows
@@ -562,7 +562,7 @@ def _attempt(prob, op, method, q, rows, iters, damping, mu, record=False):
         s = np.linalg.svd(J, compute_uv=False)
         info["singular"][act] = s[:, -1] < 1e-3 * np.maximum(s[:, 0], 1e-12) if s.shape[1] else False
         lam2s = [np.full(len(act), lam0) for _ in levels]
-        _, locked = bounded_step(levels, op, lam2s, q[act], lo, hi)
+        _, locked = bounded_step(levels, op, lam2s, q[act], lo, hi, posture_last=prob.posture_last)
         info["limited"][act] = _blocked(levels, locked, np.arange(len(act)))
     return q, info
 

@@ -34,7 +34,7 @@ def test_step_one_matches_basis_form(seed):
     free[rng.choice(k, 5, replace=False)] = False
     fixed = np.where(free, 0.0, 0.01 * rng.standard_normal(k))
     got = single._step_one(levels, lam2s, free, fixed)
-    want = priority.prioritized_step([(J[None], e[None], None) for J, e in levels], free[None].astype(float),
+    want = priority.basis_step([(J[None], e[None], None) for J, e in levels], free[None].astype(float),
                                      fixed[None], priority.OPERATORS["dls"],
                                      [np.array([l2]) for l2 in lam2s])[0]
     np.testing.assert_allclose(got, want, atol=1e-8)
@@ -75,3 +75,47 @@ def test_bounded_one_respects_limits(seed):
     ref, _ = limits.bounded_step([(J[None], e[None], None) for J, e in levels], priority.OPERATORS["dls"],
                                  [np.array([1e-4]), np.array([1e-2])], q[None], lo, hi)
     assert np.all(q + ref[0] >= lo - 1e-12) and np.all(q + ref[0] <= hi + 1e-12)
+
+
+@pytest.mark.parametrize("seed", range(5))
+@pytest.mark.parametrize("name", ["dls", "pinv", "transpose"])
+def test_batched_projected_step_matches_basis_form(seed, name):
+    """The batched step projects rows instead of forming null-space bases: the same step as the
+    SVD basis form for several targets at once with locked DOFs (a rank-deficient top level is
+    covered by the single-target tests above: both forms regularise it alike)."""
+    rng = np.random.default_rng(300 + seed)
+    F, k = 4, 24
+    levels = [(rng.standard_normal((F, r, k)), rng.standard_normal((F, r)), None) for r in (12, 6)]
+    free = np.ones((F, k))
+    for f in range(F):
+        free[f, rng.choice(k, 4, replace=False)] = 0.0
+    fixed = np.where(free > 0, 0.0, 0.01 * rng.standard_normal((F, k)))
+    lam2s = [np.full(F, 1e-6), np.full(F, 0.05)]
+    op = priority.OPERATORS[name]
+    got = priority.prioritized_step(levels, free, fixed, op, lam2s)
+    want = priority.basis_step(levels, free, fixed, op, lam2s)
+    np.testing.assert_allclose(got, want, atol=1e-7)
+    # with a posture pull last: its least-squares step, projected onto the null space of the
+    # levels above (over the free DOFs), computed here with numpy's pseudo-inverse
+    w = 1e-3
+    post = (np.sqrt(w) * np.broadcast_to(np.eye(k), (F, k, k)), np.sqrt(w) * rng.standard_normal((F, k)), None)
+    base = priority.prioritized_step(levels, free, fixed, priority.OPERATORS["dls"], lam2s)
+    got = priority.prioritized_step(levels + [post], free, fixed, priority.OPERATORS["dls"],
+                                    lam2s + [np.zeros(F)], posture_last=True)
+    for f in range(F):
+        cols = free[f] > 0
+        A = np.concatenate([J[f][:, cols] for J, _, _ in levels])
+        N = np.eye(cols.sum()) - np.linalg.pinv(A) @ A
+        y = post[1][f][cols] / np.sqrt(w) - base[f][cols]
+        np.testing.assert_allclose(got[f][cols] - base[f][cols], N @ y, atol=1e-9)
+        np.testing.assert_array_equal(got[f][~cols], fixed[f][~cols])
+
+
+def test_batched_step_with_every_dof_locked_is_the_fixed_step():
+    rng = np.random.default_rng(9)
+    F, k = 3, 8
+    levels = [(rng.standard_normal((F, r, k)), rng.standard_normal((F, r)), None) for r in (4, 2)]
+    fixed = 0.01 * rng.standard_normal((F, k))
+    got = priority.prioritized_step(levels, np.zeros((F, k)), fixed, priority.OPERATORS["dls"],
+                                    [np.full(F, 1e-6), np.full(F, 1e-2)])
+    np.testing.assert_array_equal(got, fixed)
