@@ -16,6 +16,9 @@ both stop iterating at 1 mm; ikpy runs its optimiser to its own tolerance.
 Whole body: both hands to targets (random upper-body poses) with both feet pinned (position and
 orientation), the tasks of ``figures.reach.reach`` (hands stop at 1 mm like mink's loop). Batched: 1,000 arm targets in one ``ik.solve`` call.
 
+A workspace map (``figures.reach.workspace_map``, 720 targets, one batched whole-body solve) is
+timed too (ours only: neither peer has one).
+
 Ours runs twice, interleaved with the peers: with its default analytic start (each arm first
 placed by the two-bone solution, then the Jacobian solve polishes; ``kinematics.ik.seed``) and
 with ``start="pose"`` (iterating from the rest pose, as mink and ikpy do); the JSON has both.
@@ -304,6 +307,12 @@ def main():
     t_mwb, e_mwb = wb["mink"]
     t_wbp, e_wbp = wb["ours_pose_start"]
 
+    # a workspace map (README): 720 right-hand targets on a 0.25 m grid, feet planted, one
+    # batched whole-body solve
+    t0 = time.perf_counter()
+    wm = reach.workspace_map(fig, "right_hand", spacing=0.25)
+    t_wm = time.perf_counter() - t0
+
     bt = np.repeat(targets, int(np.ceil(args.batch / len(targets))), axis=0)[: args.batch]
     ik.solve(sk, ik.Position(bt[:10], site="right_hand"), dofs=arm)
     t0 = time.perf_counter()
@@ -355,6 +364,9 @@ def main():
         "batched_targets": len(bt),
         "batched_ms_per_target": round(1e3 * t_batch / len(bt), 4),
         "batched_success_rate": float(np.mean(e_b < 1e-3)),
+        "workspace_map_targets": int(wm.points.shape[0]),
+        "workspace_map_s": round(t_wm, 3),
+        "workspace_map_reachable_fraction": round(float(wm.fraction), 4),
     }
     print(f"right arm ({len(arm)} DOFs), {len(targets)} targets: ours {m_ours:.3f} ms "
           f"({res['ours_success_rate']:.1%}), ikpy {m_ikpy:.3f} ms ({res['ikpy_success_rate']:.1%}), "
@@ -366,6 +378,8 @@ def main():
     print(f"from the given pose (start='pose'): arm {res['ours_pose_start_median_ms']:.3f} ms, "
           f"whole body {res['whole_body_pose_start_median_ms']:.3f} ms")
     print(f"batched: {len(bt)} targets in one call, {res['batched_ms_per_target']:.4f} ms per target")
+    print(f"workspace map: {res['workspace_map_targets']} targets (whole body, feet planted) in "
+          f"{res['workspace_map_s']:.2f} s, {res['workspace_map_reachable_fraction']:.1%} reachable")
     print(json.dumps(res))
 
 
