@@ -1,10 +1,12 @@
 """One IK step over priority levels: pseudo-inverse operators and null-space projection.
 
 ``Δq = J₁⁺e₁ + N₁(J₂N₁)⁺(e₂ − J₂Δq₁) + ...`` with ``N`` the null-space projector of the levels
-above. The "⁺" is the chosen solver's operator (transpose, pseudo-inverse, damped least squares,
-SDLS); every operator is batched over the leading target axis F with ``np.linalg.solve`` /
-``svd`` on stacks. Locked DOFs (at a limit, from the active set in :mod:`.limits`) are removed
-by zeroing their columns, with their fixed step moved to the right-hand side.
+above, applied by projecting each level's rows off the rows above (:func:`prioritized_step`;
+the SVD basis form :func:`basis_step` serves SDLS and the tests). The "⁺" is the chosen solver's
+operator (transpose, pseudo-inverse, damped least squares, SDLS); every operator is batched
+over the leading target axis F with ``np.linalg.solve`` / ``svd`` on stacks. Locked DOFs (at a
+limit, from the active set in :mod:`.limits`) are removed by zeroing their columns, with their
+fixed step moved to the right-hand side.
 """
 
 from __future__ import annotations
