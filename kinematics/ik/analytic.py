@@ -526,6 +526,127 @@ def _two_bone_core(skeleton, limb, pose, W, ej, ep, target, pole=None, swivel=No
     return {"reachable": bool(reachable), "limited": bool(limited), "hinge_angle": theta, "distance": d}
 
 
+def _two_bone_many(skeleton, limb, pose, W, ej, ep, targets):
+    """:func:`_two_bone_core` for many targets of one start pose at once (the current bending
+    plane kept, no softening), vectorised over targets.
+
+    Everything that depends only on the pose (the frames, the bone vectors, the reach range) is
+    computed once; the hinge angle, the root rotation and its decomposition per target.
+
+    Returns
+    -------
+    hinge : ndarray, shape (F,)
+    root : ndarray, shape (F, 3)
+        The root's three DOF values, clamped to their limits.
+    ok : ndarray, shape (F,) of bool
+        False where the vectorised path does not apply (a degenerate frame, gimbal lock, a
+        target on the root's centre, or non-coordinate root axes); the caller solves those
+        targets one at a time.
+    """
+    targets = np.asarray(targets, dtype=float).reshape(-1, 3)
+    n = targets.shape[0]
+    r, h, root_dofs = limb["r"], limb["h"], limb["root_dofs"]
+    R0, S = (np.array(x) for x in _frame_before(limb["root_frame"], pose, W))
+    Wr = np.asarray(W[r, :3, :3], dtype=float)
+    HR, Hp = (np.array(x) for x in _frame_before(limb["hinge_frame"], pose, W))
+    a = np.asarray(limb["hinge_axis"], dtype=float)
+    E = W[ej, :3, :3] @ np.asarray(ep, dtype=float) + W[ej, :3, 3]
+    q_h = float(pose[h])
+    w0 = np.array(_rotm(tuple(a), -q_h)) @ (HR.T @ (E - Hp))
+    u = Wr.T @ (Hp - S)
+    R_rH = Wr.T @ HR
+    ut = R_rH.T @ u
+    wpar = a * (a @ w0)
+    A, B, C = ut @ wpar, ut @ (w0 - wpar), ut @ np.cross(a, w0)
+    n_u, n_w = u @ u, w0 @ w0
+    rho = math.hypot(B, C)
+    d_max = math.sqrt(max(n_u + n_w + 2 * (A + rho), 0.0))
+    d_min = math.sqrt(max(n_u + n_w + 2 * (A - rho), 0.0))
+    t_dir = targets - S
+    d = np.clip(np.linalg.norm(t_dir, axis=1), d_min, d_max)
+    K = (d * d - n_u - n_w) / 2.0 - A
+    c = np.clip(K / rho, -1.0, 1.0) if rho > 1e-15 else np.ones(n)
+    phi, delta = math.atan2(C, B), np.arccos(c)
+    lo, hi = float(skeleton.lower[h]), float(skeleton.upper[h])
+    # the in-limit hinge angle nearest the current one among phi +- delta + 2 pi k
+    cands = (np.stack([phi + delta, phi - delta], 1)[:, :, None] + 2 * np.pi * np.array([-1.0, 0.0, 1.0])).reshape(n, 6)
+    viol = np.round(np.maximum(lo - cands, 0.0) + np.maximum(cands - hi, 0.0), 12)
+    dist = np.where(viol == viol.min(1, keepdims=True), np.abs(cands - q_h), np.inf)
+    theta = np.clip(cands[np.arange(n), np.argmin(dist, 1)], lo, hi)
+    # e_vec = u + R_rH Rot(a, theta) w0 (Rodrigues on a vector)
+    ct, st = np.cos(theta)[:, None], np.sin(theta)[:, None]
+    rw = w0 * ct + np.cross(a, w0) * st + wpar * (1.0 - ct)
+    e_vec = u + rw @ R_rH.T
+    L_cur = R0.T @ Wr
+    t_loc = t_dir @ R0
+    tn = np.linalg.norm(t_loc, axis=1)
+    en = np.linalg.norm(e_vec, axis=1)
+    ok = (tn > 1e-12) & (en > 1e-12)
+    t_hat = t_loc / np.where(ok, tn, 1.0)[:, None]
+    e_hat = e_vec / np.where(ok, en, 1.0)[:, None]
+    p_loc = L_cur @ u  # keep the current bending plane: the current mid position
+    p_perp = p_loc - (t_hat @ p_loc)[:, None] * t_hat
+    n_vec = u - (e_hat @ u)[:, None] * e_hat
+    pn, nn = np.linalg.norm(p_perp, axis=1), np.linalg.norm(n_vec, axis=1)
+    ok &= (pn > 1e-12) & (nn > 1e-12)
+    p_hat = p_perp / np.where(ok, pn, 1.0)[:, None]
+    n_hat = n_vec / np.where(ok, nn, 1.0)[:, None]
+    Fd = np.stack([t_hat, p_hat, np.cross(t_hat, p_hat)], 2)  # columns
+    Fe = np.stack([e_hat, n_hat, np.cross(e_hat, n_hat)], 2)
+    L = Fd @ np.swapaxes(Fe, 1, 2)
+    root = np.zeros((n, 3))
+    codes = limb["codes"]
+    lower, upper = limb["lower"], limb["upper"]
+    if codes is None or not (np.all(np.isfinite(lower)) and np.all(np.isfinite(upper))):
+        return theta, root, np.zeros(n, dtype=bool)
+    cand, good = _euler_candidates_many(L, codes)
+    ok &= good
+    # per angle the +-2 pi shift with the least violation, then nearest the current value
+    cur = np.asarray(pose, dtype=float)[root_dofs]
+    x = (cand + np.pi) % (2 * np.pi) - np.pi  # (n, 2, 3)
+    opts = x[..., None] + 2 * np.pi * np.array([-1.0, 0.0, 1.0])  # (n, 2, 3, 3)
+    v = np.maximum(lower[:, None] - opts, 0.0) + np.maximum(opts - upper[:, None], 0.0)
+    v = np.where(v > 1e-12, v, 0.0)
+    dd = np.abs(opts - cur[:, None])
+    pick = np.argmin(np.where(v == v.min(-1, keepdims=True), dd, np.inf), -1)  # (n, 2, 3)
+    ang = np.take_along_axis(opts, pick[..., None], -1)[..., 0]
+    tv = np.take_along_axis(v, pick[..., None], -1)[..., 0].sum(-1)  # (n, 2)
+    td = np.take_along_axis(dd, pick[..., None], -1)[..., 0].sum(-1)
+    tv = np.where(tv > 1e-12, tv, 0.0)
+    best = np.argmin(np.where(tv == tv.min(1, keepdims=True), td, np.inf), 1)
+    root = np.clip(ang[np.arange(n), best], lower, upper)
+    return theta, root, ok
+
+
+def _euler_candidates_many(L, codes):
+    """:func:`_euler_candidates` for matrices (n, 3, 3): candidates (n, 2, 3) and a mask of the
+    rows away from gimbal lock (the others need the general path)."""
+    (i, si), (j, sj), (k, sk) = codes
+    n = L.shape[0]
+    if i == j or j == k:
+        return np.zeros((n, 2, 3)), np.zeros(n, dtype=bool)
+    if i != k:
+        eps = 1.0 if (i, j, k) in ((0, 1, 2), (1, 2, 0), (2, 0, 1)) else -1.0
+        sb = eps * L[:, i, k]
+        good = np.abs(sb) <= 1.0 - 1e-12
+        b = np.arcsin(np.clip(sb, -1.0, 1.0))
+        a_ = np.arctan2(-eps * L[:, j, k], L[:, k, k])
+        c_ = np.arctan2(-eps * L[:, i, j], L[:, i, i])
+        alt = (a_ + np.pi, np.pi - b, c_ + np.pi)
+    else:
+        m = 3 - i - j
+        eps = 1.0 if (i, j, m) in ((0, 1, 2), (1, 2, 0), (2, 0, 1)) else -1.0
+        cb = L[:, i, i]
+        good = np.abs(cb) <= 1.0 - 1e-12
+        b = np.arccos(np.clip(cb, -1.0, 1.0))
+        a_ = np.arctan2(L[:, j, i], -eps * L[:, m, i])
+        c_ = np.arctan2(L[:, i, j], eps * L[:, i, m])
+        alt = (a_ + np.pi, -b, c_ + np.pi)
+    s = np.array([si, sj, sk])
+    cand = np.stack([np.stack([a_, b, c_], 1), np.stack(alt, 1)], 1) * s
+    return cand, good
+
+
 def solve_two_bone(skeleton, tasks, pose=None, dofs=None, max_iterations=None, root=None, mid=None,
                    pole=None, swivel=None, softness=0.0, tolerance=None):
     """:func:`kinematics.ik.solve` with ``method="two_bone"``: one Position task.

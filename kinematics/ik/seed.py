@@ -21,9 +21,9 @@ from __future__ import annotations
 import numpy as np
 
 from ..errors import SolverError
-from .analytic import _two_bone_core, limb_constants
+from .analytic import _two_bone_core, _two_bone_many, limb_constants
 
-__all__ = ["analytic_start", "limb_tasks"]
+__all__ = ["analytic_start", "analytic_start_many", "limb_tasks"]
 
 
 def _subtree(parents, r: int) -> set[int]:
@@ -35,29 +35,34 @@ def _subtree(parents, r: int) -> set[int]:
     return out
 
 
-def limb_tasks(skeleton, tasks, model) -> list[tuple]:
+def limb_tasks(skeleton, tasks, model, batched: bool = False) -> list[tuple]:
     """The tasks that get an analytic start, with their limbs.
+
+    Parameters
+    ----------
+    batched : bool
+        The solve has many targets (tasks with (F, 3) targets qualify too).
 
     Returns
     -------
     list of (task, limb constants (:func:`.analytic.limb_constants`), effector joint index)
     """
-    key = tuple((t.kind, tuple(getattr(t, "joints", ())), bool(t.goal), t.level) for t in tasks)
+    key = (batched,) + tuple((t.kind, tuple(getattr(t, "joints", ())), bool(t.goal), t.level) for t in tasks)
     cache = model.__dict__.setdefault("_limb_tasks", {})
     plan = cache.get(key)
     if plan is None:
-        plan = cache[key] = _limb_plan(skeleton, tasks, model)
+        plan = cache[key] = _limb_plan(skeleton, tasks, model, batched)
     return [(tasks[i], limb, ej) for i, limb, ej in plan]
 
 
-def _limb_plan(skeleton, tasks, model) -> list[tuple]:
+def _limb_plan(skeleton, tasks, model, batched=False) -> list[tuple]:
     parents = skeleton.parents
     active = set(int(d) for d in model.active)
     trans = np.asarray(skeleton.dof_is_translation)
     dof_joint = np.asarray(skeleton.dof_joint)
     plan, taken = [], set()
     for i, t in enumerate(tasks):
-        if t.kind not in ("position", "frame") or not t.goal or t.batch != 1:
+        if t.kind not in ("position", "frame") or not t.goal or (t.batch != 1 and not batched):
             continue
         ej = int(t.joint if t.kind == "position" else t.pos.joint)
         m = int(parents[ej])
@@ -141,3 +146,69 @@ def analytic_start(skeleton, tasks, model, q0: np.ndarray):
         return q0, 0
     q = np.minimum(np.maximum(model.q_from_pose(pose[None])[0], model.lower), model.upper)
     return q, seeded
+
+
+def analytic_start_many(skeleton, tasks, model, q0: np.ndarray):
+    """:func:`analytic_start` for a batched solve: F targets from one shared start pose.
+
+    The two-bone step is vectorised over the targets (:func:`.analytic._two_bone_many`);
+    targets where it does not apply (a degenerate frame, gimbal lock) are placed one at a time,
+    and targets already within tolerance keep the start.
+
+    Parameters
+    ----------
+    q0 : ndarray, shape (F, k)
+        The start of every target (the same row F times: a batched base pose, or different
+        starts per target, return ``q0`` unchanged).
+
+    Returns
+    -------
+    q : ndarray, shape (F, k)
+    seeded : int
+        How many targets got an analytic start.
+    """
+    F = q0.shape[0]
+    if model.base.shape[0] != 1 or not np.all(q0 == q0[:1]):
+        return q0, 0
+    limbs = limb_tasks(skeleton, tasks, model, batched=True)
+    if not limbs:
+        return q0, 0
+    WR, WP, _, _ = model.fk_one(q0[0])
+    pose = model.pose_from_q(q0[:1])[0]
+    W = np.zeros((len(skeleton.joints), 4, 4))
+    for _, limb, ej in limbs:
+        for j in (int(skeleton.parents[limb["r"]]), limb["r"], ej):
+            if j >= 0:
+                e = model.ext(j)
+                W[j, :3, :3], W[j, :3, 3] = WR[e], WP[e]
+    col = {int(d): c for c, d in enumerate(model.active)}
+    Q = q0.copy()
+    seeded = np.zeros(F, dtype=bool)
+    for t, limb, ej in limbs:
+        pos = t if t.kind == "position" else t.pos
+        targets = np.broadcast_to(np.asarray(pos.target, dtype=float).reshape(-1, 3), (F, 3))
+        point = np.asarray(pos.point, dtype=float)
+        x = W[ej, :3, :3] @ point + W[ej, :3, 3]
+        todo = np.linalg.norm(targets - x, axis=1) > pos.tolerance
+        if not todo.any():
+            continue
+        rows = np.flatnonzero(todo)
+        theta, root, ok = _two_bone_many(skeleton, limb, pose, W, ej, point, targets[rows])
+        cols = [col[d] for d in limb["root_dofs"]]
+        h = col[limb["h"]]
+        good = rows[ok]
+        Q[good, h] = theta[ok]
+        Q[np.ix_(good, cols)] = root[ok]
+        seeded[good] = True
+        for f in rows[~ok]:  # one at a time where the vectorised step does not apply
+            trial = pose.copy()
+            try:
+                _two_bone_core(skeleton, limb, trial, W, ej, point, targets[f])
+            except SolverError:
+                continue
+            if np.all(np.isfinite(trial)):
+                Q[f, h] = trial[limb["h"]]
+                Q[f, cols] = trial[limb["root_dofs"]]
+                seeded[f] = True
+    Q = np.minimum(np.maximum(Q, model.lower), model.upper)
+    return Q, int(seeded.sum())

@@ -25,7 +25,7 @@ from .limits import STRATEGY, bounded_step, random_in_limits
 from .model import KinematicModel
 from .priority import OPERATORS
 from .result import IKResult
-from .seed import analytic_start
+from .seed import analytic_start, analytic_start_many
 from .single import MAX_STEP, _attempt_one, _attempt_positions, _positions_residuals, lean_supported
 from .tasks import Task
 
@@ -210,9 +210,10 @@ def solve(skeleton, tasks, pose=None, method: str = DEFAULT_METHOD, dofs=None,
         ball root and a hinge middle joint, like shoulder-elbow or thigh-knee, with nothing
         else on it) first placed by
         :func:`kinematics.ik.analytic.two_bone`; the iterations then only polish
-        (:mod:`kinematics.ik.seed`). ``"pose"``: from ``pose`` exactly. Batched solves,
-        collision avoidance and targets already within tolerance start from ``pose``.
-        ``IKResult.start`` says which start was used.
+        (:mod:`kinematics.ik.seed`; vectorised over the targets of a batched solve that shares
+        one start pose). ``"pose"``: from ``pose`` exactly. Collision avoidance, batched solves
+        with a start pose per target, and targets already within tolerance start from ``pose``.
+        ``IKResult.start`` says which start was used (``"analytic"`` when any target had it).
     **options
         Method-specific: ``mu`` (dls error damping factor), ``cones`` / ``cone`` (fabrik),
         ``pole`` / ``swivel`` / ``softness`` (two_bone), ``tolerance`` override for all tasks.
@@ -356,10 +357,14 @@ def _jacobian_solve(model, tasks, pose0, F, method, iters, restarts, seed, dampi
     q0 = np.minimum(np.maximum(q0, model.lower), model.upper)
     rows_all = np.arange(F)
     q_start, used = q0, "pose"
-    if start == "analytic" and F == 1 and collision is None and skeleton is not None:
-        qa, seeded = analytic_start(skeleton, tasks, model, q0[0])
+    if start == "analytic" and collision is None and skeleton is not None:
+        if F == 1:
+            qa, seeded = analytic_start(skeleton, tasks, model, q0[0])
+            qa = qa[None]
+        else:
+            qa, seeded = analytic_start_many(skeleton, tasks, model, q0)
         if seeded:
-            q_start, used = qa[None], "analytic"
+            q_start, used = qa, "analytic"
     q, info = _attempt(prob, op, method, q_start, rows_all, iters, damping, mu, record=F == 1)
     iterations = info["iterations"]
     restarts_used = np.zeros(F, dtype=int)
@@ -438,7 +443,7 @@ def _jacobian_solve(model, tasks, pose0, F, method, iters, restarts, seed, dampi
     pose = model.pose_from_q(q)
     return IKResult(pose=pose, residuals=resid, iterations=iterations, reached=reached,
                     why=why.astype(str), method=method, limits=STRATEGY, restarts_used=restarts_used,
-                    penetration=resid.get("penetration", np.zeros(F)), dofs=model.dof_names)
+                    penetration=resid.get("penetration", np.zeros(F)), dofs=model.dof_names, start=used)
 
 
 _SEED_RESTARTS = 2

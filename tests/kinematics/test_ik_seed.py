@@ -142,8 +142,7 @@ def test_no_analytic_start_when_something_else_rides_the_limb(fig):
     # already on target: nothing to place
     here = sk.site_positions(sk.defaults, ["right_hand"])[0]
     assert ik.solve(sk, ik.Position(here, site="right_hand"), dofs=arm).start == "pose"
-    # batched targets, and collision avoidance, start from the pose as given
-    assert ik.solve(sk, ik.Position(np.stack([t, t]), site="right_hand"), dofs=arm).start == "pose"
+    # collision avoidance starts from the pose as given
     box = ik.Box(centre=np.array([0.33, -0.2, 1.15]), half_extents=np.array([0.03, 0.1, 0.1]))
     r = reach.reach(fig, "right_hand", [0.45, -0.2, 1.15], keep_feet=False, spine=False, obstacles=[box])
     assert r.start == "pose"
@@ -222,3 +221,22 @@ def test_batched_unreachable_targets_settle_early(fig):
     assert r.reached[0] and not r.reached[1]
     assert r.why[1] in ("unreachable", "limits")
     assert r.iterations[1] < 80  # 98 without the stall rule (it ran until the step vanished)
+
+
+def test_batched_analytic_start_equals_the_single_target_one(fig):
+    """The vectorised two-bone step over a batch gives each target the start a single-target
+    solve computes for it; the batched solve then reaches them all, from about one iteration."""
+    sk = fig.skeleton
+    arm, targets = _arm_targets(fig, 40, seed_=21)
+    rng = np.random.default_rng(5)
+    targets = np.concatenate([targets, rng.uniform([-0.3, -1.0, 0.2], [0.9, 0.6, 2.0], (20, 3))])
+    tasks, pose0, F, model = solvers.prepare(sk, ik.Position(targets, site="right_hand"), None, arm)
+    q0 = np.broadcast_to(np.clip(model.q_from_pose(pose0), model.lower, model.upper), (F, model.k)).copy()
+    Q, n = seed.analytic_start_many(sk, tasks, model, q0)
+    assert n == F
+    for f, t in enumerate(targets):
+        t1, _, _, m1 = solvers.prepare(sk, ik.Position(t, site="right_hand"), None, arm)
+        q1, _ = seed.analytic_start(sk, t1, m1, q0[f])
+        np.testing.assert_allclose(Q[f], q1, atol=1e-12)
+    r = ik.solve(sk, ik.Position(targets[:40], site="right_hand"), dofs=arm)
+    assert r.start == "analytic" and r.reached.all() and r.iterations.mean() < 2

@@ -94,7 +94,7 @@ def test_limits_inside_the_solve_and_no_nan():
 def test_batched_equals_single():
     sk = chain(n=4)
     targets = _bent_targets(sk, 6, seed=3)
-    rb = ik.solve(sk, ik.Position(targets, joint="tip"), restarts=0)
+    rb = ik.solve(sk, ik.Position(targets, joint="tip"), restarts=0, start="pose")
     for i, t in enumerate(targets):
         # the same algorithm from the same start (a batched solve has no analytic start)
         r1 = ik.solve(sk, ik.Position(t, joint="tip"), restarts=0, start="pose")
