@@ -240,3 +240,15 @@ def test_batched_analytic_start_equals_the_single_target_one(fig):
         np.testing.assert_allclose(Q[f], q1, atol=1e-12)
     r = ik.solve(sk, ik.Position(targets[:40], site="right_hand"), dofs=arm)
     assert r.start == "analytic" and r.reached.all() and r.iterations.mean() < 2
+
+
+@settings(max_examples=25, deadline=None)
+@given(st.lists(st.floats(-2.0, 2.5), min_size=3, max_size=3))
+def test_any_target_gives_a_finite_in_limit_pose(fig, xyz):
+    """Near, far, behind, inside the body: the analytic start never breaks a solve."""
+    sk = fig.skeleton
+    arm = [d for d in sk.dofs if d.split(".")[0] in fig.chains["right_arm"]]
+    r = ik.solve(sk, ik.Position(np.array(xyz), site="right_hand"), dofs=arm, max_iterations=30, restarts=0)
+    assert np.all(np.isfinite(r.pose))
+    assert np.all(r.pose >= sk.lower - 1e-12) and np.all(r.pose <= sk.upper + 1e-12)
+    assert r.reached or r.why in ("unreachable", "limits", "singular", "iterations")
