@@ -26,7 +26,7 @@ from .model import KinematicModel
 from .priority import OPERATORS
 from .result import IKResult
 from .seed import analytic_start, analytic_start_many
-from .single import MAX_STEP, _attempt_one, _attempt_positions, _positions_residuals, lean_supported
+from .single import MAX_STEP, _attempt_one, _attempt_positions, _positions_residuals, _wish_checks, lean_supported
 from .tasks import Task
 
 __all__ = ["solve", "METHODS", "DEFAULT_METHOD", "prepare"]
@@ -515,6 +515,12 @@ def _attempt(prob, op, method, q, rows, iters, damping, mu, record=False):
     # error sum has not improved (by 1e-9 relative) for STALL_ITERATIONS iterations has settled
     best_progress = np.full(n, np.inf)
     stall = np.zeros(n, dtype=int)
+    # wishes (a look-at) keep a reached target iterating while they improve, as in the
+    # single-target loop; the reached iterate best for the wishes is returned
+    wishes = _wish_checks(prob)
+    wish_best, last_wish = np.full(n, np.inf), np.full(n, np.inf)
+    wish_q, has_wish_q, wish_stall = np.empty_like(q), np.zeros(n, dtype=bool), np.zeros(n, dtype=int)
+    keep = np.zeros(n, dtype=bool)
     lam0 = damping * damping
     lo, hi = model.lower, model.upper
     for it in range(iters + 1):
@@ -525,6 +531,17 @@ def _attempt(prob, op, method, q, rows, iters, damping, mu, record=False):
         improved = progress < best_progress[act] * (1 - 1e-9)
         best_progress[act] = np.where(improved, progress, best_progress[act])
         stall[act] = np.where(improved, 0, stall[act] + 1)
+        if wishes:
+            wsc, met = _wish_state_many(wishes, resid, len(act))
+            last_wish[act] = wsc
+            phase = reached & ~met
+            better = phase & (wsc < wish_best[act] * (1 - 1e-6))
+            rows_b = act[better]
+            wish_best[rows_b], wish_q[rows_b], has_wish_q[rows_b] = wsc[better], q[rows_b], True
+            wish_stall[act] = np.where(better, 0, np.where(phase, wish_stall[act] + 1, wish_stall[act]))
+            keep = phase & (wish_stall[act] < 3)
+        else:
+            keep = np.zeros(len(act), dtype=bool)
         if it == iters:
             break
         if method == "dls":
@@ -548,7 +565,7 @@ def _attempt(prob, op, method, q, rows, iters, damping, mu, record=False):
                                lo - q[act[kick]], hi - q[act[kick]])
             kicked[act[kick]] = True
             settled = settled & ~kick
-        stop = reached | settled
+        stop = (reached & ~keep) | settled
         go = ~stop
         if record and len(act) and go[0]:
             info["history"].append(float(step[0]))
@@ -569,7 +586,26 @@ def _attempt(prob, op, method, q, rows, iters, damping, mu, record=False):
         lam2s = [np.full(len(act), lam0) for _ in levels]
         _, locked = bounded_step(levels, op, lam2s, q[act], lo, hi, posture_last=prob.posture_last)
         info["limited"][act] = _blocked(levels, locked, np.arange(len(act)))
+    if wishes:
+        back = has_wish_q & (~info["reached"] | (last_wish > wish_best))
+        q[back] = wish_q[back]
+        info["reached"][back] = True
+        info["settled"][back] = False
+        info["singular"][back] = info["limited"][back] = False
     return q, info
+
+
+def _wish_state_many(wishes, resid, n):
+    """:func:`.single._wish_state` for n targets: (scores (n,), every wish met (n,))."""
+    score, met = np.zeros(n), np.ones(n, dtype=bool)
+    for key, tol, w in wishes:
+        v = resid.get(key)
+        if v is None:
+            continue
+        v = np.broadcast_to(np.asarray(v, dtype=float).reshape(-1), (n,))
+        score += w * v * v
+        met &= v <= tol
+    return score, met
 
 
 def _blocked(levels, locked, idx):

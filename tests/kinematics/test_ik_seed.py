@@ -252,3 +252,12 @@ def test_any_target_gives_a_finite_in_limit_pose(fig, xyz):
     assert np.all(np.isfinite(r.pose))
     assert np.all(r.pose >= sk.lower - 1e-12) and np.all(r.pose <= sk.upper + 1e-12)
     assert r.reached or r.why in ("unreachable", "limits", "singular", "iterations")
+
+
+def test_batched_wishes_get_iterations_too(fig):
+    """Batched: targets reached at the analytic start still turn the head to look at them."""
+    T = np.array([[0.45, -0.25, 1.2], [0.35, -0.45, 0.9], [0.3, -0.1, 1.6]])
+    r = reach.reach(fig, "right_hand", T, look=True)
+    assert r.start == "analytic" and np.all(r.reached)
+    assert np.all(np.asarray(r.residuals["look"]) < np.radians(1))
+    assert np.all(np.asarray(r.residuals["right_hand"]) <= 1e-4)
