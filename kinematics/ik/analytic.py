@@ -45,19 +45,6 @@ def _rot(axis, angle):
                      [z * x * C - y * s, z * y * C + x * s, c + z * z * C]])
 
 
-def _cross(a, b):
-    """Cross product of two 3-vectors with scalar arithmetic (``np.cross`` costs ~10 µs a call)."""
-    a0, a1, a2 = (float(v) for v in a)
-    b0, b1, b2 = (float(v) for v in b)
-    return np.array([a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0])
-
-
-def _norm(v) -> float:
-    """Euclidean norm of a 3-vector."""
-    v = np.asarray(v, dtype=float)
-    return math.sqrt(float(v @ v))
-
-
 def _joint(skeleton, name):
     names = list(skeleton.joint_names)
     if isinstance(name, (int, np.integer)):
@@ -65,27 +52,6 @@ def _joint(skeleton, name):
     if name not in names:
         raise unknown_name("joint", name, names, where="two_bone")
     return names.index(name)
-
-
-def _frames_before(skeleton, pose, j, W):
-    """World rotation / origin of joint j's frame before each of its DOFs (lists), and after."""
-    p = int(skeleton.parents[j])
-    Rp = W[p, :3, :3] if p >= 0 else np.eye(3)
-    tp = W[p, :3, 3] if p >= 0 else np.zeros(3)
-    jt = skeleton.joints[j]
-    rest = getattr(skeleton, "_rest_mats", None)
-    R = Rp @ (rest[j] if rest is not None else matrix_from_wxyz(jt.rest_rotation))
-    t = Rp @ np.asarray(jt.offset, dtype=float) + tp
-    dofs = np.nonzero(np.asarray(skeleton.dof_joint) == j)[0]
-    out = []
-    for d in dofs:
-        out.append((int(d), R.copy(), t.copy()))
-        a = np.asarray(skeleton.dof_axis[d], dtype=float)
-        if skeleton.dof_is_translation[d]:
-            t = t + R @ a * pose[d]
-        else:
-            R = R @ _rot(a, pose[d])
-    return out, R, t
 
 
 def _coordinate_axes(axes):

@@ -95,6 +95,20 @@ def _limb_plan(skeleton, tasks, model, batched=False) -> list[tuple]:
     return plan
 
 
+def _limb_frames(skeleton, model, limbs, q):
+    """The full pose (D,) of solved values ``q`` (k,) and the world transforms (J, 4, 4) the
+    two-bone step reads (each limb root's parent, the root, the effector's joint; the others
+    stay zero), from one :meth:`KinematicModel.fk_one`."""
+    WR, WP, _, _ = model.fk_one(q)
+    W = np.zeros((len(skeleton.joints), 4, 4))
+    for _, limb, ej in limbs:
+        for j in (int(skeleton.parents[limb["r"]]), limb["r"], ej):
+            if j >= 0:
+                e = model.ext(j)
+                W[j, :3, :3], W[j, :3, 3] = WR[e], WP[e]
+    return model.pose_from_q(q[None])[0], W
+
+
 def analytic_start(skeleton, tasks, model, q0: np.ndarray):
     """The start of a single-target solve with each qualifying limb solved analytically.
 
@@ -118,14 +132,7 @@ def analytic_start(skeleton, tasks, model, q0: np.ndarray):
     limbs = limb_tasks(skeleton, tasks, model)
     if not limbs:
         return q0, 0
-    WR, WP, _, _ = model.fk_one(q0)
-    pose = model.pose_from_q(q0[None])[0]
-    W = np.zeros((len(skeleton.joints), 4, 4))
-    for _, limb, ej in limbs:
-        for j in (int(skeleton.parents[limb["r"]]), limb["r"], ej):
-            if j >= 0:
-                e = model.ext(j)
-                W[j, :3, :3], W[j, :3, 3] = WR[e], WP[e]
+    pose, W = _limb_frames(skeleton, model, limbs, q0)
     seeded = 0
     for t, limb, ej in limbs:
         pos = t if t.kind == "position" else t.pos  # a frame: its position part (the polish turns the wrist)
@@ -173,14 +180,7 @@ def analytic_start_many(skeleton, tasks, model, q0: np.ndarray):
     limbs = limb_tasks(skeleton, tasks, model, batched=True)
     if not limbs:
         return q0, 0
-    WR, WP, _, _ = model.fk_one(q0[0])
-    pose = model.pose_from_q(q0[:1])[0]
-    W = np.zeros((len(skeleton.joints), 4, 4))
-    for _, limb, ej in limbs:
-        for j in (int(skeleton.parents[limb["r"]]), limb["r"], ej):
-            if j >= 0:
-                e = model.ext(j)
-                W[j, :3, :3], W[j, :3, 3] = WR[e], WP[e]
+    pose, W = _limb_frames(skeleton, model, limbs, q0[0])
     col = {int(d): c for c, d in enumerate(model.active)}
     Q = q0.copy()
     seeded = np.zeros(F, dtype=bool)
