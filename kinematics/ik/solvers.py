@@ -205,7 +205,7 @@ def solve(skeleton, tasks, pose=None, method: str = DEFAULT_METHOD, dofs=None,
     collision : kinematics.ik.collision.CollisionModel, optional
         Body primitives and obstacles to keep apart (adds top-priority inequality rows).
     start : {"analytic", "pose"}
-        Where a single-target Jacobian solve starts iterating. ``"analytic"`` (default): from
+        Where a Jacobian solve starts iterating. ``"analytic"`` (default): from
         ``pose`` with each limb that carries a position goal or a frame goal's position part (a
         ball root and a hinge middle joint, like shoulder-elbow or thigh-knee, with nothing
         else on it) first placed by
@@ -253,7 +253,8 @@ def solve(skeleton, tasks, pose=None, method: str = DEFAULT_METHOD, dofs=None,
 #: Iterations without progress after which a target of a batched solve counts as settled (a
 #: target left unreached then gets its restarts). Before it, the batched loop stopped a target
 #: only on a zero step, so every unreachable one ran all its iterations: the README's 720-target
-#: workspace map took 22-26 s, now 10 s with the same reachable set (8 lost 2 of the 720).
+#: workspace map took 22-26 s; this rule alone brought it to 10 s with the same reachable set
+#: (8 lost 2 of the 720).
 STALL_ITERATIONS = 12
 
 #: Starts of a Jacobian solve (see :func:`solve`).
