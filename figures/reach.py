@@ -123,7 +123,8 @@ def _targets(effector, target, orientation):
 
 
 def reach_tasks(figure, effector, target=None, orientation=None, keep_feet=True, look=False,
-                spine=True, pose=None, posture_weight=0.02, balance=False, look_target=None):
+                spine=True, pose=None, posture_weight=0.02, balance=False, look_target=None,
+                posture_dof_weights=None):
     """The tasks and DOFs of a reach (what :func:`reach` solves).
 
     Returns
@@ -163,7 +164,8 @@ def reach_tasks(figure, effector, target=None, orientation=None, keep_feet=True,
         tasks.append(aim)
     ref = pose if pose.ndim == 1 else pose[0]
     # The posture pull gets its own, lowest level so it never trades against a goal.
-    tasks.append(ik.Posture(ref, weight=posture_weight, level=3, name="posture"))
+    tasks.append(ik.Posture(ref, weight=posture_weight, level=3, name="posture",
+                            dof_weights=posture_dof_weights))
     dofs = reach_dofs(figure, list(goals), keep_feet, spine, look)
     # keep only DOFs that move some task's point (the spine does not move a foot)
     moved = set()
@@ -185,7 +187,7 @@ def reach_tasks(figure, effector, target=None, orientation=None, keep_feet=True,
 
 def reach(figure, effector, target=None, orientation=None, keep_feet=True, look=False, spine=True,
           pose=None, obstacles=(), self_collision=False, method="dls", balance=False,
-          posture_weight=0.02, **options) -> ik.IKResult:
+          posture_weight=0.02, posture_dof_weights=None, **options) -> ik.IKResult:
     """Reach for a target with a figure: "right hand on the cup, feet planted, look at it".
 
     Parameters
@@ -214,8 +216,13 @@ def reach(figure, effector, target=None, orientation=None, keep_feet=True, look=
         Keep non-adjacent body capsules apart too.
     balance : bool
         Keep the centre of mass over the feet's support polygon.
+    posture_weight : float
+        Weight of the pull toward ``pose`` (lowest priority).
+    posture_dof_weights : mapping of str to float, optional
+        Relative posture weight per DOF (:class:`kinematics.ik.Posture`'s ``dof_weights``):
+        ``{"right_clavicle.flexion": 20, "right_clavicle.pivot": 20}`` keeps the shoulder down.
     **options
-        Passed to :func:`kinematics.ik.solve` (``max_iterations``, ``restarts``, ...).
+        Passed to :func:`kinematics.ik.solve` (``max_iterations``, ``restarts``, ``start``, ...).
 
     Returns
     -------
@@ -223,7 +230,7 @@ def reach(figure, effector, target=None, orientation=None, keep_feet=True, look=
     """
     sk = figure.skeleton
     tasks, dofs = reach_tasks(figure, effector, target, orientation, keep_feet, look, spine, pose,
-                              posture_weight, balance)
+                              posture_weight, balance, posture_dof_weights=posture_dof_weights)
     collision = None
     if obstacles or self_collision:
         moving = {d.split(".", 1)[0] for d in dofs}

@@ -219,6 +219,11 @@ def _lean_plan(prob):
         for t in group:
             sw = math.sqrt(t.weight)
             if t.kind == "posture":
+                ref = t.reference[model.active]
+                if t.dof_weights is not None:  # per-DOF weights: J = diag(√(w w_d)), rows scaled alike
+                    s = np.sqrt(t.weight * t.dof_weights[model.active])
+                    entries.append((None, t.name, ref, t.clamp, np.diag(s), s))
+                    continue
                 eye = eyes.get(sw)
                 if eye is None:
                     eye = np.eye(k)
@@ -226,7 +231,6 @@ def _lean_plan(prob):
                         eye *= sw
                     eye.setflags(write=False)
                     eyes[sw] = eye
-                ref = t.reference[model.active]
                 entries.append((None, t.name, ref, t.clamp, eye, sw))
                 continue
             kind = t.kind
@@ -288,7 +292,7 @@ def _lean_evaluate(prob, q):
                 if n > clamp:
                     e = e * (clamp / n)
                 Js.append(eye)
-                es.append(e * sw if sw != 1.0 else e)
+                es.append(e * sw if isinstance(sw, np.ndarray) or sw != 1.0 else e)
                 continue
             name, w, sw, goal, fl, pe, oe, checks = entry
             vals = []

@@ -275,7 +275,10 @@ class _Problem:
         self.need_blocks = False
         # the common reach case (points to positions, one level, one target) has a lean loop
         last = self.by_level[-1] if self.by_level else []
-        self.posture_last = (len(self.by_level) > 1 and len(last) == 1 and last[0].kind == "posture")
+        # a uniform posture pull alone on the last level is its own projected least-squares step;
+        # per-DOF weights make it an ordinary (weighted) level
+        self.posture_last = (len(self.by_level) > 1 and len(last) == 1 and last[0].kind == "posture"
+                             and last[0].dof_weights is None)
         self.lean = collision is None and F == 1 and lean_supported(tasks)
         self.positions_only = (F == 1 and len(self.levels) == 1 and collision is None
                                and all(type(t).__name__ == "Position" for t in tasks))

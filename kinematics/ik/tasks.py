@@ -14,6 +14,7 @@ from __future__ import annotations
 import abc
 import math
 import weakref
+from collections.abc import Mapping
 
 import numpy as np
 
@@ -595,22 +596,29 @@ class Posture(Task):
         Full reference pose (radians / metres).
     weight : float
         Usually small (1e-3 .. 1e-1) or on a lower level.
+    dof_weights : mapping of str to float, or array_like (D,), optional
+        Relative weight per DOF (default 1 for every DOF), like mink's per-DOF posture cost:
+        ``{"right_clavicle.flexion": 20}`` holds that DOF nearer its reference than the others,
+        0 frees a DOF from the pull. The residual stays the unweighted distance (radians).
     """
 
     kind = "posture"
     goal = False
 
-    def __init__(self, reference, weight=0.05, level=0, clamp=0.03, name=None):
+    def __init__(self, reference, weight=0.05, level=0, clamp=0.03, name=None, dof_weights=None):
         super().__init__(weight, level, np.inf, name)
         self.reference = check_finite(reference, "Posture.reference")
         # A small pull per iteration: a big null-space move knocks the goals off at second order.
         self.clamp = float(clamp)
+        self._dof_weights = dof_weights
+        self.dof_weights = None  # (D,) after bind, None when uniform
 
     def bind(self, skeleton, pose):
         if self.reference.shape != (len(skeleton.dofs),):
             raise ShapeError(f"Posture.reference: shape {self.reference.shape} is not ({len(skeleton.dofs)},)")
         self.joints = []
         self.name = self.name or "posture"
+        self.dof_weights = _dof_weight_vector(skeleton, self._dof_weights)
 
     def evaluate(self, model, state, rows=None):
         ref = self.reference[model.active]
@@ -618,4 +626,31 @@ class Posture(Task):
         F, k = state.q.shape
         n = np.linalg.norm(e, axis=-1)
         ce = e * np.minimum(1.0, self.clamp / np.maximum(n, 1e-300))[:, None]
-        return ce, np.broadcast_to(np.eye(k), (F, k, k)), {"": n}
+        if self.dof_weights is None:
+            return ce, np.broadcast_to(np.eye(k), (F, k, k)), {"": n}
+        s = np.sqrt(self.dof_weights[model.active])
+        return ce * s, np.broadcast_to(np.diag(s), (F, k, k)), {"": n}
+
+
+def _dof_weight_vector(skeleton, weights):
+    """Per-DOF posture weights (D,) from a mapping or an array; None when absent or all 1."""
+    if weights is None:
+        return None
+    D = len(skeleton.dofs)
+    if isinstance(weights, Mapping):
+        out = np.ones(D)
+        for name, w in weights.items():
+            i = skeleton.dof_index(name)
+            w = float(w) if np.isscalar(w) else np.nan
+            if not (np.isfinite(w) and w >= 0):
+                raise SolverError(f"Posture.dof_weights[{name!r}]: {weights[name]!r} is not a finite weight >= 0")
+            out[i] = w
+    else:
+        out = check_finite(weights, "Posture.dof_weights")
+        if out.shape != (D,):
+            raise ShapeError(f"Posture.dof_weights: shape {out.shape} is not ({D},) (or give a mapping of DOF names)")
+        bad = np.flatnonzero(out < 0)
+        if bad.size:
+            raise SolverError(f"Posture.dof_weights: {skeleton.dofs[int(bad[0])]!r} has weight {out[bad[0]]}; "
+                              "weights must be >= 0")
+    return None if np.all(out == 1.0) else out

@@ -261,3 +261,26 @@ def test_batched_wishes_get_iterations_too(fig):
     assert r.start == "analytic" and np.all(r.reached)
     assert np.all(np.asarray(r.residuals["look"]) < np.radians(1))
     assert np.all(np.asarray(r.residuals["right_hand"]) <= 1e-4)
+
+
+def test_posture_dof_weights_hold_chosen_dofs_nearer_their_reference(fig):
+    """Per-DOF posture weights (mink's per-DOF posture cost): a heavy weight on the clavicle keeps
+    it nearer rest while the hand still reaches; all-ones weights are the uniform posture."""
+    sk = fig.skeleton
+    tgt = [0.45, -0.25, 1.2]
+    cl = sk.dof_indices([d for d in sk.dofs if d.startswith("right_clavicle")])
+    heavy = {sk.dofs[i]: 1000.0 for i in cl}
+    plain = reach.reach(fig, "right_hand", tgt, start="pose")
+    held = reach.reach(fig, "right_hand", tgt, start="pose", posture_dof_weights=heavy)
+    assert plain.reached and held.reached
+    assert np.abs(held.pose[cl]).sum() < 0.5 * np.abs(plain.pose[cl]).sum()
+    ones = reach.reach(fig, "right_hand", tgt, start="pose", posture_dof_weights=np.ones(sk.n_dofs))
+    np.testing.assert_allclose(ones.pose, plain.pose, atol=1e-12)
+    # batched: the same weights through the batched step
+    T = np.array([tgt, [0.35, -0.45, 0.9]])
+    rb = reach.reach(fig, "right_hand", T, start="pose", posture_dof_weights=heavy)
+    assert np.all(rb.reached)
+    with pytest.raises(SolverError, match="right_clavicle.flexion"):
+        reach.reach(fig, "right_hand", tgt, posture_dof_weights={"right_clavicle.flexion": -1.0})
+    with pytest.raises(UnknownNameError):
+        reach.reach(fig, "right_hand", tgt, posture_dof_weights={"right_clavicle.flex": 2.0})
