@@ -274,6 +274,17 @@ def _map_times(t, t0, t1, before, after):
     return tm, ncyc, sign, linear, outside
 
 
+def _check_increasing(t: np.ndarray) -> None:
+    """KeyframeError naming the first key whose time (of ``t`` (n,)) does not come after the
+    previous key's."""
+    dt = np.diff(t)
+    if np.any(dt <= 0):
+        i = int(np.argmax(dt <= 0)) + 1
+        what = "duplicates" if dt[i - 1] == 0 else "comes before"
+        raise KeyframeError(f"key {i}: time {t[i]} {what} key {i - 1}'s time {t[i - 1]}; "
+                            "key times must be strictly increasing")
+
+
 class Channel:
     """A keyframed scalar or vector function of time.
 
@@ -477,12 +488,7 @@ class Channel:
         if not np.all(np.isfinite(p)):
             i = int(np.argwhere(~np.isfinite(p))[0][0])
             raise KeyframeError(f"key {i}: value {p[i].reshape(shape) if shape else p[i, 0]} is not finite")
-        dt = np.diff(t)
-        if np.any(dt <= 0):
-            i = int(np.argmax(dt <= 0)) + 1
-            what = "duplicates" if dt[i - 1] == 0 else "comes before"
-            raise KeyframeError(f"key {i}: time {t[i]} {what} key {i - 1}'s time {t[i - 1]}; "
-                                "key times must be strictly increasing")
+        _check_increasing(t)
         self._t = t
         self._p = p
         self.value_shape = tuple(shape)

@@ -133,7 +133,6 @@ class FKPlan:
         # pass over all DOFs first measured ~12% slower: its 13 MB for 10,000 poses streams
         # through memory twice; one joint at a time makes 8 numpy calls per joint instead of
         # per group). Per joint: the group it starts (pose rows, half signs, size) or None.
-        self._joint_trig = []
         self._trig_row = []  # per joint: row of its first angle in the group scratch
         group_rows: list[int] = []
         starts: list[int] = []
@@ -145,8 +144,7 @@ class FKPlan:
             self._trig_row.append(len(group_rows))
             group_rows += rows
         bounds = starts + [len(joint_ops)]
-        for n in range(len(joint_ops)):
-            self._joint_trig.append(None)
+        self._joint_trig = [None] * len(joint_ops)
         for a, b in zip(bounds[:-1], bounds[1:]):
             rows = [op.trig for j in joint_ops[a:b] for op in j.dofs if not op.translation]
             src = self.rot_dofs[rows]

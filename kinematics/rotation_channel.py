@@ -32,7 +32,7 @@ from collections.abc import Iterable
 import numpy as np
 
 from kinematics import rotations as rot
-from kinematics.curves import _EXTRAP_CODE, _as_key, _map_times, _parse_extrapolation
+from kinematics.curves import _EXTRAP_CODE, _as_key, _check_increasing, _map_times, _parse_extrapolation
 from kinematics.easing import EASINGS, _raw as _ease_raw
 from kinematics.errors import KeyframeError, ShapeError, check_finite, unknown_name
 
@@ -110,12 +110,7 @@ class RotationChannel:
                 raise unknown_name("rotation interpolation", k.interpolation, ROTATION_INTERPOLATIONS, f"key {i}")
             k.validate(f"key {i}", ROTATION_INTERPOLATIONS)
             codes[i] = ROTATION_INTERPOLATIONS.index(name)
-        dt = np.diff(t)
-        if np.any(dt <= 0):
-            i = int(np.argmax(dt <= 0)) + 1
-            what = "duplicates" if dt[i - 1] == 0 else "comes before"
-            raise KeyframeError(f"key {i}: time {t[i]} {what} key {i - 1}'s time {t[i - 1]}; "
-                                "key times must be strictly increasing")
+        _check_increasing(t)
         self._t = t
         self._q = rot.quat_continuous(q)
         self._code = codes

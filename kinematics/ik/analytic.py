@@ -37,12 +37,7 @@ def soften(d, reach, softness):
 
 def _rot(axis, angle):
     """Rotation matrix (3, 3) about a unit ``axis`` by ``angle`` radians (scalar Rodrigues)."""
-    x, y, z = (float(v) for v in axis)
-    c, s = math.cos(angle), math.sin(angle)
-    C = 1.0 - c
-    return np.array([[c + x * x * C, x * y * C - z * s, x * z * C + y * s],
-                     [y * x * C + z * s, c + y * y * C, y * z * C - x * s],
-                     [z * x * C - y * s, z * y * C + x * s, c + z * z * C]])
+    return np.array(_rotm(tuple(float(v) for v in axis), float(angle)))
 
 
 def _joint(skeleton, name):
@@ -105,9 +100,7 @@ def _davenport(L, axes, current, lower, upper, codes=False):
         codes = _coordinate_axes(axes)
     cands = _euler_candidates(L, codes) if codes is not None else None
     if cands is not None:  # coordinate axes (every joint of the human): closed form, exact
-        if np.all(np.isfinite(lower)) and np.all(np.isfinite(upper)):
-            return _pick_finite(cands, current, lower, upper)
-        return _pick_angles(np.asarray(cands), current, lower, upper)
+        return _pick_angles(cands, current, lower, upper)
     L = np.asarray(L, dtype=float)
     if abs(axes[0] @ axes[1]) > 1e-9 or abs(axes[1] @ axes[2]) > 1e-9:
         raise SolverError("two_bone: the root joint's DOF axes must be consecutively orthogonal "
@@ -122,7 +115,7 @@ def _davenport(L, axes, current, lower, upper, codes=False):
     for c2 in (np.pi - q[1], -q[1], 2 * lam - q[1], np.pi - 2 * lam - q[1]):
         cands.append(np.array([q[0] + np.pi, c2, q[2] + np.pi]))
     finite = bool(np.all(np.isfinite(lower)) and np.all(np.isfinite(upper)))
-    shifts = (np.array(list(np.ndindex(3, 3, 3))) - 1) * 2 * np.pi if finite else np.zeros((1, 3))
+    shifts = _SHIFTS if finite else np.zeros((1, 3))
     good = []
     for c in cands:
         c = (c + np.pi) % (2 * np.pi) - np.pi
@@ -171,13 +164,11 @@ def _pick_angles(cands, current, lower, upper, shifted=False):
     returns ``(angles (3,), violated)``. Candidates are wrapped to (-pi, pi] and, with finite
     limits, tried with every +-2 pi shift (``shifted``: the caller already did)."""
     finite = bool(np.all(np.isfinite(lower)) and np.all(np.isfinite(upper)))
-    if finite and not shifted:
-        return _pick_finite(cands.tolist(), current, lower, upper)
-    good = cands
+    if finite and not shifted:  # the shifts are chosen per angle, in scalars
+        return _pick_finite(np.asarray(cands, dtype=float).tolist(), current, lower, upper)
+    good = np.asarray(cands, dtype=float)
     if not shifted:
         good = (good + np.pi) % (2 * np.pi) - np.pi
-        if finite:
-            good = (good[:, None, :] + _SHIFTS[None]).reshape(-1, 3)
     if not finite:
         # open limits: the solution nearest the current angles, modulo 2pi
         good = good + 2 * np.pi * np.round((current - good) / (2 * np.pi))
@@ -497,7 +488,10 @@ def _two_bone_many(skeleton, limb, pose, W, ej, ep, targets):
     plane kept, no softening), vectorised over targets.
 
     Everything that depends only on the pose (the frames, the bone vectors, the reach range) is
-    computed once; the hinge angle, the root rotation and its decomposition per target.
+    computed once; the hinge angle, the root rotation and its decomposition per target. It
+    stands beside the scalar core rather than replacing it: for one target numpy's per-call
+    cost makes it 4x slower (320 against 72 µs, the single-target seed's hot path); a test
+    holds the two equal (:mod:`tests.kinematics.test_ik_seed`).
 
     Returns
     -------

@@ -365,14 +365,15 @@ def _wish_checks(prob) -> list[tuple[str, float, float]]:
             for sfx, tol in t.tolerances.items()]
 
 
-def _wish_state(wishes, resid) -> tuple[float, bool]:
-    """(weighted sum of squared wish residuals, every wish within its tolerance)."""
-    score, met = 0.0, True
+def _wish_state(wishes, resid, n=1) -> tuple[np.ndarray, np.ndarray]:
+    """For n targets: (weighted sums of squared wish residuals (n,), every wish within its
+    tolerance (n,)); ``resid`` maps residual keys to floats or (n,) arrays."""
+    score, met = np.zeros(n), np.ones(n, dtype=bool)
     for key, tol, w in wishes:
         v = resid.get(key)
         if v is None:
             continue
-        v = float(np.ravel(v)[0])
+        v = np.broadcast_to(np.asarray(v, dtype=float).reshape(-1), (n,))
         score += w * v * v
         met &= v <= tol
     return score, met
@@ -419,7 +420,8 @@ def _attempt_one(prob, q, rows, iters, damping, mu):
         info["score"][0] = lex
         info["reached"][0] = ok
         if ok:
-            wsc, met = _wish_state(wishes, res if lean else resid) if wishes else (0.0, True)
+            wsc, met = _wish_state(wishes, res if lean else resid)
+            wsc, met = float(wsc[0]), bool(met[0])
             if met:
                 break
             if wsc < wish_best * (1 - 1e-6):
@@ -466,7 +468,7 @@ def _attempt_one(prob, q, rows, iters, damping, mu):
         info["history"].append(step)
         info["iterations"][0] += 1
         q += dq
-    if wish_q is not None and (not info["reached"][0] or _wish_state(wishes, res if lean else resid)[0] > wish_best):
+    if wish_q is not None and (not info["reached"][0] or _wish_state(wishes, res if lean else resid)[0][0] > wish_best):
         # the wishes' best iterate among those that held the goals (the final residuals are
         # evaluated again at the returned pose)
         q = wish_q

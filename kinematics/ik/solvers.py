@@ -26,7 +26,8 @@ from .model import KinematicModel
 from .priority import OPERATORS
 from .result import IKResult
 from .seed import analytic_start, analytic_start_many
-from .single import MAX_STEP, _attempt_one, _attempt_positions, _positions_residuals, _wish_checks, lean_supported
+from .single import (MAX_STEP, _attempt_one, _attempt_positions, _positions_residuals, _wish_checks,
+                     _wish_state, lean_supported)
 from .tasks import Task
 
 __all__ = ["solve", "METHODS", "DEFAULT_METHOD", "prepare"]
@@ -536,7 +537,7 @@ def _attempt(prob, op, method, q, rows, iters, damping, mu, record=False):
         best_progress[act] = np.where(improved, progress, best_progress[act])
         stall[act] = np.where(improved, 0, stall[act] + 1)
         if wishes:
-            wsc, met = _wish_state_many(wishes, resid, len(act))
+            wsc, met = _wish_state(wishes, resid, len(act))
             last_wish[act] = wsc
             phase = reached & ~met
             better = phase & (wsc < wish_best[act] * (1 - 1e-6))
@@ -598,18 +599,6 @@ def _attempt(prob, op, method, q, rows, iters, damping, mu, record=False):
         info["singular"][back] = info["limited"][back] = False
     return q, info
 
-
-def _wish_state_many(wishes, resid, n):
-    """:func:`.single._wish_state` for n targets: (scores (n,), every wish met (n,))."""
-    score, met = np.zeros(n), np.ones(n, dtype=bool)
-    for key, tol, w in wishes:
-        v = resid.get(key)
-        if v is None:
-            continue
-        v = np.broadcast_to(np.asarray(v, dtype=float).reshape(-1), (n,))
-        score += w * v * v
-        met &= v <= tol
-    return score, met
 
 
 def _blocked(levels, locked, idx):
