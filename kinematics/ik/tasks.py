@@ -641,12 +641,20 @@ def _dof_weight_vector(skeleton, weights):
         out = np.ones(D)
         for name, w in weights.items():
             i = skeleton.dof_index(name)
-            w = float(w) if np.isscalar(w) else np.nan
+            try:
+                w = float(w)
+            except (TypeError, ValueError):
+                w = np.nan
             if not (np.isfinite(w) and w >= 0):
                 raise SolverError(f"Posture.dof_weights[{name!r}]: {weights[name]!r} is not a finite weight >= 0")
             out[i] = w
     else:
-        out = check_finite(weights, "Posture.dof_weights")
+        try:
+            out = np.asarray(weights, dtype=np.float64)
+        except (TypeError, ValueError):
+            raise SolverError(f"Posture.dof_weights: {weights!r} is neither a mapping of DOF names to "
+                              f"weights nor an array of {D} weights") from None
+        out = check_finite(out, "Posture.dof_weights")
         if out.shape != (D,):
             raise ShapeError(f"Posture.dof_weights: shape {out.shape} is not ({D},) (or give a mapping of DOF names)")
         bad = np.flatnonzero(out < 0)

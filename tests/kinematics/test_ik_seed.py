@@ -284,3 +284,7 @@ def test_posture_dof_weights_hold_chosen_dofs_nearer_their_reference(fig):
         reach.reach(fig, "right_hand", tgt, posture_dof_weights={"right_clavicle.flexion": -1.0})
     with pytest.raises(UnknownNameError):
         reach.reach(fig, "right_hand", tgt, posture_dof_weights={"right_clavicle.flex": 2.0})
+    with pytest.raises(SolverError, match="not a finite weight"):
+        reach.reach(fig, "right_hand", tgt, posture_dof_weights={"right_clavicle.flexion": "heavy"})
+    with pytest.raises(SolverError, match="neither a mapping"):
+        reach.reach(fig, "right_hand", tgt, posture_dof_weights="heavy")
