@@ -6,8 +6,9 @@ are spheres, boxes, capsules and planes. Every iteration the signed distance of 
 top-priority level asking the pair's separation to grow by ``margin - distance`` along the contact
 normal (``n·(J_a − J_b) Δq = margin − d``). The goal tasks act in the null space of those rows, so
 a hand slides around a box instead of through it. Rows of pairs farther apart than ``margin`` are
-left out, so the constraint is one-sided. Distances are exact for every shape pair (the box
-distance along a segment is convex, so a golden-section search finds its minimum).
+left out, so the constraint is one-sided. Distances are exact for every shape pair (a segment
+against a box: the best of the candidate points where the SDF along the segment can have its
+minimum, see :func:`_seg_box`).
 """
 
 from __future__ import annotations
@@ -120,26 +121,65 @@ def _box_sdf(p, box):
     return d, n_loc @ R.T
 
 
-def _seg_box(a, b, box, iters=28):
-    """Minimum over the segment of the box SDF (convex along a line): golden-section search,
-    then the better of the bracket and the two ends (for monotone cases)."""
-    lo = np.zeros(len(a))
-    hi = np.ones(len(a))
-    g = (np.sqrt(5) - 1) / 2
-    ab = b - a
-    for _ in range(iters):
-        x1 = hi - g * (hi - lo)
-        x2 = lo + g * (hi - lo)
-        f1 = _box_sdf(a + x1[:, None] * ab, box)[0]
-        f2 = _box_sdf(a + x2[:, None] * ab, box)[0]
-        left = f1 < f2
-        hi = np.where(left, x2, hi)
-        lo = np.where(left, lo, x1)
-    cand = np.stack([np.zeros(len(a)), (lo + hi) / 2, np.ones(len(a))], 1)
-    vals = np.stack([_box_sdf(a + c[:, None] * ab, box)[0] for c in cand.T], 1)
-    s = cand[np.arange(len(a)), np.argmin(vals, 1)]
-    d, n = _box_sdf(a + s[:, None] * ab, box)
-    return s, d, n
+def _seg_box(a, b, box):
+    """Parameter (N,), signed distance (N,) and outward normal (N, 3) of the point of each
+    segment a-b (N, 3) nearest a box (the minimum of the box SDF along the segment), exact.
+
+    In the box frame each coordinate of ``p(t) = a + t (b - a)`` is linear in ``t``. Between the
+    breakpoints where some coordinate crosses 0 or ``±h_i`` the signs and the set of faces the
+    point is outside of stay fixed, so the SDF is there either the root of a quadratic in ``t``
+    (outside: the distance to the clamped point) or the largest of three linear functions
+    (inside). The minimum over the segment is therefore at a breakpoint, at the vertex of an
+    interval's quadratic, or where two of an interval's linear pieces cross: those at most 51
+    candidates per segment are evaluated in one call and the best kept. (A golden-section
+    search on the same convex function took 60 sequential SDF calls: 3 ms of a 3.5 ms
+    collision-aware IK iteration.)
+    """
+    R = np.eye(3) if box.rotation is None else np.asarray(box.rotation, dtype=float)
+    h = np.asarray(box.half_extents, dtype=float)
+    # box-frame coordinates, one (N, 1) column per axis: every array below keeps the long axis
+    # (intervals, candidates) last, where numpy's loops are fast
+    al = ((a - box.centre) @ R).T[:, :, None]  # (3, N, 1)
+    dl = ((b - a) @ R).T[:, :, None]
+    n = len(a)
+    hh = h[:, None, None]
+    # a coordinate that does not move has no breakpoint, an interval without an outside face no
+    # vertex, two parallel pieces no crossing: the divisions give inf / nan there, replaced below
+    with np.errstate(divide="ignore", invalid="ignore"):
+        # t where a coordinate reaches 0, +h_i or -h_i
+        tb = (np.concatenate([np.zeros_like(hh), hh, -hh], 2) - al) / dl  # (3, N, 3)
+        tb = np.where(np.isfinite(tb), tb, 0.0).transpose(1, 0, 2).reshape(n, 9)
+        T = np.sort(np.clip(np.concatenate([np.zeros((n, 1)), np.ones((n, 1)), tb], 1), 0.0, 1.0), 1)
+        lo, hi = T[:, :-1], T[:, 1:]  # (N, 10) intervals
+        mid = 0.5 * (lo + hi)
+        P = al + mid * dl  # (3, N, 10)
+        sg = np.where(P < 0.0, -1.0, 1.0)
+        act = np.abs(P) > hh  # outside these faces on the whole interval
+        # pieces s_i (a_i + t d_i) - h_i = sa + t sd
+        sa, sd = sg * al - hh, sg * dl
+        # outside: the vertex of the sum of squares of the active pieces
+        tv = -np.sum(act * sd * sa, 0) / np.sum(act * dl * dl, 0)
+        tv = np.clip(np.where(np.isfinite(tv), tv, mid), lo, hi)
+        # inside: where two pieces cross
+        tc = np.stack([(sa[j] - sa[i]) / (sd[i] - sd[j]) for i, j in ((0, 1), (0, 2), (1, 2))])
+        tc = np.clip(np.where(np.isfinite(tc), tc, mid), lo, hi)  # (3, N, 10)
+    cand = np.concatenate([T, tv, tc[0], tc[1], tc[2]], 1)  # (N, 51)
+    loc = al + cand * dl  # (3, N, 51)
+    q = np.abs(loc) - hh
+    out = np.maximum(q, 0.0)
+    vals = np.sqrt(np.sum(out * out, 0)) + np.minimum(np.max(q, 0), 0.0)
+    rows = np.arange(n)
+    k = np.argmin(vals, 1)
+    s, d = cand[rows, k], vals[rows, k]
+    # outward normal at the chosen point: toward it from its clamped point when outside, the
+    # nearest face's axis when inside
+    loc_k, q_k, out_k = loc[:, rows, k].T, q[:, rows, k].T, out[:, rows, k].T  # (N, 3)
+    sgn = np.where(loc_k < 0.0, -1.0, 1.0)
+    nout = np.sqrt(np.sum(out_k * out_k, 1))
+    n_in = np.zeros((n, 3))
+    n_in[rows, np.argmax(q_k, 1)] = 1.0
+    n_loc = np.where((nout > 1e-12)[:, None], out_k / np.maximum(nout, 1e-300)[:, None], n_in) * sgn
+    return s, d, n_loc @ R.T
 
 
 def _obstacle_distance(A, B, rad, o):

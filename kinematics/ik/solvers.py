@@ -212,8 +212,10 @@ def solve(skeleton, tasks, pose=None, method: str = DEFAULT_METHOD, dofs=None,
         else on it) first placed by
         :func:`kinematics.ik.analytic.two_bone`; the iterations then only polish
         (:mod:`kinematics.ik.seed`; vectorised over the targets of a batched solve that shares
-        one start pose). ``"pose"``: from ``pose`` exactly. Collision avoidance, batched solves
-        with a start pose per target, and targets already within tolerance start from ``pose``.
+        one start pose). ``"pose"``: from ``pose`` exactly. Batched solves with a start pose per
+        target, and targets already within tolerance, start from ``pose``; with ``collision``,
+        so does every target whose placed limb would touch an obstacle or the body (the
+        one-sided pushes could not bring it back around).
         ``IKResult.start`` says which start was used (``"analytic"`` when any target had it).
     **options
         Method-specific: ``mu`` (dls error damping factor), ``cones`` / ``cone`` (fabrik),
@@ -362,12 +364,18 @@ def _jacobian_solve(model, tasks, pose0, F, method, iters, restarts, seed, dampi
     q0 = np.minimum(np.maximum(q0, model.lower), model.upper)
     rows_all = np.arange(F)
     q_start, used = q0, "pose"
-    if start == "analytic" and collision is None and skeleton is not None:
+    if start == "analytic" and skeleton is not None:
         if F == 1:
             qa, seeded = analytic_start(skeleton, tasks, model, q0[0])
             qa = qa[None]
         else:
             qa, seeded = analytic_start_many(skeleton, tasks, model, q0)
+        if seeded and collision is not None:
+            # a seeded limb may pass through an obstacle, where the one-sided pushes cannot get it
+            # back around: keep the seed only where it is clear of every obstacle
+            clear = collision.penetration(model, model.evaluate(qa, None)) <= 0.0
+            qa = np.where(clear[:, None], qa, q0)
+            seeded = int(clear.sum()) if seeded else 0
         if seeded:
             q_start, used = qa, "analytic"
     q, info = _attempt(prob, op, method, q_start, rows_all, iters, damping, mu, record=F == 1)

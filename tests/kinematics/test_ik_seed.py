@@ -142,10 +142,26 @@ def test_no_analytic_start_when_something_else_rides_the_limb(fig):
     # already on target: nothing to place
     here = sk.site_positions(sk.defaults, ["right_hand"])[0]
     assert ik.solve(sk, ik.Position(here, site="right_hand"), dofs=arm).start == "pose"
-    # collision avoidance starts from the pose as given
+    # with collision avoidance, a placed arm that would cut through the box is not used: the
+    # solve slides around it from the pose as given
     box = ik.Box(centre=np.array([0.33, -0.2, 1.15]), half_extents=np.array([0.03, 0.1, 0.1]))
     r = reach.reach(fig, "right_hand", [0.45, -0.2, 1.15], keep_feet=False, spine=False, obstacles=[box])
     assert r.start == "pose"
+    assert r.reached and r.penetration <= 1e-3
+
+
+def test_analytic_start_with_collision_when_the_placed_limb_is_clear(fig):
+    """An obstacle away from the placed arm keeps the analytic start; the result is the same
+    reach as without the obstacle, and clear of it."""
+    sk = fig.skeleton
+    target = np.array([0.35, -0.35, 1.05])
+    box = ik.Box(centre=np.array([0.3, 0.4, 1.0]), half_extents=np.array([0.1, 0.1, 0.1]))  # by the left side
+    free = reach.reach(fig, "right_hand", target, keep_feet=False, spine=False)
+    r = reach.reach(fig, "right_hand", target, keep_feet=False, spine=False, obstacles=[box])
+    assert free.start == "analytic" and r.start == "analytic"
+    assert r.reached and r.penetration == 0.0
+    assert np.linalg.norm(sk.site_positions(r.pose, ["right_hand"])[0] - target) < 1e-3
+    assert r.iterations <= free.iterations + 2
 
 
 def test_start_option_is_validated(fig):
