@@ -19,7 +19,9 @@ times, the interquartile range of the per-repeat ratios, and the same on CPU tim
 (``time.process_time``, which leaves out the time the process waits for a core while other
 processes run; both sides are single-threaded: ``fk_threads`` is 1, and ``ours_cores_used``, CPU
 over wall time, shows it). A thread pool over the frame blocks was measured and dropped (see the
-``kinematics.fk`` docstring). The last line is one JSON object.
+``kinematics.fk`` docstring). ``sweep`` gives the per-pose time at 1, 10, 100 and 1,000 poses per
+call against the tight MuJoCo loop: our per-call overhead makes small batches slower per pose
+than MuJoCo (see :func:`batch_sweep`). The last line is one JSON object.
 Run: ``python bench/fk.py``.
 """
 
@@ -42,6 +44,9 @@ from figures import human  # noqa: E402
 N_POSES = 10_000
 N_PER_POSE = 200  # poses for the slow scipy per-pose loop
 REPEATS = 21  # interleaved repeats of ours against the MuJoCo loops
+SWEEP = (1, 10, 100, 1_000)  # poses per call for the batch-size sweep
+SWEEP_POSES = 2_000  # poses per timed sweep sample (calls of SWEEP[i] poses each; 500 for one pose)
+SWEEP_REPEATS = 7
 
 
 def best(fn, repeats=REPEATS) -> float:
@@ -182,6 +187,42 @@ def minimal_mjcf(skel):
     return xml, to_qpos
 
 
+def batch_sweep(skel, poses, mj_loop) -> dict:
+    """Per-pose time of ours at a few batch sizes against the tight MuJoCo loop.
+
+    MuJoCo's per-pose cost does not depend on how many poses a caller has; ours does (each call
+    pays a fixed numpy call overhead). Each repeat times ``SWEEP_POSES`` poses as calls of F poses
+    (500 single-pose calls for F = 1) and then the MuJoCo loop over all 10,000 poses, back to back.
+    Returns ``{F: {"ours_us_per_pose", "mujoco_us_per_pose", "ratio"}}`` (ratio: MuJoCo / ours,
+    median of per-repeat ratios; above 1 ours is faster).
+    """
+    out = {}
+    for F in SWEEP:
+        n_poses = 500 if F == 1 else SWEEP_POSES
+        chunks = [poses[i:i + F] for i in range(0, n_poses, F)]
+        if F == 1:
+            chunks = [c[0] for c in chunks]  # the single-pose call: a (D,) vector
+
+        def ours(chunks=chunks):
+            for c in chunks:
+                skel.fk(c)
+
+        ours()
+        r_ours, r_mj = [], []
+        for _ in range(SWEEP_REPEATS):
+            t = time.perf_counter()
+            ours()
+            r_ours.append((time.perf_counter() - t) / n_poses)
+            t = time.perf_counter()
+            mj_loop()
+            r_mj.append((time.perf_counter() - t) / N_POSES)
+        r_ours, r_mj = np.array(r_ours), np.array(r_mj)
+        out[str(F)] = {"ours_us_per_pose": float(np.median(r_ours)) * 1e6,
+                       "mujoco_us_per_pose": float(np.median(r_mj)) * 1e6,
+                       "ratio": float(np.median(r_mj / r_ours))}
+    return out
+
+
 def main() -> dict:
     fig = human.build(height=1.75, mass=70.0)
     skel = fig.skeleton
@@ -278,6 +319,8 @@ def main() -> dict:
         result.update(ratio_stats("speedup_ratio_vs_mujoco_cpu", times["mujoco"][1], ours_c))
         result.update(ratio_stats("speedup_ratio_vs_mujoco_tight", times["mujoco_tight"][0], ours_w))
         result["speedup_ratio_vs_mujoco_with_copy"] = float(np.median(times["mujoco_copy"][0] / ours_w))
+    if "mujoco" in times:
+        result["sweep"] = batch_sweep(skel, poses, fns["mujoco_tight"])
     result["speedup_ratio_vs_scipy"] = t_scipy / ours_w.min()
     result["speedup_ratio_vs_scipy_per_pose_loop"] = (t_scipy_pp / N_PER_POSE) / (ours_w.min() / N_POSES)
     result["load_average_1min_end"] = os.getloadavg()[0]
@@ -289,5 +332,10 @@ def main() -> dict:
 if __name__ == "__main__":
     res = main()
     for k, v in res.items():
+        if k == "sweep":
+            for F, row in v.items():
+                print(f"{'sweep ' + F + ' poses/call':40s} ours {row['ours_us_per_pose']:.3g} us/pose, "
+                      f"MuJoCo {row['mujoco_us_per_pose']:.3g}, ratio {row['ratio']:.3g}")
+            continue
         print(f"{k:40s} {v:.4g}" if isinstance(v, float) else f"{k:40s} {v}")
     print(json.dumps(res))
