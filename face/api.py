@@ -22,7 +22,8 @@ from .emotions import EMOTIONS
 from .facs import facs_controls
 from .speech import VISEMES
 
-__all__ = ["EXPRESSIONS", "parse_settings", "face_from_settings", "landmark_positions", "deform"]
+__all__ = ["EXPRESSIONS", "parse_settings", "face_from_settings", "check_setting", "landmark_positions",
+           "deform"]
 
 #: Expression names accepted by ``--expression``.
 EXPRESSIONS = ("neutral",) + EMOTIONS
@@ -114,24 +115,42 @@ def face_from_settings(expression: str | None = None, au: str | None = None, set
             continue
         if k not in valid:
             raise unknown_name("face setting", k, sorted(valid | set(conf_names)))
-        if k in model.param_info:
-            info = model.param_info[k]
-            lo, hi = float(info["min"]), float(info["max"])
-            if info.get("unit") == "rad" and degrees:
-                v = np.radians(v)
-                if not (lo - 1e-9 <= v <= hi + 1e-9):
-                    raise LimitError(f"face setting {k} = {np.degrees(v):g} degrees is outside its range "
-                                     f"[{np.degrees(lo):g}, {np.degrees(hi):g}] degrees")
-            elif not (lo - 1e-12 <= v <= hi + 1e-12):
-                raise LimitError(f"face setting {k} = {v:g} is outside its range [{lo:g}, {hi:g}]")
-        elif k == "viseme":
-            if not (0 <= v <= len(VISEMES) - 1):
-                raise LimitError(f"face setting viseme = {v:g} is outside [0, {len(VISEMES) - 1}] (index into {VISEMES})")
-        elif not k.startswith("gaze_target") and not (0.0 <= v <= 1.0):
-            raise LimitError(f"face setting {k} = {v:g} is outside its range [0, 1]")
-        controls[k] = v
+        controls[k] = check_setting(model, k, v, degrees)
     params = resolve_controls(model, controls, frames=1)[0]
     return model, model.deform(params), params
+
+
+def check_setting(model, name: str, value: float, degrees: bool = True) -> float:
+    """Check one face control's value against its range; return it in model units.
+
+    Rig parameters have their own range (angles, unit ``rad``, are given in degrees when
+    ``degrees``; the returned value is then in radians); ``viseme`` is an index into
+    :data:`face.speech.VISEMES`; ``gaze_target_*`` are positions (any finite number); every other
+    control (action units, emotions, ARKit weights, viseme weights, blink...) is 0..1.
+
+    Raises
+    ------
+    LimitError
+        The value is outside the control's range (the message names it and the range).
+    """
+    k = name[5:] if name.startswith("face.") else name
+    v = float(value)
+    if k in model.param_info:
+        info = model.param_info[k]
+        lo, hi = float(info["min"]), float(info["max"])
+        if info.get("unit") == "rad" and degrees:
+            v = np.radians(v)
+            if not (lo - 1e-9 <= v <= hi + 1e-9):
+                raise LimitError(f"face setting {k} = {np.degrees(v):g} degrees is outside its range "
+                                 f"[{np.degrees(lo):g}, {np.degrees(hi):g}] degrees")
+        elif not (lo - 1e-12 <= v <= hi + 1e-12):
+            raise LimitError(f"face setting {k} = {v:g} is outside its range [{lo:g}, {hi:g}]")
+    elif k == "viseme":
+        if not (0 <= v <= len(VISEMES) - 1):
+            raise LimitError(f"face setting viseme = {v:g} is outside [0, {len(VISEMES) - 1}] (index into {VISEMES})")
+    elif not k.startswith("gaze_target") and not (0.0 <= v <= 1.0):
+        raise LimitError(f"face setting {k} = {v:g} is outside its range [0, 1]")
+    return v
 
 
 def landmark_positions(model, vertices, names: Iterable[str] | None = None, transform=None) -> dict[str, list]:

@@ -24,6 +24,7 @@ __all__ = [
     "SceneError",
     "SolverError",
     "SimulationError",
+    "OutputError",
     "unknown_name",
     "check_finite",
     "check_shape",
@@ -68,6 +69,10 @@ class SolverError(KinetoscopeError):
 
 class SimulationError(KinetoscopeError):
     """A simulation diverged or was set up unstably (the message names the joint or the time)."""
+
+
+class OutputError(KinetoscopeError):
+    """An output file or folder cannot be written where asked (the message names the path and why)."""
 
 
 def unknown_name(kind: str, name: object, valid: Iterable[str], where: str = "") -> UnknownNameError:

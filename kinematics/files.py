@@ -7,12 +7,65 @@ requested name. It lives in the lowest layer so that every package writes files 
 from __future__ import annotations
 
 import contextlib
+import errno
 import os
 import tempfile
 from collections.abc import Iterator
 from pathlib import Path
 
-__all__ = ["atomic_path"]
+from .errors import OutputError
+
+__all__ = ["atomic_path", "make_folder", "check_writable"]
+
+#: OS errors that mean "not a place an output can go" (bad input), as opposed to a full disk or
+#: an I/O failure, which stay OSError.
+_PLACE_ERRNOS = {errno.ENOENT, errno.ENOTDIR, errno.EEXIST, errno.EISDIR, errno.EACCES,
+                 errno.EPERM, errno.EROFS}
+
+
+def _why(path: Path, exc: OSError) -> str:
+    """Why ``path`` cannot be written: a file where a folder should be, or the OS's reason."""
+    for parent in path.parents:
+        if parent.exists():
+            if not parent.is_dir():
+                return f"{str(parent)!r} is a file, not a folder"
+            break
+    name = str(exc.filename or "")
+    # add the path the OS names, unless it is the destination itself or our temporary file
+    where = f" ({name})" if name and name != str(path) and ".tmp" not in Path(name).name else ""
+    return f"{exc.strerror or exc}{where}"
+
+
+def check_writable(path: str | os.PathLike) -> Path:
+    """Raise :class:`~kinematics.errors.OutputError` early if ``path`` cannot be an output.
+
+    Nothing is created: the nearest existing ancestor must be a folder, and ``path`` itself, if
+    it exists, must not be a folder (a rename would fail after all the work is done).
+    """
+    dest = Path(path)
+    if dest.is_dir():
+        raise OutputError(f"cannot write {str(dest)!r}: it is a folder; give a file name")
+    for parent in dest.parents:
+        if parent.exists():
+            if not parent.is_dir():
+                raise OutputError(f"cannot write {str(dest)!r}: {str(parent)!r} is a file, not a folder")
+            break
+    return dest
+
+
+def make_folder(path: str | os.PathLike) -> Path:
+    """Create the folder ``path`` (and its parents); :class:`~kinematics.errors.OutputError`
+    naming it and why if that is impossible (a file in the way, no permission, read-only)."""
+    folder = Path(path)
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        if exc.errno not in _PLACE_ERRNOS:
+            raise
+        if folder.exists() and not folder.is_dir():
+            raise OutputError(f"cannot write into {str(folder)!r}: it is a file, not a folder") from None
+        raise OutputError(f"cannot create the folder {str(folder)!r}: {_why(folder, exc)}") from None
+    return folder
 
 
 @contextlib.contextmanager
@@ -27,11 +80,24 @@ def atomic_path(path: str | os.PathLike) -> Iterator[Path]:
     ----------
     path : str or PathLike
         The final destination. Its folder is created if missing.
+
+    Raises
+    ------
+    OutputError
+        If the destination is a folder, or its folder cannot be created or written to (the
+        message names the path and why). Other OS failures (a full disk...) stay ``OSError``.
     """
     dest = Path(path)
-    dest.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp_name = tempfile.mkstemp(prefix=f".{dest.stem}.", suffix=f".tmp{dest.suffix}",
-                                    dir=dest.parent)
+    if dest.is_dir():
+        raise OutputError(f"cannot write {str(dest)!r}: it is a folder; give a file name")
+    make_folder(dest.parent)
+    try:
+        fd, tmp_name = tempfile.mkstemp(prefix=f".{dest.stem}.", suffix=f".tmp{dest.suffix}",
+                                        dir=dest.parent)
+    except OSError as exc:
+        if exc.errno not in _PLACE_ERRNOS:
+            raise
+        raise OutputError(f"cannot write {str(dest)!r}: {_why(dest, exc)}") from None
     os.close(fd)
     tmp = Path(tmp_name)
     try:

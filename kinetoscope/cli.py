@@ -87,6 +87,20 @@ def _positive_int(text: str) -> int:
     return v
 
 
+def _fps(text: str) -> int:
+    v = _positive_int(text)
+    if v > 240:  # the scene format's range: more frames than this is a typo, not a film
+        raise argparse.ArgumentTypeError(f"{text!r} is out of range; valid: 1..240")
+    return v
+
+
+def _output(text: str) -> str:
+    # kept as text: a trailing '/' (a folder of frames) is part of what was asked for
+    if not text.strip():
+        raise argparse.ArgumentTypeError("the output path is empty")
+    return text
+
+
 def _existing_file(text: str) -> Path:
     p = Path(text)
     if not p.is_file():
@@ -102,7 +116,7 @@ def _add_figure_args(p: argparse.ArgumentParser) -> None:
 
 
 def _add_image_args(p: argparse.ArgumentParser, default_size: str = "640x480") -> None:
-    p.add_argument("-o", "--out", type=Path, help="output image (.png)")
+    p.add_argument("-o", "--out", type=_output, help="output image (.png)")
     p.add_argument("--size", type=_size, default=_size(default_size), help=f"WxH (default {default_size})")
 
 
@@ -117,10 +131,10 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("demo", help="render the built-in demo to DIR/demo.mp4 and DIR/demo.png",
                        description="Render data/scenes/demo.yaml to DIR/demo.mp4 and a still "
                        "DIR/demo.png; print both paths.")
-    p.add_argument("--out", type=Path, default=Path("kinetoscope-demo"),
+    p.add_argument("--out", type=_output, default=Path("kinetoscope-demo"),
                    help="output folder (default ./kinetoscope-demo)")
     p.add_argument("--size", type=_size, help="WxH (default: the scene's, 640x480)")
-    p.add_argument("--fps", type=_positive_int, help="frames per second (default: the scene's)")
+    p.add_argument("--fps", type=_fps, help="frames per second, 1..240 (default: the scene's)")
     p.add_argument("--json", action="store_true", help="print {\"video\": ..., \"still\": ...}")
 
     p = sub.add_parser("render", help="render a scene to PNG / a folder of PNGs / GIF / MP4",
@@ -128,11 +142,11 @@ def build_parser() -> argparse.ArgumentParser:
                        ".png (one frame; with --frames A:B, or a path ending in '/', a folder of "
                        "frames), .gif, .mp4.")
     p.add_argument("scene", type=Path, help="scene YAML file")
-    p.add_argument("-o", "--out", type=Path, help="output file (default ./<scene name>.mp4)")
-    p.add_argument("--fps", type=_positive_int, help="frames per second (default: the scene's)")
+    p.add_argument("-o", "--out", type=_output, help="output file (default ./<scene name>.mp4)")
+    p.add_argument("--fps", type=_fps, help="frames per second, 1..240 (default: the scene's)")
     p.add_argument("--size", type=_size, help="WxH (default: the scene's)")
     p.add_argument("--frames", type=_frames, help="A:B frame range (B excluded)")
-    p.add_argument("--representation", help="override figure.representation")
+    p.add_argument("--representation", help="override figure.representation (stick, volume or surface)")
     p.add_argument("--json", action="store_true", help="print {\"output\": ..., \"frames\": N}")
 
     p = sub.add_parser("view", help="interactive viewer (needs a display)",
@@ -184,7 +198,7 @@ def build_parser() -> argparse.ArgumentParser:
                        "from the first frame) or track (PD control following the keys).")
     p.add_argument("scene", type=Path, help="scene YAML file")
     p.add_argument("--mode", required=True, choices=("passive", "track"), help="simulation mode")
-    p.add_argument("-o", "--out", type=Path, help="render the simulated motion (.mp4/.gif/.png)")
+    p.add_argument("-o", "--out", type=_output, help="render the simulated motion (.mp4/.gif/.png)")
     p.add_argument("--size", type=_size, help="WxH (default: the scene's)")
     p.add_argument("--json", action="store_true", help="print the simulation metrics as JSON")
 
@@ -193,14 +207,14 @@ def build_parser() -> argparse.ArgumentParser:
                        "DIR/metrics.json, DIR/compare.png (plots) and DIR/compare.mp4 "
                        "(keyframed and physics side by side).")
     p.add_argument("scene", type=Path, help="scene YAML file")
-    p.add_argument("-o", "--out", type=Path, required=True, help="output folder")
+    p.add_argument("-o", "--out", type=_output, required=True, help="output folder")
     p.add_argument("--size", type=_size, help="WxH of the whole video (default: the scene's)")
     p.add_argument("--json", action="store_true", help="print the metrics as JSON")
 
     p = sub.add_parser("curves", help="plot a scene's motion curves",
                        description="Plot every keyed channel of a scene against time, keys marked.")
     p.add_argument("scene", type=Path, help="scene YAML file")
-    p.add_argument("-o", "--out", type=Path, required=True, help="output image (.png, .svg, .pdf)")
+    p.add_argument("-o", "--out", type=_output, required=True, help="output image (.png, .svg, .pdf)")
 
     p = sub.add_parser("validate", help="check a scene file",
                        description="Check a scene file; print 'ok' or one error naming the file, "
@@ -269,6 +283,11 @@ def _cmd_validate(args) -> int:
 def _cmd_render(args) -> int:
     from .render import render_scene
     from .scene import load_scene
+    from .scene_schema import REPRESENTATIONS
+    if args.representation is not None and args.representation not in REPRESENTATIONS:
+        from kinematics.errors import unknown_name
+        raise unknown_name("representation", args.representation, REPRESENTATIONS,
+                           where="--representation")
     scene = load_scene(args.scene)
     out = args.out or Path(args.scene.stem + ".mp4")  # in the current folder, not beside the scene
     written = render_scene(scene, out, fps=args.fps, size=args.size, frames=args.frames,
@@ -333,7 +352,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     except KinetoscopeError as exc:
         sys.stderr.write(f"kinetoscope {args.command}: error: {_one_line(exc)}\n")
         return EXIT_BAD_INPUT
-    except (FileNotFoundError, IsADirectoryError, PermissionError) as exc:
+    except (FileNotFoundError, IsADirectoryError, NotADirectoryError, FileExistsError,
+            PermissionError) as exc:
+        # a path given on the command line that cannot be read or written here
         sys.stderr.write(f"kinetoscope {args.command}: error: {exc.strerror}: "
                          f"{exc.filename!r}\n")
         return EXIT_BAD_INPUT

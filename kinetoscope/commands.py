@@ -14,7 +14,7 @@ from pathlib import Path
 
 import numpy as np
 
-from kinematics.errors import KinetoscopeError, unknown_name
+from kinematics.errors import KinetoscopeError, OutputError, unknown_name
 
 from . import parts
 from .scene_schema import BUILDS, REPRESENTATIONS
@@ -38,6 +38,15 @@ class Result:
 
 def _xyz(v) -> list[float]:
     return [round(float(x), 6) for x in v]
+
+
+def _check_output(path) -> None:
+    """A bad ``-o`` (extension, a file in the way) is reported before the work, not after it."""
+    if path:
+        from kinematics.files import check_writable
+        from .render import output_kind
+        kind = output_kind(path, 1)
+        check_writable(Path(path) / "frame_00000.png" if kind == "frames" else path)
 
 
 def figure_from_args(args):
@@ -76,6 +85,7 @@ def _violations(sk, pose: np.ndarray) -> list[dict]:
 
 def pose(args) -> Result:
     """``kinetoscope pose``: joint and site positions, limit violations, optionally a picture."""
+    _check_output(args.out)
     fig = figure_from_args(args)
     sk = fig.skeleton
     base = fig.pose(args.pose) if args.pose else sk.defaults.copy()
@@ -100,6 +110,7 @@ def pose(args) -> Result:
 def reach(args) -> Result:
     """``kinetoscope reach``: whole-body IK to a target; JSON of the issue; optionally a picture."""
     from .scene_ik import reach as solve_reach
+    _check_output(args.out)
     fig = figure_from_args(args)
     start = fig.pose(args.pose) if args.pose else None
     rep = solve_reach(fig, args.effector, args.target, keep_feet=args.keep_feet, look=args.look,
@@ -141,6 +152,7 @@ def face(args) -> Result:
     rest) and optionally a close-up picture."""
     from .face_track import mount_transforms
     from .stills import face_animation, render_face
+    _check_output(args.out)
     model, verts, params = face_from_args(args)
     fig = parts.build_figure()
     mount = mount_transforms(fig, fig.skeleton.defaults[None])[0]
@@ -168,6 +180,7 @@ def _scene_motion(path):
 def simulate(args) -> Result:
     """``kinetoscope simulate``: MuJoCo passive / track run of a scene; metrics JSON; optional video."""
     from .physics import metrics, simulate_poses
+    _check_output(args.out)
     scene, times, poses, ik = _scene_motion(args.scene)
     run = simulate_poses(scene, times, poses, mode=args.mode)
     payload = metrics(run)
@@ -186,13 +199,16 @@ def simulate(args) -> Result:
 
 def compare(args) -> Result:
     """``kinetoscope compare``: DIR/metrics.json, DIR/compare.png, DIR/compare.mp4 (side by side)."""
-    from kinematics.files import atomic_path
+    from kinematics.files import atomic_path, make_folder
     from .physics import metrics, simulate_poses
     from .render import write_animation
+    out = Path(args.out)
+    if out.exists() and not out.is_dir():
+        raise OutputError(f"-o {str(out)!r}: it is a file; compare writes a folder "
+                          "(metrics.json, compare.png, compare.mp4)")
     scene, times, poses, ik = _scene_motion(args.scene)
     run = simulate_poses(scene, times, poses, mode="track")
-    out = Path(args.out)
-    out.mkdir(parents=True, exist_ok=True)
+    make_folder(out)
     report = {"simulate": metrics(run)}
     try:
         from dynamics.compare import compare as dyn_compare
@@ -227,6 +243,7 @@ def curves(args) -> Result:
     """``kinetoscope curves``: every keyed channel of a scene against time, keys marked."""
     from . import plots
     from .scene import load_scene
+    plots.check_plot_path(args.out)  # before the work
     scene = load_scene(args.scene)
     chans = dict(scene.body_channels())
     for name in scene.face_channel_names():

@@ -12,6 +12,7 @@ import sys
 from pathlib import Path
 
 from kinematics.data import data_path
+from kinematics.files import make_folder
 
 from .render import write_animation
 from .scene import load_scene
@@ -44,8 +45,7 @@ def run_demo(out_dir: str | Path = "kinetoscope-demo", size=None, fps=None,
     dict
         ``{"video": Path, "still": Path}``.
     """
-    out = Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
+    out = make_folder(out_dir)
     scene = load_scene(data_path("scenes", "demo.yaml"), strict=False)
     anims = scene.animations(fps=fps)
     for note in dict.fromkeys(scene.missing):

@@ -130,7 +130,10 @@ def _phonemes(scene):
     if speech["file"]:
         path = Path(speech["file"])
         path = path if path.is_absolute() else scene.base_dir / path
-        items = [(p.start, p.end, p.phoneme) for p in sp.read_phonemes(path)]
+        try:
+            items = [(p.start, p.end, p.phoneme) for p in sp.read_phonemes(path)]
+        except KinetoscopeError as exc:
+            raise scene.error(("face", "speech", "file"), str(exc)) from None
     else:
         items = [(float(a), float(b), str(c)) for a, b, c in speech["phonemes"]]
     if not items:
@@ -177,7 +180,8 @@ def face_track(scene, times: np.ndarray, poses: np.ndarray, world: np.ndarray) -
     try:
         track = channels_mod.FaceTrack(channels, model=api.model, phonemes=_phonemes(scene),
                                        auto_blink=bool(spec["blinks"]), blink_seed=int(spec["seed"]))
-        params = track.params(t)
+        with np.errstate(over="ignore", invalid="ignore"):  # non-finite values raise below
+            params = track.params(t)
     except SceneError:
         raise
     except KinetoscopeError as exc:

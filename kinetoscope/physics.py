@@ -76,6 +76,10 @@ def simulate_poses(scene, times: np.ndarray, poses: np.ndarray, mode: str = "tra
     -------
     SimRun
     """
+    if len(times) < 2 and mode != "passive":
+        from kinematics.errors import SceneError
+        raise SceneError(f"{scene.loc.file}: duration: {scene.duration:g} s at {scene.fps} fps is "
+                         "one frame; tracking needs at least two (a longer duration or a higher fps)")
     model, simulate = _dynamics()
     fig = scene.figure
     step = float(scene.spec["dynamics"]["timestep"])

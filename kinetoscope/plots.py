@@ -19,9 +19,9 @@ import numpy as np  # noqa: E402
 
 from kinematics.errors import KinetoscopeError, ShapeError  # noqa: E402
 
-from kinematics.files import atomic_path  # noqa: E402
+from kinematics.files import atomic_path, check_writable  # noqa: E402
 
-__all__ = ["plot_curves", "plot_velocity", "plot_pcurve", "plot_compare", "plot_workspace",
+__all__ = ["check_plot_path", "plot_curves", "plot_velocity", "plot_pcurve", "plot_compare", "plot_workspace",
            "channels_of"]
 
 _DPI = 110
@@ -82,7 +82,24 @@ def _as_plot_values(name: str, values: np.ndarray, degrees: bool | None) -> tupl
     return (np.degrees(values) if show_deg else values), ("deg" if show_deg else "")
 
 
+def check_plot_path(path: str | os.PathLike) -> Path:
+    """The output of a plot: a file whose extension is an image format matplotlib writes
+    (no extension: PNG). Raises :class:`KinetoscopeError` naming the path and the valid formats."""
+    p = Path(path)
+    text = str(path)
+    if text.endswith(("/", os.sep)) or p.is_dir():
+        raise KinetoscopeError(f"output {text!r} is a folder; a plot is one image file, e.g. curves.png")
+    ext = p.suffix.lstrip(".").lower()
+    from matplotlib.backend_bases import FigureCanvasBase
+    formats = sorted(FigureCanvasBase.get_supported_filetypes())
+    if ext and ext not in formats:
+        raise KinetoscopeError(f"output {text!r}: unsupported extension {p.suffix!r}; valid: "
+                               + ", ".join(f".{f}" for f in formats))
+    return check_writable(p)
+
+
 def _save(fig, path) -> Path:
+    check_plot_path(path)
     with atomic_path(path) as tmp:
         fig.savefig(tmp, dpi=_DPI, format=Path(path).suffix.lstrip(".") or "png")
     plt.close(fig)

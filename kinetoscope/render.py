@@ -37,7 +37,7 @@ import numpy as np
 from kinematics.errors import KinetoscopeError
 
 from .animation import Animation
-from kinematics.files import atomic_path
+from kinematics.files import atomic_path, check_writable, make_folder
 
 __all__ = ["Renderer", "RenderResult", "write_animation", "render_scene", "output_kind",
            "ensure_offscreen", "vertex_normals"]
@@ -481,6 +481,11 @@ def write_animation(animations: Animation | Sequence[Animation], path: str | os.
         indices = [int(np.clip(still, 0, n - 1))]
     fps = float(fps or anims[0].fps())
     out = Path(path)
+    folder = None
+    if kind == "frames":
+        folder = make_folder(out if out.suffix.lower() != ".png" else out.with_suffix(""))
+    else:
+        check_writable(out)  # before the work, not after it
     bar = _Progress(len(indices), progress, f"rendering {out.name or out}")
     with Renderer(anims, size=size) as ren:
         if kind == "png":
@@ -490,8 +495,6 @@ def write_animation(animations: Animation | Sequence[Animation], path: str | os.
                 iio.imwrite(tmp, img, extension=".png")
         elif kind == "frames":
             import imageio.v3 as iio
-            folder = out if out.suffix.lower() != ".png" else out.with_suffix("")
-            folder.mkdir(parents=True, exist_ok=True)
             for done, (i, img) in enumerate(zip(indices, ren.frames(indices)), 1):
                 with atomic_path(folder / f"frame_{i:05d}.png") as tmp:
                     iio.imwrite(tmp, img, extension=".png")
@@ -530,6 +533,9 @@ def render_scene(scene, path: str | os.PathLike, fps: float | None = None, size=
     overrides the scene's ``size``; ``representation`` its ``figure.representation``.
     A scene whose dynamics mode is ``compare`` renders keyframed and physics side by side.
     """
+    # a bad output name or place is reported before the scene is evaluated, not after
+    first = Path(path) if output_kind(path, 1) != "frames" else Path(path) / "frame_00000.png"
+    check_writable(first)
     anims = scene.animations(fps=fps, representation=representation)
     size = size or scene.size
     if len(anims) > 1 and size == scene.size:

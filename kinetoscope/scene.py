@@ -38,12 +38,14 @@ from . import camera as cameras
 from . import parts
 from .animation import Aids, Animation, DeformTrack
 from .props import build_prop, prop_point
-from .scene_schema import Located, load_located, validate
+from .scene_schema import FAR, Located, load_located, validate
 
 __all__ = ["Scene", "load_scene", "load_scene_text", "FOOT_SITES"]
 
 FOOT_SITES = ("left_heel", "left_toe_tip", "right_heel", "right_toe_tip")
 _CONTACT_HEIGHT = 0.015  # metres: a sole point this close to the floor counts as touching it
+_MAX_DURATION = 3600.0   # seconds: the longest scene (the schema's `duration` range)
+_LIMIT_TOL = 1e-9        # radians: a key on a joint limit (degrees -> radians rounding) is inside
 
 
 def load_scene(path: str | Path, strict: bool = True) -> "Scene":
@@ -98,6 +100,12 @@ class Scene:
         self.spec = validate(loc)
         self.fps = int(self.spec["fps"])
         self.size = tuple(self.spec["size"])
+        if self.spec["duration"] is None:
+            for t, path in self._timed_items():
+                if t > _MAX_DURATION:
+                    raise self.error(path, f"time {t:g} s is beyond the longest scene "
+                                     f"({_MAX_DURATION:g} s; `duration` is not given, so the last "
+                                     "time sets it); valid: key times up to 3600 s, or set `duration`")
         self.duration = float(self.spec["duration"] or self._last_time() or 5.0)
         self.props = {}
         for i, pspec in enumerate(self.spec["props"]):
@@ -114,12 +122,20 @@ class Scene:
     def _wrap(self, path: tuple, exc: KinetoscopeError) -> SceneError:
         return self.error(path, str(exc))
 
+    def _timed_items(self) -> list[tuple[float, tuple]]:
+        """(time in seconds, field path) of everything that extends the scene."""
+        out = [(k["time"], ("keys", name, "keys", i, "time"))
+               for name, ch in self.spec["keys"].items() for i, k in enumerate(ch["keys"])]
+        out += [(p["time"], ("poses", i, "time")) for i, p in enumerate(self.spec["poses"])]
+        for i, t in enumerate(self.spec["ik"]):
+            out.append((t["end"], ("ik", i, "end")) if t["end"] is not None
+                       else (t["start"] + 1.0, ("ik", i, "start")))
+        out += [(float(ph[1]), ("face", "speech", "phonemes", i))
+                for i, ph in enumerate(self.spec["face"]["speech"]["phonemes"])]
+        return out
+
     def _last_time(self) -> float:
-        times = [k["time"] for ch in self.spec["keys"].values() for k in ch["keys"]]
-        times += [p["time"] for p in self.spec["poses"]]
-        times += [t["end"] for t in self.spec["ik"] if t["end"] is not None]
-        times += [t["start"] + 1.0 for t in self.spec["ik"] if t["end"] is None]
-        times += [ph[1] for ph in self.spec["face"]["speech"]["phonemes"]]
+        times = [t for t, _ in self._timed_items()]
         return max(times) if times else 0.0
 
     @cached_property
@@ -141,6 +157,8 @@ class Scene:
             if name not in sk.dofs:
                 raise unknown_name("DOF", name, sk.dofs,
                                    where=f"{self.loc.file}:{self.loc.line(('keys', name))}: keys")
+            self._check_dof_keys(name)
+        self._check_face()
         base = self.spec["figure"]["pose"]
         if base:
             self._pose_vector(base, ("figure", "pose"))
@@ -158,11 +176,7 @@ class Scene:
                                        where=f"{self.loc.file}:{self.loc.line(('ik', i, 'method'))}: ik[{i}].method")
             if task["task"] == "pin":
                 continue  # a pin holds the effector where the keyed pose puts it
-            if isinstance(task["target"], str):
-                self._point_name(task["target"], ("ik", i, "target"), allow_joints=False)
-            elif not _is_vec3(task["target"]):
-                raise self.error(("ik", i, "target"), f"{task['target']!r} is not [x, y, z] or "
-                                 f"a prop name; props: {', '.join(self.props) or 'none'}")
+            self._check_point(task["target"], ("ik", i, "target"), allow_joints=False)
         points = self._point_names()
         for section in ("trails", "pcurves", "axes"):
             for i, name in enumerate(self.spec["aids"][section]):
@@ -172,17 +186,123 @@ class Scene:
                                        valid, where=f"{self.loc.file}:"
                                        f"{self.loc.line(('aids', section, i))}: aids.{section}[{i}]")
         cam = self.spec["camera"]
-        if cam["type"] == "follow" and cam["joint"] not in sk.joint_names:
+        if cam["joint"] not in sk.joint_names:  # only `follow` uses it, but a typo is a typo
             raise unknown_name("joint", cam["joint"], sk.joint_names,
                                where=f"{self.loc.file}:{self.loc.line(('camera', 'joint'))}: camera.joint")
-        if isinstance(cam["target"], str):
-            self._point_name(cam["target"], ("camera", "target"), allow_joints=True)
-        elif not _is_vec3(cam["target"]):
-            raise self.error(("camera", "target"), f"{cam['target']!r} is not [x, y, z], a prop "
-                             "or a joint name")
-        gaze = self.spec["face"]["gaze"]
-        if isinstance(gaze, str):
-            self._point_name(gaze, ("face", "gaze"), allow_joints=False)
+        self._check_point(cam["target"], ("camera", "target"), allow_joints=True)
+        if self.spec["face"]["gaze"] is not None:
+            self._check_point(self.spec["face"]["gaze"], ("face", "gaze"), allow_joints=False)
+
+    def _check_point(self, value, path: tuple, allow_joints: bool) -> None:
+        """A target: a prop point (or a joint / site) name, or [x, y, z] of finite numbers."""
+        if isinstance(value, str):
+            self._point_name(value, path, allow_joints)
+            return
+        if not _is_vec3(value):
+            names = "a prop" + (" or joint" if allow_joints else "")
+            raise self.error(path, f"{_short(value)} is not [x, y, z] (metres) or {names} name; "
+                             f"props: {', '.join(self.props) or 'none'}")
+        for i, x in enumerate(value):
+            if not np.isfinite(x):
+                raise self.error(path + (i,), f"{x!r} is not a finite number")
+            if abs(x) > FAR:
+                raise self.error(path + (i,), f"{x!r} is out of range; valid: {-FAR:g}..{FAR:g} (metres)")
+
+    def _check_dof_keys(self, name: str) -> None:
+        """Each key of a body channel is a number inside the DOF's range of motion (angles in
+        degrees; DOFs whose range is a whole turn, such as the pelvis's yaw, take any angle so
+        that a figure can spin; translations have no limits)."""
+        sk = self.figure.skeleton
+        d = sk.dof_index(name)
+        translation = bool(sk.dof_is_translation[d])
+        lo, hi = float(sk.lower[d]), float(sk.upper[d])
+        whole_turn = hi - lo >= 2 * np.pi - 1e-9
+        for i, key in enumerate(self.spec["keys"][name]["keys"]):
+            path = ("keys", name, "keys", i, "value")
+            v = self._key_number(key["value"], path)
+            if translation or whole_turn:
+                continue
+            if not lo - _LIMIT_TOL <= np.radians(v) <= hi + _LIMIT_TOL:
+                raise self.error(path, f"{v:g} degrees is outside the range of motion of {name}; "
+                                 f"valid: {np.degrees(lo):g}..{np.degrees(hi):g} degrees "
+                                 "(`kinetoscope info` lists every DOF's limits)")
+
+    def _key_number(self, value, path: tuple) -> float:
+        """A key value as a finite float (LimitError-free: ranges are checked by the caller)."""
+        if isinstance(value, bool) or not isinstance(value, (int, float)):
+            raise self.error(path, f"{_short(value)} is not a number")
+        try:
+            v = float(value)
+        except OverflowError:
+            raise self.error(path, f"{_short(value)} is too large to be a number") from None
+        if not np.isfinite(v):
+            raise self.error(path, f"{v!r} is not a finite number")
+        return v
+
+    def _viseme_index(self, value, path: tuple):
+        """``face.viseme`` keys may name the viseme (``PP``); the control is its index."""
+        if not isinstance(value, str):
+            return value
+        visemes = list(parts.require("face.speech", "VISEMES").VISEMES)
+        if value not in visemes:
+            raise unknown_name("viseme", value, visemes,
+                               where=f"{self.loc.file}:{self.loc.line(path)}: {path_text(path)}")
+        return visemes.index(value)
+
+    def _check_face(self) -> None:
+        """Face conformation, constant expression and keyed face controls: names and ranges
+        (the same ranges as ``kinetoscope face --set``; angles in degrees)."""
+        spec = self.spec["face"]
+        if spec["speech"]["file"]:
+            path = Path(spec["speech"]["file"])
+            path = path if path.is_absolute() else self.base_dir / path
+            if not path.is_file():
+                raise self.error(("face", "speech", "file"), f"{str(path)!r}: no such phoneme "
+                                 "file (a relative path starts from the scene's folder)")
+        if spec["conformation"] and parts.available("face.conformation", "resolve_conformation"):
+            from face.conformation import resolve_conformation
+            for name, value in spec["conformation"].items():
+                try:
+                    resolve_conformation({name: value})
+                except KinetoscopeError as exc:
+                    raise self._wrap(("face", "conformation", name), exc) from None
+        names = self.face_channel_names()
+        if not (names or spec["expression"]):
+            return
+        if not (parts.available("face.api", "check_setting")
+                and parts.available("face.controls", "control_names")
+                and parts.available("face.rig", "default_model")):
+            return  # without the face, its names are checked when it is evaluated
+        from face.api import check_setting
+        from face.controls import control_names
+        from .face_track import face_api
+        model = face_api().model
+        valid = control_names(model)
+        listing = [f"face.{n}" for n in valid]
+        for name, value in spec["expression"].items():
+            path = ("face", "expression", name)
+            key = name[5:] if name.startswith("face.") else name
+            if key not in valid:
+                raise unknown_name("face control", name, valid,
+                                   where=f"{self.loc.file}:{self.loc.line(path)}: {path_text(path)}")
+            try:
+                check_setting(model, key, value)
+            except KinetoscopeError as exc:
+                raise self._wrap(path, exc) from None
+        for name in names:
+            if name[5:] not in valid:
+                raise unknown_name("face channel", name, listing,
+                                   where=f"{self.loc.file}:{self.loc.line(('keys', name))}: keys")
+            for i, key in enumerate(self.spec["keys"][name]["keys"]):
+                path = ("keys", name, "keys", i, "value")
+                value = key["value"]
+                if name == "face.viseme":
+                    value = self._viseme_index(value, path)
+                value = self._key_number(value, path)
+                try:
+                    check_setting(model, name, value)
+                except KinetoscopeError as exc:
+                    raise self._wrap(path, exc) from None
 
     def _point_names(self) -> list[str]:
         sk = self.figure.skeleton
@@ -221,20 +341,21 @@ class Scene:
         for i, k in enumerate(ch["keys"]):
             path = ("keys", name, "keys", i)
             value = k["value"] if values is None else values[i]
-            if isinstance(value, bool) or not isinstance(value, (int, float, list)):
-                raise self.error(path + ("value",), f"{value!r} is not a number")
+            if name == "face.viseme":
+                value = self._viseme_index(value, path + ("value",))
+            value = self._key_number(value, path + ("value",))
             interp = k["easing"] or k["interpolation"]
             kw = {"handle_type": "auto_clamped"} if interp == "bezier" else {}
             try:
-                v = np.asarray(value, dtype=float) * scale
-                keys.append(Key(k["time"], v if v.ndim else float(v), interp,
+                keys.append(Key(k["time"], value * scale, interp,
                                 in_slope=None if k["in_slope"] is None else k["in_slope"] * scale,
                                 out_slope=None if k["out_slope"] is None else k["out_slope"] * scale,
                                 tension=k["tension"], continuity=k["continuity"], bias=k["bias"], **kw))
             except (KinetoscopeError, ValueError, TypeError) as exc:
                 raise self.error(path, str(exc)) from None
         try:
-            return Channel(keys, extrapolation=ch["extrapolation"])
+            with np.errstate(over="ignore", invalid="ignore"):  # callers check what they sample
+                return Channel(keys, extrapolation=ch["extrapolation"])
         except KinetoscopeError as exc:
             raise self._wrap(("keys", name), exc) from None
 
@@ -273,14 +394,22 @@ class Scene:
                 vec = self._pose_vector(k["pose"], ("poses", i, "pose"))
                 interp = k["easing"] or k["interpolation"]
                 kw = {"handle_type": "auto_clamped"} if interp == "bezier" else {}
-                keys.append(Key(k["time"], vec, interp, **kw))
+                try:
+                    keys.append(Key(k["time"], vec, interp, **kw))
+                except KinetoscopeError as exc:
+                    raise self._wrap(("poses", i), exc) from None
             poses[:] = Channel(keys)(t)
         base = self.base_pose()
         for name, ch in self.body_channels().items():
             i = sk.dof_index(name)
             # translations (pelvis.tx/ty/tz) are keyed as offsets from the base pose, so a
             # scene works for any stature; rotations are absolute angles
-            poses[:, i] = ch(t) + (base[i] if sk.dof_is_translation[i] else 0.0)
+            with np.errstate(over="ignore", invalid="ignore"):
+                poses[:, i] = ch(t) + (base[i] if sk.dof_is_translation[i] else 0.0)
+            bad = ~np.isfinite(poses[:, i])
+            if bad.any():
+                raise self.error(("keys", name), f"the curve is not finite at t = "
+                                 f"{t[np.argmax(bad)]:g} s (are its values or slopes too large?)")
         return poses
 
     def poses(self, times: np.ndarray) -> tuple[np.ndarray, dict]:
@@ -446,6 +575,11 @@ class Scene:
                 "dynamics": self.spec["dynamics"]["mode"],
                 "representation": self.spec["figure"]["representation"],
                 "face": bool(self.spec["face"]["enabled"])}
+
+
+def _short(value) -> str:
+    text = repr(value)
+    return text if len(text) < 60 else text[:57] + "..."
 
 
 def _is_vec3(v) -> bool:

@@ -24,6 +24,7 @@ from typing import Any
 
 import yaml
 
+from kinematics.easing import EASINGS
 from kinematics.errors import SceneError
 
 __all__ = ["Field", "Struct", "ListOf", "MapOf", "Located", "load_located", "validate",
@@ -41,6 +42,8 @@ EXTRAPOLATIONS = ("constant", "linear", "cycle", "cycle_offset", "mirror")
 INTERPOLATIONS = ("constant", "linear", "hermite", "catmull_rom", "cardinal", "tcb", "bezier",
                   "bspline")
 LIGHT_TYPES = ("headlight", "camera", "scene")
+#: Metres: the largest coordinate or extent a scene may use (the floor's largest size).
+FAR = 1000.0
 
 
 # --------------------------------------------------------------------------------------------
@@ -90,8 +93,15 @@ class Located:
         return SceneError(f"{self.file}:{self.line(path)}: {path_str(path)}: {message}")
 
 
-def _walk_lines(node: yaml.Node, path: tuple, lines: dict, file: str) -> None:
+def _walk_lines(node: yaml.Node, path: tuple, lines: dict, file: str,
+                seen_nodes: set | None = None) -> None:
     lines[path] = node.start_mark.line + 1
+    # an alias (``*name``) is the anchored node itself: walk it once, so that nested aliases
+    # ("billion laughs") cost linear time; paths inside a repeat fall back to the alias's line
+    seen_nodes = set() if seen_nodes is None else seen_nodes
+    if id(node) in seen_nodes:
+        return
+    seen_nodes.add(id(node))
     if isinstance(node, yaml.MappingNode):
         seen: dict[str, int] = {}
         for key_node, value_node in node.value:
@@ -103,12 +113,30 @@ def _walk_lines(node: yaml.Node, path: tuple, lines: dict, file: str) -> None:
                 raise SceneError(f"{file}:{line}: {path_str(path + (key,))}: duplicate key "
                                  f"{key!r} (first given on line {seen[key]})")
             seen[key] = line
-            _walk_lines(value_node, path + (_key_value(key),), lines, file)
+            _walk_lines(value_node, path + (_key_value(key),), lines, file, seen_nodes)
             # a key's own line is where the key is written (a block value starts one line later)
             lines[path + (_key_value(key),)] = line
     elif isinstance(node, yaml.SequenceNode):
         for i, item in enumerate(node.value):
-            _walk_lines(item, path + (i,), lines, file)
+            _walk_lines(item, path + (i,), lines, file, seen_nodes)
+
+
+def _long_int_line(node) -> int | None:
+    """Line of the first integer scalar too long for Python to build, or None."""
+    stack, seen = [node], set()
+    while stack:
+        n = stack.pop()
+        if n is None or id(n) in seen:
+            continue
+        seen.add(id(n))
+        if isinstance(n, yaml.ScalarNode):
+            if n.tag.endswith(":int") and len(n.value) > 4000:
+                return n.start_mark.line + 1
+        elif isinstance(n, yaml.MappingNode):
+            stack.extend(v for kv in reversed(n.value) for v in reversed(kv))
+        elif isinstance(n, yaml.SequenceNode):
+            stack.extend(reversed(n.value))
+    return None
 
 
 def _key_value(key: str) -> object:
@@ -136,15 +164,29 @@ def load_located(source: str | Path, text: str | None = None) -> Located:
     Raises
     ------
     SceneError
-        If the file cannot be read, is not valid YAML (the message has the line), or has a
-        duplicate key.
+        If the file cannot be read, is not UTF-8 text, is not valid YAML (the message has the
+        line), is nested too deeply, or has a duplicate key.
     """
     file = str(source)
     if text is None:
         try:
-            text = Path(source).read_text(encoding="utf-8")
+            raw = Path(source).read_bytes()
         except OSError as exc:
             raise SceneError(f"{file}: cannot read scene file ({exc.strerror})") from None
+        try:
+            text = raw.decode("utf-8")
+        except UnicodeDecodeError as exc:
+            line = raw.count(b"\n", 0, exc.start) + 1
+            raise SceneError(f"{file}:{line}: not UTF-8 text (byte 0x{raw[exc.start]:02x} at offset "
+                             f"{exc.start}); a scene file is YAML saved as UTF-8") from None
+    try:
+        return _load_text(file, text)
+    except RecursionError:
+        raise SceneError(f"{file}: the YAML is nested too deeply to be a scene") from None
+
+
+def _load_text(file: str, text: str) -> Located:
+    node = None
     try:
         loader = yaml.SafeLoader(text)
         try:
@@ -157,6 +199,10 @@ def load_located(source: str | Path, text: str | None = None) -> Located:
         line = f":{mark.line + 1}" if mark is not None else ""
         problem = getattr(exc, "problem", None) or str(exc)
         raise SceneError(f"{file}{line}: invalid YAML ({problem})") from None
+    except ValueError:  # a scalar Python refuses to build: an integer of thousands of digits
+        line = _long_int_line(node)
+        raise SceneError(f"{file}{'' if line is None else f':{line}'}: a number with thousands of "
+                         "digits; valid: numbers a scene can use (write large values as 1.0e+6)") from None
     lines: dict[tuple, int] = {}
     if node is not None:
         _walk_lines(node, (), lines, file)
@@ -203,6 +249,13 @@ class Field:
     def type_text(self) -> str:
         if self.kind == "choice":
             return " \\| ".join(self.choices)
+        if self.kind == "interpolation":
+            return " \\| ".join(INTERPOLATIONS) + " \\| an easing name"
+        if self.kind == "easing":
+            return "easing name"
+        if self.kind == "vec3" and (self.lo is not None or self.hi is not None):
+            return (f"[x, y, z], each in [{'' if self.lo is None else f'{self.lo:g}'}, "
+                    f"{'' if self.hi is None else f'{self.hi:g}'}]")
         rng = ""
         if self.lo is not None or self.hi is not None:
             rng = f" in [{'' if self.lo is None else self.lo}, {'' if self.hi is None else self.hi}]"
@@ -233,6 +286,16 @@ class Field:
                 raise loc.error(path, f"{value!r} is not valid{_suggest(value, self.choices)}; "
                                       f"valid: {', '.join(self.choices)}")
             return value
+        if k in ("interpolation", "easing"):
+            valid = tuple(dict.fromkeys(INTERPOLATIONS + tuple(EASINGS))) if k == "interpolation" \
+                else tuple(EASINGS)
+            if not isinstance(value, str) or value not in valid:
+                more = [e for e in EASINGS if e not in INTERPOLATIONS]
+                listing = (f"{', '.join(INTERPOLATIONS)}, or an easing: {', '.join(more)}"
+                           if k == "interpolation" else ", ".join(EASINGS))
+                raise loc.error(path, f"{value!r} is not a{'n interpolation' if k == 'interpolation' else 'n easing'}"
+                                      f"{_suggest(value, valid)}; valid: {listing}")
+            return value
         if k in ("number", "int"):
             return self._number(value, path, loc, integer=(k == "int"))
         if k == "number_or_str":
@@ -255,7 +318,7 @@ class Field:
 
     def _number(self, value: Any, path: tuple, loc: Located, integer: bool = False) -> float:
         if isinstance(value, bool) or not isinstance(value, (int, float)):
-            raise loc.error(path, f"{value!r} is not a number")
+            raise loc.error(path, f"{_short(value)} is not a number{_text_number_hint(value)}")
         if value != value or value in (float("inf"), float("-inf")):
             raise loc.error(path, f"{value!r} is not a finite number")
         if integer and int(value) != value:
@@ -264,6 +327,17 @@ class Field:
             raise loc.error(path, f"{value!r} is out of range; valid: "
                                   f"{'' if self.lo is None else self.lo}..{'' if self.hi is None else self.hi}")
         return int(value) if integer else float(value)
+
+
+def _text_number_hint(value: Any) -> str:
+    # YAML 1.1 (PyYAML) reads `1e5` (no dot) as text; say so rather than leave "not a number"
+    if isinstance(value, str):
+        try:
+            float(value)
+        except ValueError:
+            return ""
+        return f" (YAML reads {value} as text; write it with a dot, e.g. {float(value)!r})"
+    return ""
 
 
 def _check_size(value: Any, path: tuple, loc: Located) -> tuple[int, int]:
@@ -366,11 +440,11 @@ _KEY = Struct({
     "frame": Field("number", "key time in frames at the scene's fps", lo=0.0),
     "value": Field("any", "degrees for rotations, metres for translations, 0..1 for face "
                           "controls, a name for `face.viseme`", required=True),
-    "interpolation": Field("choice", "interpolation of the segment starting here",
-                           default="bezier", choices=INTERPOLATIONS),
-    "easing": Field("str", "an easing name from kinematics.easing (e.g. `sine_in_out`)"),
-    "in_slope": Field("number", "hermite in slope (value units per second)"),
-    "out_slope": Field("number", "hermite out slope (value units per second)"),
+    "interpolation": Field("interpolation", "interpolation of the segment starting here",
+                           default="bezier"),
+    "easing": Field("easing", "an easing name from kinematics.easing (e.g. `sine_in_out`)"),
+    "in_slope": Field("number", "hermite in slope (value units per second)", lo=-1e6, hi=1e6),
+    "out_slope": Field("number", "hermite out slope (value units per second)", lo=-1e6, hi=1e6),
     "tension": Field("number", "TCB / cardinal tension", default=0.0, lo=-1.0, hi=1.0),
     "continuity": Field("number", "TCB continuity", default=0.0, lo=-1.0, hi=1.0),
     "bias": Field("number", "TCB bias", default=0.0, lo=-1.0, hi=1.0),
@@ -417,11 +491,12 @@ _PROP = Struct({
     "name": Field("str", "name other fields refer to (IK targets, look-at, camera)"),
     "type": Field("choice", "primitive or a mesh file", required=True, choices=PROP_TYPES),
     "position": Field("vec3", "centre in metres (box/cylinder: the centre of the bottom face)",
-                      default=[0.0, 0.0, 0.0]),
-    "rotation": Field("vec3", "XYZ Euler angles in degrees", default=[0.0, 0.0, 0.0]),
-    "size": Field("vec3", "box edge lengths in metres", default=[0.5, 0.5, 0.5]),
-    "radius": Field("number", "sphere / cylinder radius in metres", default=0.1, lo=1e-4),
-    "height": Field("number", "cylinder height in metres", default=0.2, lo=1e-4),
+                      default=[0.0, 0.0, 0.0], lo=-FAR, hi=FAR),
+    "rotation": Field("vec3", "XYZ Euler angles in degrees", default=[0.0, 0.0, 0.0], lo=-360.0,
+                      hi=360.0),
+    "size": Field("vec3", "box edge lengths in metres", default=[0.5, 0.5, 0.5], lo=1e-4, hi=FAR),
+    "radius": Field("number", "sphere / cylinder radius in metres", default=0.1, lo=1e-4, hi=FAR),
+    "height": Field("number", "cylinder height in metres", default=0.2, lo=1e-4, hi=FAR),
     "file": Field("str", "mesh file (OBJ, PLY, STL, GLB via trimesh), relative to the scene"),
     "scale": Field("number", "mesh scale factor", default=1.0, lo=1e-6),
     "color": Field("colour", "colour", default="lightsteelblue"),
@@ -433,7 +508,8 @@ _IK = Struct({
     "task": Field("choice", "what the task does", required=True, choices=IK_TASKS),
     "effector": Field("str", "effector name (`right_hand`, `left_foot`, ...); `look_at` uses the head"),
     "target": Field("any", "[x, y, z] in metres, or a prop point: `cup` (its centre), `cup.top`"),
-    "offset": Field("vec3", "metres added to the target (grasp beside a prop)", default=[0.0, 0.0, 0.0]),
+    "offset": Field("vec3", "metres added to the target (grasp beside a prop)", default=[0.0, 0.0, 0.0],
+                    lo=-FAR, hi=FAR),
     "start": Field("number", "task start time in seconds", default=0.0, lo=0.0),
     "end": Field("number", "task end time in seconds (default: the scene's end)", lo=0.0),
     "blend": Field("number", "seconds to fade the task in and out", default=0.4, lo=0.0),
@@ -444,24 +520,25 @@ _IK = Struct({
 _CAMERA = Struct({
     "type": Field("choice", "how the camera moves", default="fixed", choices=CAMERA_TYPES),
     "position": Field("vec3", "camera position in metres (fixed, look_at; orbit's start)",
-                      default=[3.2, -2.4, 1.5]),
+                      default=[3.2, -2.4, 1.5], lo=-FAR, hi=FAR),
     "target": Field("any", "point looked at: [x, y, z], a prop name, or a joint name",
                     default=[0.0, 0.0, 0.95]),
     "up": Field("vec3", "up vector", default=[0.0, 0.0, 1.0]),
     "fov": Field("number", "vertical field of view in degrees", default=30.0, lo=5.0, hi=120.0),
     "joint": Field("str", "joint followed (follow)", default="pelvis"),
     "offset": Field("vec3", "camera offset from the followed joint (follow)",
-                    default=[3.2, -2.4, 0.6]),
+                    default=[3.2, -2.4, 0.6], lo=-FAR, hi=FAR),
     "stiffness": Field("number", "spring stiffness of the follow camera (1/s²)", default=20.0, lo=0.0),
     "damping": Field("number", "damping ratio of the follow camera", default=1.0, lo=0.0),
-    "radius": Field("number", "orbit radius in metres", default=4.0, lo=0.1),
-    "height": Field("number", "orbit height in metres", default=1.4),
+    "radius": Field("number", "orbit radius in metres", default=4.0, lo=0.1, hi=FAR),
+    "height": Field("number", "orbit height in metres", default=1.4, lo=-FAR, hi=FAR),
     "period": Field("number", "orbit period in seconds", default=10.0, lo=0.1),
 })
 
 _LIGHT = Struct({
     "type": Field("choice", "VTK light kind", default="scene", choices=LIGHT_TYPES),
-    "position": Field("vec3", "light position (scene lights)", default=[2.0, -2.0, 4.0]),
+    "position": Field("vec3", "light position (scene lights)", default=[2.0, -2.0, 4.0], lo=-FAR,
+                      hi=FAR),
     "color": Field("colour", "light colour", default="white"),
     "intensity": Field("number", "0..1", default=0.8, lo=0.0, hi=5.0),
 })
@@ -479,7 +556,7 @@ _FACE = Struct({
                                          "`jaw_rotation: 8` (degrees)"),
     "color": Field("colour", "skin colour of the face (default: the figure's)"),
     "blinks": Field("bool", "automatic blinks at seeded random intervals", default=True),
-    "seed": Field("int", "seed of the automatic blinks", default=0),
+    "seed": Field("int", "seed of the automatic blinks", default=0, lo=0),
     "gaze": Field("any", "a point [x, y, z] or prop name the eyes look at"),
     "speech": _SPEECH,
 })
@@ -510,7 +587,7 @@ _AIDS = Struct({
 _FLOOR = Struct({
     "enabled": Field("bool", "draw the floor", default=True),
     "grid": Field("bool", "draw a grid on it", default=True),
-    "size": Field("number", "edge length in metres", default=6.0, lo=0.1),
+    "size": Field("number", "edge length in metres", default=6.0, lo=0.1, hi=1000.0),
     "color": Field("colour", "floor colour", default="#d8d8d0"),
 }, shorthand=lambda v: {"enabled": v} if isinstance(v, bool) else v)
 
@@ -535,9 +612,8 @@ SCENE_SCHEMA = Struct({
         "time": Field("number", "seconds", lo=0.0),
         "frame": Field("number", "frames at the scene's fps", lo=0.0),
         "pose": Field("str", "pose name from the pose library", required=True),
-        "interpolation": Field("choice", "interpolation to the next key", default="bezier",
-                               choices=INTERPOLATIONS),
-        "easing": Field("str", "easing name"),
+        "interpolation": Field("interpolation", "interpolation to the next key", default="bezier"),
+        "easing": Field("easing", "easing name"),
     }), "whole-body pose keys by name (applied under the per-DOF keys)"),
     "keys": MapOf(_ChannelSpec(), "channel name -> keys: `joint.dof` in degrees (`pelvis.tx/ty/tz`: "
                                   "metres, offsets from the base pose), any face control "
@@ -591,13 +667,26 @@ def validate(loc: Located) -> dict:
                             "[x, y, z] or a prop name")
         if task["task"] != "look_at" and not task["effector"]:
             raise loc.error(("ik", i, "effector"), f"a {task['task']} task needs an effector")
+        if task["task"] == "look_at" and task["effector"] not in (None, "head"):
+            raise loc.error(("ik", i, "effector"), f"{task['effector']!r}: a look_at task turns "
+                            "the head; it takes no effector (remove it)")
+        if task["task"] == "pin" and task["target"] is not None:
+            raise loc.error(("ik", i, "target"), f"{_short(task['target'])}: a pin holds its "
+                            "effector where the keyed pose puts it; it takes no target (remove it)")
         if task["end"] is not None and task["end"] <= task["start"]:
             raise loc.error(("ik", i, "end"), f"end {task['end']:g} s is not after start "
                             f"{task['start']:g} s")
+    up = out["camera"]["up"]
+    if sum(c * c for c in up) < 1e-12:
+        raise loc.error(("camera", "up"), f"{up!r} has no direction; valid: a non-zero [x, y, z] "
+                        "such as [0, 0, 1]")
     names = [p["name"] for p in out["props"] if p["name"]]
     for i, prop in enumerate(out["props"]):
         if prop["type"] == "mesh" and not prop["file"]:
             raise loc.error(("props", i, "file"), "a mesh prop needs a file")
+        if prop["name"] and "." in prop["name"]:
+            raise loc.error(("props", i, "name"), f"{prop['name']!r}: a prop name cannot contain "
+                            "'.' (`cup.top` means the top of the prop `cup`)")
         if prop["name"] and names.count(prop["name"]) > 1:
             raise loc.error(("props", i, "name"), f"prop name {prop['name']!r} is used twice")
     for i, ph in enumerate(out["face"]["speech"]["phonemes"]):
