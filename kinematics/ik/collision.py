@@ -131,9 +131,9 @@ def _seg_box(a, b, box):
     (outside: the distance to the clamped point) or the largest of three linear functions
     (inside). The minimum over the segment is therefore at a breakpoint, at the vertex of an
     interval's quadratic, or where two of an interval's linear pieces cross: those at most 51
-    candidates per segment are evaluated in one call and the best kept. (A golden-section
-    search on the same convex function took 60 sequential SDF calls: 3 ms of a 3.5 ms
-    collision-aware IK iteration.)
+    candidates per segment are evaluated at once and the best kept. (A golden-section search
+    on the same convex function took 60 sequential SDF calls, about four fifths of the time of
+    a collision-aware IK iteration.)
     """
     R = np.eye(3) if box.rotation is None else np.asarray(box.rotation, dtype=float)
     h = np.asarray(box.half_extents, dtype=float)

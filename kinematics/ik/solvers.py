@@ -214,7 +214,7 @@ def solve(skeleton, tasks, pose=None, method: str = DEFAULT_METHOD, dofs=None,
         (:mod:`kinematics.ik.seed`; vectorised over the targets of a batched solve that shares
         one start pose). ``"pose"``: from ``pose`` exactly. Batched solves with a start pose per
         target, and targets already within tolerance, start from ``pose``; with ``collision``,
-        so does every target whose placed limb would touch an obstacle or the body (the
+        so does every target whose placed limb would cut into an obstacle or the body (the
         one-sided pushes could not bring it back around).
         ``IKResult.start`` says which start was used (``"analytic"`` when any target had it).
     **options
@@ -371,11 +371,12 @@ def _jacobian_solve(model, tasks, pose0, F, method, iters, restarts, seed, dampi
         else:
             qa, seeded = analytic_start_many(skeleton, tasks, model, q0)
         if seeded and collision is not None:
-            # a seeded limb may pass through an obstacle, where the one-sided pushes cannot get it
-            # back around: keep the seed only where it is clear of every obstacle
-            clear = collision.penetration(model, model.evaluate(qa, None)) <= 0.0
-            qa = np.where(clear[:, None], qa, q0)
-            seeded = int(clear.sum()) if seeded else 0
+            # a placed limb may pass through an obstacle, where the one-sided pushes cannot get it
+            # back around: keep it only for the targets where nothing penetrates
+            st = model.evaluate(qa, rows_all if prob.batched_base else None)
+            keep = np.any(qa != q0, axis=1) & (collision.penetration(model, st) <= 0.0)
+            qa = np.where(keep[:, None], qa, q0)
+            seeded = int(keep.sum())
         if seeded:
             q_start, used = qa, "analytic"
     q, info = _attempt(prob, op, method, q_start, rows_all, iters, damping, mu, record=F == 1)

@@ -304,3 +304,21 @@ def test_posture_dof_weights_hold_chosen_dofs_nearer_their_reference(fig):
         reach.reach(fig, "right_hand", tgt, posture_dof_weights={"right_clavicle.flexion": "heavy"})
     with pytest.raises(SolverError, match="neither a mapping"):
         reach.reach(fig, "right_hand", tgt, posture_dof_weights="heavy")
+
+
+def test_batched_analytic_start_with_collision_keeps_only_clear_placements(fig):
+    """Batched, with a box: the target whose placed arm is clear starts there (0 iterations, as
+    without the box); the one behind the box, whose placed forearm would cut through it, starts
+    from the pose and slides around; both end reached and clear."""
+    sk = fig.skeleton
+    box = ik.Box(centre=np.array([0.33, -0.2, 1.15]), half_extents=np.array([0.03, 0.1, 0.1]))
+    cm = ik.CollisionModel(sk, reach.body_capsules(fig, set(fig.chains["right_arm"])), [box],
+                           self_collision=False)
+    arm = reach.reach_dofs(fig, ["right_hand"], keep_feet=False, spine=False)
+    targets = np.array([[0.3, -0.45, 0.95], [0.45, -0.2, 1.15]])
+    r = ik.solve(sk, ik.Position(targets, site="right_hand"), dofs=arm, collision=cm)
+    assert r.start == "analytic"
+    assert r.reached.all() and np.all(r.penetration <= 1e-3)
+    assert r.iterations[0] == 0 and r.iterations[1] > 0
+    hands = sk.site_positions(r.pose, ["right_hand"])[:, 0]
+    assert np.all(np.linalg.norm(hands - targets, axis=1) < 1e-3)
