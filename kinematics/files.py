@@ -23,13 +23,19 @@ _PLACE_ERRNOS = {errno.ENOENT, errno.ENOTDIR, errno.EEXIST, errno.EISDIR, errno.
                  errno.EPERM, errno.EROFS}
 
 
-def _why(path: Path, exc: OSError) -> str:
-    """Why ``path`` cannot be written: a file where a folder should be, or the OS's reason."""
+def _file_in_the_way(path: Path) -> Path | None:
+    """The nearest existing ancestor of ``path`` when it is a file (where a folder must be)."""
     for parent in path.parents:
         if parent.exists():
-            if not parent.is_dir():
-                return f"{str(parent)!r} is a file, not a folder"
-            break
+            return None if parent.is_dir() else parent
+    return None
+
+
+def _why(path: Path, exc: OSError) -> str:
+    """Why ``path`` cannot be written: a file where a folder should be, or the OS's reason."""
+    blocker = _file_in_the_way(path)
+    if blocker is not None:
+        return f"{str(blocker)!r} is a file, not a folder"
     name = str(exc.filename or "")
     # add the path the OS names, unless it is the destination itself or our temporary file
     where = f" ({name})" if name and name != str(path) and ".tmp" not in Path(name).name else ""
@@ -45,11 +51,9 @@ def check_writable(path: str | os.PathLike) -> Path:
     dest = Path(path)
     if dest.is_dir():
         raise OutputError(f"cannot write {str(dest)!r}: it is a folder; give a file name")
-    for parent in dest.parents:
-        if parent.exists():
-            if not parent.is_dir():
-                raise OutputError(f"cannot write {str(dest)!r}: {str(parent)!r} is a file, not a folder")
-            break
+    blocker = _file_in_the_way(dest)
+    if blocker is not None:
+        raise OutputError(f"cannot write {str(dest)!r}: {str(blocker)!r} is a file, not a folder")
     return dest
 
 

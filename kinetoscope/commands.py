@@ -43,10 +43,8 @@ def _xyz(v) -> list[float]:
 def _check_output(path) -> None:
     """A bad ``-o`` (extension, a file in the way) is reported before the work, not after it."""
     if path:
-        from kinematics.files import check_writable
-        from .render import output_kind
-        kind = output_kind(path, 1)
-        check_writable(Path(path) / "frame_00000.png" if kind == "frames" else path)
+        from .render import check_output
+        check_output(path)
 
 
 def figure_from_args(args):

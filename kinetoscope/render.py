@@ -39,7 +39,7 @@ from kinematics.errors import KinetoscopeError
 from .animation import Animation
 from kinematics.files import atomic_path, check_writable, make_folder
 
-__all__ = ["Renderer", "RenderResult", "write_animation", "render_scene", "output_kind",
+__all__ = ["Renderer", "RenderResult", "write_animation", "render_scene", "output_kind", "check_output",
            "ensure_offscreen", "vertex_normals"]
 
 _VIDEO_EXT = {".mp4": "mp4", ".gif": "gif", ".png": "png"}
@@ -79,6 +79,22 @@ def output_kind(path: str | os.PathLike, n_frames: int) -> str:
     if ext == ".png" and n_frames > 1:
         return "frames"
     return _VIDEO_EXT[ext]
+
+
+def _frames_folder(out: Path) -> Path:
+    """The folder a frames output writes into (``NAME.png`` with several frames: ``NAME/``)."""
+    return out if out.suffix.lower() != ".png" else out.with_suffix("")
+
+
+def check_output(path: str | os.PathLike, n_frames: int = 1) -> None:
+    """Raise before any work if ``path`` cannot take the output :func:`output_kind` gives it:
+    :class:`KinetoscopeError` for an unsupported extension, :class:`OutputError` for a folder
+    where a file goes or a file where a folder goes (nothing is created)."""
+    out = Path(path)
+    if output_kind(path, n_frames) == "frames":
+        check_writable(_frames_folder(out) / "frame_00000.png")
+    else:
+        check_writable(out)
 
 
 def vertex_normals(points: np.ndarray, faces: np.ndarray) -> np.ndarray:
@@ -483,7 +499,7 @@ def write_animation(animations: Animation | Sequence[Animation], path: str | os.
     out = Path(path)
     folder = None
     if kind == "frames":
-        folder = make_folder(out if out.suffix.lower() != ".png" else out.with_suffix(""))
+        folder = make_folder(_frames_folder(out))
     else:
         check_writable(out)  # before the work, not after it
     bar = _Progress(len(indices), progress, f"rendering {out.name or out}")
@@ -533,9 +549,7 @@ def render_scene(scene, path: str | os.PathLike, fps: float | None = None, size=
     overrides the scene's ``size``; ``representation`` its ``figure.representation``.
     A scene whose dynamics mode is ``compare`` renders keyframed and physics side by side.
     """
-    # a bad output name or place is reported before the scene is evaluated, not after
-    first = Path(path) if output_kind(path, 1) != "frames" else Path(path) / "frame_00000.png"
-    check_writable(first)
+    check_output(path)  # a bad output name or place before the scene is evaluated, not after
     anims = scene.animations(fps=fps, representation=representation)
     size = size or scene.size
     if len(anims) > 1 and size == scene.size:

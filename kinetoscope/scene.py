@@ -38,13 +38,13 @@ from . import camera as cameras
 from . import parts
 from .animation import Aids, Animation, DeformTrack
 from .props import build_prop, prop_point
-from .scene_schema import FAR, Located, load_located, validate
+from .scene_schema import FAR, SCENE_SCHEMA, Located, _short, load_located, validate
 
 __all__ = ["Scene", "load_scene", "load_scene_text", "FOOT_SITES"]
 
 FOOT_SITES = ("left_heel", "left_toe_tip", "right_heel", "right_toe_tip")
 _CONTACT_HEIGHT = 0.015  # metres: a sole point this close to the floor counts as touching it
-_MAX_DURATION = 3600.0   # seconds: the longest scene (the schema's `duration` range)
+_MAX_DURATION = SCENE_SCHEMA.fields["duration"].hi  # seconds: the longest scene
 _LIMIT_TOL = 1e-9        # radians: a key on a joint limit (degrees -> radians rounding) is inside
 
 
@@ -105,7 +105,7 @@ class Scene:
                 if t > _MAX_DURATION:
                     raise self.error(path, f"time {t:g} s is beyond the longest scene "
                                      f"({_MAX_DURATION:g} s; `duration` is not given, so the last "
-                                     "time sets it); valid: key times up to 3600 s, or set `duration`")
+                                     f"time sets it); valid: key times up to {_MAX_DURATION:g} s, or set `duration`")
         self.duration = float(self.spec["duration"] or self._last_time() or 5.0)
         self.props = {}
         for i, pspec in enumerate(self.spec["props"]):
@@ -575,11 +575,6 @@ class Scene:
                 "dynamics": self.spec["dynamics"]["mode"],
                 "representation": self.spec["figure"]["representation"],
                 "face": bool(self.spec["face"]["enabled"])}
-
-
-def _short(value) -> str:
-    text = repr(value)
-    return text if len(text) < 60 else text[:57] + "..."
 
 
 def _is_vec3(v) -> bool:

@@ -587,7 +587,7 @@ _AIDS = Struct({
 _FLOOR = Struct({
     "enabled": Field("bool", "draw the floor", default=True),
     "grid": Field("bool", "draw a grid on it", default=True),
-    "size": Field("number", "edge length in metres", default=6.0, lo=0.1, hi=1000.0),
+    "size": Field("number", "edge length in metres", default=6.0, lo=0.1, hi=FAR),
     "color": Field("colour", "floor colour", default="#d8d8d0"),
 }, shorthand=lambda v: {"enabled": v} if isinstance(v, bool) else v)
 
