@@ -1,0 +1,73 @@
+"""Sphinx configuration of the Kinetoscope manual.
+
+Build it with ``python -m sphinx -W -b html docs docs/_build/html`` from the repository root;
+the test suite does the same (``tests/docs/test_sphinx.py``), so a warning fails CI.
+"""
+
+from __future__ import annotations
+
+import os
+import sys
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+os.environ.setdefault("MPLBACKEND", "Agg")
+
+project = "Kinetoscope"
+author = "The Kinetoscope developers"
+copyright = "2026, the Kinetoscope developers"  # noqa: A001 - Sphinx's name
+
+try:
+    from importlib.metadata import version as _version
+
+    release = _version("kinetoscope")
+except Exception:  # noqa: BLE001 - not installed: build from the checkout anyway
+    release = "unreleased"
+
+extensions = [
+    "myst_parser",
+    "sphinx.ext.autodoc",
+    "sphinx.ext.autosummary",
+    "sphinx.ext.mathjax",
+    "numpydoc",
+]
+source_suffix = {".rst": "restructuredtext", ".md": "markdown"}
+root_doc = "index"
+exclude_patterns = ["_build", "_generated/*.tmp", "Thumbs.db", ".DS_Store"]
+myst_heading_anchors = 3
+myst_enable_extensions = ["colon_fence", "dollarmath"]
+
+autosummary_generate = True
+autosummary_imported_members = False
+autodoc_default_options = {"members": True, "show-inheritance": False}
+autodoc_typehints = "none"
+numpydoc_show_class_members = False
+numpydoc_validation_checks: set[str] = set()
+# The docstrings document shapes in prose ("(F, D) array"); numpydoc must not cross-reference them.
+numpydoc_xref_param_type = False
+
+html_theme = "alabaster"
+html_static_path: list[str] = []
+html_title = f"Kinetoscope {release}"
+
+
+def _write_if_changed(path: Path, text: str) -> None:
+    # Sphinx rebuilds what changed: leave an identical file untouched
+    if not path.exists() or path.read_text(encoding="utf-8") != text:
+        path.write_text(text, encoding="utf-8")
+
+
+def _generate_references(app) -> None:
+    """Write the CLI and scene-file references from the code that owns them."""
+    from docs_reference import cli_reference, scene_reference
+
+    out = Path(app.srcdir) / "_generated"
+    out.mkdir(exist_ok=True)
+    _write_if_changed(out / "cli.md", cli_reference())
+    _write_if_changed(out / "scenes.md", scene_reference())
+
+
+def setup(app):
+    sys.path.insert(0, str(Path(__file__).resolve().parent))
+    app.connect("builder-inited", _generate_references)
