@@ -508,12 +508,14 @@ def write_animation(animations: Animation | Sequence[Animation], path: str | os.
             import imageio.v3 as iio
             img = next(ren.frames(indices))
             with atomic_path(out) as tmp:
-                iio.imwrite(tmp, img, extension=".png")
+                # encoded in memory, written by us: a full disk fails our write, not a plugin's
+                # destructor at exit
+                tmp.write_bytes(iio.imwrite("<bytes>", img, extension=".png"))
         elif kind == "frames":
             import imageio.v3 as iio
             for done, (i, img) in enumerate(zip(indices, ren.frames(indices)), 1):
                 with atomic_path(folder / f"frame_{i:05d}.png") as tmp:
-                    iio.imwrite(tmp, img, extension=".png")
+                    tmp.write_bytes(iio.imwrite("<bytes>", img, extension=".png"))
                 bar.update(done)
             out = folder
         elif kind == "gif":
@@ -523,7 +525,8 @@ def write_animation(animations: Animation | Sequence[Animation], path: str | os.
                 imgs.append(img)
                 bar.update(done)
             with atomic_path(out) as tmp:
-                iio.imwrite(tmp, np.stack(imgs), extension=".gif", duration=1000.0 / fps, loop=0)
+                tmp.write_bytes(iio.imwrite("<bytes>", np.stack(imgs), extension=".gif",
+                                            duration=1000.0 / fps, loop=0))
         else:
             import imageio.v2 as iio2
             with atomic_path(out) as tmp:
