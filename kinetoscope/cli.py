@@ -77,6 +77,16 @@ def _assignment(text: str) -> tuple[str, float]:
         raise argparse.ArgumentTypeError(f"{text!r}: {value!r} is not a number") from None
 
 
+def _seconds(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a number of seconds") from None
+    if not (0.0 <= value <= 3600.0):
+        raise argparse.ArgumentTypeError(f"{text!r}: need 0 <= seconds <= 3600")
+    return value
+
+
 def _positive_int(text: str) -> int:
     try:
         v = int(text)
@@ -139,13 +149,14 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("render", help="render a scene to PNG / a folder of PNGs / GIF / MP4",
                        description="Render a scene file. The output kind follows the extension: "
-                       ".png (one frame; with --frames A:B, or a path ending in '/', a folder of "
-                       "frames), .gif, .mp4.")
+                       ".png (one still: --time, else the scene's 'still' time, else mid-shot; "
+                       "with --frames A:B, or a path ending in '/', a folder of frames), .gif, .mp4.")
     p.add_argument("scene", type=Path, help="scene YAML file")
     p.add_argument("-o", "--out", type=_output, help="output file (default ./<scene name>.mp4)")
     p.add_argument("--fps", type=_fps, help="frames per second, 1..240 (default: the scene's)")
     p.add_argument("--size", type=_size, help="WxH (default: the scene's)")
     p.add_argument("--frames", type=_frames, help="A:B frame range (B excluded)")
+    p.add_argument("--time", type=_seconds, help="seconds: the still a .png shows")
     p.add_argument("--representation", help="override figure.representation (stick, volume or surface)")
     p.add_argument("--json", action="store_true", help="print {\"output\": ..., \"frames\": N}")
 
@@ -290,8 +301,13 @@ def _cmd_render(args) -> int:
                            where="--representation")
     scene = load_scene(args.scene)
     out = args.out or Path(args.scene.stem + ".mp4")  # in the current folder, not beside the scene
+    still = None
+    if args.time is not None:
+        if args.time > scene.duration:
+            raise CliUsageError(f"--time {args.time:g}: the scene lasts {scene.duration:g} s")
+        still = int(round(args.time * (args.fps or scene.fps)))
     written = render_scene(scene, out, fps=args.fps, size=args.size, frames=args.frames,
-                           representation=args.representation, progress=_progress())
+                           representation=args.representation, progress=_progress(), still=still)
     _emit(args, {"output": str(written.path), "frames": written.frames, "fps": written.fps,
                  "size": list(written.size)}, str(written.path))
     return EXIT_OK

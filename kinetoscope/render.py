@@ -62,6 +62,8 @@ def output_kind(path: str | os.PathLike, n_frames: int) -> str:
 
     A path ending in a separator, an existing folder, or a path without a suffix is a folder of
     frames; ``.png`` with more than one frame is also written as a folder (``NAME/frame_00000.png``).
+    Callers that want one still from a ``.png`` pass ``n_frames=1`` (:func:`write_animation`
+    does unless a frame range was asked for).
 
     Raises
     ------
@@ -478,7 +480,8 @@ def write_animation(animations: Animation | Sequence[Animation], path: str | os.
     progress : bool
         Draw a progress bar on stderr.
     still : int, optional
-        Frame index written for a single ``.png`` when the animation has several frames.
+        Frame index written for a single ``.png`` (default: the middle frame). A ``.png`` is one
+        still unless ``frames`` asks for several.
 
     Returns
     -------
@@ -492,7 +495,11 @@ def write_animation(animations: Animation | Sequence[Animation], path: str | os.
     if lo >= n:
         raise KinetoscopeError(f"--frames: start {lo} is past the last frame ({n - 1})")
     indices = list(range(lo, hi))
-    kind = output_kind(path, len(indices) if still is None else 1)
+    # a .png is one still unless a range of several frames was asked for explicitly
+    single = still is not None or frames is None
+    kind = output_kind(path, 1 if single else len(indices))
+    if kind == "png" and still is None:
+        still = indices[0] if frames is not None else n // 2
     if kind == "png" and still is not None:
         indices = [int(np.clip(still, 0, n - 1))]
     fps = float(fps or anims[0].fps())
@@ -554,6 +561,8 @@ def render_scene(scene, path: str | os.PathLike, fps: float | None = None, size=
     """
     check_output(path)  # a bad output name or place before the scene is evaluated, not after
     anims = scene.animations(fps=fps, representation=representation)
+    if still is None and frames is None:  # a single .png shows the scene's still time
+        still = int(round(scene.still_time * (fps or scene.fps)))
     size = size or scene.size
     if len(anims) > 1 and size == scene.size:
         size = (size[0] * len(anims), size[1])

@@ -107,6 +107,9 @@ class Scene:
                                      f"({_MAX_DURATION:g} s; `duration` is not given, so the last "
                                      f"time sets it); valid: key times up to {_MAX_DURATION:g} s, or set `duration`")
         self.duration = float(self.spec["duration"] or self._last_time() or 5.0)
+        #: seconds: the frame a single-image output shows (the file's ``still``, else mid-shot)
+        self.still_time = min(float(self.spec["still"]), self.duration) \
+            if self.spec.get("still") is not None else 0.5 * self.duration
         self.props = {}
         for i, pspec in enumerate(self.spec["props"]):
             prop = build_prop(pspec, self.base_dir, f"{loc.file}:{loc.line(('props', i))}: props[{i}]")

@@ -604,6 +604,8 @@ SCENE_SCHEMA = Struct({
     "description": Field("str", "free text"),
     "fps": Field("int", "frames per second", default=24, lo=1, hi=240),
     "duration": Field("number", "seconds (default: the last key's time)", lo=0.01, hi=3600.0),
+    "still": Field("number", "seconds: the frame a single .png shows (default: mid-shot)",
+                   lo=0.0, hi=3600.0),
     "size": Field("size", "image size in pixels", default=[640, 480]),
     "background": Field("colour", "background colour", default="white"),
     "figure": _FIGURE,
