@@ -226,6 +226,7 @@ def build_parser() -> argparse.ArgumentParser:
                        description="Plot every keyed channel of a scene against time, keys marked.")
     p.add_argument("scene", type=Path, help="scene YAML file")
     p.add_argument("-o", "--out", type=_output, required=True, help="output image (.png, .svg, .pdf)")
+    p.add_argument("--json", action="store_true", help="print {\"output\": ..., \"channels\": [...]}")
 
     p = sub.add_parser("validate", help="check a scene file",
                        description="Check a scene file; print 'ok' or one error naming the file, "

@@ -52,3 +52,12 @@ def test_a_time_past_the_end_is_refused(tmp_path, capsys):
     assert main(["render", str(SCENE), "-o", str(tmp_path / "x.png"), "--time", "99"]) == 2
     assert "--time 99" in capsys.readouterr().err
     assert not (tmp_path / "x.png").exists()
+
+
+def test_curves_json_names_the_plot_and_the_channels(tmp_path, capsys):
+    import json
+    out = tmp_path / "c.png"
+    assert main(["curves", str(SCENE), "-o", str(out), "--json"]) == 0
+    payload = json.loads(capsys.readouterr().out)
+    assert payload["output"] == str(out) and out.is_file()
+    assert payload["channels"] and all("." in c for c in payload["channels"])
