@@ -20,4 +20,10 @@ demo, readme_images
     ``kinetoscope demo`` and the README's pictures.
 """
 
-__version__ = "0.1.0"
+from importlib.metadata import PackageNotFoundError as _NotInstalled
+from importlib.metadata import version as _version
+
+try:  # the one version string is pyproject.toml's; the installed metadata carries it
+    __version__ = _version("kinetoscope")
+except _NotInstalled:  # a bare checkout on sys.path, never installed
+    __version__ = "0+unknown"

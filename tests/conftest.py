@@ -20,6 +20,19 @@ settings.register_profile(
 settings.load_profile(os.environ.get("HYPOTHESIS_PROFILE", "kinetoscope"))
 
 
+def _route_mujoco_warnings() -> None:
+    # MuJoCo's default warning handler appends to MUJOCO_LOG.TXT in the working folder (the
+    # checkout, under pytest). The tests that provoke instabilities on purpose read the warning
+    # counters in mjData, not the file: keep the message in memory instead.
+    import mujoco
+    mujoco.set_mju_user_warning(MUJOCO_WARNINGS.append)
+
+
+#: MuJoCo warning texts raised during the test session (instead of MUJOCO_LOG.TXT).
+MUJOCO_WARNINGS: list[str] = []
+_route_mujoco_warnings()
+
+
 def _scipy_world(skel, poses):
     """Independent FK oracle: compose scipy Rotations joint by joint along the tree.
 
