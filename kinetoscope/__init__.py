@@ -26,4 +26,4 @@ from importlib.metadata import version as _version
 try:  # the one version string is pyproject.toml's; the installed metadata carries it
     __version__ = _version("kinetoscope")
 except _NotInstalled:  # a bare checkout on sys.path, never installed
-    __version__ = "0+unknown"
+    __version__ = "unknown"
