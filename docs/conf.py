@@ -49,6 +49,7 @@ numpydoc_xref_param_type = False
 
 html_theme = "alabaster"
 html_static_path: list[str] = []
+templates_path = ["_templates"]
 html_title = f"Kinetoscope {release}"
 
 

@@ -220,7 +220,7 @@ class InverseResult:
         list of dict
             One per DOF: ``dof``, ``peak_Nm`` (signed, largest magnitude), ``time_s``,
             ``limit_Nm`` (in that direction; None if the table has no entry), ``ratio``
-            (|peak| / limit) and ``exceeds`` (ratio > 1); sorted by ratio, worst first.
+            (``|peak| / limit``) and ``exceeds`` (ratio > 1); sorted by ratio, worst first.
         """
         mass = body_mass
         if mass is None:

@@ -53,7 +53,7 @@ __all__ = ["Push", "passive", "track", "replay", "run_steps", "lowest_point", "C
 
 #: Steps between divergence checks (the check is vectorised over the recorded block).
 CHECK_EVERY = 200
-#: Any |qvel| above this (rad/s or m/s) counts as divergence.
+#: Any ``|qvel|`` above this (rad/s or m/s) counts as divergence.
 MAX_SPEED = 1.0e4
 _FATAL_WARNINGS = ("mjWARN_BADQACC", "mjWARN_BADQVEL", "mjWARN_BADQPOS", "mjWARN_BADCTRL",
                    "mjWARN_CONTACTFULL", "mjWARN_CNSTRFULL")

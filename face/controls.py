@@ -3,9 +3,9 @@
 A *control* is any named scalar a user keys or sets (each is also the curve channel
 ``face.<name>``):
 
-================================= ==================================================================
-control                            meaning
-================================= ==================================================================
+================================== ==================================================================
+control                             meaning
+================================== ==================================================================
 ``jaw_rotation``, ... (rig)        a Parke parameter or muscle contraction (:attr:`FaceModel.param_names`)
 ``au12``, ``au12_left``, ...       an action unit's intensity (0..1), both sides / one side
 ``happiness`` ... ``contempt``     base emotion weights (0..1)
@@ -14,7 +14,7 @@ control                            meaning
 ``viseme_PP``, ...                 Oculus viseme weights; ``viseme`` = an index into :data:`VISEMES`
 ``blink``                          both eyes (``blink_left`` / ``blink_right`` are rig parameters)
 ``gaze_target_x|y|z``              a point to look at (face frame, metres); ``gaze_weight`` 0..1
-================================= ==================================================================
+================================== ==================================================================
 
 :func:`resolve_controls` applies the precedence documented in :mod:`face.emotions`. Rig values
 given directly are absolute (their difference from the rest value is added on top of the AUs);

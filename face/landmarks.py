@@ -3,9 +3,9 @@
 Landmarks are vertex indices; muscles, region shapes and the jaw are placed from their positions,
 so a different conformation -- or a user's own mesh -- gets the same expressions.
 
-======================== =========================================================================
-landmark                  where (the face's own left is +Y)
-======================== =========================================================================
+========================= =========================================================================
+landmark                   where (the face's own left is +Y)
+========================= =========================================================================
 mouth_corner_left/right   lip commissures
 upper_lip, lower_lip      the lips' contact points on the midline (stomion superius / inferius)
 upper_lip_top             most forward point of the upper lip (labrale superius)
@@ -15,12 +15,12 @@ nose_bridge               nasion (deepest point between the eyes)
 subnasale                 where the columella meets the upper lip
 chin                      menton region (lowest front point of the chin)
 pogonion                  most forward point of the chin
-brow_inner/middle/outer_* points along each eyebrow (on the brow part)
+brow_inner/middle/outer_*  points along each eyebrow (on the brow part)
 upper_lid_*, lower_lid_*  middle of each lid margin
 eye_inner_*, eye_outer_*  medial / lateral canthus
 pupil_*                   front pole of each eyeball (moves with the gaze)
 jaw_hinge_*               skin in front of each ear at the jaw hinge (the hinge axis joins them)
-======================== =========================================================================
+========================= =========================================================================
 
 A user's landmark YAML maps names to vertex indices; :data:`REQUIRED_LANDMARKS` must be present,
 the others are derived when missing. The mesh must be in the face frame (metres, +X forward,

@@ -85,7 +85,7 @@ class LinearMuscle:
 
     @property
     def length(self) -> float:
-        """|V2 - V1|, metres."""
+        """``|V2 - V1|``, metres."""
         return float(np.linalg.norm(np.asarray(self.insertion) - np.asarray(self.bone)))
 
     def field(self, points: np.ndarray, jaw_weight: np.ndarray | None = None) -> np.ndarray:

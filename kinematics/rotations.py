@@ -173,7 +173,7 @@ def quat_identity(shape=()) -> np.ndarray:
 
     Returns
     -------
-    ndarray, shape (*shape, 4)
+    ndarray, shape ``shape + (4,)``
         ``(1, 0, 0, 0)`` repeated.
     """
     shape = (shape,) if np.isscalar(shape) else tuple(shape)
@@ -261,7 +261,7 @@ def quat_continuous(q, axis: int = -2) -> np.ndarray:
 
 
 def quat_dot(a, b) -> np.ndarray:
-    """Four-dimensional dot product ``a . b``, shape ``(...)`` (cosine of half the relative angle)."""
+    """Four-dimensional dot product of quaternions (a dot b), shape ``(...)`` (cosine of half the relative angle)."""
     return np.sum(_quat(a, "a") * _quat(b, "b"), axis=-1)
 
 
@@ -300,7 +300,7 @@ def quat_conjugate(q) -> np.ndarray:
 
 
 def quat_inverse(q) -> np.ndarray:
-    """Multiplicative inverse ``q* / |q|^2``, shape (..., 4).
+    """Multiplicative inverse (the conjugate over the squared norm), shape (..., 4).
 
     Raises
     ------
@@ -316,7 +316,7 @@ def quat_inverse(q) -> np.ndarray:
 
 
 def quat_rotate(q, v) -> np.ndarray:
-    """Rotate vectors by unit quaternions: ``q v q*``.
+    """Rotate vectors by unit quaternions (the active rotation, q v q^-1).
 
     Parameters
     ----------
@@ -398,7 +398,7 @@ def quat_log(q) -> np.ndarray:
 
 
 def quat_exp(v) -> np.ndarray:
-    """Exponential of pure quaternions ``(0, v)``: ``(cos|v|, sin|v| v/|v|)``.
+    """Exponential of pure quaternions (0, v), the inverse of :func:`quat_log`.
 
     Parameters
     ----------
@@ -812,7 +812,7 @@ def nlerp(q0, q1, u, shortest: bool = True) -> np.ndarray:
 
 
 def squad_control_points(keys, closed: bool = False) -> np.ndarray:
-    """Shoemake's inner control quaternions ``s_i`` for a key sequence.
+    """Shoemake's inner control quaternions (the s_i) for a key sequence.
 
     ``s_i = q_i exp(-(log(q_i* q_{i+1}) + log(q_i* q_{i-1})) / 4)``, computed after sign-aligning
     the sequence (:func:`quat_continuous`). At the ends of an open sequence the missing neighbour

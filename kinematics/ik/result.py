@@ -43,7 +43,7 @@ class IKResult:
     restarts_used : int or ndarray (F,)
         Restarts from random in-limit poses that were run for this target.
     step_norms : ndarray
-        For a single solve: max |Δq| of each iteration of the returned attempt (radians), so the
+        For a single solve: max ``|Δq|`` of each iteration of the returned attempt (radians), so the
         settling of an unreachable target can be checked; empty for batched solves.
     penetration : float or ndarray (F,)
         Deepest remaining penetration of a body primitive (metres) when collision avoidance was
