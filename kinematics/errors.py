@@ -25,6 +25,8 @@ __all__ = [
     "SolverError",
     "SimulationError",
     "OutputError",
+    "DrawingError",
+    "DrawingFileError",
     "unknown_name",
     "check_finite",
     "check_shape",
@@ -73,6 +75,15 @@ class SimulationError(KinetoscopeError):
 
 class OutputError(KinetoscopeError):
     """An output file or folder cannot be written where asked (the message names the path and why)."""
+
+
+class DrawingError(KinetoscopeError):
+    """A cel, stroke, quadrilateral skeleton, lattice or mesh pair that cannot be in-betweened
+    (an empty cel, a stroke of fewer than two points, a degenerate lattice...)."""
+
+
+class DrawingFileError(DrawingError, DataFileError):
+    """A drawing file (SVG, skeleton YAML) is malformed (the message names the file and line)."""
 
 
 def unknown_name(kind: str, name: object, valid: Iterable[str], where: str = "") -> UnknownNameError:
