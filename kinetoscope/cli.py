@@ -216,6 +216,30 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("scene", type=Path, help="scene YAML file")
     p.add_argument("-o", "--out", type=_output, required=True, help="output image (.png, .svg, .pdf)")
 
+    p = sub.add_parser("inbetween", help="in-between key drawings (SVG): GIF, MP4 or frames",
+                       description="In-between key drawings: strokes and points matched and "
+                       "interpolated with a law of motion (or a drawing driven by --skeleton), "
+                       "the keys' onion skin behind. Output: .gif, .mp4, or OUT_DIR/ of SVG "
+                       "(or --format png) frames.")
+    p.add_argument("keys", nargs="+", type=_existing_file, metavar="KEY.svg",
+                   help="key drawings in order (two or more; one with --skeleton)")
+    p.add_argument("-n", type=int, default=12, help="in-betweens between consecutive keys (default 12)")
+    p.add_argument("--law", default="constant", help="constant, accelerate, decelerate, "
+                   "accelerate-decelerate (ease-in, ease-out, ease-in-out), or any easing name")
+    p.add_argument("--method", default="linear", choices=("linear", "arclength", "intrinsic"),
+                   help="point correspondence and interpolation (default linear)")
+    p.add_argument("--skeleton", type=_existing_file, metavar="SKEL.yaml",
+                   help="drive the first drawing by a skeleton (kind: quads or human)")
+    p.add_argument("--moving", type=_existing_file, metavar="PATHS.yaml",
+                   help="moving point constraints: paths: [{times, points}] (key i at time i)")
+    p.add_argument("--fill", default="coons", help="moving point patch fill: coons or miura")
+    p.add_argument("-o", "--out", type=_output, required=True, help="OUT.gif, OUT.mp4 or OUT_DIR/")
+    p.add_argument("--format", default="svg", help="frames in a folder: svg (default) or png")
+    p.add_argument("--size", type=_size, default=_size("480x480"), help="WxH of GIF/MP4/PNG (default 480x480)")
+    p.add_argument("--fps", type=_fps, default=12, help="GIF/MP4 frames per second (default 12)")
+    p.add_argument("--no-onion", action="store_true", help="leave out the keys' onion skin")
+    p.add_argument("--json", action="store_true", help="print {\"output\": ..., \"frames\": N, ...}")
+
     p = sub.add_parser("validate", help="check a scene file",
                        description="Check a scene file; print 'ok' or one error naming the file, "
                        "line, field, bad value and valid choices (exit 2).")
@@ -323,10 +347,18 @@ def _run_command(name: str):
     return handler
 
 
+def _cmd_inbetween(args) -> int:
+    from .inbetween import run
+    result = run(args)
+    _emit(args, result.payload, result.text)
+    return EXIT_OK
+
+
 _COMMANDS = {"info": _cmd_info, "validate": _cmd_validate, "render": _cmd_render,
              "view": _cmd_view, "demo": _cmd_demo}
 _COMMANDS.update({name: _run_command(name)
                   for name in ("pose", "reach", "face", "simulate", "compare", "curves")})
+_COMMANDS["inbetween"] = _cmd_inbetween
 
 
 def main(argv: Sequence[str] | None = None) -> int:
