@@ -241,9 +241,12 @@ class _Canvas:
         self.fig = Figure(figsize=(w / 100.0, h / 100.0), dpi=100)
         self.canvas = FigureCanvasAgg(self.fig)
         ax = self.fig.add_axes([0, 0, 1, 1])
-        ax.set_xlim(bounds[0, 0], bounds[1, 0])
-        ax.set_ylim(bounds[1, 1], bounds[0, 1])  # SVG y points down the page
-        ax.set_aspect("equal", adjustable="datalim")
+        # widen the drawing's box to the picture's aspect, so that one unit is as wide as tall
+        lo, hi = bounds
+        c, half = 0.5 * (lo + hi), 0.5 * (hi - lo)
+        half = np.maximum(half, np.array([half[1] * w / h, half[0] * h / w]))
+        ax.set_xlim(c[0] - half[0], c[0] + half[0])
+        ax.set_ylim(c[1] + half[1], c[1] - half[1])  # SVG y points down the page
         ax.axis("off")
         for k, cel in enumerate(onion):
             ax.add_collection(LineCollection(cel.arrays, colors=ONION_COLOURS[k % len(ONION_COLOURS)],
@@ -378,3 +381,64 @@ def run(args):
     payload = {"output": str(out), "kind": kind, "frames": len(frames), "keys": len(keys),
                "method": "skeleton" if skeleton is not None else args.method, "law": args.law}
     return Result(payload, str(out))
+
+
+# --------------------------------------------------------------------------------------------
+# the human demo: three key drawings of the figure, a moving point, a skeleton file
+# --------------------------------------------------------------------------------------------
+
+#: The demo's key poses (joint.dof: degrees), seen from the front.
+DEMO_POSES = (
+    {"right_shoulder.pivot": 10, "left_shoulder.pivot": 10},
+    {"right_shoulder.pivot": 95, "right_elbow.flexion": 10, "left_shoulder.pivot": 30,
+     "left_elbow.flexion": 40, "right_thigh.pivot": 12},
+    {"right_shoulder.pivot": 150, "right_elbow.flexion": 30, "left_shoulder.pivot": 60,
+     "left_elbow.flexion": 80, "vertebra_3.pivot": 8, "head.pivot": -10},
+)
+
+
+DEMO_SCALE, DEMO_ORIGIN = 160.0, (200.0, 380.0)
+
+
+def write_human_demo(folder) -> dict:
+    """Write the demo's inputs into ``folder``: ``key1.svg``..``key3.svg`` (stick drawings of the
+    human in :data:`DEMO_POSES`, front view), ``moving.yaml`` (the right hand's path: through the
+    hand in each key, swinging out between them) and ``human.yaml`` (the skeleton file).
+
+    Returns
+    -------
+    dict
+        Paths written, by name.
+    """
+    import yaml
+    from figures.human import build
+    folder = make_folder(folder)
+    fig = build()
+    proj = Projection.front(DEMO_SCALE, DEMO_ORIGIN)
+    poses = [human_pose(fig, p, "demo") for p in DEMO_POSES]
+    written = {}
+    for k, q in enumerate(poses, 1):
+        cel = human_stick_cel(fig, q, proj)
+        path = folder / f"key{k}.svg"
+        with atomic_path(path) as tmp:
+            tmp.write_text(svg_text(cel, size=(400.0, 400.0)), encoding="utf-8")
+        written[f"key{k}"] = path
+    hand = np.array([proj(fig.skeleton.site_positions(q, ["right_hand"])[0]) for q in poses])
+    # via points between the keys, pushed outward from the shoulder: the hand swings on an arc
+    shoulder = proj(fig.skeleton.joint_positions(poses[0])[fig.skeleton.joint_index("right_shoulder")])
+    mids = []
+    for a, b in zip(hand[:-1], hand[1:]):
+        m = 0.5 * (a + b)
+        out = m - shoulder
+        mids.append(m + 0.35 * out)
+    pts = np.array([hand[0], mids[0], hand[1], mids[1], hand[2]])
+    moving = {"paths": [{"times": [0.0, 0.5, 1.0, 1.5, 2.0], "points": np.round(pts, 4).tolist()}]}
+    with atomic_path(folder / "moving.yaml") as tmp:
+        tmp.write_text(yaml.safe_dump(moving, sort_keys=False), encoding="utf-8")
+    written["moving"] = folder / "moving.yaml"
+    skel = {"kind": "human", "view": "front", "scale": DEMO_SCALE, "origin": list(DEMO_ORIGIN),
+            "keys": [dict(p) for p in DEMO_POSES]}
+    with atomic_path(folder / "human.yaml") as tmp:
+        tmp.write_text(yaml.safe_dump(skel, sort_keys=False), encoding="utf-8")
+    written["skeleton"] = folder / "human.yaml"
+    return written
