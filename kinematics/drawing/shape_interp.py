@@ -2,6 +2,9 @@
 facets, in the facet-based way of Hong, Magnenat-Thalmann & Thalmann (1988): correspondence of
 facets first, then of vertices; facets without a partner appear or disappear.
 
+0. The mesh with fewer facets is refined first (each triangle into four at its edge midpoints,
+   which leaves its surface exactly as it was) while it has less than a quarter of the other's
+   facets, so that a facet of one is not asked to become a facet sixty times smaller.
 1. Both meshes are normalised into the unit box (centre and size per axis), so that matching
    compares shapes, not positions or sizes.
 2. Facets: every facet of the mesh with more facets (``L``) takes the nearest facet of the other
@@ -29,7 +32,7 @@ from scipy.spatial import cKDTree
 
 from kinematics.errors import DrawingError
 
-__all__ = ["ShapeBlend", "shape_blend", "MATCHED", "DISAPPEAR", "APPEAR"]
+__all__ = ["ShapeBlend", "shape_blend", "subdivide", "MATCHED", "DISAPPEAR", "APPEAR"]
 
 MATCHED, DISAPPEAR, APPEAR = 0, 1, 2
 
@@ -122,7 +125,8 @@ class ShapeBlend:
         :data:`MATCHED`, :data:`DISAPPEAR` (a facet of the first mesh... or of whichever had
         more facets, that has no partner) or :data:`APPEAR`.
     source_a, source_b : ndarray of int, shape (T,)
-        The facet of the first / second mesh each blend facet comes from (-1 for none).
+        The facet of the first / second mesh (as given) each blend facet lies in at ``t = 0`` /
+        ``t = 1`` (-1 for a facet that appears / disappears there).
     """
 
     start: np.ndarray
@@ -146,7 +150,29 @@ class ShapeBlend:
                 "appear": int(np.sum(self.kind == APPEAR))}
 
 
-def shape_blend(vertices_a, faces_a, vertices_b, faces_b) -> ShapeBlend:
+def subdivide(vertices, faces) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Split every triangle into four at its edge midpoints (the surface is unchanged).
+
+    Returns
+    -------
+    vertices : ndarray, shape (V + E, 3)
+    faces : ndarray of int, shape (4 T, 3)
+        Triangle ``4 i + k`` lies in old triangle ``i``, oriented the same way.
+    parent : ndarray of int, shape (4 T,)
+    """
+    v, f = np.asarray(vertices, dtype=np.float64), np.asarray(faces, dtype=np.intp)
+    e = np.stack([f[:, [0, 1]], f[:, [1, 2]], f[:, [2, 0]]], axis=1).reshape(-1, 2)   # (3T, 2)
+    uniq, inv = np.unique(np.sort(e, axis=1), axis=0, return_inverse=True)
+    mid = len(v) + inv.reshape(-1, 3)                                                # (T, 3): m01 m12 m20
+    nv = np.concatenate([v, 0.5 * (v[uniq[:, 0]] + v[uniq[:, 1]])])
+    a, b, c = f[:, 0], f[:, 1], f[:, 2]
+    m01, m12, m20 = mid[:, 0], mid[:, 1], mid[:, 2]
+    nf = np.stack([np.stack([a, m01, m20], 1), np.stack([m01, b, m12], 1),
+                   np.stack([m20, m12, c], 1), np.stack([m01, m12, m20], 1)], axis=1).reshape(-1, 3)
+    return nv, nf, np.repeat(np.arange(len(f)), 4)
+
+
+def shape_blend(vertices_a, faces_a, vertices_b, faces_b, refine: bool = True) -> ShapeBlend:
     """Correspondence between two meshes and the in-between mesh (see the module notes).
 
     Parameters
@@ -155,6 +181,9 @@ def shape_blend(vertices_a, faces_a, vertices_b, faces_b) -> ShapeBlend:
         The first mesh (metres, triangles).
     vertices_b, faces_b : array_like, shapes (Vb, 3), (Tb, 3)
         The second mesh.
+    refine : bool
+        Subdivide the mesh with fewer facets (step 0 of the notes). ``source_a`` / ``source_b``
+        always name facets of the meshes as given.
 
     Returns
     -------
@@ -162,6 +191,13 @@ def shape_blend(vertices_a, faces_a, vertices_b, faces_b) -> ShapeBlend:
     """
     va, fa = _check_mesh(vertices_a, faces_a, "first")
     vb, fb = _check_mesh(vertices_b, faces_b, "second")
+    pa, pb = np.arange(len(fa)), np.arange(len(fb))  # each working facet's facet as given
+    while refine and 4 * len(fa) < len(fb):
+        va, fa, par = subdivide(va, fa)
+        pa = pa[par]
+    while refine and 4 * len(fb) < len(fa):
+        vb, fb, par = subdivide(vb, fb)
+        pb = pb[par]
     swap = len(fb) > len(fa)          # work with L (more facets) -> S, then turn round if needed
     vl, fl, vs, fs = (vb, fb, va, fa) if swap else (va, fa, vb, fb)
     nl, ns = _normalise(vl), _normalise(vs)
@@ -215,4 +251,6 @@ def shape_blend(vertices_a, faces_a, vertices_b, faces_b) -> ShapeBlend:
         start, end = end, start
         kind = np.where(kind == DISAPPEAR, APPEAR, np.where(kind == APPEAR, DISAPPEAR, kind))
         src_l, src_s = src_s, src_l
-    return ShapeBlend(start, end, faces, kind, src_l, src_s)
+    src_a = np.where(src_l >= 0, pa[np.maximum(src_l, 0)], -1)
+    src_b = np.where(src_s >= 0, pb[np.maximum(src_s, 0)], -1)
+    return ShapeBlend(start, end, faces, kind, src_a, src_b)

@@ -7,7 +7,8 @@ stroke; straight segments keep their end points exactly, curves (Bezier, arcs) a
 ``samples`` points per segment. A closed subpath (``Z``) ends with a copy of its first point.
 
 Writing puts each stroke in a ``<polyline>`` (coordinates with ``repr`` precision, so a
-write-read round trip returns the same floats) inside one ``<g>``.
+write-read round trip returns the same floats) inside one ``<g>``. An onion skin written behind
+the cel has ``class="onion"`` on each of its polylines, and reading leaves those out.
 """
 
 from __future__ import annotations
@@ -25,7 +26,10 @@ from kinematics.files import atomic_path
 
 from .cel import Cel, Stroke
 
-__all__ = ["read_svg", "read_svg_text", "write_svg", "svg_text"]
+__all__ = ["read_svg", "read_svg_text", "write_svg", "svg_text", "ONION_CLASS"]
+
+#: Class of the onion-skin polylines :func:`svg_text` draws behind a cel; reading skips them.
+ONION_CLASS = "onion"
 
 
 def _svgelements():
@@ -83,6 +87,8 @@ def read_svg_text(text: str, name: str = "<svg>", samples: int = 16) -> Cel:
         if not isinstance(el, se.Shape) or isinstance(el, se.SVG):
             continue
         if el.values.get("visibility") == "hidden" or el.values.get("display") == "none":
+            continue
+        if el.values.get("class") == ONION_CLASS:  # an onion skin drawn behind a frame
             continue
         try:
             path = se.Path(el)
@@ -162,7 +168,7 @@ def svg_text(cel: Cel | list, size=None, stroke="black", width: float = 2.0,
         out.append('<g id="onion" fill="none" stroke-linecap="round">')
         for bc, colour in background:
             for s in bc:
-                out.append(f'<polyline stroke={quoteattr(colour)} stroke-width="{_fmt(width)}" '
+                out.append(f'<polyline class="{ONION_CLASS}" stroke={quoteattr(colour)} stroke-width="{_fmt(width)}" '
                            f'points="{" ".join(f"{_fmt(x)},{_fmt(y)}" for x, y in s.points)}"/>')
         out.append("</g>")
     out.append(f'<g id="cel" fill="none" stroke={quoteattr(stroke)} stroke-width="{_fmt(width)}" '

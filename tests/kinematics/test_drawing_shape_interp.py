@@ -15,18 +15,20 @@ def _area(v, f):
 
 
 def _check_ends(blend, a, b):
-    """Each end reproduces its mesh: every facet exactly once, at its own corners."""
+    """Each end reproduces its mesh: every facet covered by the blend's facets that lie in it
+    (barycentric coordinates of their corners in [0, 1], in its plane), with the same area."""
     for t, mesh, src in ((0.0, a, blend.source_a), (1.0, b, blend.source_b)):
         v = blend.at(t)
         own = src >= 0
-        assert np.array_equal(np.sort(src[own]), np.arange(len(mesh.faces)))  # each facet once
-        got = np.sort(v[blend.faces[own]].reshape(-1, 9), axis=0)
-        want = np.sort(mesh.vertices[mesh.faces[src[own]]].reshape(-1, 9), axis=0)
-        # corners: the same points (the cyclic order may be rotated)
-        np.testing.assert_allclose(np.sort(v[blend.faces[own]], axis=1),
-                                   np.sort(mesh.vertices[mesh.faces[src[own]]], axis=1), atol=1e-12)
-        assert got.shape == want.shape
-        np.testing.assert_allclose(_area(v, blend.faces[own]).sum(), mesh.area, rtol=1e-12)
+        tri = mesh.vertices[mesh.faces[src[own]]]                       # (n, 3, 3) source facets
+        corners = v[blend.faces[own]]                                   # (n, 3, 3) blend facets
+        for k in range(3):
+            bary = trimesh.triangles.points_to_barycentric(tri, corners[:, k])
+            assert bary.min() > -1e-9 and bary.max() < 1 + 1e-9
+            back = np.einsum("ni,nij->nj", bary, tri)
+            np.testing.assert_allclose(back, corners[:, k], atol=1e-12)  # in the facet's plane
+        area = np.bincount(src[own], weights=_area(v, blend.faces[own]), minlength=len(mesh.faces))
+        np.testing.assert_allclose(area, mesh.area_faces, rtol=1e-9, atol=1e-15)
 
 
 def _on_convex_surface(points, mesh):
@@ -46,8 +48,13 @@ def test_box_to_primitive(make_b):
     assert len(a.faces) != len(b.faces) and len(a.vertices) != len(b.vertices)
     blend = shape_blend(a.vertices, a.faces, b.vertices, b.faces)
     c = blend.counts
-    assert c["matched"] + c["appear"] == len(b.faces) and c["matched"] + c["disappear"] == len(a.faces)
-    assert c["appear"] > 0
+    # the box is refined 4 to 1 while it has under a quarter of the primitive's facets
+    n_a = 12
+    while 4 * n_a < len(b.faces):
+        n_a *= 4
+    assert c["matched"] + c["disappear"] == n_a             # blend facets lying in the box at t = 0
+    assert c["matched"] + c["appear"] == len(b.faces)       # ... and in the primitive at t = 1
+    assert c["appear"] + c["disappear"] > 0
     _check_ends(blend, a, b)
     # every vertex starts on the box and ends on the primitive (convex: plane-distance oracle)
     np.testing.assert_allclose(_on_convex_surface(blend.at(0.0), a), 0.0, atol=1e-9)
@@ -64,9 +71,12 @@ def test_box_to_primitive(make_b):
 def test_other_order_turns_appear_into_disappear():
     a = trimesh.creation.icosphere(subdivisions=1)
     b = trimesh.creation.box()
-    blend = shape_blend(a.vertices, a.faces, b.vertices, b.faces)
+    blend = shape_blend(a.vertices, a.faces, b.vertices, b.faces, refine=False)
     assert blend.counts["disappear"] == len(a.faces) - len(b.faces) and blend.counts["appear"] == 0
     _check_ends(blend, a, b)
+    refined = shape_blend(a.vertices, a.faces, b.vertices, b.faces)   # box: 12 -> 48 facets
+    assert refined.counts["matched"] + refined.counts["appear"] == 48
+    _check_ends(refined, a, b)
     assert set(np.unique(blend.kind)) <= {MATCHED, DISAPPEAR, APPEAR}
 
 
