@@ -42,7 +42,7 @@ def test_gif_with_onion_skin(keys, tmp_path, capsys):
     assert frames.shape[0] == 11 and frames.shape[1:3] == (480, 480)
     # the keys' onion colours (pale red, green, blue, see ONION_COLOURS) and black strokes
     assert ONION_COLOURS[0] == "#e07a7a"
-    img = frames[5][..., :3].astype(int)
+    img = frames[2][..., :3].astype(int)  # an in-between: no key covers its own onion
     r, g, b = img[..., 0], img[..., 1], img[..., 2]
     assert np.any((r > g + 40) & (r > b + 40))
     assert np.any((g > r + 25) & (g > b + 25))
