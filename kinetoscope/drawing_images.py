@@ -6,8 +6,8 @@
 * ``inbetween_human_frames.png`` -- six of its frames side by side;
 * ``inbetween_pcurve.png`` -- the hand's path of motion with marks equally spaced in time, and
   its P-curves x(t), y(t);
-* ``inbetween_methods.png`` -- the same half-way frame by linear, intrinsic and joint-angle
-  (skeleton) in-betweening;
+* ``inbetween_methods.png`` -- half way from the first key to the third by linear, intrinsic
+  and joint-angle (skeleton) in-betweening;
 * ``ffd_drawing.png`` -- the first key under a keyed 2-D free-form deformation lattice;
 * ``shape_blend.png`` -- a box blended into a sphere (12 and 320 facets).
 
@@ -96,14 +96,16 @@ def render_all(out_dir="docs/images") -> list[Path]:
         fig.tight_layout()
         written.append(_save(fig, out / "inbetween_pcurve.png"))
 
-        # the half-way frame of the first pair by three methods
-        half = N // 2 + 1
-        lin, _ = make_frames(keys, N, "ease-in-out", "linear")
-        intr, _ = make_frames(keys, N, "ease-in-out", "intrinsic")
+        # half way from the first key straight to the third (the arm swings 140 degrees) by
+        # linear, intrinsic and joint-angle (skeleton) in-betweening
+        pair = [keys[0], keys[2]]
+        lin, _ = make_frames(pair, 1, "constant", "linear")
+        intr, _ = make_frames(pair, 1, "constant", "intrinsic")
         skel = load_skeleton(demo["skeleton"], 3)
-        sk, _ = make_frames(keys, N, "ease-in-out", "linear", skeleton=skel)
-        canvas = _Canvas(keys[:2], [], _bounds(keys), (260, 260))
-        written.append(_sheet([canvas.image(f[half], 0) for f in (lin, intr, sk)], out / "inbetween_methods.png"))
+        skel.poses = skel.poses[[0, 2]]
+        sk, _ = make_frames(pair, 1, "constant", "linear", skeleton=skel)
+        canvas = _Canvas(pair, [], _bounds(keys), (260, 260))
+        written.append(_sheet([canvas.image(f[1], 0) for f in (lin, intr, sk)], out / "inbetween_methods.png"))
 
         # FFD: a 2-D lattice over the first key, its top row swung sideways
         from kinematics.ffd import Lattice, LatticeKeys
