@@ -37,6 +37,7 @@ from kinematics.errors import KinetoscopeError, SceneError, unknown_name
 from . import camera as cameras
 from . import parts
 from .animation import Aids, Animation, DeformTrack
+from .prop_ffd import build_prop_ffd
 from .props import build_prop, prop_point
 from .scene_schema import FAR, SCENE_SCHEMA, Located, _short, load_located, validate
 
@@ -108,9 +109,13 @@ class Scene:
                                      f"time sets it); valid: key times up to {_MAX_DURATION:g} s, or set `duration`")
         self.duration = float(self.spec["duration"] or self._last_time() or 5.0)
         self.props = {}
+        self.prop_ffd = {}  # props deformed over time by a keyed lattice (kinetoscope.prop_ffd)
         for i, pspec in enumerate(self.spec["props"]):
             prop = build_prop(pspec, self.base_dir, f"{loc.file}:{loc.line(('props', i))}: props[{i}]")
             self.props[prop.name] = prop
+            ffd = build_prop_ffd(prop, pspec["ffd"], self.fps, loc, ("props", i, "ffd"))
+            if ffd is not None:
+                self.prop_ffd[prop.name] = ffd
         self._check_names()
 
     # -- names and errors ----------------------------------------------------------------
@@ -528,8 +533,10 @@ class Scene:
                 # the face mesh is a whole head: it replaces the volume figure's head
                 rigid = [r for r in rigid if r.name != "head"]
         floor = dict(self.spec["floor"])
+        deform += [ffd.track(times) for ffd in self.prop_ffd.values()]
         return Animation(np.asarray(times, float), world, rigid, deform,
-                         list(self.props.values()), self._camera(times, world, poses),
+                         [p for n, p in self.props.items() if n not in self.prop_ffd],
+                         self._camera(times, world, poses),
                          self._aids(times, world, poses, ik), floor,
                          tuple(self.spec["background"]), label, poses, extra,
                          [dict(light) for light in self.spec["lights"]])

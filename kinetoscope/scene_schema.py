@@ -487,6 +487,20 @@ class _ChannelSpec:
         return out
 
 
+_FFD = Struct({
+    "degrees": Field("any", "[l, m, n]: Bernstein degrees of the lattice along x, y, z (1..8)",
+                     default=[2, 2, 2]),
+    "interpolation": Field("interpolation", "between lattice keys", default="catmull_rom"),
+    "keys": ListOf(Struct({
+        "time": Field("number", "key time in seconds (or give `frame`)", lo=0.0),
+        "frame": Field("number", "key time in frames at the scene's fps", lo=0.0),
+        "move": ListOf(Struct({
+            "point": Field("any", "lattice point [i, j, k]", required=True),
+            "offset": Field("vec3", "metres it moves from its rest place", required=True, lo=-FAR, hi=FAR),
+        }), "lattice points moved at this key (the others at rest)"),
+    }), "lattice keys, in increasing time"),
+}, doc="free-form deformation over time: a lattice over the prop's bounding box, keyed")
+
 _PROP = Struct({
     "name": Field("str", "name other fields refer to (IK targets, look-at, camera)"),
     "type": Field("choice", "primitive or a mesh file", required=True, choices=PROP_TYPES),
@@ -502,6 +516,7 @@ _PROP = Struct({
     "color": Field("colour", "colour", default="lightsteelblue"),
     "avoid": Field("bool", "IK keeps the body's volumes out of it (set false for what the hand grasps)",
                    default=True),
+    "ffd": _FFD,
 })
 
 _IK = Struct({
