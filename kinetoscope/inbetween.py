@@ -67,14 +67,14 @@ def _yaml(path: Path) -> dict:
     return data
 
 
-def _array(value, shape_tail: tuple, where: str) -> np.ndarray:
+def _points(value, where: str) -> np.ndarray:
+    """A finite (N, 2) array from a YAML list of [x, y]; :class:`DrawingFileError` otherwise."""
     try:
         arr = np.asarray(value, dtype=np.float64)
     except (TypeError, ValueError):
-        raise DrawingFileError(f"{where}: {value!r} is not a list of numbers") from None
-    if arr.ndim != len(shape_tail) + 1 or tuple(arr.shape[1:]) != tuple(s if s else arr.shape[i + 1]
-                                                                         for i, s in enumerate(shape_tail)):
-        raise DrawingFileError(f"{where}: shape {arr.shape} is not (N, {', '.join(str(s or 'k') for s in shape_tail)})")
+        raise DrawingFileError(f"{where}: {value!r} is not a list of [x, y] numbers") from None
+    if arr.ndim != 2 or arr.shape[1] != 2:
+        raise DrawingFileError(f"{where}: shape {arr.shape} is not a list of [x, y] points")
     if not np.all(np.isfinite(arr)):
         raise DrawingFileError(f"{where}: non-finite number")
     return arr
@@ -167,7 +167,7 @@ def load_skeleton(path, n_keys: int | None = None):
             q = np.asarray(quads, dtype=np.int64)
         except (TypeError, ValueError):
             raise DrawingFileError(f"{path}: quads: {quads!r} is not a list of 4 vertex indices each") from None
-        verts = [_array(k, (2,), f"{path}: keys[{i}]") for i, k in enumerate(keys)]
+        verts = [_points(k, f"{path}: keys[{i}]") for i, k in enumerate(keys)]
         if len({v.shape for v in verts}) != 1:
             raise DrawingFileError(f"{path}: keys: every key needs the same number of vertices, got "
                                    f"{[len(v) for v in verts]}")

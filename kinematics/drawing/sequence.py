@@ -186,8 +186,6 @@ def _constrain(base: np.ndarray, pair, u: np.ndarray, driven: dict, fill: str) -
         out[:, i] = p
     cuts = sorted(set(driven) | {0, n - 1})
     for lo, hi in zip(cuts[:-1], cuts[1:]):
-        if hi - lo < 1:
-            continue
         m0 = driven.get(lo, base[:, lo])
         m1 = driven.get(hi, base[:, hi])
         if lo not in driven and hi not in driven:

@@ -122,8 +122,9 @@ class ShapeBlend:
         Vertex positions at ``t = 0`` and ``t = 1``.
     faces : ndarray of int, shape (T, 3)
     kind : ndarray of int, shape (T,)
-        :data:`MATCHED`, :data:`DISAPPEAR` (a facet of the first mesh... or of whichever had
-        more facets, that has no partner) or :data:`APPEAR`.
+        :data:`MATCHED` (a facet and its partner), :data:`DISAPPEAR` (a facet of the first mesh
+        without a partner: it ends flattened onto the second surface) or :data:`APPEAR` (a facet
+        of the second mesh without a partner: it starts flattened onto the first).
     source_a, source_b : ndarray of int, shape (T,)
         The facet of the first / second mesh (as given) each blend facet lies in at ``t = 0`` /
         ``t = 1`` (-1 for a facet that appears / disappears there).

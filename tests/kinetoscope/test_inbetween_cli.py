@@ -34,12 +34,12 @@ def test_gif_with_onion_skin(keys, tmp_path, capsys):
     paths, _ = keys
     out = tmp_path / "a.gif"
     code, text, err = _run(capsys, "inbetween", *paths, "-n", "4", "--law", "ease-in-out",
-                           "--method", "intrinsic", "-o", out, "--json")
+                           "--method", "intrinsic", "-o", out, "--json", "--size", "240x200")
     assert code == 0, err
     payload = json.loads(text)
     assert payload["frames"] == 2 * 5 + 1 and payload["kind"] == "gif"
     frames = iio.imread(out)
-    assert frames.shape[0] == 11 and frames.shape[1:3] == (480, 480)
+    assert frames.shape[0] == 11 and frames.shape[1:3] == (200, 240)
     # the keys' onion colours (pale red, green, blue, see ONION_COLOURS) and black strokes
     assert ONION_COLOURS[0] == "#e07a7a"
     img = frames[2][..., :3].astype(int)  # an in-between: no key covers its own onion
@@ -117,11 +117,18 @@ def test_human_skeleton_and_moving_points(tmp_path, capsys):
     (lambda p, t: [t / "bad.svg", p[1], "-o", t / "x.gif"], r"bad\.svg:2:"),
     (lambda p, t: [p[0], p[1], "--skeleton", t / "skel.yaml", "-o", t / "x.gif"], "skeleton kind"),
     (lambda p, t: [p[0], p[1], "--fill", "spline", "-o", t / "x.gif"], "unknown fill"),
+    (lambda p, t: [p[0], p[1], "--skeleton", t / "quads.yaml", "-o", t / "x.gif"],
+     "3 skeleton keys for 2 key drawings"),
+    (lambda p, t: [p[0], "--skeleton", t / "human.yaml", "-o", t / "x.gif"],
+     r"human\.yaml: keys\[1\]: .*right_elbw"),
 ])
 def test_bad_input_exits_2_with_one_line(keys, tmp_path, capsys, make_args, match):
     paths, _ = keys
     (tmp_path / "bad.svg").write_text("<svg>\n<g></svg>\n")
     (tmp_path / "skel.yaml").write_text("kind: bones\nkeys: [a, b]\n")
+    square = "[[0, 0], [1, 0], [0, 1], [1, 1]]"
+    (tmp_path / "quads.yaml").write_text(f"kind: quads\nquads: [[0, 1, 2, 3]]\nkeys: [{square}, {square}, {square}]\n")
+    (tmp_path / "human.yaml").write_text("kind: human\nkeys: [t_pose, {right_elbw.flexion: 30}]\n")
     code, out, err = _run(capsys, "inbetween", *make_args(paths, tmp_path))
     assert code == 2
     assert len(err.strip().splitlines()) == 1 and "Traceback" not in err
