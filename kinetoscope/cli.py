@@ -238,6 +238,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--size", type=_size, default=_size("480x480"), help="WxH of GIF/MP4/PNG (default 480x480)")
     p.add_argument("--fps", type=_fps, default=12, help="GIF/MP4 frames per second (default 12)")
     p.add_argument("--no-onion", action="store_true", help="leave out the keys' onion skin")
+    p.add_argument("--pcurves", action="store_true",
+                   help="draw the moving points' P-curves x(t), y(t) beside the picture")
     p.add_argument("--json", action="store_true", help="print {\"output\": ..., \"frames\": N, ...}")
 
     p = sub.add_parser("validate", help="check a scene file",

@@ -231,7 +231,7 @@ def _bounds(cels, extra=()) -> np.ndarray:
 class _Canvas:
     """One matplotlib figure built once; each frame only replaces the strokes' segments."""
 
-    def __init__(self, onion, paths, bounds, size, trails=None):
+    def __init__(self, onion, paths, bounds, size, trails=None, times=None):
         import matplotlib
         matplotlib.use("Agg", force=False)
         from matplotlib.collections import LineCollection
@@ -240,7 +240,23 @@ class _Canvas:
         w, h = size
         self.fig = Figure(figsize=(w / 100.0, h / 100.0), dpi=100)
         self.canvas = FigureCanvasAgg(self.fig)
-        ax = self.fig.add_axes([0, 0, 1, 1])
+        # with ``times``, the P-curves x(t), y(t) of the trails are drawn beside the picture
+        side = times is not None and bool(trails)
+        frac = 0.58 if side else 1.0
+        ax = self.fig.add_axes([0, 0, frac, 1])
+        w = w * frac
+        self.cursor = None
+        if side:
+            pc = self.fig.add_axes([0.66, 0.14, 0.31, 0.76])
+            for k, tr in enumerate(trails):
+                pc.plot(times, tr[:, 0], ".-", color=f"C{2 * k}", ms=3, lw=1, label=f"x{k + 1}(t)" if len(trails) > 1 else "x(t)")
+                pc.plot(times, tr[:, 1], ".-", color=f"C{2 * k + 1}", ms=3, lw=1, label=f"y{k + 1}(t)" if len(trails) > 1 else "y(t)")
+            pc.set_xlabel("time (key units)", fontsize=8)
+            pc.tick_params(labelsize=7)
+            pc.legend(fontsize=7, loc="best")
+            pc.set_title("P-curves", fontsize=9)
+            self.cursor = pc.axvline(times[0], color="0.3", lw=0.8)
+            self.times = np.asarray(times)
         # widen the drawing's box to the picture's aspect, so that one unit is as wide as tall
         lo, hi = bounds
         c, half = 0.5 * (lo + hi), 0.5 * (hi - lo)
@@ -262,12 +278,14 @@ class _Canvas:
         self.lines.set_segments(cel.arrays)
         for m, tr in zip(self.marks, self.trails):
             m.set_data(tr[: frame + 1, 0], tr[: frame + 1, 1])
+        if self.cursor is not None:
+            self.cursor.set_xdata([self.times[frame]] * 2)
         self.canvas.draw()
         return np.asarray(self.canvas.buffer_rgba())[..., :3].copy()
 
 
 def render_frames(frames, out, onion=(), paths=(), trails=None, size=(480, 480), fps: float = 12.0,
-                  fmt: str = "svg") -> tuple[Path, str]:
+                  fmt: str = "svg", pcurve_times=None) -> tuple[Path, str]:
     """Write in-between frames to ``out``: ``.gif``, ``.mp4`` or a folder (SVG or PNG frames).
 
     Parameters
@@ -287,6 +305,9 @@ def render_frames(frames, out, onion=(), paths=(), trails=None, size=(480, 480),
         Playback rate of GIF / MP4.
     fmt : {"svg", "png"}
         Frame format of a folder.
+    pcurve_times : array_like, shape (F,), optional
+        The frames' times: draw the trails' P-curves x(t), y(t) beside the picture, with a
+        cursor at the frame's time (GIF, MP4, PNG frames).
 
     Returns
     -------
@@ -314,7 +335,7 @@ def render_frames(frames, out, onion=(), paths=(), trails=None, size=(480, 480),
             return p, "svg"
     else:
         check_writable(p)
-    canvas = _Canvas(onion, paths, bounds, size, trails)
+    canvas = _Canvas(onion, paths, bounds, size, trails, pcurve_times)
     import imageio.v3 as iio
     if folder:
         for i, cel in enumerate(frames):
@@ -376,8 +397,11 @@ def run(args):
                                        else [f for f in frames[:: n + 1]])
     paths = [mp.path.marks(200) for mp in moving]
     trails = [mp.path(times) for mp in moving] or None
+    if args.pcurves and not trails:
+        raise KinetoscopeError("--pcurves draws the moving points' x(t), y(t): give --moving PATHS.yaml")
     out, kind = render_frames(frames, args.out, onion=onion, paths=paths, trails=trails,
-                              size=args.size, fps=args.fps, fmt=args.format)
+                              size=args.size, fps=args.fps, fmt=args.format,
+                              pcurve_times=times if args.pcurves else None)
     payload = {"output": str(out), "kind": kind, "frames": len(frames), "keys": len(keys),
                "method": "skeleton" if skeleton is not None else args.method, "law": args.law}
     return Result(payload, str(out))

@@ -107,6 +107,16 @@ def test_human_skeleton_and_moving_points(tmp_path, capsys):
     for i, f in enumerate(sorted((tmp_path / "m").glob("*.svg"))):
         hand = read_svg(f)[2].points[-1]
         np.testing.assert_allclose(hand, pc(i / 4.0), atol=1e-3)  # path stored to 1e-4
+    # the P-curves beside the picture: the right part of the frame holds the x(t), y(t) plot
+    # (blue and orange lines); without them it is blank
+    for flag, expect in ((["--pcurves"], True), ([], False)):
+        out = tmp_path / f"p{len(flag)}.gif"
+        code, _, err = _run(capsys, "inbetween", demo["key1"], demo["key2"], "-n", "2", "--moving",
+                            demo["moving"], *flag, "--size", "320x160", "-o", out)
+        assert code == 0, err
+        right = iio.imread(out)[1][:, 200:, :3].astype(int)
+        blue = (right[..., 2] > right[..., 0] + 60)
+        assert bool(np.any(blue)) == expect
 
 
 @pytest.mark.parametrize("make_args, match", [
@@ -117,6 +127,7 @@ def test_human_skeleton_and_moving_points(tmp_path, capsys):
     (lambda p, t: [t / "bad.svg", p[1], "-o", t / "x.gif"], r"bad\.svg:2:"),
     (lambda p, t: [p[0], p[1], "--skeleton", t / "skel.yaml", "-o", t / "x.gif"], "skeleton kind"),
     (lambda p, t: [p[0], p[1], "--fill", "spline", "-o", t / "x.gif"], "unknown fill"),
+    (lambda p, t: [p[0], p[1], "--pcurves", "-o", t / "x.gif"], "give --moving"),
     (lambda p, t: [p[0], p[1], "--skeleton", t / "quads.yaml", "-o", t / "x.gif"],
      "3 skeleton keys for 2 key drawings"),
     (lambda p, t: [p[0], "--skeleton", t / "human.yaml", "-o", t / "x.gif"],
