@@ -3,14 +3,14 @@
 A law maps the normalised time ``t`` of an in-between (0 at the first key, 1 at the second) to
 the fraction ``u`` of the way from the first key drawing to the second:
 
-=========================  ======================  =============================================
-law                        ``u(t)``                speed ``du/dt``
-=========================  ======================  =============================================
-``constant``               ``t``                   constant
-``accelerate``             ``1 - cos(pi t / 2)``   0 at the first key, rising
-``decelerate``             ``sin(pi t / 2)``       falling to 0 at the second key
-``accelerate-decelerate``  ``(1 - cos(pi t)) / 2`` 0 at both keys, largest half way
-=========================  ======================  =============================================
+=========================  =======================  =============================================
+law                        ``u(t)``                 speed ``du/dt``
+=========================  =======================  =============================================
+``constant``               ``t``                    constant
+``accelerate``             ``1 - cos(pi t / 2)``    0 at the first key, rising
+``decelerate``             ``sin(pi t / 2)``        falling to 0 at the second key
+``accelerate-decelerate``  ``(1 - cos(pi t)) / 2``  0 at both keys, largest half way
+=========================  =======================  =============================================
 
 Aliases: ``linear`` (constant), ``ease-in`` (accelerate), ``ease-out`` (decelerate),
 ``ease-in-out`` (accelerate-decelerate). Any name of :data:`kinematics.easing.EASINGS`

@@ -3,13 +3,15 @@
 Every ```` ```python ```` block of README.md and of each page under docs/ runs, page by page (the
 blocks of one page in order, in one namespace, in a scratch folder). A ``print(...)`` line whose
 comment starts with ``# ->`` states its output: the printed text must match it, numbers to the
-precision written (half a unit of the last digit shown), words and punctuation exactly. So the
-documented values cannot drift from what the code prints.
+precision written (half a unit of the last digit shown), words and punctuation exactly. A block
+written as an interactive session (``>>>`` lines followed by their output) runs as a doctest. So
+the documented values cannot drift from what the code prints. Every picture a page shows exists.
 """
 
 from __future__ import annotations
 
 import contextlib
+import doctest
 import io
 import re
 from pathlib import Path
@@ -99,9 +101,27 @@ def test_page_examples_run_and_print_what_they_say(page, tmp_path, monkeypatch):
             failures.append(f"printed {printed!r}, the page says {expected!r}")
 
     namespace: dict = {"__name__": "__docs__", "__check__": check}
+    runner = doctest.DocTestRunner(optionflags=doctest.NORMALIZE_WHITESPACE | doctest.ELLIPSIS)
     for i, block in enumerate(BLOCK.findall(page.read_text(encoding="utf-8"))):
+        if block.lstrip().startswith(">>>"):  # an interactive session: its output is checked
+            test = doctest.DocTestParser().get_doctest(block, namespace, f"{name} block {i + 1}",
+                                                       str(page), 0)
+            out = io.StringIO()
+            runner.run(test, out=out.write, clear_globs=False)
+            if runner.failures:
+                pytest.fail(f"{name} python block {i + 1}:\n{out.getvalue()}")
+            continue
         try:
             exec(compile(_instrument(block), f"{name} python block {i + 1}", "exec"), namespace)
         except Exception as exc:  # pragma: no cover - the message is the point
             pytest.fail(f"{name} python block {i + 1} failed: {type(exc).__name__}: {exc}\n{block}")
     assert not failures, f"{name}: " + "; ".join(failures)
+
+
+@pytest.mark.parametrize("page", PAGES, ids=lambda p: p.relative_to(ROOT).as_posix())
+def test_every_picture_a_page_shows_exists(page):
+    text = page.read_text(encoding="utf-8")
+    missing = [src for src in re.findall(r"!\[[^\]]*\]\(([^)\s]+)\)", text)
+               if not src.startswith(("http://", "https://"))
+               and not (page.parent / src).is_file()]
+    assert not missing, f"{page.relative_to(ROOT)} shows pictures that are not there: {missing}"
