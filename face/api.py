@@ -60,7 +60,7 @@ def parse_settings(settings) -> dict[str, float]:
 
 
 def face_from_settings(expression: str | None = None, au: str | None = None, settings: Iterable | Mapping = (),
-                       intensity: float = 1.0, degrees: bool = True, resolution: float = 1.0):
+                       intensity: float = 1.0, degrees: bool = False, resolution: float = 1.0):
     """Build and deform a face from an expression name, a FACS string and NAME=VALUE settings.
 
     Parameters
@@ -70,12 +70,13 @@ def face_from_settings(expression: str | None = None, au: str | None = None, set
     au : str, optional
         FACS string, e.g. ``"1+2+5B+26"``.
     settings : iterable of "NAME=VALUE" or mapping
-        Conformation parameters (rebuild the head), Parke parameters / muscles (angles in degrees
-        when ``degrees``), or any control (AU, emotion, ARKit, viseme weights: 0..1).
+        Conformation parameters (rebuild the head), Parke parameters / muscles (angles in radians,
+        or degrees when ``degrees``), or any control (AU, emotion, ARKit, viseme weights: 0..1).
     intensity : float
         Expression intensity 0..1.
-    degrees : bool
-        Angle parameters (unit ``rad``) are given in degrees (as on the CLI).
+    degrees : bool, optional
+        Angle parameters (unit ``rad``) are given in degrees instead of radians (the CLI passes
+        True).
     resolution : float
         Mesh resolution.
 
@@ -120,11 +121,11 @@ def face_from_settings(expression: str | None = None, au: str | None = None, set
     return model, model.deform(params), params
 
 
-def check_setting(model, name: str, value: float, degrees: bool = True) -> float:
+def check_setting(model, name: str, value: float, degrees: bool = False) -> float:
     """Check one face control's value against its range; return it in model units.
 
-    Rig parameters have their own range (angles, unit ``rad``, are given in degrees when
-    ``degrees``; the returned value is then in radians); ``viseme`` is an index into
+    Rig parameters have their own range (angles, unit ``rad``, are given in radians, or in degrees
+    when ``degrees``; the returned value is always in radians); ``viseme`` is an index into
     :data:`face.speech.VISEMES`; ``gaze_target_*`` are positions (any finite number); every other
     control (action units, emotions, ARKit weights, viseme weights, blink...) is 0..1.
 

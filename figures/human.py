@@ -3,7 +3,7 @@ Thalmann) with a 6-DOF pelvis root and a neck / head, sized from stature and bod
 
 >>> from figures import human
 >>> fig = human.build(height=1.75, mass=70.0, build="average")
->>> q = fig.pose({"left_shoulder.flexion": 90, "right_elbow.flexion": 45})
+>>> q = fig.pose({"left_shoulder.flexion": 90, "right_elbow.flexion": 45}, degrees=True)
 >>> hand = fig.skeleton.site_positions(q, ["right_hand"])[0]     # metres, world frame
 >>> round(float(sum(s.mass for s in fig.segments.values())), 9)
 70.0
@@ -89,15 +89,16 @@ class Figure:
     face_mount: str = FACE_MOUNT
     table_numbers: dict[str, int | None] = field(default_factory=dict)
 
-    def pose(self, name_or_dict: str | Mapping[str, float] | None = None, degrees: bool = True) -> np.ndarray:
+    def pose(self, name_or_dict: str | Mapping[str, float] | None = None, degrees: bool = False) -> np.ndarray:
         """A (D,) pose: a library pose by name (``"t_pose"``) or DOF values by name.
 
         Parameters
         ----------
         name_or_dict : str or mapping, optional
             A pose in ``data/poses/`` or ``{"joint.dof": value}`` (unnamed DOFs at their rest value).
-        degrees : bool
-            Values in the mapping are degrees (library files are always degrees).
+        degrees : bool, optional
+            Rotation values in the mapping are degrees instead of radians (translations are always
+            metres; library pose files always hold degrees and are converted when read).
         """
         from . import poses  # local import: poses imports this module
 

@@ -13,7 +13,7 @@ A pose is a (D,) array in the skeleton's DOF order (radians, metres). Library fi
 >>> from figures import human, poses
 >>> fig = human.build()
 >>> q = poses.load("t_pose", fig)
->>> q = poses.set_dofs(fig.skeleton, q, {"right_elbow.flexion": 30})
+>>> q = poses.set_dofs(fig.skeleton, q, {"right_elbow.flexion": 30}, degrees=True)
 >>> fig.skeleton.validate(q)
 """
 
@@ -105,7 +105,7 @@ def library(figure) -> dict[str, np.ndarray]:
     return {n: load(n, figure) for n in names()}
 
 
-def set_dofs(skeleton, pose, values: Mapping[str, float], degrees: bool = True) -> np.ndarray:
+def set_dofs(skeleton, pose, values: Mapping[str, float], degrees: bool = False) -> np.ndarray:
     """A copy of ``pose`` with some DOFs set by name.
 
     Parameters
@@ -113,8 +113,10 @@ def set_dofs(skeleton, pose, values: Mapping[str, float], degrees: bool = True) 
     skeleton : Skeleton or Figure
     pose : (D,) or (F, D) array
     values : mapping of str to float
-        ``{"left_elbow.flexion": 45}``; rotations in degrees if ``degrees`` (translations in metres).
-    degrees : bool
+        ``{"left_elbow.flexion": 0.8}``; rotations in radians, or degrees if ``degrees``
+        (translations in metres).
+    degrees : bool, optional
+        Rotation values are degrees instead of radians.
     """
     skel = _skeleton(skeleton)
     q = np.array(pose, dtype=np.float64)
@@ -127,13 +129,14 @@ def set_dofs(skeleton, pose, values: Mapping[str, float], degrees: bool = True) 
     return q
 
 
-def from_dict(skeleton, values: Mapping[str, float] | None, degrees: bool = True) -> np.ndarray:
-    """A (D,) pose from ``{"joint.dof": value}``, unnamed DOFs at their defaults."""
+def from_dict(skeleton, values: Mapping[str, float] | None, degrees: bool = False) -> np.ndarray:
+    """A (D,) pose from ``{"joint.dof": value}`` (radians, or degrees if ``degrees``), unnamed DOFs at
+    their defaults."""
     return _skeleton(skeleton).pose(values, degrees=degrees)
 
 
-def to_dict(skeleton, pose, degrees: bool = True, changed_only: bool = False) -> dict[str, float]:
-    """``{"joint.dof": value}`` of a (D,) pose (rotations in degrees if ``degrees``).
+def to_dict(skeleton, pose, degrees: bool = False, changed_only: bool = False) -> dict[str, float]:
+    """``{"joint.dof": value}`` of a (D,) pose (rotations in radians, or degrees if ``degrees``).
 
     With ``changed_only`` only the DOFs that differ from the defaults (by more than 1e-12) are kept,
     which is what a pose file holds.

@@ -142,7 +142,7 @@ def face_from_args(args):
             raise unknown_name("viseme", args.viseme, speech.VISEMES, where="--viseme")
         settings.append(f"viseme_{args.viseme}=1.0")
     return api.face_from_settings(expression=args.expression, au=args.au, settings=settings,
-                                  intensity=args.intensity)
+                                  intensity=args.intensity, degrees=True)
 
 
 def face(args) -> Result:

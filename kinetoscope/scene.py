@@ -286,7 +286,7 @@ class Scene:
                 raise unknown_name("face control", name, valid,
                                    where=f"{self.loc.file}:{self.loc.line(path)}: {path_text(path)}")
             try:
-                check_setting(model, key, value)
+                check_setting(model, key, value, degrees=True)
             except KinetoscopeError as exc:
                 raise self._wrap(path, exc) from None
         for name in names:
@@ -300,7 +300,7 @@ class Scene:
                     value = self._viseme_index(value, path)
                 value = self._key_number(value, path)
                 try:
-                    check_setting(model, name, value)
+                    check_setting(model, name, value, degrees=True)
                 except KinetoscopeError as exc:
                     raise self._wrap(path, exc) from None
 

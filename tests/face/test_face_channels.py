@@ -55,7 +55,8 @@ def test_track_auto_blinks_respect_closed_eyes(model):
 
 
 def test_face_from_settings_and_landmarks_json(model):
-    m, v, p = face_from_settings(expression="happiness", au="26B", settings=["jaw_rotation=10", "face.au1=0.5"])
+    m, v, p = face_from_settings(expression="happiness", au="26B", settings=["jaw_rotation=10", "face.au1=0.5"],
+                                 degrees=True)
     assert p[m.index("jaw_rotation")] == pytest.approx(0.26 * 0.4 + np.radians(10))
     lm = landmark_positions(m, v)
     for k in CLI_LANDMARKS:
@@ -73,7 +74,8 @@ def test_face_from_settings_and_landmarks_json(model):
     (dict(expression="joy"), UnknownNameError, "happiness"),
     (dict(au="1+2+99"), UnknownNameError, "99"),
     (dict(settings=["jaw_rotaton=3"]), UnknownNameError, "jaw_rotation"),
-    (dict(settings=["jaw_rotation=40"]), LimitError, "degrees"),
+    (dict(settings=["jaw_rotation=40"], degrees=True), LimitError, "degrees"),
+    (dict(settings=["jaw_rotation=0.7"]), LimitError, "jaw_rotation = 0.7 is outside"),
     (dict(settings=["nose_length=9"]), LimitError, "nose_length"),
     (dict(settings=["au12=2"]), LimitError, "au12"),
     (dict(settings=["au12"]), ShapeError, "NAME=VALUE"),
@@ -88,3 +90,14 @@ def test_parse_settings():
     assert parse_settings(["face.jaw_rotation=5", "au12 = 0.5"]) == {"jaw_rotation": 5.0, "au12": 0.5}
     with pytest.raises(ShapeError, match="finite"):
         parse_settings(["au12=nan"])
+
+
+def test_face_python_api_reads_radians():
+    """``face_from_settings`` and ``check_setting`` take radians; degrees only with degrees=True."""
+    from face.api import check_setting
+    m, _, p = face_from_settings(settings={"jaw_rotation": 0.2})
+    assert p[m.index("jaw_rotation")] == pytest.approx(0.2)
+    assert check_setting(m, "jaw_rotation", 0.2) == 0.2
+    assert check_setting(m, "face.jaw_rotation", 12, degrees=True) == pytest.approx(np.radians(12))
+    with pytest.raises(LimitError):
+        check_setting(m, "jaw_rotation", 12)   # 12 radians: far outside the jaw's range

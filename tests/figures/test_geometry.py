@@ -186,7 +186,7 @@ def test_gltf_frame_conversion():
 @pytest.mark.parametrize("fmt", EXPORT_FORMATS)
 def test_export_round_trip(figure, tmp_path, fmt):
     skel = figure.skeleton
-    pose = figure.pose({"left_shoulder.flexion": 90, "right_elbow.flexion": 45})
+    pose = figure.pose({"left_shoulder.flexion": 90, "right_elbow.flexion": 45}, degrees=True)
     mesh = geometry.posed(geometry.volume_meshes(figure, "capsule", detail=2), skel.fk(pose))
     path = export_mesh(mesh, tmp_path / f"figure.{fmt}")
     assert sorted(p.name for p in tmp_path.iterdir()) == [f"figure.{fmt}"]  # no temporary left
@@ -222,7 +222,7 @@ def test_export_bad_format(tmp_path):
 
 @pytest.mark.parametrize("representation", REPRESENTATIONS)
 def test_export_figure_each_representation(figure, tmp_path, representation):
-    pose = figure.pose({"right_shoulder.flexion": 120})
+    pose = figure.pose({"right_shoulder.flexion": 120}, degrees=True)
     mesh = figure_mesh(figure, pose, representation)
     hand = figure.skeleton.site_positions(pose, ["right_fingertip"])[0]
     # The posed mesh reaches the raised hand's finger tip.

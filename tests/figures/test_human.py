@@ -98,7 +98,7 @@ def test_effectors_and_chains():
 
 # ---------------------------------------------------------------- signs
 def test_both_shoulders_flexed_point_forward_at_shoulder_height():
-    q = FIG.pose({"left_shoulder.flexion": 90, "right_shoulder.flexion": 90})
+    q = FIG.pose({"left_shoulder.flexion": 90, "right_shoulder.flexion": 90}, degrees=True)
     for side in ("left", "right"):
         sh = _pos(q, f"{side}_shoulder")
         tip = SK.site_positions(q, [f"{side}_fingertip"])[0]
@@ -109,47 +109,47 @@ def test_both_shoulders_flexed_point_forward_at_shoulder_height():
 
 
 def test_thigh_flexion_puts_knee_forward_at_hip_height():
-    q = FIG.pose({"left_thigh.flexion": 90})
+    q = FIG.pose({"left_thigh.flexion": 90}, degrees=True)
     hip, knee = _pos(q, "left_thigh"), _pos(q, "left_knee")
     np.testing.assert_allclose(knee - hip, [0.245 * H, 0, 0], atol=1e-12)
 
 
 def test_knee_flexion_bends_shank_backward():
-    q = FIG.pose({"left_knee.flexion": 90})
+    q = FIG.pose({"left_knee.flexion": 90}, degrees=True)
     d = _pos(q, "left_ankle") - _pos(q, "left_knee")
     assert d[0] < -0.2 and abs(d[2]) < 1e-12
 
 
 @pytest.mark.parametrize("side,sign", [("left", 1), ("right", -1)])
 def test_positive_pivot_is_abduction(side, sign):
-    q = FIG.pose({f"{side}_shoulder.pivot": 90, f"{side}_thigh.pivot": 30})
+    q = FIG.pose({f"{side}_shoulder.pivot": 90, f"{side}_thigh.pivot": 30}, degrees=True)
     arm = _pos(q, f"{side}_elbow") - _pos(q, f"{side}_shoulder")
     assert sign * arm[1] == pytest.approx(0.186 * H) and abs(arm[2]) < 1e-12
     leg = _pos(q, f"{side}_knee") - _pos(q, f"{side}_thigh")
     assert sign * leg[1] > 0.1
-    q = FIG.pose({f"{side}_wrist.pivot": 20})  # radial deviation: toward the thumb, laterally
+    q = FIG.pose({f"{side}_wrist.pivot": 20}, degrees=True)  # radial deviation: toward the thumb, laterally
     assert sign * (SK.site_positions(q, [f"{side}_fingertip"])[0, 1] - _pos(q, f"{side}_wrist")[1]) > 0
 
 
 @pytest.mark.parametrize("side,sign", [("left", 1), ("right", -1)])
 def test_positive_twist_is_internal_rotation(side, sign):
     # elbow flexed 90: forearm forward; internal rotation of the shoulder swings it toward the body
-    q = FIG.pose({f"{side}_elbow.flexion": 90, f"{side}_shoulder.twist": 45})
+    q = FIG.pose({f"{side}_elbow.flexion": 90, f"{side}_shoulder.twist": 45}, degrees=True)
     fore = _pos(q, f"{side}_wrist") - _pos(q, f"{side}_elbow")
     assert sign * fore[1] < -0.05
-    q = FIG.pose({f"{side}_thigh.twist": 30})  # toes turn in
+    q = FIG.pose({f"{side}_thigh.twist": 30}, degrees=True)  # toes turn in
     toe = SK.site_positions(q, [f"{side}_toe_tip"])[0] - _pos(q, f"{side}_ankle")
     assert sign * toe[1] < -0.02
 
 
 def test_other_signs():
-    q = FIG.pose({"left_elbow.flexion": 90})
+    q = FIG.pose({"left_elbow.flexion": 90}, degrees=True)
     assert (_pos(q, "left_wrist") - _pos(q, "left_elbow"))[0] > 0.2  # forearm comes forward
-    q = FIG.pose({"left_ankle.flexion": 20})  # dorsiflexion lifts the toes
+    q = FIG.pose({"left_ankle.flexion": 20}, degrees=True)  # dorsiflexion lifts the toes
     assert SK.site_positions(q, ["left_toe_tip"])[0, 2] > 0.02
-    q = FIG.pose({"vertebra_1.flexion": 16, "neck.flexion": 20})  # bending forward
+    q = FIG.pose({"vertebra_1.flexion": 16, "neck.flexion": 20}, degrees=True)  # bending forward
     assert SK.site_positions(q, ["head_top"])[0, 0] > 0.1
-    q = FIG.pose({"left_clavicle.flexion": 30})  # elevation raises the shoulder
+    q = FIG.pose({"left_clavicle.flexion": 30}, degrees=True)  # elevation raises the shoulder
     assert _pos(q, "left_shoulder")[2] > 0.818 * H
 
 
@@ -250,7 +250,7 @@ def test_rom_limits_from_table():
     assert np.rad2deg([SK.lower[i], SK.upper[i]]) == pytest.approx([0, 130])
     assert np.isinf(SK.lower[SK.dof_index("pelvis.tx")])
     with pytest.raises(LimitError, match="left_knee.flexion"):
-        SK.validate(FIG.pose({"left_knee.flexion": 150}))
+        SK.validate(FIG.pose({"left_knee.flexion": 150}, degrees=True))
 
 
 def test_bad_build_and_body():

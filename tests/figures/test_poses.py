@@ -67,14 +67,14 @@ def test_mirror_library_pose():
 
 
 def test_set_blend_dicts():
-    q = poses.set_dofs(FIG, SK.defaults, {"left_elbow.flexion": 30})
+    q = poses.set_dofs(FIG, SK.defaults, {"left_elbow.flexion": 30}, degrees=True)
     assert q[SK.dof_index("left_elbow.flexion")] == pytest.approx(np.pi / 6)
-    q2 = poses.set_dofs(SK, q, {"left_elbow.flexion": 0.5}, degrees=False)
+    q2 = poses.set_dofs(SK, q, {"left_elbow.flexion": 0.5})
     assert q2[SK.dof_index("left_elbow.flexion")] == 0.5 and q[SK.dof_index("left_elbow.flexion")] != 0.5
-    d = poses.to_dict(SK, q, changed_only=True)
+    d = poses.to_dict(SK, q, changed_only=True, degrees=True)
     assert d == pytest.approx({"left_elbow.flexion": 30.0})
-    np.testing.assert_allclose(poses.from_dict(SK, d), q)
-    np.testing.assert_allclose(poses.from_dict(SK, poses.to_dict(SK, q2, degrees=False), degrees=False), q2)
+    np.testing.assert_allclose(poses.from_dict(SK, d, degrees=True), q)
+    np.testing.assert_allclose(poses.from_dict(SK, poses.to_dict(SK, q2)), q2)
     a, b = poses.load("walk_contact", FIG), poses.load("walk_passing", FIG)
     np.testing.assert_allclose(poses.blend([a, b], 0.0), a)
     np.testing.assert_allclose(poses.blend([a, b], 0.25), 0.75 * a + 0.25 * b)
@@ -91,7 +91,7 @@ def test_errors():
     with pytest.raises(UnknownNameError, match="left_elbow.flexion"):
         poses.set_dofs(FIG, SK.defaults, {"left_elbow.flex": 3})
     with pytest.raises(LimitError, match="left_elbow.flexion = .* outside"):
-        poses.validate(FIG, poses.set_dofs(FIG, SK.defaults, {"left_elbow.flexion": 170}))
+        poses.validate(FIG, poses.set_dofs(FIG, SK.defaults, {"left_elbow.flexion": 170}, degrees=True))
 
 
 def test_bad_pose_file(tmp_path, monkeypatch):

@@ -225,7 +225,7 @@ def _blend_plane(skin, world, parent, child, joint_centre, axis):
 @pytest.mark.parametrize("case", ["wrist", "elbow"])
 def test_twist_dqs_keeps_the_section_lbs_collapses_it(skin, figure, case):
     skel = figure.skeleton
-    arm_forward = figure.pose({"left_shoulder.flexion": 90})
+    arm_forward = figure.pose({"left_shoulder.flexion": 90}, degrees=True)
     world = skel.fk(arm_forward)
     e, w, s = (skel.joint_index(n) for n in ("left_elbow", "left_wrist", "left_shoulder"))
     if case == "wrist":
@@ -245,7 +245,7 @@ def test_twist_dqs_keeps_the_section_lbs_collapses_it(skin, figure, case):
         centre = world[e, :3, 3]
         axis = centre - world[s, :3, 3]
         axis /= np.linalg.norm(axis)
-        twisted = skel.fk(figure.pose({"left_shoulder.flexion": 90, "left_elbow.twist": 90}))
+        twisted = skel.fk(figure.pose({"left_shoulder.flexion": 90, "left_elbow.twist": 90}, degrees=True))
     offset = _blend_plane(skin, world, parent, child, centre, axis)
     origin = centre + offset * axis
     base = _section_area(skin, skin.deform(world), origin, axis)
