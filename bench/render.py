@@ -58,7 +58,7 @@ class Bare:
         self.actors = [(self.pl.add_mesh(_polydata(pv, p.vertices, p.faces), color=p.color,
                                          specular=0.25, specular_power=20), p.joint)
                        for p in anim.rigid]
-        self.pl.camera.view_angle = anim.camera.fov
+        self.pl.camera.view_angle = float(np.degrees(anim.camera.fov))
         self.pl.screenshot(None, return_img=True)  # first render (shaders), not timed
 
     def frame(self, i: int) -> np.ndarray:

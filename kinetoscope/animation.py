@@ -92,13 +92,13 @@ class CameraPath:
         Eye and looked-at point, metres.
     up : ndarray, shape (3,)
     fov : float
-        Vertical field of view, degrees.
+        Vertical field of view, radians.
     """
 
     position: np.ndarray
     focal: np.ndarray
     up: np.ndarray = field(default_factory=lambda: np.array([0.0, 0.0, 1.0]))
-    fov: float = 30.0
+    fov: float = float(np.radians(30.0))
 
 
 @dataclass

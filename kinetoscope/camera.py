@@ -4,7 +4,7 @@ Every function returns a :class:`kinetoscope.animation.CameraPath` holding one e
 looked-at point per frame. The follow camera is a critically (or otherwise) damped spring pulled
 toward ``target + offset``; it is integrated exactly for a piecewise-constant input (zero-order
 hold) and run over all frames at once with :func:`scipy.signal.lfilter`, so it is stable at any
-frame rate and has no Python loop over frames.
+frame rate and has no Python loop over frames. Fields of view (``fov``) are radians.
 """
 
 from __future__ import annotations
@@ -16,7 +16,11 @@ from kinematics.errors import KinetoscopeError
 
 from .animation import CameraPath
 
-__all__ = ["fixed", "orbit", "follow", "look_at", "spring_damper", "frame_points"]
+__all__ = ["fixed", "orbit", "follow", "look_at", "spring_damper", "frame_points", "DEFAULT_FOV"]
+
+#: Vertical field of view of every camera unless given (radians, as every angle in Python; scene
+#: files give it in degrees and the scene converts).
+DEFAULT_FOV = float(np.radians(30.0))
 
 
 def _points(p, n: int, field: str) -> np.ndarray:
@@ -28,19 +32,19 @@ def _points(p, n: int, field: str) -> np.ndarray:
     return arr
 
 
-def fixed(n_frames: int, position, target, up=(0, 0, 1), fov: float = 30.0) -> CameraPath:
+def fixed(n_frames: int, position, target, up=(0, 0, 1), fov: float = DEFAULT_FOV) -> CameraPath:
     """A camera that does not move. ``target`` may be (3,) or per frame (F, 3)."""
     return CameraPath(_points(position, n_frames, "position"), _points(target, n_frames, "target"),
                       np.asarray(up, float), float(fov))
 
 
-def look_at(n_frames: int, position, target, up=(0, 0, 1), fov: float = 30.0) -> CameraPath:
+def look_at(n_frames: int, position, target, up=(0, 0, 1), fov: float = DEFAULT_FOV) -> CameraPath:
     """A camera standing at ``position`` and turning to keep ``target`` (F, 3) in the centre."""
     return fixed(n_frames, position, target, up, fov)
 
 
 def orbit(times, target, radius: float = 4.0, height: float = 1.4, period: float = 10.0,
-          start_position=None, up=(0, 0, 1), fov: float = 30.0) -> CameraPath:
+          start_position=None, up=(0, 0, 1), fov: float = DEFAULT_FOV) -> CameraPath:
     """Circle around ``target`` once per ``period`` seconds at ``radius`` and ``height``.
 
     Parameters
@@ -100,7 +104,7 @@ def spring_damper(goal: np.ndarray, dt: float, stiffness: float = 20.0,
 
 
 def follow(times, target, offset=(3.2, -2.4, 0.6), stiffness: float = 20.0,
-           damping: float = 1.0, up=(0, 0, 1), fov: float = 30.0) -> CameraPath:
+           damping: float = 1.0, up=(0, 0, 1), fov: float = DEFAULT_FOV) -> CameraPath:
     """Follow a moving point (a joint's path) with a spring-damper smoothed eye and focus.
 
     Parameters
@@ -118,9 +122,10 @@ def follow(times, target, offset=(3.2, -2.4, 0.6), stiffness: float = 20.0,
     return CameraPath(focal + np.asarray(offset, float), focal, np.asarray(up, float), float(fov))
 
 
-def frame_points(points: np.ndarray, fov: float = 30.0, direction=(0.8, -0.6, 0.25),
+def frame_points(points: np.ndarray, fov: float = DEFAULT_FOV, direction=(0.8, -0.6, 0.25),
                  margin: float = 1.1, aspect: float = 4 / 3, up=(0.0, 0.0, 1.0)) -> tuple[np.ndarray, np.ndarray]:
-    """Eye and focal point that fit ``points`` (N, 3) in view, looking along ``-direction``.
+    """Eye and focal point that fit ``points`` (N, 3) in view (vertical field of view ``fov``,
+    radians), looking along ``-direction``.
 
     The points are expressed in the camera's basis (right, up, toward the eye); the focal point
     is the centre of their extent across the view, and the distance is the smallest at which
@@ -142,7 +147,7 @@ def frame_points(points: np.ndarray, fov: float = 30.0, direction=(0.8, -0.6, 0.
     x, y, z = pts @ right, pts @ upv, pts @ back
     cx, cy = 0.5 * (x.min() + x.max()), 0.5 * (y.min() + y.max())
     centre_z = 0.5 * (z.min() + z.max())
-    tv = np.tan(np.radians(fov) / 2.0)
+    tv = np.tan(fov / 2.0)
     th = tv * aspect
     # eye at centre + dist * back: a point is at depth (dist - (z - centre_z)) from the eye
     need = np.maximum(np.abs(x - cx) * margin / th, np.abs(y - cy) * margin / tv) + (z - centre_z)

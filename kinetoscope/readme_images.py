@@ -74,7 +74,7 @@ def representations_image(path: Path, size=(360, 480)) -> Path:
     direction = (0.9, -0.42, 0.12)
     aspect = size[0] / size[1]
     anims = [pose_animation(fig, pose, rep, face=(rep != "stick"), direction=direction,
-                            aspect=aspect, fov=30)
+                            aspect=aspect, fov=np.radians(30))
              for rep in ("stick", "volume", "surface")]
     imgs = render_images(anims, size)
     labelled = [_label(i, t) for i, t in zip(imgs, ("stick", "volume", "surface (skin)"))]

@@ -316,7 +316,7 @@ class Renderer:
             pl.add_text(anim.label, position="upper_right", font_size=10, color="black")
         cam = ren.camera
         if anim.camera is not None:
-            cam.view_angle = float(anim.camera.fov)
+            cam.view_angle = float(np.degrees(anim.camera.fov))  # VTK takes degrees
         return _Viewport(anim, rigid, ghosts, deform, trails, axes, targets, contacts, time_text, ren,
                          shadow)
 

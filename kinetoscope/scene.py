@@ -463,13 +463,13 @@ class Scene:
         target = self.point_path(c["target"], times, world, poses)
         if c["type"] == "orbit":
             return cameras.orbit(times, target, c["radius"], c["height"], c["period"],
-                                 start_position=c["position"], up=c["up"], fov=c["fov"])
+                                 start_position=c["position"], up=c["up"], fov=np.radians(c["fov"]))
         if c["type"] == "follow":
             sk = self.figure.skeleton
             followed = world[:, sk.joint_index(c["joint"]), :3, 3]
             return cameras.follow(times, followed, c["offset"], c["stiffness"], c["damping"],
-                                  up=c["up"], fov=c["fov"])
-        return cameras.fixed(n, c["position"], target, c["up"], c["fov"])
+                                  up=c["up"], fov=np.radians(c["fov"]))
+        return cameras.fixed(n, c["position"], target, c["up"], np.radians(c["fov"]))
 
     def _aids(self, times, world, poses, ik) -> Aids:
         a = self.spec["aids"]

@@ -48,7 +48,7 @@ def face_points(figure, pose: np.ndarray, params: np.ndarray | None = None, mode
 
 def pose_animation(figure, pose: np.ndarray, representation: str = "volume", face: bool = True,
                    face_params: np.ndarray | None = None, targets=None, color=parts.FIGURE_COLOR,
-                   direction=FRONT_RIGHT, fov: float = 28.0, aspect: float = 4 / 3,
+                   direction=FRONT_RIGHT, fov: float = float(np.radians(28.0)), aspect: float = 4 / 3,
                    floor: bool = True, extra_points=None, face_model=None,
                    face_vertices: np.ndarray | None = None) -> Animation:
     """A one-frame :class:`Animation` of ``pose`` (D,), camera framing the whole figure.
@@ -90,7 +90,7 @@ def pose_animation(figure, pose: np.ndarray, representation: str = "volume", fac
 
 
 def face_animation(figure, params: np.ndarray | None = None, pose: np.ndarray | None = None,
-                   direction=FACE_VIEW, fov: float = 22.0, aspect: float = 1.0, model=None,
+                   direction=FACE_VIEW, fov: float = float(np.radians(22.0)), aspect: float = 1.0, model=None,
                    vertices: np.ndarray | None = None, margin: float = 1.06) -> Animation:
     """A one-frame close-up of the face mounted on the figure's head (body below it).
 

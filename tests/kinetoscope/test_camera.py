@@ -49,7 +49,8 @@ def test_frame_points_puts_every_point_in_view(seed, fov, aspect):
     pts = rng.uniform(-1, 1, (50, 3)) * rng.uniform(0.1, 2.0, 3)
     direction = rng.normal(size=3)
     direction[2] = abs(direction[2]) + 0.1
-    pos, focal = camera.frame_points(pts, fov=fov, direction=direction, aspect=aspect, margin=1.0)
+    pos, focal = camera.frame_points(pts, fov=np.radians(fov), direction=direction, aspect=aspect,
+                                     margin=1.0)   # radians, as every Python angle
     fwd = (focal - pos) / np.linalg.norm(focal - pos)
     right = np.cross(fwd, [0, 0, 1.0])
     right /= np.linalg.norm(right)

@@ -22,7 +22,7 @@ def figure():
 def _anim(figure, poses, cam=None):
     poses = np.atleast_2d(poses)
     n = len(poses)
-    cam = cam or camera.fixed(n, [4.0, 0.0, 0.9], [0.0, 0.0, 0.9], fov=30)
+    cam = cam or camera.fixed(n, [4.0, 0.0, 0.9], [0.0, 0.0, 0.9], fov=np.radians(30))
     a = Animation(np.arange(n) / 24.0, figure.skeleton.fk(poses),
                   parts.rigid_parts(figure, "volume"), camera=cam, floor=FLOORLESS)
     a.aids.time = False

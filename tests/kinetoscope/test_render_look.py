@@ -26,7 +26,7 @@ def _ball():
     ball = trimesh.creation.icosphere(subdivisions=2, radius=0.3)
     part = RigidPart("ball", 0, np.asarray(ball.vertices), np.asarray(ball.faces), (0.88, 0.7, 0.55))
     return Animation(np.zeros(1), np.eye(4)[None, None], [part],
-                     camera=camera.fixed(1, [1.3, 0.0, 0.0], [0.0, 0.0, 0.0], fov=30),
+                     camera=camera.fixed(1, [1.3, 0.0, 0.0], [0.0, 0.0, 0.0], fov=np.radians(30)),
                      floor={"enabled": False})
 
 
@@ -56,7 +56,7 @@ def test_body_is_phong_shaded_not_faceted():
 def test_contact_shadow_darkens_only_the_floor_under_the_figure(figure):
     sk = figure.skeleton
     pose = sk.defaults
-    cam = camera.fixed(1, [3.5, -1.2, 1.6], [0.0, 0.0, 0.8], fov=35)
+    cam = camera.fixed(1, [3.5, -1.2, 1.6], [0.0, 0.0, 0.8], fov=np.radians(35))
     anim = Animation(np.zeros(1), sk.fk(pose[None]), parts.rigid_parts(figure, "volume"),
                      camera=cam, floor={"enabled": True, "grid": False, "size": 6.0})
     anim.aids.time = False

@@ -20,6 +20,17 @@ def test_keys_are_degrees_and_translations_are_offsets():
     np.testing.assert_allclose(poses[:, sk.dof_index("pelvis.tz")], base + np.array([0, -0.05, -0.1]))
 
 
+def test_camera_fov_is_degrees_in_the_file_and_radians_in_python():
+    """The scene file's ``camera.fov`` is degrees; the camera path (Python) holds radians, and the
+    renderer hands VTK its degrees."""
+    sc = load_scene_text("fps: 10\nduration: 0.2\ncamera: {fov: 40}\nface: {enabled: false}\n")
+    t = np.array([0.0, 0.1])
+    poses = sc.keyed_poses(t)
+    anim = sc.animation_from_poses(t, poses)
+    assert anim.camera.fov == pytest.approx(np.radians(40))
+    from kinetoscope import camera
+    assert camera.fixed(2, [3.0, 0, 1], [0, 0, 1]).fov == pytest.approx(np.radians(30))
+
 def test_cycle_offset_walk_advances_each_cycle():
     sc = load_scene(data_path("scenes", "walk.yaml"))
     sk = sc.figure.skeleton
