@@ -30,7 +30,7 @@ from .single import (MAX_STEP, _attempt_one, _attempt_positions, _positions_resi
                      _wish_state, lean_supported)
 from .tasks import Task
 
-__all__ = ["solve", "METHODS", "DEFAULT_METHOD", "prepare"]
+__all__ = ["solve", "METHODS", "JACOBIAN_METHODS", "METHOD_OPTIONS", "DEFAULT_METHOD", "STARTS", "prepare"]
 
 JACOBIAN_METHODS = ("dls", "sdls", "pinv", "transpose")
 METHODS = JACOBIAN_METHODS + ("ccd", "fabrik", "two_bone")
@@ -38,6 +38,21 @@ DEFAULT_METHOD = "dls"
 
 #: Default iterations per attempt, per method.
 _DEFAULT_ITERS = {"dls": 60, "sdls": 200, "pinv": 60, "transpose": 400}
+
+#: The options of :func:`solve` each method uses (beyond ``skeleton``, ``tasks``, ``pose`` and
+#: ``method``); any other option given is refused by name rather than silently ignored. Only
+#: ``"dls"`` damps (``damping``, ``mu``): the other Jacobian operators take no damping.
+_JACOBIAN_OPTIONS = frozenset({"dofs", "max_iterations", "restarts", "seed", "collision", "start",
+                               "tolerance"})
+METHOD_OPTIONS = {
+    "dls": _JACOBIAN_OPTIONS | {"damping", "mu"},
+    "sdls": _JACOBIAN_OPTIONS,
+    "pinv": _JACOBIAN_OPTIONS,
+    "transpose": _JACOBIAN_OPTIONS,
+    "ccd": frozenset({"dofs", "max_iterations", "tolerance"}),
+    "fabrik": frozenset({"dofs", "max_iterations", "tolerance", "cone", "cones", "base"}),
+    "two_bone": frozenset({"root", "mid", "pole", "swivel", "softness", "tolerance"}),
+}
 
 
 def _resolve_dofs(skeleton, dofs, joints) -> np.ndarray:
@@ -177,8 +192,9 @@ def _model(skeleton, joints, active, pose0) -> KinematicModel:
 
 
 def solve(skeleton, tasks, pose=None, method: str = DEFAULT_METHOD, dofs=None,
-          max_iterations: int | None = None, restarts: int = 4, seed: int = 0,
-          damping: float = 1e-3, collision=None, start: str = "analytic", **options) -> IKResult:
+          max_iterations: int | None = None, restarts: int | None = None, seed: int | None = None,
+          damping: float | None = None, collision=None, start: str | None = None,
+          **options) -> IKResult:
     """Solve inverse kinematics for one target set or many independent ones.
 
     Parameters
@@ -194,18 +210,21 @@ def solve(skeleton, tasks, pose=None, method: str = DEFAULT_METHOD, dofs=None,
         ``"sdls"`` (Buss & Kim selective damping), ``"pinv"``, ``"transpose"``, ``"ccd"``,
         ``"fabrik"``, ``"two_bone"`` (analytic, see :func:`kinematics.ik.analytic.two_bone`).
     dofs : sequence of str or int, optional
-        DOFs to solve for; default every DOF on the tasks' chains up to the root.
+        DOFs to solve for; default every DOF on the tasks' chains up to the root (not
+        ``"two_bone"``).
     max_iterations : int, optional
-        Per attempt; a per-method default otherwise.
-    restarts : int
-        Extra attempts from random in-limit poses for targets left unreached (Jacobian methods).
-    seed : int
-        Seed of the restart poses (same seed, same result).
-    damping : float
-        λ₀, the damping floor of ``"dls"`` (metres).
+        Per attempt; a per-method default otherwise (not ``"two_bone"``: it is closed-form).
+    restarts : int, optional
+        Extra attempts from random in-limit poses for targets left unreached (Jacobian methods;
+        default 4).
+    seed : int, optional
+        Seed of the restart poses (same seed, same result; Jacobian methods; default 0).
+    damping : float, optional
+        λ₀, the damping floor of ``"dls"`` (metres; default 1e-3).
     collision : kinematics.ik.collision.CollisionModel, optional
-        Body primitives and obstacles to keep apart (adds top-priority inequality rows).
-    start : {"analytic", "pose"}
+        Body primitives and obstacles to keep apart (adds top-priority inequality rows; Jacobian
+        methods).
+    start : {"analytic", "pose"}, optional
         Where a Jacobian solve starts iterating. ``"analytic"`` (default): from
         ``pose`` with each limb that carries a position goal or a frame goal's position part (a
         ball root and a hinge middle joint, like shoulder-elbow or thigh-knee, with nothing
@@ -217,9 +236,14 @@ def solve(skeleton, tasks, pose=None, method: str = DEFAULT_METHOD, dofs=None,
         so does every target whose placed limb would cut into an obstacle or the body (the
         one-sided pushes could not bring it back around).
         ``IKResult.start`` says which start was used (``"analytic"`` when any target had it).
+        Jacobian methods only.
     **options
-        Method-specific: ``mu`` (dls error damping factor), ``cones`` / ``cone`` (fabrik),
-        ``pole`` / ``swivel`` / ``softness`` (two_bone), ``tolerance`` override for all tasks.
+        Method-specific: ``mu`` (dls error damping factor), ``cones`` / ``cone`` / ``base``
+        (fabrik), ``root`` / ``mid`` / ``pole`` / ``swivel`` / ``softness`` (two_bone),
+        ``tolerance`` override for all tasks.
+
+    An option the chosen method does not use (:data:`METHOD_OPTIONS`) is refused by name: a CCD
+    solve given ``collision=`` or ``restarts=`` would otherwise ignore it silently.
 
     Returns
     -------
@@ -228,15 +252,30 @@ def solve(skeleton, tasks, pose=None, method: str = DEFAULT_METHOD, dofs=None,
     Raises
     ------
     SolverError
-        Unknown method (the message lists the valid ones), no tasks, bad options.
+        Unknown method (the message lists the valid ones), no tasks, options the method does
+        not use (named, with the ones it does).
     """
     if method not in METHODS:
         raise unknown_name("IK method", method, METHODS, where="solve")
+    named = {"dofs": dofs, "max_iterations": max_iterations, "restarts": restarts, "seed": seed,
+             "damping": damping, "collision": collision, "start": start}
+    given = {k for k, v in named.items() if v is not None} | set(options)
+    unused = given - METHOD_OPTIONS[method]
+    if unused:
+        known = set().union(*METHOD_OPTIONS.values())
+        what = "unknown option(s)" if unused - known else "option(s) it does not use:"
+        raise SolverError(f"solve: method {method!r} got {what} {', '.join(sorted(unused))}; "
+                          f"it takes: {', '.join(sorted(METHOD_OPTIONS[method]))}")
     if method in ("ccd", "fabrik", "two_bone"):
         from . import analytic, ccd, fabrik
 
         fn = {"ccd": ccd.solve_ccd, "fabrik": fabrik.solve_fabrik, "two_bone": analytic.solve_two_bone}[method]
-        return fn(skeleton, tasks, pose=pose, dofs=dofs, max_iterations=max_iterations, **options)
+        passed = {k: v for k, v in named.items() if v is not None}
+        return fn(skeleton, tasks, pose=pose, **passed, **options)
+    restarts = 4 if restarts is None else restarts
+    seed = 0 if seed is None else seed
+    damping = 1e-3 if damping is None else damping
+    start = "analytic" if start is None else start
     extra = collision.joints if collision is not None else ()
     tasks, pose0, F, model = prepare(skeleton, tasks, pose, dofs, extra)
     tol_override = options.pop("tolerance", None)
@@ -244,8 +283,6 @@ def solve(skeleton, tasks, pose=None, method: str = DEFAULT_METHOD, dofs=None,
         for t in tasks:
             t.tolerance = float(tol_override)
     mu = float(options.pop("mu", 0.5))
-    if options:
-        raise SolverError(f"solve: unknown option(s) {sorted(options)} for method {method!r}")
     if start not in STARTS:
         raise unknown_name("IK start", start, STARTS, where="solve")
     iters = int(max_iterations or _DEFAULT_ITERS[method])

@@ -193,3 +193,34 @@ def test_unlimited_planar_reaches_any_reachable_point(a, b, c):
     t = sk.joint_positions(np.array([a, b, c]))[-1]
     r = ik.solve(sk, ik.Position(t, joint="tip"))
     assert r.reached
+
+
+@pytest.mark.parametrize("method, option, value", [
+    ("ccd", "collision", "not a collision model"),
+    ("ccd", "restarts", 3),
+    ("ccd", "seed", 1),
+    ("ccd", "damping", 0.1),
+    ("ccd", "start", "pose"),
+    ("fabrik", "restarts", 4),
+    ("fabrik", "collision", object()),
+    ("fabrik", "seed", 0),
+    ("two_bone", "damping", 1e-3),
+    ("two_bone", "start", "analytic"),
+    ("two_bone", "max_iterations", 10),
+    ("two_bone", "restarts", 0),
+    ("sdls", "damping", 0.1),       # only dls damps
+    ("pinv", "mu", 0.2),
+    ("dls", "cone", 0.5),           # a fabrik option
+])
+def test_options_a_method_does_not_use_are_refused_by_name(method, option, value):
+    sk = planar()
+    with pytest.raises(SolverError, match=f"{method!r} got .*{option}"):
+        ik.solve(sk, ik.Position([0.3, 0.2, 0], joint="tip"), method=method, **{option: value})
+
+
+def test_options_a_method_uses_are_accepted():
+    sk = planar()
+    t = ik.Position([0.3, 0.2, 0], joint="tip")
+    assert ik.solve(sk, t, method="ccd", max_iterations=50, tolerance=1e-4).reached
+    assert ik.solve(sk, t, method="fabrik", max_iterations=50).reached
+    assert ik.solve(sk, t, method="dls", restarts=0, seed=3, damping=1e-3, mu=0.5, start="pose").reached
