@@ -12,8 +12,9 @@ animation
 render, camera, stills, viewer
     Off-screen rendering to PNG / GIF / MP4, camera paths, single-pose pictures, the interactive
     window and the Jupyter path.
-scene_ik, face_track, physics, parts, props
-    Adapters composing ``kinematics.ik`` / ``figures.reach``, ``face``, ``dynamics`` and trimesh props.
+bodies, scene_ik, face_track, physics, props
+    The figure's meshes and skin, IK over time (``kinematics.ik`` / ``figures.reach``), the face
+    on the head (``face``), scenes through MuJoCo (``dynamics``) and trimesh props.
 plots
     Motion curves, P-curves, velocity, keyframed-vs-physics and workspace plots (matplotlib).
 demo, readme_images

@@ -2,8 +2,7 @@
 
 Each function takes the parsed arguments and returns a :class:`Result`: the ``--json`` payload
 and the human-readable text. Bad input raises :class:`kinematics.errors.KinetoscopeError`
-(exit status 2); a part that is not installed raises :class:`kinetoscope.parts.MissingPartError`
-(exit status 1).
+(exit status 2); anything else is an internal error (exit status 1).
 """
 
 from __future__ import annotations
@@ -14,9 +13,11 @@ from pathlib import Path
 
 import numpy as np
 
+from face.api import face_from_settings
+from face.speech import VISEMES
 from kinematics.errors import KinetoscopeError, OutputError, unknown_name
 
-from . import parts
+from .bodies import build_figure
 from .scene_schema import BUILDS, REPRESENTATIONS
 
 __all__ = ["Result", "pose", "reach", "face", "simulate", "compare", "curves", "figure_from_args",
@@ -57,7 +58,7 @@ def figure_from_args(args):
     for name, value, lo, hi in (("--height", args.height, 1.0, 2.5), ("--mass", args.mass, 20.0, 250.0)):
         if not (np.isfinite(value) and lo <= value <= hi):
             raise KinetoscopeError(f"{name}: {value!r} is out of range; valid: {lo:g}..{hi:g}")
-    return parts.build_figure(float(args.height), float(args.mass), args.build)
+    return build_figure(float(args.height), float(args.mass), args.build)
 
 
 def _apply_sets(figure, pose: np.ndarray, sets) -> np.ndarray:
@@ -134,15 +135,13 @@ def face_from_args(args):
     contractions (degrees for angles, e.g. ``jaw_rotation=12``) and any face control (``au12``,
     ``happiness``, ARKit weights, ``viseme_PP``...); ``--viseme NAME`` sets ``viseme_NAME=1``.
     """
-    api = parts.require("face.api", "face_from_settings")
     settings = [f"{k}={v!r}" for k, v in args.set]
     if args.viseme:
-        speech = parts.require("face.speech", "VISEMES")
-        if args.viseme not in speech.VISEMES:
-            raise unknown_name("viseme", args.viseme, speech.VISEMES, where="--viseme")
+        if args.viseme not in VISEMES:
+            raise unknown_name("viseme", args.viseme, VISEMES, where="--viseme")
         settings.append(f"viseme_{args.viseme}=1.0")
-    return api.face_from_settings(expression=args.expression, au=args.au, settings=settings,
-                                  intensity=args.intensity, degrees=True)
+    return face_from_settings(expression=args.expression, au=args.au, settings=settings,
+                              intensity=args.intensity, degrees=True)
 
 
 def face(args) -> Result:
@@ -152,12 +151,12 @@ def face(args) -> Result:
     from .stills import face_animation, render_face
     _check_output(args.out)
     model, verts, params = face_from_args(args)
-    fig = parts.build_figure()
+    fig = build_figure()
     mount = mount_transforms(fig, fig.skeleton.defaults[None])[0]
     lms = model.landmark_positions(verts, mount)
     missing = [n for n in LANDMARKS if n not in lms]
     if missing:
-        raise parts.MissingPartError(f"the face has no landmark(s) {', '.join(missing)}")
+        raise RuntimeError(f"the face has no landmark(s) {', '.join(missing)}")  # exit status 1
     payload = {"landmarks": {n: _xyz(v) for n, v in lms.items()}}
     text = f"{len(lms)} landmarks"
     if args.out:

@@ -1,14 +1,11 @@
 """``kinetoscope demo``: render the built-in demo scene to ``DIR/demo.mp4`` and ``DIR/demo.png``.
 
 The demo (``data/scenes/demo.yaml``, 6.5 s at 24 fps, 640x480) anticipates, waves, smiles and
-says "hello", blinks, then reaches for a cup with its feet planted while looking at it. It is
-evaluated non-strictly: a part of the composition that is not installed (the face, IK) is left
-out with a note on stderr, so the demo always renders what exists.
+says "hello", blinks, then reaches for a cup with its feet planted while looking at it.
 """
 
 from __future__ import annotations
 
-import sys
 from pathlib import Path
 
 from kinematics.data import data_path
@@ -46,10 +43,8 @@ def run_demo(out_dir: str | Path = "kinetoscope-demo", size=None, fps=None,
         ``{"video": Path, "still": Path}``.
     """
     out = make_folder(out_dir)
-    scene = load_scene(data_path("scenes", "demo.yaml"), strict=False)
+    scene = load_scene(data_path("scenes", "demo.yaml"))
     anims = scene.animations(fps=fps)
-    for note in dict.fromkeys(scene.missing):
-        sys.stderr.write(f"kinetoscope demo: note: {note}\n")
     size = size or scene.size
     video = write_animation(anims, out / "demo.mp4", fps=fps or scene.fps, size=size,
                             progress=progress).path

@@ -7,21 +7,22 @@ transform scaled by ``H / 1.75``::
 
     world_points[f] = S(H / 1.75) applied in the mount frame, then mount_transform[f]
 
-:func:`face_api` adapts whatever the ``face`` package exposes to the few calls used here and
-raises :class:`kinetoscope.parts.MissingPartError` if it does not provide them yet.
+:class:`FaceAPI` gathers the few calls of the ``face`` package used here.
 """
 
 from __future__ import annotations
 
-import importlib
 from functools import lru_cache
 from pathlib import Path
 
 import numpy as np
 
+import face.channels as channels_mod
+import face.speech as sp
+from face import conformation, emotions, facs, mesh, rig
+from face.controls import control_names
 from kinematics.errors import KinetoscopeError, SceneError
 
-from . import parts
 from .animation import DeformTrack
 
 __all__ = ["face_api", "face_track", "mount_transforms", "FaceAPI"]
@@ -63,19 +64,10 @@ class FaceAPI:
 
     def vocabulary(self) -> dict:
         """``action_units``, ``visemes``, ``emotions``, ``parameters``, ``controls`` name lists."""
-        out = {"action_units": [], "visemes": [], "emotions": [],
-               "parameters": list(self.model.param_names), "controls": []}
-        facs, speech, emotions = (_optional(n) for n in ("face.facs", "face.speech", "face.emotions"))
-        controls = _optional("face.controls")
-        if facs is not None and hasattr(facs, "au_numbers"):
-            out["action_units"] = [f"AU{n}" for n in facs.au_numbers()]
-        if speech is not None:
-            out["visemes"] = list(getattr(speech, "VISEMES", ()))
-        if emotions is not None:
-            out["emotions"] = list(getattr(emotions, "EMOTIONS", ()))
-        if controls is not None and hasattr(controls, "control_names"):
-            out["controls"] = [f"face.{c}" for c in controls.control_names(self.model)]
-        return out
+        return {"action_units": [f"AU{n}" for n in facs.au_numbers()],
+                "visemes": list(sp.VISEMES), "emotions": list(emotions.EMOTIONS),
+                "parameters": list(self.model.param_names),
+                "controls": [f"face.{c}" for c in control_names(self.model)]}
 
     def param_index(self, name: str) -> int:
         """Column of a face parameter (``face.`` prefix accepted); UnknownNameError otherwise."""
@@ -95,37 +87,15 @@ class FaceAPI:
         return self.model.landmark_positions(vertices, transform)
 
 
-def _optional(name: str):
-    try:
-        return importlib.import_module(name)
-    except ImportError:
-        return None
-
-
-def _first_attr(mod, names, default):
-    for n in names:
-        if hasattr(mod, n):
-            return getattr(mod, n)
-    return default
-
-
 @lru_cache(maxsize=1)
 def face_api() -> FaceAPI:
-    """Adapter over the ``face`` package (the default face model, built once and cached).
-
-    Raises
-    ------
-    MissingPartError
-        If the face package does not provide ``face.rig.default_model``.
-    """
-    rig = parts.require("face.rig", "default_model")
+    """The default face model (:func:`face.rig.default_model`, shared and read-only)."""
     return FaceAPI(rig.default_model())
 
 
 def _phonemes(scene):
     """The scene's timed phonemes (inline list or file) as ``face.speech`` Phonemes."""
     speech = scene.spec["face"]["speech"]
-    sp = parts.require("face.speech", "parse_phonemes", "read_phonemes")
     off = float(speech["offset"])
     if speech["file"]:
         path = Path(speech["file"])
@@ -159,7 +129,6 @@ def face_track(scene, times: np.ndarray, poses: np.ndarray, world: np.ndarray) -
     and rides on the head through :func:`mount_transforms`.
     """
     api = _scene_face(scene)
-    channels_mod = parts.require("face.channels", "FaceTrack")
     from kinematics.curves import Channel, Key
 
     spec = scene.spec["face"]
@@ -213,9 +182,6 @@ def _scene_face(scene) -> FaceAPI:
 
 @lru_cache(maxsize=4)
 def _conformed(conf: tuple) -> FaceAPI:
-    mesh = parts.require("face.mesh", "build_face")
-    rig = parts.require("face.rig", "FaceModel")
-    conformation = parts.require("face.conformation", "resolve_conformation")
     values = dict(conf)
     conformation.resolve_conformation(values)  # names and ranges, with the valid choices
     return FaceAPI(rig.FaceModel(mesh.build_face(values)))

@@ -1,76 +1,52 @@
 """``kinetoscope info``: what the installation provides (joints, DOFs, limits, poses, face controls).
 
-Each section comes from the part that owns it; a part that is not installed is reported as such
-under ``"missing"`` instead of failing the whole command.
+Each section comes from the package that owns it.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-from . import parts
+from figures import poses
+from kinematics.ik import METHODS
+
+from .bodies import build_figure
+from .face_track import face_api
 from .scene_schema import BUILDS, CAMERA_TYPES, DYNAMICS_MODES, PROP_TYPES, REPRESENTATIONS
 
 __all__ = ["collect", "as_text", "pose_names", "face_vocabulary", "ik_methods"]
 
 
 def pose_names() -> list[str]:
-    """Names in the pose library (``figures.poses`` if it lists them, else ``data/poses/*.yaml``)."""
-    if parts.available("figures.poses"):
-        mod = parts.require("figures.poses")
-        for attr in ("names", "list_poses", "available", "pose_names"):
-            fn = getattr(mod, attr, None)
-            if callable(fn):
-                return sorted(fn())
-            if isinstance(fn, (list, tuple)):
-                return sorted(fn)
-    try:
-        from kinematics.data import data_dir
-        return sorted(p.stem for p in (data_dir() / "poses").glob("*.yaml"))
-    except Exception:  # noqa: BLE001 - no data folder: no poses
-        return []
+    """Names in the pose library (:func:`figures.poses.names`), sorted."""
+    return sorted(poses.names())
 
 
 def face_vocabulary() -> dict:
-    """Action units, visemes, emotions and parameters the face offers (empty lists if absent)."""
-    out = {"action_units": [], "visemes": [], "emotions": [], "parameters": []}
-    try:
-        from .face_track import face_api
-        api = face_api()
-    except Exception:  # noqa: BLE001 - the face is optional here
-        return out
-    return {k: list(v) for k, v in api.vocabulary().items()}
+    """Action units, visemes, emotions, parameters and controls the face offers."""
+    return {k: list(v) for k, v in face_api().vocabulary().items()}
 
 
 def ik_methods() -> list[str]:
-    """Solver method names of ``kinematics.ik`` (empty if the solver is absent)."""
-    try:
-        from .scene_ik import methods
-        return list(methods())
-    except Exception:  # noqa: BLE001
-        return []
+    """Solver method names of :mod:`kinematics.ik`."""
+    return list(METHODS)
 
 
 def collect() -> dict:
     """Everything ``info --json`` prints."""
     out: dict = {"representations": list(REPRESENTATIONS), "builds": list(BUILDS),
                  "dynamics_modes": list(DYNAMICS_MODES), "camera_types": list(CAMERA_TYPES),
-                 "prop_types": list(PROP_TYPES), "missing": []}
-    try:
-        fig = parts.build_figure()
-    except parts.MissingPartError as exc:
-        out["missing"].append(str(exc))
-        fig = None
-    if fig is not None:
-        sk = fig.skeleton
-        out["joints"] = [{"name": j.name, "parent": j.parent} for j in sk.joints]
-        out["dofs"] = [{"name": d, "lower_deg": _deg(sk.lower[i], sk.dof_is_translation[i]),
-                        "upper_deg": _deg(sk.upper[i], sk.dof_is_translation[i]),
-                        "unit": "m" if sk.dof_is_translation[i] else "deg"}
-                       for i, d in enumerate(sk.dofs)]
-        out["sites"] = list(sk.site_names)
-        out["effectors"] = dict(fig.effectors)
-        out["chains"] = {k: list(v) for k, v in fig.chains.items()}
+                 "prop_types": list(PROP_TYPES)}
+    fig = build_figure()
+    sk = fig.skeleton
+    out["joints"] = [{"name": j.name, "parent": j.parent} for j in sk.joints]
+    out["dofs"] = [{"name": d, "lower_deg": _deg(sk.lower[i], sk.dof_is_translation[i]),
+                    "upper_deg": _deg(sk.upper[i], sk.dof_is_translation[i]),
+                    "unit": "m" if sk.dof_is_translation[i] else "deg"}
+                   for i, d in enumerate(sk.dofs)]
+    out["sites"] = list(sk.site_names)
+    out["effectors"] = dict(fig.effectors)
+    out["chains"] = {k: list(v) for k, v in fig.chains.items()}
     out["poses"] = pose_names()
     out.update(face_vocabulary())
     out["ik_methods"] = ik_methods()
@@ -99,6 +75,4 @@ def as_text(data: dict) -> str:
                 "builds", "dynamics_modes", "camera_types", "prop_types"):
         vals = data.get(key) or []
         lines.append(f"{key.replace('_', ' ')}: " + (", ".join(str(v) for v in vals) or "(none)"))
-    for m in data.get("missing", []):
-        lines.append(f"missing: {m}")
     return "\n".join(lines)

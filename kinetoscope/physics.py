@@ -12,7 +12,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from . import parts
+import dynamics.model as dyn_model
+import dynamics.simulate as dyn_simulate
 
 __all__ = ["SimRun", "simulate_poses", "metrics", "ROOT_MODES"]
 
@@ -47,14 +48,6 @@ class SimRun:
     figure: object
 
 
-def _dynamics():
-    parts.require("dynamics.model", "build_model")
-    parts.require("dynamics.simulate", "track", "passive")
-    import dynamics.model as model
-    import dynamics.simulate as simulate
-    return model, simulate
-
-
 def simulate_poses(scene, times: np.ndarray, poses: np.ndarray, mode: str = "track",
                    root: str = "assisted") -> SimRun:
     """Simulate a scene's motion.
@@ -80,7 +73,7 @@ def simulate_poses(scene, times: np.ndarray, poses: np.ndarray, mode: str = "tra
         from kinematics.errors import SceneError
         raise SceneError(f"{scene.loc.file}: duration: {scene.duration:g} s at {scene.fps} fps is "
                          "one frame; tracking needs at least two (a longer duration or a higher fps)")
-    model, simulate = _dynamics()
+    model, simulate = dyn_model, dyn_simulate
     fig = scene.figure
     step = float(scene.spec["dynamics"]["timestep"])
     fm = model.build_model(fig, timestep=step)

@@ -14,8 +14,10 @@ from pathlib import Path
 
 import numpy as np
 
-from . import parts
+from face.api import face_from_settings
 from kinematics.files import atomic_path
+
+from .bodies import build_figure
 from .demo import DEMO_STILL_TIME
 from .stills import face_animation, pose_animation, render_images
 
@@ -69,7 +71,7 @@ def _label(img: np.ndarray, text: str) -> np.ndarray:
 
 def representations_image(path: Path, size=(360, 480)) -> Path:
     """Stick, volume and surface figures of :data:`SHOWCASE_POSE`, side by side."""
-    fig = parts.build_figure()
+    fig = build_figure()
     pose = fig.pose(SHOWCASE_POSE, degrees=True)
     direction = (0.9, -0.42, 0.12)
     aspect = size[0] / size[1]
@@ -83,12 +85,10 @@ def representations_image(path: Path, size=(360, 480)) -> Path:
 
 def faces_image(path: Path, size=(300, 340)) -> Path:
     """The face neutral, smiling, surprised, angry and mid-word, side by side."""
-    face_api = parts.require("face.api", "face_from_settings")
-    fig = parts.build_figure()
+    fig = build_figure()
     anims = []
     for _label_text, expression, au, settings in FACES:
-        model, verts, _ = face_api.face_from_settings(expression=expression, au=au,
-                                                      settings=list(settings))
+        model, verts, _ = face_from_settings(expression=expression, au=au, settings=list(settings))
         anims.append(face_animation(fig, model=model, vertices=verts, aspect=size[0] / size[1]))
     imgs = render_images(anims, size)
     labelled = [_label(i, f[0]) for i, f in zip(imgs, FACES)]
@@ -106,7 +106,7 @@ def demo_image(path: Path) -> Path:
 
     from .render import Renderer
     from .scene import load_scene
-    scene = load_scene(data_path("scenes", "demo.yaml"), strict=False)
+    scene = load_scene(data_path("scenes", "demo.yaml"))
     anims = scene.animations()
     for a in anims:
         a.aids.time = False

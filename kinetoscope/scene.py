@@ -31,12 +31,17 @@ from pathlib import Path
 
 import numpy as np
 
+from face.api import check_setting
+from face.conformation import resolve_conformation
+from face.controls import control_names
+from face.speech import VISEMES
 from kinematics.curves import Channel, Key
 from kinematics.errors import KinetoscopeError, SceneError, unknown_name
+from kinematics.ik import METHODS as IK_METHODS
 
 from . import camera as cameras
-from . import parts
 from .animation import Aids, Animation, DeformTrack
+from .bodies import build_figure, rigid_parts, skin_track
 from .props import build_prop, prop_point
 from .scene_schema import FAR, SCENE_SCHEMA, Located, _short, load_located, validate
 
@@ -48,7 +53,7 @@ _MAX_DURATION = SCENE_SCHEMA.fields["duration"].hi  # seconds: the longest scene
 _LIMIT_TOL = 1e-9        # radians: a key on a joint limit (degrees -> radians rounding) is inside
 
 
-def load_scene(path: str | Path, strict: bool = True) -> "Scene":
+def load_scene(path: str | Path) -> "Scene":
     """Read, validate and name-check a scene file.
 
     Raises
@@ -59,13 +64,12 @@ def load_scene(path: str | Path, strict: bool = True) -> "Scene":
     p = Path(path)
     if not p.is_file():
         raise SceneError(f"{p}: no such scene file")
-    return Scene(load_located(p), p.parent, strict)
+    return Scene(load_located(p), p.parent)
 
 
-def load_scene_text(text: str, name: str = "<scene>", base_dir: str | Path = ".",
-                    strict: bool = True) -> "Scene":
+def load_scene_text(text: str, name: str = "<scene>", base_dir: str | Path = ".") -> "Scene":
     """Like :func:`load_scene` for YAML text (``name`` is used in messages)."""
-    return Scene(load_located(name, text), Path(base_dir), strict)
+    return Scene(load_located(name, text), Path(base_dir))
 
 
 class Scene:
@@ -77,10 +81,6 @@ class Scene:
         The loaded document with line numbers.
     base_dir : Path
         Folder that relative paths in the scene (mesh props, phoneme files) start from.
-    strict : bool
-        If False, parts of the composition that are not installed (IK, face, physics) are
-        skipped and listed in :attr:`missing` instead of raising
-        :class:`kinetoscope.parts.MissingPartError` (the demo renders what exists).
 
     Attributes
     ----------
@@ -92,10 +92,8 @@ class Scene:
         Seconds.
     """
 
-    def __init__(self, loc: Located, base_dir: Path, strict: bool = True):
+    def __init__(self, loc: Located, base_dir: Path):
         self.loc = loc
-        self.strict = strict
-        self.missing: list[str] = []   # parts skipped (non-strict evaluation only)
         self.base_dir = Path(base_dir)
         self.spec = validate(loc)
         self.fps = int(self.spec["fps"])
@@ -142,14 +140,9 @@ class Scene:
     def figure(self):
         """The figure (``figures.human.build``) with the scene's height, mass and build."""
         f = self.spec["figure"]
-        return parts.build_figure(f["height"], f["mass"], f["build"])
-
-    def _names_available(self) -> bool:
-        return parts.available("figures.human", "build")
+        return build_figure(f["height"], f["mass"], f["build"])
 
     def _check_names(self) -> None:
-        if not self._names_available():
-            return  # without the body, names are checked when the scene is evaluated
         sk = self.figure.skeleton
         for name in self.spec["keys"]:
             if name.startswith("face."):
@@ -169,11 +162,9 @@ class Scene:
             if task["effector"] and task["effector"] not in effectors:
                 raise unknown_name("effector", task["effector"], effectors,
                                    where=f"{self.loc.file}:{self.loc.line(('ik', i, 'effector'))}: ik[{i}].effector")
-            if task["method"] and parts.available("kinematics.ik", "METHODS"):
-                from kinematics.ik import METHODS
-                if task["method"] not in METHODS:
-                    raise unknown_name("IK method", task["method"], METHODS,
-                                       where=f"{self.loc.file}:{self.loc.line(('ik', i, 'method'))}: ik[{i}].method")
+            if task["method"] and task["method"] not in IK_METHODS:
+                raise unknown_name("IK method", task["method"], IK_METHODS,
+                                   where=f"{self.loc.file}:{self.loc.line(('ik', i, 'method'))}: ik[{i}].method")
             if task["task"] == "pin":
                 continue  # a pin holds the effector where the keyed pose puts it
             self._check_point(task["target"], ("ik", i, "target"), allow_joints=False)
@@ -243,7 +234,7 @@ class Scene:
         """``face.viseme`` keys may name the viseme (``PP``); the control is its index."""
         if not isinstance(value, str):
             return value
-        visemes = list(parts.require("face.speech", "VISEMES").VISEMES)
+        visemes = list(VISEMES)
         if value not in visemes:
             raise unknown_name("viseme", value, visemes,
                                where=f"{self.loc.file}:{self.loc.line(path)}: {path_text(path)}")
@@ -259,8 +250,7 @@ class Scene:
             if not path.is_file():
                 raise self.error(("face", "speech", "file"), f"{str(path)!r}: no such phoneme "
                                  "file (a relative path starts from the scene's folder)")
-        if spec["conformation"] and parts.available("face.conformation", "resolve_conformation"):
-            from face.conformation import resolve_conformation
+        if spec["conformation"]:
             for name, value in spec["conformation"].items():
                 try:
                     resolve_conformation({name: value})
@@ -269,12 +259,6 @@ class Scene:
         names = self.face_channel_names()
         if not (names or spec["expression"]):
             return
-        if not (parts.available("face.api", "check_setting")
-                and parts.available("face.controls", "control_names")
-                and parts.available("face.rig", "default_model")):
-            return  # without the face, its names are checked when it is evaluated
-        from face.api import check_setting
-        from face.controls import control_names
         from .face_track import face_api
         model = face_api().model
         valid = control_names(model)
@@ -428,17 +412,7 @@ class Scene:
             return poses, {"targets": np.zeros((n, 0, 3)), "active": np.zeros((n, 0), bool),
                            "residual_m": np.zeros((n, 0))}
         from .scene_ik import apply_ik
-        try:
-            return apply_ik(self, np.asarray(times, float), poses)
-        except KinetoscopeError:
-            raise
-        except Exception as exc:  # noqa: BLE001 - non-strict: a broken part is left out
-            if self.strict:
-                raise
-            self.missing.append(f"IK skipped: {type(exc).__name__}: {exc}")
-            n = len(times)
-            return poses, {"targets": np.zeros((n, 0, 3)), "active": np.zeros((n, 0), bool),
-                           "residual_m": np.zeros((n, 0))}
+        return apply_ik(self, np.asarray(times, float), poses)
 
     # -- points ---------------------------------------------------------------------------
 
@@ -507,22 +481,14 @@ class Scene:
         deform = []
         rigid = []
         if rep == "surface":
-            faces, pts = parts.skin_track(fig, poses, f["color"])
+            faces, pts = skin_track(fig, poses, f["color"])
             deform.append(DeformTrack("skin", faces, pts, f["color"]))
         else:
-            rigid = parts.rigid_parts(fig, rep, f["color"], f["joint_color"])
-        extra = {"figure": fig, "face_error": None}
+            rigid = rigid_parts(fig, rep, f["color"], f["joint_color"])
+        extra = {"figure": fig}
         if with_face and self.spec["face"]["enabled"]:
             from .face_track import face_track
-            try:
-                track = face_track(self, times, poses, world)
-            except KinetoscopeError:
-                raise
-            except Exception as exc:  # noqa: BLE001 - non-strict: a broken part is left out
-                if self.strict:
-                    raise
-                track, extra["face_error"] = None, f"{type(exc).__name__}: {exc}"
-                self.missing.append(f"face skipped: {extra['face_error']}")
+            track = face_track(self, times, poses, world)
             if track is not None:
                 deform.append(track)
                 # the face mesh is a whole head: it replaces the volume figure's head
@@ -549,18 +515,8 @@ class Scene:
         mode = self.spec["dynamics"]["mode"]
         if mode == "off":
             return [self.animation_from_poses(times, poses, ik, representation)]
-        try:
-            from .physics import simulate_poses
-            sim = simulate_poses(self, times, poses, mode="track" if mode == "compare" else mode)
-        except KinetoscopeError:
-            raise
-        except Exception as exc:  # noqa: BLE001 - non-strict: a broken part is left out
-            if self.strict:
-                if isinstance(exc, ImportError):
-                    raise parts.MissingPartError(f"dynamics: {exc}") from None
-                raise
-            self.missing.append(f"physics skipped: {type(exc).__name__}: {exc}")
-            return [self.animation_from_poses(times, poses, ik, representation)]
+        from .physics import simulate_poses   # imports MuJoCo: only scenes with physics pay for it
+        sim = simulate_poses(self, times, poses, mode="track" if mode == "compare" else mode)
         if mode == "compare":
             return [self.animation_from_poses(times, poses, ik, representation, "keyframed"),
                     self.animation_from_poses(times, sim.poses, None, representation, "physics")]

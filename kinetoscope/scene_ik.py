@@ -21,9 +21,10 @@ from __future__ import annotations
 
 import numpy as np
 
+from figures import reach as reach_mod
+from kinematics import ik as _ik_package
 from kinematics.errors import KinetoscopeError, SolverError, unknown_name
-
-from . import parts
+from kinematics.ik import JACOBIAN_METHODS
 
 __all__ = ["apply_ik", "reach", "methods", "task_weights", "obstacles_of", "ReachReport",
            "FOOT_EFFECTORS"]
@@ -33,13 +34,9 @@ _AHEAD = 1.0  # metres: the neutral look-at point is this far in front of the he
 _ACCEPT_M = 0.02  # metres: a frame's solve is accepted if every body task is this close
 
 
-def _ik():
-    return parts.require("kinematics.ik", "solve", "Position", "Pin", "Aim", "Posture")
-
-
 def methods() -> tuple[str, ...]:
     """IK method names accepted by ``--method`` and ``ik[].method``."""
-    return tuple(_ik().METHODS)
+    return tuple(_ik_package.METHODS)
 
 
 def task_weights(times: np.ndarray, start: float, end: float, blend: float) -> np.ndarray:
@@ -77,7 +74,7 @@ def apply_ik(scene, times: np.ndarray, poses: np.ndarray) -> tuple[np.ndarray, d
         ``targets`` (F, T, 3) the blended targets (pins: the held point), ``active`` (F, T),
         ``residual_m`` (F, T) (NaN where a task is inactive).
     """
-    ik = _ik()
+    ik = _ik_package
     fig = scene.figure
     sk = fig.skeleton
     tasks = scene.spec["ik"]
@@ -201,7 +198,7 @@ def obstacles_of(scene) -> list:
     a vertical capsule of the cylinder's radius between its end-cap centres (it bulges by the
     radius past the caps), mesh props their axis-aligned bounding box.
     """
-    ik = _ik()
+    ik = _ik_package
     out = []
     for spec in scene.spec["props"]:
         if not spec["avoid"]:
@@ -228,12 +225,8 @@ def obstacles_of(scene) -> list:
 def _collision(ik, fig, obstacles, pose):
     if not obstacles:
         return None
-    reach_mod = parts.require("figures.reach", "body_capsules")
     return ik.CollisionModel(fig.skeleton, reach_mod.body_capsules(fig), obstacles,
                              self_collision=False, start_pose=pose)
-
-
-JACOBIAN_METHODS = ("dls", "sdls", "pinv", "transpose")
 
 
 def _reach_dofs(fig, specs) -> list[str] | None:
@@ -242,7 +235,6 @@ def _reach_dofs(fig, specs) -> list[str] | None:
     (``figures.reach.reach_dofs``). None means every DOF."""
     if any(s["task"] == "pin" for s in specs):
         return None
-    reach_mod = parts.require("figures.reach", "reach_dofs")
     effectors = [s["effector"] for s in specs if s["task"] == "reach"]
     try:
         # a foot is moved by its leg alone; hands and the head get the spine's help
@@ -323,7 +315,7 @@ def reach(figure, effector: str, target, keep_feet: bool = False, look: bool = F
     UnknownNameError
         Unknown effector or method.
     """
-    ik = _ik()
+    ik = _ik_package
     sk = figure.skeleton
     if effector not in figure.effectors:
         raise unknown_name("effector", effector, list(figure.effectors), where="--effector")

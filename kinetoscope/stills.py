@@ -10,7 +10,7 @@ from pathlib import Path
 import numpy as np
 
 from . import camera as cameras
-from . import parts
+from .bodies import FIGURE_COLOR, rigid_parts, skin_track
 from .animation import Aids, Animation, DeformTrack
 from .render import Renderer, write_animation
 
@@ -31,11 +31,6 @@ def face_points(figure, pose: np.ndarray, params: np.ndarray | None = None, mode
 
     Give rig ``params`` (P,) for the default face model, or a ``model`` with its deformed
     ``vertices`` (V, 3) in the face frame (e.g. from :func:`face.api.face_from_settings`).
-
-    Raises
-    ------
-    MissingPartError
-        Without the face package.
     """
     from .face_track import FaceAPI, face_api, mount_transforms
     api = face_api() if model is None else FaceAPI(model)
@@ -47,7 +42,7 @@ def face_points(figure, pose: np.ndarray, params: np.ndarray | None = None, mode
 
 
 def pose_animation(figure, pose: np.ndarray, representation: str = "volume", face: bool = True,
-                   face_params: np.ndarray | None = None, targets=None, color=parts.FIGURE_COLOR,
+                   face_params: np.ndarray | None = None, targets=None, color=FIGURE_COLOR,
                    direction=FRONT_RIGHT, fov: float = float(np.radians(28.0)), aspect: float = 4 / 3,
                    floor: bool = True, extra_points=None, face_model=None,
                    face_vertices: np.ndarray | None = None) -> Animation:
@@ -57,7 +52,7 @@ def pose_animation(figure, pose: np.ndarray, representation: str = "volume", fac
     ----------
     representation : {"stick", "volume", "surface"}
     face : bool
-        Mount the face on the head when the face package is available.
+        Mount the face on the head (not on the stick figure).
     targets : array_like (T, 3), optional
         IK targets to mark.
     extra_points : array_like (N, 3), optional
@@ -67,11 +62,11 @@ def pose_animation(figure, pose: np.ndarray, representation: str = "volume", fac
     world = figure.skeleton.fk(pose[None])
     rigid, deform = [], []
     if representation == "surface":
-        faces, pts = parts.skin_track(figure, pose[None])
+        faces, pts = skin_track(figure, pose[None])
         deform.append(DeformTrack("skin", faces, pts, color))
     else:
-        rigid = parts.rigid_parts(figure, representation, color)
-    if face and representation != "stick" and parts.available("face.rig", "default_model"):
+        rigid = rigid_parts(figure, representation, color)
+    if face and representation != "stick":
         f, pts, cols = face_points(figure, pose, face_params, face_model, face_vertices)
         deform.append(DeformTrack("face", f, pts[None], cols))
         rigid = [r for r in rigid if r.name != "head"]

@@ -11,7 +11,7 @@ from .analytic import two_bone
 from .batch import track
 from .collision import Box, Capsule, CapsuleObstacle, CollisionModel, Plane, Sphere
 from .result import IKResult, WHY
-from .solvers import DEFAULT_METHOD, METHODS, solve
+from .solvers import DEFAULT_METHOD, JACOBIAN_METHODS, METHOD_OPTIONS, METHODS, STARTS, solve
 from .tasks import Aim, CenterOfMass, Frame, Orientation, Pin, Position, Posture, Task
 
 __all__ = [
@@ -25,6 +25,9 @@ __all__ = [
     "CapsuleObstacle",
     "Plane",
     "METHODS",
+    "JACOBIAN_METHODS",
+    "METHOD_OPTIONS",
+    "STARTS",
     "DEFAULT_METHOD",
     "IKResult",
     "WHY",

@@ -292,12 +292,9 @@ def test_two_dof_joint_projection():
 
 def test_human_walk_keys_survive_whole_joint_interpolation():
     """Integration with the real joint tree: every joint's axes decompose, keys come back."""
-    try:
-        import figures.human
-        fig = figures.human.build()
-        half = [fig.pose(n) for n in ("walk_contact", "walk_down", "walk_passing", "walk_up")]
-    except Exception as exc:  # the body package is another part; do not fail this file for it
-        pytest.skip(f"figures.human unavailable: {exc}")
+    import figures.human
+    fig = figures.human.build()
+    half = [fig.pose(n) for n in ("walk_contact", "walk_down", "walk_passing", "walk_up")]
     sk = fig.skeleton
     keys = np.array(half + [sk.mirror_pose(p) for p in half])
     times = np.linspace(0.0, 1.0, len(keys))

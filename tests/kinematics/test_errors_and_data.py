@@ -58,8 +58,7 @@ def test_wheel_carries_data(tmp_path):
     out = subprocess.run(base + ["--no-build-isolation"], capture_output=True, text=True)
     if out.returncode != 0:
         out = subprocess.run(base, capture_output=True, text=True)
-    if out.returncode != 0:
-        pytest.skip(f"no wheel could be built here: {out.stderr[-300:]}")
+    assert out.returncode == 0, f"no wheel could be built: {out.stderr[-300:]}"
     wheel = next(tmp_path.glob("kinetoscope-*.whl"))
     names = zipfile.ZipFile(wheel).namelist()
     data_files = [n for n in names if "/share/kinetoscope/data/" in n]

@@ -163,7 +163,6 @@ def test_easing_names_are_checked_at_load_with_their_line():
 
 
 def test_face_names_and_ranges_are_checked_at_load():
-    pytest.importorskip("face.rig")
     msg = scene_error(BODY + "face: {expression: {hapiness: 0.5}}\n", UnknownNameError)
     assert msg.startswith("s.yaml:2: face.expression.hapiness: unknown face control 'hapiness'")
     assert "did you mean 'happiness'" in msg
@@ -180,7 +179,6 @@ def test_face_names_and_ranges_are_checked_at_load():
 
 
 def test_viseme_keys_take_names():
-    pytest.importorskip("face.speech")
     from face.speech import VISEMES
     sc = load_scene_text("keys: {face.viseme: [[0, PP, constant], [1, aa]]}\n")
     ch = sc._channel("face.viseme")
@@ -190,7 +188,6 @@ def test_viseme_keys_take_names():
 
 
 def test_curves_rejects_an_unknown_face_channel(capsys, tmp_path):
-    pytest.importorskip("face.rig")
     scene = tmp_path / "s.yaml"
     scene.write_text("keys: {face.nothing: [[0, 1]]}\n")
     assert "unknown face channel 'face.nothing'" in bad(capsys, "curves", scene, "-o", tmp_path / "c.png")

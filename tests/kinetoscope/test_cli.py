@@ -103,7 +103,6 @@ def test_reach_json(capsys):
 
 
 def test_face_json_landmarks(capsys):
-    pytest.importorskip("face.rig")
     code, out, _ = run(capsys, "face", "--json")
     neutral = json.loads(out)["landmarks"]
     for name in ("mouth_corner_left", "mouth_corner_right", "upper_lip", "lower_lip", "nose_tip",

@@ -6,7 +6,7 @@ import imageio.v3 as iio
 import numpy as np
 import pytest
 
-from kinetoscope import camera, parts
+from kinetoscope import bodies, camera
 from kinetoscope.animation import Animation
 from kinetoscope.render import Renderer, output_kind, vertex_normals, write_animation
 
@@ -16,7 +16,7 @@ FLOORLESS = {"enabled": False}
 
 @pytest.fixture(scope="module")
 def figure():
-    return parts.build_figure()
+    return bodies.build_figure()
 
 
 def _anim(figure, poses, cam=None):
@@ -24,7 +24,7 @@ def _anim(figure, poses, cam=None):
     n = len(poses)
     cam = cam or camera.fixed(n, [4.0, 0.0, 0.9], [0.0, 0.0, 0.9], fov=np.radians(30))
     a = Animation(np.arange(n) / 24.0, figure.skeleton.fk(poses),
-                  parts.rigid_parts(figure, "volume"), camera=cam, floor=FLOORLESS)
+                  bodies.rigid_parts(figure, "volume"), camera=cam, floor=FLOORLESS)
     a.aids.time = False
     return a
 
@@ -78,7 +78,6 @@ def test_frames_differ_when_the_figure_moves(figure):
 
 
 def test_smile_changes_the_mouth_pixels(figure):
-    pytest.importorskip("face.rig")
     from kinetoscope.face_track import face_api
     from kinetoscope.stills import face_animation
     api = face_api()

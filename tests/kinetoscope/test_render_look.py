@@ -4,7 +4,7 @@ shadow under the figure, and face close-ups that fill the frame."""
 import numpy as np
 import pytest
 
-from kinetoscope import camera, parts
+from kinetoscope import bodies, camera
 from kinetoscope.animation import Animation, RigidPart
 from kinetoscope.render import Renderer
 
@@ -13,7 +13,7 @@ SIZE = (160, 160)
 
 @pytest.fixture(scope="module")
 def figure():
-    return parts.build_figure()
+    return bodies.build_figure()
 
 
 def _background(img):
@@ -57,7 +57,7 @@ def test_contact_shadow_darkens_only_the_floor_under_the_figure(figure):
     sk = figure.skeleton
     pose = sk.defaults
     cam = camera.fixed(1, [3.5, -1.2, 1.6], [0.0, 0.0, 0.8], fov=np.radians(35))
-    anim = Animation(np.zeros(1), sk.fk(pose[None]), parts.rigid_parts(figure, "volume"),
+    anim = Animation(np.zeros(1), sk.fk(pose[None]), bodies.rigid_parts(figure, "volume"),
                      camera=cam, floor={"enabled": True, "grid": False, "size": 6.0})
     anim.aids.time = False
     with Renderer([anim], size=SIZE) as ren:
@@ -76,14 +76,13 @@ def test_contact_shadow_darkens_only_the_floor_under_the_figure(figure):
 
 def test_floorless_scene_has_no_shadow(figure):
     sk = figure.skeleton
-    anim = Animation(np.zeros(1), sk.fk(sk.defaults[None]), parts.rigid_parts(figure, "volume"),
+    anim = Animation(np.zeros(1), sk.fk(sk.defaults[None]), bodies.rigid_parts(figure, "volume"),
                      camera=camera.fixed(1, [4.0, 0.0, 0.9], [0.0, 0.0, 0.9]), floor={"enabled": False})
     with Renderer([anim], size=SIZE) as ren:
         assert ren.viewports[0].shadow is None
 
 
 def test_face_close_up_fills_the_frame(figure):
-    pytest.importorskip("face.rig")
     from kinetoscope.stills import face_animation
     anim = face_animation(figure)
     anim.aids.time = False

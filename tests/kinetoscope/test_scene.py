@@ -66,7 +66,6 @@ def test_demo_feet_stay_planted_and_hand_reaches_the_cup(demo_motion):
 
 
 def test_demo_face_rides_the_head_and_smiles(demo_motion):
-    pytest.importorskip("face.channels")
     from kinetoscope.face_track import face_api
     sc, times, poses, ik = demo_motion
     anim = sc.animation_from_poses(times, poses, ik)
@@ -94,7 +93,6 @@ def test_demo_face_rides_the_head_and_smiles(demo_motion):
 
 
 def test_simulate_and_compare_json(tmp_path, capsys):
-    pytest.importorskip("mujoco")
     scene = tmp_path / "s.yaml"
     scene.write_text("fps: 12\nduration: 0.5\nface: {enabled: false}\nsize: 96x80\n"
                      "keys:\n  left_shoulder.flexion: [[0, 0], [0.5, 40]]\n")
@@ -146,7 +144,6 @@ def test_notebook_plotter_and_view_without_display(monkeypatch, capsys):
 
 def test_ik_keeps_the_arm_out_of_an_avoided_prop():
     """A reach over a box: with ``avoid: true`` the hand's capsule stays out of the box."""
-    pytest.importorskip("figures.reach")
     from figures.reach import body_capsules
     text = """fps: 4
 duration: 1
@@ -171,3 +168,17 @@ ik:
         results[avoid] = (np.linalg.norm(hand - [0.35, -0.2, 1.05]), lowest)
     assert results["false"][0] < 0.01            # without avoidance the palm goes to the target
     assert results["true"][1] > 1.0 - 2e-3       # with it the hand stays above the box top
+
+
+def test_a_broken_sibling_package_fails_loudly_instead_of_skipping_checks():
+    """If ``face`` cannot be imported, loading a scene is an import error, not a scene whose face
+    names and ranges went unchecked (the adapter layer that swallowed it is gone)."""
+    import subprocess
+    import sys
+    code = ("import sys; sys.modules['face.rig'] = None\n"   # importing face.rig now fails
+            "from kinetoscope.scene import load_scene_text\n"
+            "load_scene_text('face: {expression: {au12: 7}}\\n')\n"
+            "print('validated')\n")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    assert out.returncode != 0 and "validated" not in out.stdout
+    assert "import of face.rig halted" in out.stderr   # the ImportError itself, unswallowed
