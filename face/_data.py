@@ -7,6 +7,7 @@ from pathlib import Path
 
 from kinematics.data import data_path, load_yaml
 from kinematics.errors import DataFileError
+from kinematics.frozen import freeze
 
 __all__ = ["face_data_path", "face_yaml", "face_csv"]
 
@@ -26,8 +27,9 @@ def face_data_path(name: str) -> Path:
 
 @lru_cache(maxsize=None)
 def face_yaml(name: str):
-    """Parsed YAML of ``data/face/<name>`` (cached; errors name file and line)."""
-    return load_yaml(face_data_path(name))
+    """Parsed YAML of ``data/face/<name>`` (cached and shared, hence read-only; errors name file
+    and line)."""
+    return freeze(load_yaml(face_data_path(name)))
 
 
 @lru_cache(maxsize=None)

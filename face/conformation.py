@@ -12,6 +12,7 @@ from dataclasses import dataclass
 from functools import lru_cache
 
 from kinematics.errors import LimitError, ShapeError, unknown_name
+from kinematics.frozen import freeze
 
 from ._data import face_yaml
 
@@ -33,8 +34,8 @@ class ConformationParam:
 def conformation_params() -> dict[str, ConformationParam]:
     """The conformation table, name -> :class:`ConformationParam` (from ``conformation.yaml``)."""
     raw = face_yaml("conformation.yaml")
-    return {k: ConformationParam(k, float(v["default"]), float(v["min"]), float(v["max"]), str(v["doc"]))
-            for k, v in raw.items()}
+    return freeze({k: ConformationParam(k, float(v["default"]), float(v["min"]), float(v["max"]),
+                                        str(v["doc"])) for k, v in raw.items()})
 
 
 def resolve_conformation(values: Mapping[str, float] | None = None) -> dict[str, float]:

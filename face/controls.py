@@ -32,6 +32,7 @@ from functools import lru_cache
 import numpy as np
 
 from kinematics.errors import LimitError, check_finite, unknown_name
+from kinematics.frozen import freeze
 
 from ._data import face_csv
 from .emotions import EMOTIONS, REGIONS, blend_emotions
@@ -54,7 +55,7 @@ def arkit_table() -> dict[str, list[tuple[str, float]]]:
             from kinematics.errors import DataFileError
             raise DataFileError(f"arkit.csv:{line}: expected 'blendshape,target,amount'")
         out.setdefault(f[0], []).append((f[1], float(f[2])))
-    return out
+    return freeze(out)
 
 
 #: The 52 ARKit blendshape names, in table order.

@@ -27,6 +27,7 @@ from functools import lru_cache
 import numpy as np
 
 from kinematics.errors import unknown_name
+from kinematics.frozen import freeze
 
 from ._data import face_yaml
 from .facs import au_table, parse_facs
@@ -42,7 +43,7 @@ REGIONS = ("brow", "eyes", "mouth")
 @lru_cache(maxsize=1)
 def emotion_table() -> dict[str, str]:
     """Emotion name -> FACS string (from ``data/face/emotions.yaml``)."""
-    return {k: str(v) for k, v in face_yaml("emotions.yaml").items()}
+    return freeze({k: str(v) for k, v in face_yaml("emotions.yaml").items()})
 
 
 def emotion_aus(name: str) -> dict[str, float]:

@@ -19,6 +19,7 @@ from dataclasses import dataclass
 from functools import lru_cache
 
 from kinematics.errors import UnknownNameError, unknown_name
+from kinematics.frozen import freeze
 
 from ._data import face_yaml
 
@@ -48,8 +49,8 @@ class ActionUnit:
 def au_table() -> dict[int, dict]:
     """AU number -> ``{"name", "region", "targets", "default_side"}`` from the shipped table."""
     raw = face_yaml("action_units.yaml")
-    return {int(k): {"name": v["name"], "region": v["region"], "targets": dict(v["targets"]),
-                     "default_side": v.get("default_side", "both")} for k, v in raw.items()}
+    return freeze({int(k): {"name": v["name"], "region": v["region"], "targets": dict(v["targets"]),
+                            "default_side": v.get("default_side", "both")} for k, v in raw.items()})
 
 
 def au_numbers() -> tuple[int, ...]:

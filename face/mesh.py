@@ -30,6 +30,7 @@ from functools import lru_cache
 import numpy as np
 
 from kinematics.errors import LimitError
+from kinematics.frozen import freeze
 
 from .conformation import resolve_conformation
 from .shape import HeadLayout, head_layout, head_sdf
@@ -774,7 +775,8 @@ def _build(conf_items: tuple, resolution: float, color_items: tuple = ()) -> Fac
 
 @lru_cache(maxsize=8)
 def _build_cached(conf_items: tuple, resolution: float, color_items: tuple = ()) -> FaceMesh:
-    return _build(conf_items, resolution, color_items)
+    # shared by every caller with these arguments: read-only (arrays, dicts, the eyes)
+    return freeze(_build(conf_items, resolution, color_items))
 
 
 #: Colour names :func:`build_face` accepts (Parke's colour conformation), RGB 0..255.
@@ -811,7 +813,8 @@ def build_face(conformation: dict | None = None, resolution: float = 1.0, colors
     Returns
     -------
     FaceMesh
-        Treat as read-only (it may be shared through a cache).
+        Shared through a cache, hence read-only (its arrays and dicts refuse writes);
+        ``copy.deepcopy`` it to edit.
     """
     res = float(resolution)
     if not (0.5 <= res <= 3.0):

@@ -29,6 +29,7 @@ import numpy as np
 import scipy.sparse as sp
 
 from kinematics.errors import LimitError, ShapeError, check_finite, unknown_name
+from kinematics.frozen import freeze_attributes
 
 from ._data import face_yaml
 from .mesh import FaceMesh, default_face, lid_positions
@@ -43,7 +44,7 @@ _LID_MARGIN = 0.0004  # lids stay this far outside the eyeball, metres
 @lru_cache(maxsize=1)
 def expression_table() -> dict:
     """The Parke expression parameter table (``data/face/expression.yaml``), name -> entry dict."""
-    return dict(face_yaml("expression.yaml"))
+    return face_yaml("expression.yaml")  # read-only (shared)
 
 
 def _gauss(p, c, r):
@@ -470,6 +471,7 @@ def _muscle_region(name: str) -> str:
 
 @lru_cache(maxsize=4)
 def default_model(resolution: float = 1.0) -> FaceModel:
-    """The default face model (cached per resolution)."""
+    """The default face model (cached per resolution and shared: its arrays and tables are
+    read-only, :func:`kinematics.frozen.freeze_attributes`; build a :class:`FaceModel` to own one)."""
     from .mesh import build_face
-    return FaceModel(build_face(resolution=resolution))
+    return freeze_attributes(FaceModel(build_face(resolution=resolution)))

@@ -23,6 +23,7 @@ from pathlib import Path
 import numpy as np
 
 from kinematics.errors import DataFileError, unknown_name
+from kinematics.frozen import freeze
 
 from ._data import face_csv, face_yaml
 
@@ -34,7 +35,7 @@ __all__ = ["VISEMES", "viseme_table", "mpeg4_viseme", "MPEG4_VISEMES", "arpabet_
 @lru_cache(maxsize=1)
 def viseme_table() -> dict[str, dict]:
     """Oculus viseme -> ``{"mpeg4": int, "mpeg4_name": str, "targets": {...}}``."""
-    return {str(k): dict(v) for k, v in face_yaml("visemes.yaml").items()}
+    return freeze({str(k): dict(v) for k, v in face_yaml("visemes.yaml").items()})
 
 
 #: The Oculus / Meta 15 visemes, in order (index = the ``face.viseme`` channel value).
@@ -64,7 +65,7 @@ def arpabet_table() -> dict[str, str]:
         if len(fields) != 2 or fields[1] not in VISEMES:
             raise DataFileError(f"arpabet.csv:{line}: expected 'phoneme,viseme' with a viseme in {VISEMES}")
         out[fields[0].upper()] = fields[1]
-    return out
+    return freeze(out)
 
 
 def phoneme_viseme(phoneme: str) -> str:

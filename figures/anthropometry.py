@@ -15,6 +15,7 @@ import numpy as np
 
 from kinematics.data import load_yaml
 from kinematics.errors import DataFileError, LimitError, unknown_name
+from kinematics.frozen import freeze
 
 __all__ = ["Segment", "BUILDS", "tables", "mirror_name", "joint_centres", "site_table", "segments",
            "build_factors"]
@@ -31,13 +32,14 @@ def mirror_name(name: str) -> str:
 
 @lru_cache(maxsize=1)
 def tables() -> dict:
-    """The parsed data tables: ``{"joints", "anthropometry", "rom", "builds"}`` (cached)."""
-    return {
+    """The parsed data tables: ``{"joints", "anthropometry", "rom", "builds"}`` (cached and
+    shared, hence read-only: :func:`kinematics.frozen.freeze`)."""
+    return freeze({
         "joints": load_yaml("joints.yaml"),
         "anthropometry": load_yaml("anthropometry.yaml"),
         "rom": load_yaml("rom.yaml"),
         "builds": load_yaml("builds.yaml"),
-    }
+    })
 
 
 BUILDS: tuple[str, ...] = ("slim", "average", "muscled", "heavy")

@@ -26,6 +26,7 @@ import numpy as np
 
 from kinematics.data import data_dir, load_yaml
 from kinematics.errors import DataFileError, LimitError, ShapeError, check_finite, unknown_name
+from kinematics.frozen import freeze
 from kinematics.skeleton import Skeleton
 
 __all__ = ["names", "read", "load", "library", "set_dofs", "from_dict", "to_dict", "mirror", "blend",
@@ -61,8 +62,9 @@ def _read_cached(name: str) -> dict:
         for dof, v in values.items():
             if not isinstance(v, (int, float)) or not np.isfinite(v):
                 raise DataFileError(f"{path}: {key}.{dof} = {v!r} is not a finite number")
-    return {"description": str(doc.get("description", "")), "angles": dict(doc.get("angles") or {}),
-            "translation": dict(doc.get("translation") or {}), "ground": bool(doc.get("ground", False))}
+    return freeze({"description": str(doc.get("description", "")), "angles": dict(doc.get("angles") or {}),
+                   "translation": dict(doc.get("translation") or {}),
+                   "ground": bool(doc.get("ground", False))})
 
 
 def read(name: str) -> dict:

@@ -22,6 +22,7 @@ import face.speech as sp
 from face import conformation, emotions, facs, mesh, rig
 from face.controls import control_names
 from kinematics.errors import KinetoscopeError, SceneError
+from kinematics.frozen import freeze_attributes
 
 from .animation import DeformTrack
 
@@ -184,7 +185,7 @@ def _scene_face(scene) -> FaceAPI:
 def _conformed(conf: tuple) -> FaceAPI:
     values = dict(conf)
     conformation.resolve_conformation(values)  # names and ranges, with the valid choices
-    return FaceAPI(rig.FaceModel(mesh.build_face(values)))
+    return FaceAPI(freeze_attributes(rig.FaceModel(mesh.build_face(values))))  # cached: read-only
 
 
 def _sampled(times: np.ndarray, values: np.ndarray):

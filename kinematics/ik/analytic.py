@@ -18,6 +18,7 @@ import numpy as np
 from scipy.spatial.transform import Rotation
 
 from ..errors import SolverError, check_finite, unknown_name
+from ..frozen import freeze
 from .model import matrix_from_wxyz
 from .result import IKResult
 
@@ -293,13 +294,13 @@ def limb_constants(skeleton, r: int, m: int, hinge: str | None = None) -> dict:
             before.append((int(d), _v(skeleton.dof_axis[d]), bool(skeleton.dof_is_translation[d])))
         return int(skeleton.parents[j]), _m(R), _v(jt.offset), before
 
-    got = cache[key] = {
+    got = cache[key] = freeze({   # shared by every later call: read-only
         "r": int(r), "m": int(m), "h": h, "root_dofs": root_dofs, "axes": axes,
         "codes": _coordinate_axes(axes), "lower": np.asarray(skeleton.lower, float)[root_dofs],
         "upper": np.asarray(skeleton.upper, float)[root_dofs],
         "root_frame": frame(r, root_dofs[0]), "hinge_frame": frame(m, h),
-        "hinge_axis": np.asarray(skeleton.dof_axis[h], dtype=float),
-    }
+        "hinge_axis": np.array(skeleton.dof_axis[h], dtype=float),
+    })
     return got
 
 

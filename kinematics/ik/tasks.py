@@ -91,6 +91,7 @@ def _world_cached(skeleton, pose: np.ndarray) -> np.ndarray:
         if len(cache) > 8:
             cache.clear()
         W = cache[key] = np.ascontiguousarray(skeleton.fk(pose), dtype=float)
+        W.flags.writeable = False  # shared by every later call with this pose
     return W
 
 

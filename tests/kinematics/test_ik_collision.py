@@ -52,11 +52,29 @@ def test_segment_box_distance_batched_matches_one_at_a_time():
     a = rng.uniform(-0.5, 0.5, (40, 3))
     b = a + rng.uniform(-0.5, 0.5, (40, 3))
     s, d, n = _seg_box(a, b, box)
+    R = box.rotation
+    inside = 0
     for i in range(40):
         si, di, ni = _seg_box(a[i:i + 1], b[i:i + 1], box)
         # each segment's answer does not depend on the others (to the round-off of the batched
         # product into the box frame)
-        assert abs(si[0] - s[i]) < 1e-9 and abs(di[0] - d[i]) < 1e-12 and np.allclose(ni[0], n[i], atol=1e-9)
+        assert abs(si[0] - s[i]) < 1e-9 and abs(di[0] - d[i]) < 1e-12
+        if d[i] > 1e-9:  # outside, the normal is unique (from the box toward the point)
+            assert np.allclose(ni[0], n[i], atol=1e-9)
+            continue
+        # Inside, the deepest point of a segment lies where two faces are equally near (the
+        # minimum of the largest of linear pieces is where two cross), so the normal is any of
+        # those faces' and round-off picks one: each answer must be the outward normal of a face
+        # at the nearest distance from the point.
+        inside += 1
+        p = a[i] + s[i] * (b[i] - a[i])
+        q = np.abs((p - box.centre) @ R) - box.half_extents
+        nearest = np.flatnonzero(q >= q.max() - 1e-9)
+        for normal in (ni[0], n[i]):
+            k = int(np.argmax(np.abs(normal @ R)))
+            assert k in nearest and np.isclose(abs(normal @ R[:, k]), 1.0, atol=1e-9)
+            assert np.sign(normal @ R[:, k]) == np.sign((p - box.centre) @ R[:, k])
+    assert inside > 0  # the case is exercised
 
 
 def test_arm_avoids_sphere_obstacle():
