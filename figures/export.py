@@ -21,13 +21,14 @@ from kinematics.errors import ShapeError, check_shape, unknown_name
 from kinematics.files import atomic_path
 
 from . import geometry
+from .representations import REPRESENTATIONS
+from .representations import representation as _representation
 from .skin import build_skin
 
 __all__ = ["EXPORT_FORMATS", "REPRESENTATIONS", "ZUP_TO_YUP", "YUP_TO_ZUP", "to_gltf_frame",
            "from_gltf_frame", "export_mesh", "export_figure", "figure_mesh", "write_atomic"]
 
 #: Representations :func:`figure_mesh` / :func:`export_figure` build.
-REPRESENTATIONS = ("skin", "volume", "stick")
 
 #: File formats :func:`export_mesh` writes (by extension or ``file_type``).
 EXPORT_FORMATS = ("obj", "ply", "glb")
@@ -117,7 +118,7 @@ def export_mesh(mesh: trimesh.Trimesh, path, file_type: str | None = None) -> Pa
     return write_atomic(path, out.export(file_type=kind))
 
 
-def figure_mesh(figure, pose=None, representation: str = "skin", style: str = "auto",
+def figure_mesh(figure, pose=None, representation: str = "surface", style: str = "auto",
                 method: str = "lbs", target_vertices: int = 12000) -> trimesh.Trimesh:
     """One world-space trimesh of a posed figure.
 
@@ -127,8 +128,9 @@ def figure_mesh(figure, pose=None, representation: str = "skin", style: str = "a
         The figure (``figures.human.build``).
     pose : array_like, shape (D,), optional
         Pose in ``skeleton.dofs`` order (radians / metres); the rest pose when omitted.
-    representation : {"skin", "volume", "stick"}
-        The skin (:func:`figures.skin.build_skin`), the volume figure in ``style``, or the sticks.
+    representation : {"surface", "volume", "stick"}
+        The skin (:func:`figures.skin.build_skin`; ``"skin"`` is another name for ``"surface"``),
+        the volume figure in ``style``, or the sticks.
     style : str, optional
         Volume style (:data:`figures.geometry.VOLUME_STYLES`).
     method : {"lbs", "dqs"}, optional
@@ -141,20 +143,19 @@ def figure_mesh(figure, pose=None, representation: str = "skin", style: str = "a
     trimesh.Trimesh
         Z-up world frame, metres.
     """
-    if representation not in REPRESENTATIONS:
-        raise unknown_name("representation", representation, REPRESENTATIONS, where="figure_mesh")
+    representation = _representation(representation, where="figure_mesh")
     skel = figure.skeleton
     world = skel.fk(np.asarray(skel.defaults if pose is None else pose, dtype=float))
     if np.ndim(world) != 3:
         raise ShapeError(f"pose: shape {np.shape(pose)} is not one pose ({skel.n_dofs},)")
-    if representation == "skin":
+    if representation == "surface":
         return build_skin(figure, target_vertices=target_vertices).posed_mesh(world, method)
     parts = (geometry.volume_meshes(figure, style) if representation == "volume"
              else geometry.stick_meshes(figure))
     return geometry.posed(parts, world)
 
 
-def export_figure(figure, path, pose=None, representation: str = "skin", file_type: str | None = None,
+def export_figure(figure, path, pose=None, representation: str = "surface", file_type: str | None = None,
                   **options) -> Path:
     """Export a posed figure to OBJ, PLY or GLB (atomically): :func:`figure_mesh` then :func:`export_mesh`.
 

@@ -112,7 +112,7 @@ def _add_figure_args(p: argparse.ArgumentParser) -> None:
     p.add_argument("--height", type=float, default=1.75, help="stature in metres (default 1.75)")
     p.add_argument("--mass", type=float, default=70.0, help="body mass in kg (default 70)")
     p.add_argument("--build", default="average", help="slim, average, muscled or heavy")
-    p.add_argument("--representation", default="volume", help="stick, volume or surface")
+    p.add_argument("--representation", default="volume", help="stick, volume or surface (or skin)")
 
 
 def _add_image_args(p: argparse.ArgumentParser, default_size: str = "640x480") -> None:
@@ -146,7 +146,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--fps", type=_fps, help="frames per second, 1..240 (default: the scene's)")
     p.add_argument("--size", type=_size, help="WxH (default: the scene's)")
     p.add_argument("--frames", type=_frames, help="A:B frame range (B excluded)")
-    p.add_argument("--representation", help="override figure.representation (stick, volume or surface)")
+    p.add_argument("--representation", help="override figure.representation (stick, volume or surface (or skin))")
     p.add_argument("--json", action="store_true", help="print {\"output\": ..., \"frames\": N}")
 
     p = sub.add_parser("view", help="interactive viewer (needs a display)",
@@ -283,11 +283,9 @@ def _cmd_validate(args) -> int:
 def _cmd_render(args) -> int:
     from .render import render_scene
     from .scene import load_scene
-    from .scene_schema import REPRESENTATIONS
-    if args.representation is not None and args.representation not in REPRESENTATIONS:
-        from kinematics.errors import unknown_name
-        raise unknown_name("representation", args.representation, REPRESENTATIONS,
-                           where="--representation")
+    from figures.representations import representation
+    if args.representation is not None:   # "skin" is another name for "surface"
+        args.representation = representation(args.representation, where="--representation")
     scene = load_scene(args.scene)
     out = args.out or Path(args.scene.stem + ".mp4")  # in the current folder, not beside the scene
     written = render_scene(scene, out, fps=args.fps, size=args.size, frames=args.frames,

@@ -15,10 +15,11 @@ import numpy as np
 
 from face.api import face_from_settings
 from face.speech import VISEMES
+from figures.representations import representation
 from kinematics.errors import KinetoscopeError, OutputError, unknown_name
 
 from .bodies import build_figure
-from .scene_schema import BUILDS, REPRESENTATIONS
+from .scene_schema import BUILDS
 
 __all__ = ["Result", "pose", "reach", "face", "simulate", "compare", "curves", "figure_from_args",
            "face_from_args", "LANDMARKS"]
@@ -52,9 +53,7 @@ def figure_from_args(args):
     """The figure for ``--height --mass --build`` (validated, with valid choices in errors)."""
     if args.build not in BUILDS:
         raise unknown_name("build", args.build, BUILDS, where="--build")
-    if args.representation not in REPRESENTATIONS:
-        raise unknown_name("representation", args.representation, REPRESENTATIONS,
-                           where="--representation")
+    args.representation = representation(args.representation, where="--representation")
     for name, value, lo, hi in (("--height", args.height, 1.0, 2.5), ("--mass", args.mass, 20.0, 250.0)):
         if not (np.isfinite(value) and lo <= value <= hi):
             raise KinetoscopeError(f"{name}: {value!r} is out of range; valid: {lo:g}..{hi:g}")

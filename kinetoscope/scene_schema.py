@@ -12,11 +12,21 @@ Names that need the figure or the face (``joint.dof`` channels, pose names, effe
 later by :mod:`kinetoscope.scene`, with the same line map.
 
 :func:`schema_markdown` renders the schema as the field-by-field table of the README.
+
+Scenes are read with YAML 1.2's core-schema booleans: only ``true`` / ``false`` are booleans, so
+the words a choice field offers work as written (``dynamics: {mode: off}`` is the string
+``off``, which YAML 1.1 would read as false). Boolean fields still take YAML 1.1's ``yes`` /
+``no`` / ``on`` / ``off``.
+
+Lists of valid names come from the code that owns them: representations from
+:mod:`figures.representations` (``skin`` is accepted for ``surface``), builds from
+:mod:`figures.anthropometry`, interpolations and extrapolations from :mod:`kinematics.curves`.
 """
 
 from __future__ import annotations
 
 import difflib
+import re
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -24,6 +34,9 @@ from typing import Any
 
 import yaml
 
+from figures.anthropometry import BUILDS
+from figures.representations import REPRESENTATION_ALIASES, REPRESENTATIONS
+from kinematics.curves import CUBIC_INTERPOLATIONS, EXTRAPOLATIONS
 from kinematics.easing import EASINGS
 from kinematics.errors import SceneError
 
@@ -32,15 +45,12 @@ __all__ = ["Field", "Struct", "ListOf", "MapOf", "Located", "load_located", "val
            "DYNAMICS_MODES", "CAMERA_TYPES", "PROP_TYPES", "IK_TASKS", "EXTRAPOLATIONS",
            "INTERPOLATIONS", "LIGHT_TYPES"]
 
-REPRESENTATIONS = ("stick", "volume", "surface")
-BUILDS = ("slim", "average", "muscled", "heavy")
 DYNAMICS_MODES = ("off", "passive", "track", "compare")
 CAMERA_TYPES = ("fixed", "orbit", "follow", "look_at")
 PROP_TYPES = ("box", "sphere", "cylinder", "mesh")
 IK_TASKS = ("reach", "look_at", "pin")
-EXTRAPOLATIONS = ("constant", "linear", "cycle", "cycle_offset", "mirror")
-INTERPOLATIONS = ("constant", "linear", "hermite", "catmull_rom", "cardinal", "tcb", "bezier",
-                  "bspline")
+#: Interpolation names a key may give besides the easings (kinematics.curves' own).
+INTERPOLATIONS = ("constant", "linear") + CUBIC_INTERPOLATIONS
 LIGHT_TYPES = ("headlight", "camera", "scene")
 #: Metres: the largest coordinate or extent a scene may use (the floor's largest size).
 FAR = 1000.0
@@ -185,10 +195,32 @@ def load_located(source: str | Path, text: str | None = None) -> Located:
         raise SceneError(f"{file}: the YAML is nested too deeply to be a scene") from None
 
 
+class _SceneLoader(yaml.SafeLoader):
+    """PyYAML's safe loader with YAML 1.2 core-schema booleans (``true`` / ``false`` only)."""
+
+
+_SceneLoader.yaml_implicit_resolvers = {
+    first: [(tag, rx) for tag, rx in resolvers if tag != "tag:yaml.org,2002:bool"]
+    for first, resolvers in yaml.SafeLoader.yaml_implicit_resolvers.items()}
+_SceneLoader.add_implicit_resolver("tag:yaml.org,2002:bool",
+                                   re.compile(r"^(?:true|True|TRUE|false|False|FALSE)$"), list("tTfF"))
+
+#: YAML 1.1's other boolean words, which boolean fields still accept as booleans.
+_YAML11_BOOLS = {w: v for words, v in (("yes Yes YES on On ON", True), ("no No NO off Off OFF", False))
+                 for w in words.split()}
+
+
+def _as_bool(value: Any) -> bool | None:
+    """``value`` as a boolean (a bool, or a YAML 1.1 word such as ``off``), else None."""
+    if isinstance(value, bool):
+        return value
+    return _YAML11_BOOLS.get(value) if isinstance(value, str) else None
+
+
 def _load_text(file: str, text: str) -> Located:
     node = None
     try:
-        loader = yaml.SafeLoader(text)
+        loader = _SceneLoader(text)
         try:
             node = loader.get_single_node()
             data = loader.construct_document(node) if node is not None else None
@@ -234,6 +266,8 @@ class Field:
     required : bool
     choices : tuple of str
         For ``choice``.
+    aliases : dict of str to str
+        For ``choice``: other accepted names -> the choice they stand for.
     lo, hi : float
         Inclusive numeric bounds.
     """
@@ -245,10 +279,12 @@ class Field:
     choices: tuple = ()
     lo: float | None = None
     hi: float | None = None
+    aliases: dict = field(default_factory=dict)
 
     def type_text(self) -> str:
         if self.kind == "choice":
-            return " \\| ".join(self.choices)
+            also = "".join(f" (`{a}` = `{c}`)" for a, c in self.aliases.items())
+            return " \\| ".join(self.choices) + also
         if self.kind == "interpolation":
             return " \\| ".join(INTERPOLATIONS) + " \\| an easing name"
         if self.kind == "easing":
@@ -274,17 +310,21 @@ class Field:
         if k == "any":
             return value
         if k == "bool":
-            if not isinstance(value, bool):
+            if _as_bool(value) is None:
                 raise loc.error(path, f"{value!r} is not a boolean; valid: true, false")
-            return value
+            return _as_bool(value)
         if k == "str":
             if not isinstance(value, str):
                 raise loc.error(path, f"{value!r} is not a string")
             return value
         if k == "choice":
+            if isinstance(value, str) and value in self.aliases:
+                return self.aliases[value]
             if not isinstance(value, str) or value not in self.choices:
-                raise loc.error(path, f"{value!r} is not valid{_suggest(value, self.choices)}; "
-                                      f"valid: {', '.join(self.choices)}")
+                names = tuple(self.choices) + tuple(self.aliases)
+                also = "".join(f" (or {a} for {c})" for a, c in self.aliases.items())
+                raise loc.error(path, f"{value!r} is not valid{_suggest(value, names)}; "
+                                      f"valid: {', '.join(self.choices)}{also}")
             return value
         if k in ("interpolation", "easing"):
             valid = tuple(dict.fromkeys(INTERPOLATIONS + tuple(EASINGS))) if k == "interpolation" \
@@ -566,7 +606,7 @@ _FIGURE = Struct({
     "mass": Field("number", "body mass in kg", default=70.0, lo=20.0, hi=250.0),
     "build": Field("choice", "body build", default="average", choices=BUILDS),
     "representation": Field("choice", "how the body is drawn", default="volume",
-                            choices=REPRESENTATIONS),
+                            choices=REPRESENTATIONS, aliases=dict(REPRESENTATION_ALIASES)),
     "color": Field("colour", "body colour", default="#e0b48c"),
     "joint_color": Field("colour", "joint colour (stick figure)", default="#37474f"),
     "pose": Field("str", "base pose from the pose library (default: the rest pose)"),
@@ -589,7 +629,7 @@ _FLOOR = Struct({
     "grid": Field("bool", "draw a grid on it", default=True),
     "size": Field("number", "edge length in metres", default=6.0, lo=0.1, hi=FAR),
     "color": Field("colour", "floor colour", default="#d8d8d0"),
-}, shorthand=lambda v: {"enabled": v} if isinstance(v, bool) else v)
+}, shorthand=lambda v: {"enabled": _as_bool(v)} if _as_bool(v) is not None else v)
 
 _DYNAMICS = Struct({
     "mode": Field("choice", "physics: off, passive (ragdoll), track (PD on the keys) or compare",

@@ -9,9 +9,11 @@ from pathlib import Path
 
 import numpy as np
 
+from figures.representations import representation as _representation
+
 from . import camera as cameras
-from .bodies import FIGURE_COLOR, rigid_parts, skin_track
 from .animation import Aids, Animation, DeformTrack
+from .bodies import FIGURE_COLOR, rigid_parts, skin_track
 from .render import Renderer, write_animation
 
 __all__ = ["pose_animation", "face_animation", "render_pose", "render_face", "render_images", "face_points",
@@ -51,6 +53,7 @@ def pose_animation(figure, pose: np.ndarray, representation: str = "volume", fac
     Parameters
     ----------
     representation : {"stick", "volume", "surface"}
+        (``"skin"`` is another name for ``"surface"``)
     face : bool
         Mount the face on the head (not on the stick figure).
     targets : array_like (T, 3), optional
@@ -58,6 +61,7 @@ def pose_animation(figure, pose: np.ndarray, representation: str = "volume", fac
     extra_points : array_like (N, 3), optional
         Further points the camera must fit (targets, props).
     """
+    representation = _representation(representation, where="representation")  # "skin" = "surface"
     pose = np.asarray(pose, float)
     world = figure.skeleton.fk(pose[None])
     rigid, deform = [], []

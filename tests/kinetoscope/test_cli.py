@@ -119,3 +119,10 @@ def test_console_script_entry_point():
     proc = subprocess.run([sys.executable, "-c", "from kinetoscope.cli import main; raise SystemExit(main(['pose', '--build', 'x']))"],
                           capture_output=True, text=True, timeout=120)
     assert proc.returncode == 2 and "Traceback" not in proc.stderr
+
+
+def test_representation_skin_is_accepted_as_surface_on_the_command_line(capsys):
+    code, out, err = run(capsys, "pose", "--representation", "skin", "--json")
+    assert code == 0, err
+    code, _, err = run(capsys, "pose", "--representation", "skn", "--json")
+    assert code == 2 and "did you mean 'skin'" in err

@@ -95,3 +95,80 @@ def test_schema_markdown_documents_every_top_level_field():
     md = schema_markdown()
     for name in SCENE_SCHEMA.fields:
         assert f"`{name}" in md
+
+
+def _choice_fields(spec, path=(), seen=None):
+    """Every ``choice`` field of the schema with its path (walking structs, lists, maps and the
+    custom specs that hold them)."""
+    from kinetoscope.scene_schema import Field
+    seen = set() if seen is None else seen
+    if id(spec) in seen:
+        return
+    seen.add(id(spec))
+    if isinstance(spec, Field):
+        if spec.kind == "choice":
+            yield path, spec
+        return
+    attrs = dict(vars(spec)) if hasattr(spec, "__dict__") else {}
+    if hasattr(type(spec), "struct"):   # a custom spec holding its struct on the class
+        attrs["struct"] = type(spec).struct
+    for name, value in attrs.items():
+        if isinstance(value, dict):
+            for k, v in value.items():
+                yield from _choice_fields(v, path + (k,), seen)
+        elif hasattr(value, "__dict__") and not callable(value):
+            yield from _choice_fields(value, path, seen)
+
+
+CHOICE_FIELDS = list(_choice_fields(SCENE_SCHEMA))
+
+
+def test_the_walk_finds_the_choice_fields():
+    paths = {p for p, _ in CHOICE_FIELDS}
+    assert {("dynamics", "mode"), ("figure", "build"), ("figure", "representation"),
+            ("camera", "type")} <= paths and len(paths) >= 8
+
+
+@pytest.mark.parametrize("path, spec", CHOICE_FIELDS, ids=[".".join(map(str, p)) for p, _ in CHOICE_FIELDS])
+def test_every_choice_reads_as_written(path, spec):
+    """Each word a choice field offers, written bare in YAML, is that choice (YAML 1.1 would read
+    ``off`` / ``on`` / ``yes`` / ``no`` as booleans)."""
+    for choice in spec.choices + tuple(spec.aliases):
+        loc = load_located("<t>", f"v: {choice}\n")
+        assert loc.data["v"] == choice
+        assert spec.check(loc.data["v"], ("v",), loc) == spec.aliases.get(choice, choice)
+
+
+def test_dynamics_off_as_the_error_message_suggests():
+    spec = validate(load_located("<t>", "dynamics: {mode: off}\n"))
+    assert spec["dynamics"]["mode"] == "off"
+    assert validate(load_located("<t>", "dynamics: off\n"))["dynamics"]["mode"] == "off"
+    with pytest.raises(SceneError, match="valid: off, passive, track, compare"):
+        validate(load_located("<t>", "dynamics: {mode: of}\n"))
+
+
+def test_booleans_are_true_false_and_boolean_fields_keep_yaml11_words():
+    assert load_located("<t>", "a: true\nb: False\nc: off\nd: yes\n").data == \
+        {"a": True, "b": False, "c": "off", "d": "yes"}
+    spec = validate(load_located("<t>", "floor: off\naids: {contacts: yes, time: no}\n"))
+    assert spec["floor"]["enabled"] is False
+    assert spec["aids"]["contacts"] is True and spec["aids"]["time"] is False
+    with pytest.raises(SceneError, match="not a boolean"):
+        validate(load_located("<t>", "aids: {contacts: maybe}\n"))
+
+
+def test_surface_and_its_alias_skin():
+    for word in ("surface", "skin"):
+        assert validate(load_located("<t>", f"figure: {{representation: {word}}}\n"))[
+            "figure"]["representation"] == "surface"
+    with pytest.raises(SceneError, match=r"valid: stick, volume, surface \(or skin for surface\)"):
+        validate(load_located("<t>", "figure: {representation: skn}\n"))
+
+
+def test_name_lists_come_from_their_owners():
+    import kinetoscope.scene_schema as schema
+    from figures.anthropometry import BUILDS
+    from figures.representations import REPRESENTATIONS
+    from kinematics.curves import EXTRAPOLATIONS
+    assert schema.BUILDS is BUILDS and schema.REPRESENTATIONS is REPRESENTATIONS
+    assert schema.EXTRAPOLATIONS is EXTRAPOLATIONS
