@@ -35,7 +35,7 @@ from face.api import check_setting
 from face.conformation import resolve_conformation
 from face.controls import control_names
 from face.speech import VISEMES
-from figures.representations import representation
+from figures.representations import representation as canonical_representation
 from kinematics.curves import Channel, Key
 from kinematics.errors import KinetoscopeError, SceneError, unknown_name
 from kinematics.ik import METHODS as IK_METHODS
@@ -472,7 +472,7 @@ class Scene:
         """Build an :class:`Animation` for given body poses (F, D) (the scene's look and aids)."""
         f = self.spec["figure"]
         rep = representation or f["representation"]
-        rep = representation(rep, where="representation")   # "skin" is "surface"
+        rep = canonical_representation(rep, where="representation")   # "skin" is "surface"
         fig = self.figure
         world = fig.skeleton.fk(poses)
         n = len(times)
