@@ -19,6 +19,7 @@ from scipy.spatial.transform import Rotation
 
 from ..errors import SolverError, check_finite, unknown_name
 from ..frozen import freeze
+from .reach_bound import beyond_reach
 from .model import matrix_from_wxyz
 from .result import IKResult
 
@@ -96,7 +97,7 @@ def _davenport(L, axes, current, lower, upper, codes=False):
     """Angles (3,) with ``L = Rot(a1,q1) Rot(a2,q2) Rot(a3,q3)``: the in-limit solution nearest
     ``current`` (or the least violating one). ``codes``: :func:`_coordinate_axes` of ``axes`` if
     the caller has it (False: compute it)."""
-    axes = np.asarray(axes, dtype=float)
+    axes = np.array(axes, dtype=float)  # a writable copy: scipy refuses read-only buffers
     if codes is False:
         codes = _coordinate_axes(axes)
     cands = _euler_candidates(L, codes) if codes is not None else None
@@ -642,7 +643,9 @@ def solve_two_bone(skeleton, tasks, pose=None, dofs=None, max_iterations=None, r
     res = float(np.linalg.norm(t.target - x))
     tol = t.tolerance if tolerance is None else float(tolerance)
     reached = res <= tol
-    why = "" if reached else ("limits" if info["limited"] else "unreachable")
+    solved = skeleton.dof_indices_of_joints([r, m])
+    beyond = not reached and beyond_reach(skeleton, [t], np.atleast_2d(pose0), solved)[0] > 0
+    why = "" if reached else ("limits" if info["limited"] and not beyond else "unreachable")
     return IKResult(pose=out, residuals={t.name: res}, iterations=1, reached=reached, why=why,
                     method="two_bone", limits="clamped (analytic)",
-                    dofs=tuple(skeleton.dofs[d] for d in skeleton.dof_indices_of_joints([r, m])))
+                    dofs=tuple(skeleton.dofs[d] for d in solved))

@@ -13,6 +13,7 @@ import numpy as np
 
 from ..errors import SolverError
 from .analytic import _rot
+from .reach_bound import beyond_reach
 from .result import IKResult
 from .tasks import Position
 
@@ -83,7 +84,8 @@ def solve_ccd(skeleton, tasks, pose=None, dofs=None, max_iterations=None, tolera
     res = task.evaluate(model, st)[2][""]
     r = float(res[0])
     reached = r <= tol
-    why = "" if reached else ("unreachable" if settled else "iterations")
+    beyond = not reached and beyond_reach(skeleton, tasks, pose0, model.active)[0] > 0
+    why = "" if reached else ("unreachable" if settled or beyond else "iterations")
     return IKResult(pose=model.pose_from_q(q[None])[0], residuals={task.name: r}, iterations=it,
                     reached=reached, why=why, method="ccd", limits="clamped per DOF",
                     step_norms=np.asarray(history),

@@ -20,6 +20,7 @@ import numpy as np
 
 from ..errors import SolverError, unknown_name
 from .analytic import _davenport, _rot
+from .reach_bound import beyond_reach
 from .result import IKResult
 from .tasks import Position
 
@@ -151,6 +152,7 @@ def solve_fabrik(skeleton, tasks, pose=None, dofs=None, max_iterations=None, con
         raise SolverError("fabrik: exactly one Position task is supported")
     task = tasks[0]
     pose = np.array(skeleton.defaults if pose is None else pose, dtype=float)
+    start = pose.copy()
     task.bind(skeleton, pose[None])
     if task.batch != 1:
         raise SolverError("fabrik: batched targets are not supported; loop or use method='dls'")
@@ -248,8 +250,10 @@ def solve_fabrik(skeleton, tasks, pose=None, dofs=None, max_iterations=None, con
             break
     r = float(np.linalg.norm(P[-1] - target))
     reached = r <= tol
-    why = "" if reached else ("unreachable" if history and history[-1] < 1e-11 else "iterations")
-    used = tuple(skeleton.dofs[d] for j in chain for d in rot_dofs[j])
+    solved = [d for j in chain for d in rot_dofs[j]]
+    why = "" if reached else ("unreachable" if (history and history[-1] < 1e-11)
+                              or beyond_reach(skeleton, [task], start, solved)[0] > 0 else "iterations")
+    used = tuple(skeleton.dofs[d] for d in solved)
     return IKResult(pose=pose, residuals={task.name: r}, iterations=it, reached=reached, why=why,
                     method="fabrik", limits="cones/hinges in the passes, clamped when mapped to DOFs",
                     step_norms=np.asarray(history), dofs=used)

@@ -11,7 +11,8 @@ __all__ = ["IKResult", "WHY"]
 #: Reasons a solve can end without reaching every task.
 WHY = {
     "": "reached",
-    "unreachable": "the target is out of reach: the pose is the closest one found (settled)",
+    "unreachable": "the target is out of reach: beyond the chain's length from a fixed or pinned "
+                   "point (kinematics.ik.reach_bound), or settled at the closest pose found",
     "limits": "joint limits block the way: DOFs at a limit hold the remaining error",
     "singular": "stuck at a singular configuration (the Jacobian lost rank) before settling",
     "collision": "collision avoidance blocks the way (see penetration and residuals)",

@@ -24,6 +24,7 @@ from ..errors import SolverError, check_finite, unknown_name
 from .limits import STRATEGY, bounded_step, random_in_limits
 from .model import KinematicModel
 from .priority import OPERATORS
+from .reach_bound import beyond_reach
 from .result import IKResult
 from .seed import analytic_start, analytic_start_many
 from .single import (MAX_STEP, _attempt_one, _attempt_positions, _positions_residuals, _wish_checks,
@@ -462,10 +463,16 @@ def _jacobian_solve(model, tasks, pose0, F, method, iters, restarts, seed, dampi
     else:
         st, levels, resid, reached, _ = prob.evaluate(q, rows_all)
     single = F == 1 and pose0.shape[0] == 1 and all(t.batch == 1 for t in tasks)
+    # a target beyond the chain's reach (bone lengths from a fixed or pinned point) is
+    # unreachable whatever the solver stopped on
+    beyond = (beyond_reach(skeleton, tasks, pose0, model.active) > 0.0
+              if skeleton is not None and not np.all(reached) else np.zeros(F, dtype=bool))
     if single:  # one target: plain Python, no object arrays
         ok = bool(reached[0])
         if ok:
             why1 = ""
+        elif beyond[0]:
+            why1 = "unreachable"
         elif collision is not None and resid["penetration"][0] > collision.tolerance:
             why1 = "collision"
         elif info["limited"][0]:
@@ -491,6 +498,7 @@ def _jacobian_solve(model, tasks, pose0, F, method, iters, restarts, seed, dampi
     if collision is not None:
         pen = resid["penetration"]
         why[nr & (pen > collision.tolerance)] = "collision"
+    why[nr & beyond] = "unreachable"
     pose = model.pose_from_q(q)
     return IKResult(pose=pose, residuals=resid, iterations=iterations, reached=reached,
                     why=why.astype(str), method=method, limits=STRATEGY, restarts_used=restarts_used,
