@@ -596,10 +596,10 @@ def _build(conf_items: tuple, resolution: float, color_items: tuple = ()) -> Fac
     sf = capped_grid_faces(si["rows"], si["cols"])
     scol = np.tile(np.array(_COLORS["skin"], float), (len(sv), 1))
     # lips: closeness to the lip primitives (vermilion) and the mouth pocket
-    from .shape import _ell, lip_ellipsoids  # the same primitives the shape uses
+    from .shape import ellipsoid_sdf, lip_ellipsoids  # the same primitives the shape uses
     (upper_c, upper_r), (lower_c, lower_r) = lip_ellipsoids(lay)
-    d_up = _ell(sv, upper_c, upper_r)
-    d_lo = _ell(sv, lower_c, lower_r)
+    d_up = ellipsoid_sdf(sv, upper_c, upper_r)
+    d_lo = ellipsoid_sdf(sv, lower_c, lower_r)
     lipw = np.clip(1.0 - np.minimum(d_up, d_lo) / 0.0016, 0.0, 1.0)
     lipw *= (np.abs(sv[:, 1]) < lay.mouth_half_width * 1.05)
     scol = scol * (1 - lipw[:, None]) + np.array(_COLORS["lip"], float) * lipw[:, None]

@@ -31,10 +31,10 @@ import numpy as np
 
 from kinematics.errors import DataFileError, LimitError, unknown_name
 
-__all__ = ["LinearMuscle", "SphincterMuscle", "muscle_displacements", "default_muscles"]
+__all__ = ["LinearMuscle", "SphincterMuscle", "muscle_displacements", "default_muscles", "side_mask"]
 
 
-def _side_mask(points: np.ndarray, side: float, midline: float = 0.0) -> np.ndarray:
+def side_mask(points: np.ndarray, side: float, midline: float = 0.0) -> np.ndarray:
     """Smooth weight: 0 on and beyond the midline, rising to 1 within 4 mm on the muscle's side."""
     if side == 0:
         return np.ones(len(points))
@@ -116,7 +116,7 @@ class LinearMuscle:
         r = np.where(dist <= self.rs, np.cos((1.0 - dist / self.rs) * np.pi / 2),
                      np.where(dist <= self.rf, np.cos((dist - self.rs) / (self.rf - self.rs) * np.pi / 2), 0.0))
         r = np.where(dist > 0, r, 0.0)
-        mag = a * r * self.k * _side_mask(p, self.side)
+        mag = a * r * self.k * side_mask(p, self.side)
         if self.region != "any":
             if jaw_weight is None:
                 raise LimitError(f"muscle {self.name!r}: region {self.region!r} needs jaw weights")
@@ -183,7 +183,7 @@ class SphincterMuscle:
         n = self.normal
         depth = d @ n
         inplane = d - depth[:, None] * n
-        f = self.f(p) * (np.abs(depth) <= self.depth) * _side_mask(p, self.side)
+        f = self.f(p) * (np.abs(depth) <= self.depth) * side_mask(p, self.side)
         return self.k * f[:, None] * (-inplane) + self.protrusion * (f * f)[:, None] * n
 
 

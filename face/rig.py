@@ -33,7 +33,7 @@ from kinematics.frozen import freeze_attributes
 
 from ._data import face_yaml
 from .mesh import FaceMesh, default_face, lid_positions
-from .muscles import _side_mask, default_muscles, face_unit
+from .muscles import side_mask, default_muscles, face_unit
 
 __all__ = ["FaceModel", "expression_table", "default_model"]
 
@@ -159,19 +159,19 @@ class FaceModel:
             # and the corner region follows; the frown is the same shape negated
             u2 = np.clip(((P[:, 1] - mc[1]) / wm) ** 2, 0.0, 1.6)
             g = (_gauss(P, mc + np.array([0.0, 0.7 * side * wm, 0.0]), (0.02 * s, 0.9 * wm, 0.016 * s))
-                 * _side_mask(P, side) * mask)
+                 * side_mask(P, side) * mask)
             fields[f"mouth_expression_{name}"] = (
                 g[:, None] * u2[:, None] * (np.array([-0.003, 0.002 * side, 0.0055]) * s)[None, :])
-            g = _gauss(P, c, (0.012 * s, 0.012 * s, 0.012 * s)) * _side_mask(P, side) * mask
+            g = _gauss(P, c, (0.012 * s, 0.012 * s, 0.012 * s)) * side_mask(P, side) * mask
             fields[f"mouth_corner_{name}"] = vec(g, (0.0, 0.0, 0.004))
             b = lm[f"brow_middle_{name}"]
-            g = _gauss(P, b, (0.015 * s, 0.02 * s, 0.014 * s)) * _side_mask(P, side) * mask
+            g = _gauss(P, b, (0.015 * s, 0.02 * s, 0.014 * s)) * side_mask(P, side) * mask
             fields[f"eyebrow_arch_{name}"] = vec(g, (0.0, 0.0, 0.004))
-            g = _gauss(P, b, (0.02 * s, 0.03 * s, 0.016 * s)) * _side_mask(P, side) * mask
+            g = _gauss(P, b, (0.02 * s, 0.03 * s, 0.016 * s)) * side_mask(P, side) * mask
             fields[f"eyebrow_height_{name}"] = vec(g, (0.0, 0.0, 0.006))
         sep = np.zeros((N, 3))
         for side, name in ((1.0, "left"), (-1.0, "right")):
-            g = _gauss(P, lm[f"brow_inner_{name}"], (0.012 * s, 0.01 * s, 0.012 * s)) * _side_mask(P, side) * mask
+            g = _gauss(P, lm[f"brow_inner_{name}"], (0.012 * s, 0.01 * s, 0.012 * s)) * side_mask(P, side) * mask
             sep += vec(g, (0.0, 0.004 * side, 0.0))
         fields["eyebrow_separation"] = sep
         ul, ll = lm["upper_lip_top"], lm["lower_lip_bottom"]
@@ -188,7 +188,7 @@ class FaceModel:
         puff = np.zeros((N, 3))
         for side, name in ((1.0, "left"), (-1.0, "right")):
             c = lm[f"mouth_corner_{name}"] + np.array([-0.015, 0.015 * side, 0.005]) * s
-            g = _gauss(P, c, (0.02 * s, 0.02 * s, 0.02 * s)) * _side_mask(P, side) * mask
+            g = _gauss(P, c, (0.02 * s, 0.02 * s, 0.02 * s)) * side_mask(P, side) * mask
             puff += vec(g, (0.002, 0.006 * side, 0.0))
         fields["cheek_puff"] = puff
         fields["jaw_forward"] = vec(jw, (0.004, 0.0, 0.0))

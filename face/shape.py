@@ -16,7 +16,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["HeadLayout", "head_layout", "head_sdf", "lip_ellipsoids"]
+__all__ = ["HeadLayout", "head_layout", "head_sdf", "lip_ellipsoids", "ellipsoid_sdf"]
 
 
 @dataclass(frozen=True)
@@ -76,7 +76,7 @@ def lip_ellipsoids(lay: HeadLayout):
     return upper, lower
 
 
-def _ell(p, c, r):
+def ellipsoid_sdf(p, c, r):
     """Approximate signed distance to an ellipsoid (centre c, semi-axes r)."""
     q0 = (p[..., 0] - c[0]) / r[0]
     q1 = (p[..., 1] - c[1]) / r[1]
@@ -140,53 +140,53 @@ def head_sdf(p: np.ndarray, lay: HeadLayout) -> np.ndarray:
     q = p.copy()
     # sloping forehead: shear the upper front backward (interpolation between two extreme shapes)
     q[..., 0] = q[..., 0] + slope * 0.02 * np.clip((q[..., 2] - 0.14) / 0.08, 0.0, 1.0)
-    d = _ell(q, (-0.006, 0.0, 0.2275 - rz), (0.099, 0.076 * c["head_width"], rz))
+    d = ellipsoid_sdf(q, (-0.006, 0.0, 0.2275 - rz), (0.099, 0.076 * c["head_width"], rz))
     # maxilla / mid-face mass
-    d = _smin(d, _ell(p, (0.038, 0.0, 0.083), (0.060, 0.064 * fs, 0.058)), 0.012)
+    d = _smin(d, ellipsoid_sdf(p, (0.038, 0.0, 0.083), (0.060, 0.064 * fs, 0.058)), 0.012)
     # mandible: an ellipsoid that narrows toward the chin (a V in top view gives the jaw line)
     jw = c["jaw_width"]
     qj = p.copy()
     # (a gentle taper: a steeper one gives a gaunt V-shaped lower face)
     taper = np.clip(1.0 - 0.34 * (p[..., 0] - 0.0) / 0.09, 0.62, 1.15)
     qj[..., 1] = qj[..., 1] / taper
-    d = _smin(d, _ell(qj, (0.028, 0.0, 0.038 * (zm / 0.046)), (0.064, 0.058 * jw, 0.045 * (zm / 0.046))), 0.010)
+    d = _smin(d, ellipsoid_sdf(qj, (0.028, 0.0, 0.038 * (zm / 0.046)), (0.064, 0.058 * jw, 0.045 * (zm / 0.046))), 0.010)
     # chin
     chin = c["chin_shape"]
-    d = _smin(d, _ell(p, (0.076 + 0.006 * chin, 0.0, 0.013), (0.019, 0.021 * fs, 0.016)), 0.008)
+    d = _smin(d, ellipsoid_sdf(p, (0.076 + 0.006 * chin, 0.0, 0.013), (0.019, 0.021 * fs, 0.016)), 0.008)
     # muzzle (the rounded area around the mouth) and the lips
     lw = lay.mouth_half_width / 0.025
-    d = _smin(d, _ell(p, (0.072, 0.0, zm + 0.003), (0.028, 0.034 * lw, 0.026)), 0.010)
+    d = _smin(d, ellipsoid_sdf(p, (0.072, 0.0, zm + 0.003), (0.028, 0.034 * lw, 0.026)), 0.010)
     (upper_c, upper_r), (lower_c, lower_r) = lip_ellipsoids(lay)
-    d = _smin(d, _ell(p, upper_c, upper_r), 0.005)
-    d = _smin(d, _ell(p, lower_c, lower_r), 0.005)
+    d = _smin(d, ellipsoid_sdf(p, upper_c, upper_r), 0.005)
+    d = _smin(d, ellipsoid_sdf(p, lower_c, lower_r), 0.005)
     # cheek bones (per side) and the hollow under them
     cb = per_side(c["cheekbone_left"], c["cheekbone_right"])
     qc = p.copy()
     qc[..., 1] = np.abs(qc[..., 1])
     # (centred inside the face outline so the cheek bones shape the front, not lumps on the sides)
-    d_cheek = _ell(qc, (0.050 + 0.010 * cb, 0.045 * fs, ze - 0.020), (0.030, 0.021, 0.018))
+    d_cheek = ellipsoid_sdf(qc, (0.050 + 0.010 * cb, 0.045 * fs, ze - 0.020), (0.030, 0.021, 0.018))
     d = _smin(d, d_cheek, 0.012)
     ch = per_side(c["cheek_hollow_left"], c["cheek_hollow_right"])
-    hollow = _ell(qc, (0.064, 0.066, zm + 0.006), (0.020, 0.016, 0.018))
+    hollow = ellipsoid_sdf(qc, (0.064, 0.066, zm + 0.006), (0.020, 0.016, 0.018))
     d = _smax(d, -hollow - 0.004 * (1.0 - ch) - 0.002, 0.012)
     # brow ridge and glabella
-    d = _smin(d, _ell(qc, (0.086, 0.029 * c["eyebrow_separation"], lay.z_brow), (0.018, 0.027, 0.010)), 0.008)
-    d = _smin(d, _ell(p, (0.094, 0.0, lay.z_brow - 0.003), (0.011, 0.016, 0.014)), 0.006)
+    d = _smin(d, ellipsoid_sdf(qc, (0.086, 0.029 * c["eyebrow_separation"], lay.z_brow), (0.018, 0.027, 0.010)), 0.008)
+    d = _smin(d, ellipsoid_sdf(p, (0.094, 0.0, lay.z_brow - 0.003), (0.011, 0.016, 0.014)), 0.006)
     # nose: bridge capsule from the nasion to the tip, tip ball, wings
     nl = c["nose_length"]
     tip = np.array([0.100 + 0.019 * nl, 0.0, lay.z_nose_tip])
     nasion = np.array([0.097, 0.0, ze + 0.006])
     d = _smin(d, _capsule(p, nasion, tip, 0.0045, 0.008, yscale=c["bridge_width"]), 0.005)
-    d = _smin(d, _ell(p, tip - np.array([0.002, 0.0, 0.001]), (0.0095, 0.0105, 0.0095)), 0.004)
+    d = _smin(d, ellipsoid_sdf(p, tip - np.array([0.002, 0.0, 0.001]), (0.0095, 0.0105, 0.0095)), 0.004)
     nw = c["nostril_width"]
-    d = _smin(d, _ell(qc, (0.099 + 0.004 * (nl - 1), 0.0135 * nw, lay.z_subnasale + 0.0045), (0.0085, 0.0065, 0.0065)), 0.004)
+    d = _smin(d, ellipsoid_sdf(qc, (0.099 + 0.004 * (nl - 1), 0.0135 * nw, lay.z_subnasale + 0.0045), (0.0085, 0.0065, 0.0065)), 0.004)
     # ears
     # (their centre just inside the side of the cranium, so they stand out by about a centimetre)
-    d = _smin(d, _ell(qc, (-0.012, 0.075 * c["head_width"], ze - 0.006), (0.014, 0.009, 0.029)), 0.004)
+    d = _smin(d, ellipsoid_sdf(qc, (-0.012, 0.075 * c["head_width"], ze - 0.006), (0.014, 0.009, 0.029)), 0.004)
     # eye sockets: carve so the skin passes behind the cornea inside the eye opening
     for s, z_e in ((1.0, lay.z_eye[0]), (-1.0, lay.z_eye[1])):
         cs = (lay.eye_x + 0.011, s * lay.eye_y, z_e)
-        d = _smax(d, -_ell(p, cs, (0.0115, 0.0190, 0.0105)), 0.0035)
+        d = _smax(d, -ellipsoid_sdf(p, cs, (0.0115, 0.0190, 0.0105)), 0.0035)
     # neck: a vertical cylinder under the head, cut flat at the bottom
     rn = 0.052 * c["neck_width"]
     dn = np.sqrt((p[..., 0] + 0.012) ** 2 + (p[..., 1] / 1.08) ** 2) - rn

@@ -37,7 +37,7 @@ from collections.abc import Iterable, Mapping, Sequence
 import numpy as np
 
 from kinematics import tangents as _tan
-from kinematics.easing import EASINGS, _raw as _ease_raw, check_easing
+from kinematics.easing import EASINGS, ease_unchecked as _ease_raw, check_easing
 from kinematics.errors import KeyframeError, KinetoscopeError, ShapeError, check_finite, unknown_name
 
 __all__ = [
@@ -49,17 +49,13 @@ __all__ = [
     "CUBIC_INTERPOLATIONS",
     "HANDLE_TYPES",
     "EXTRAPOLATIONS",
-    "RotationChannel",
+    "EXTRAPOLATION_CODES",
+    "as_key",
+    "parse_extrapolation",
+    "map_times",
+    "check_increasing",
 ]
-
-
-def __getattr__(name):
-    # RotationChannel lives in kinematics.rotation_channel (it builds on this module); import it
-    # lazily so ``from kinematics.curves import RotationChannel`` works without an import cycle.
-    if name == "RotationChannel":
-        from kinematics.rotation_channel import RotationChannel
-        return RotationChannel
-    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+# Rotation channels (quaternion keys) build on this module: kinematics.rotation_channel.
 
 #: Interpolations computed by a tangent rule or explicit slopes (cubic Hermite form).
 CUBIC_INTERPOLATIONS: tuple[str, ...] = ("hermite", "catmull_rom", "cardinal", "tcb", "bezier", "bspline")
@@ -75,7 +71,8 @@ EXTRAPOLATIONS = _tan.EXTRAPOLATIONS
 
 _INTERP_CODE = {name: i for i, name in enumerate(INTERPOLATIONS)}
 _HANDLE_CODE = {name: i for i, name in enumerate(HANDLE_TYPES)}
-_EXTRAP_CODE = {name: i for i, name in enumerate(EXTRAPOLATIONS)}
+#: Extrapolation name -> the integer code :func:`map_times` takes.
+EXTRAPOLATION_CODES = {name: i for i, name in enumerate(EXTRAPOLATIONS)}
 _CONSTANT, _LINEAR = _INTERP_CODE["constant"], _INTERP_CODE["linear"]
 _HERMITE, _CATMULL, _CARDINAL, _TCB, _BEZIER, _BSPLINE = (
     _INTERP_CODE[n] for n in CUBIC_INTERPOLATIONS)
@@ -205,7 +202,8 @@ class Key:
         return f"Key({', '.join(parts)})"
 
 
-def _as_key(k, i) -> Key:
+def as_key(k, i) -> Key:
+    """``k`` as a :class:`Key`: a Key, or a ``(time, value[, interpolation])`` tuple (key ``i``)."""
     if isinstance(k, Key):
         return k
     if isinstance(k, (tuple, list)) and 2 <= len(k) <= 3:
@@ -213,7 +211,8 @@ def _as_key(k, i) -> Key:
     raise KeyframeError(f"key {i}: expected a Key or a (time, value[, interpolation]) tuple, got {k!r}")
 
 
-def _parse_extrapolation(extrapolation) -> tuple[str, str]:
+def parse_extrapolation(extrapolation) -> tuple[str, str]:
+    """``(before, after)`` extrapolation names from one name or a pair (checked)."""
     if isinstance(extrapolation, str):
         before = after = extrapolation
     elif isinstance(extrapolation, (tuple, list)) and len(extrapolation) == 2:
@@ -225,7 +224,7 @@ def _parse_extrapolation(extrapolation) -> tuple[str, str]:
     return before, after
 
 
-def _map_times(t, t0, t1, before, after):
+def map_times(t, t0, t1, before, after):
     """Fold times outside ``[t0, t1]`` back inside according to the extrapolation codes.
 
     All arguments broadcast (scalars for one channel, per-column arrays for a stack).
@@ -274,7 +273,7 @@ def _map_times(t, t0, t1, before, after):
     return tm, ncyc, sign, linear, outside
 
 
-def _check_increasing(t: np.ndarray) -> None:
+def check_increasing(t: np.ndarray) -> None:
     """KeyframeError naming the first key whose time (of ``t`` (n,)) does not come after the
     previous key's."""
     dt = np.diff(t)
@@ -323,11 +322,11 @@ class Channel:
     """
 
     def __init__(self, keys: Iterable, extrapolation="constant"):
-        keys = [_as_key(k, i) for i, k in enumerate(keys)]
+        keys = [as_key(k, i) for i, k in enumerate(keys)]
         if not keys:
             raise KeyframeError("a Channel needs at least one key, got none")
         self._keys = tuple(keys)
-        self.extrapolation = _parse_extrapolation(extrapolation)
+        self.extrapolation = parse_extrapolation(extrapolation)
         n = len(keys)
         times = np.empty(n)
         for i, k in enumerate(keys):
@@ -423,7 +422,7 @@ class Channel:
         """
         self = cls.__new__(cls)
         self._keys = None
-        self.extrapolation = _parse_extrapolation(extrapolation)
+        self.extrapolation = parse_extrapolation(extrapolation)
         times = check_finite(times, "times").ravel()
         values = np.asarray(values, dtype=np.float64)
         n = times.shape[0]
@@ -488,7 +487,7 @@ class Channel:
         if not np.all(np.isfinite(p)):
             i = int(np.argwhere(~np.isfinite(p))[0][0])
             raise KeyframeError(f"key {i}: value {p[i].reshape(shape) if shape else p[i, 0]} is not finite")
-        _check_increasing(t)
+        check_increasing(t)
         self._t = t
         self._p = p
         self.value_shape = tuple(shape)
@@ -499,8 +498,8 @@ class Channel:
         self._handle_type = handle_type
         self._in_handle, self._out_handle = in_handle, out_handle
         self._easing = easing
-        self._before = _EXTRAP_CODE[self.extrapolation[0]]
-        self._after = _EXTRAP_CODE[self.extrapolation[1]]
+        self._before = EXTRAPOLATION_CODES[self.extrapolation[0]]
+        self._after = EXTRAPOLATION_CODES[self.extrapolation[1]]
         self._build()
 
     def _build(self):
@@ -749,7 +748,7 @@ class Channel:
         if len(self._t) == 1:
             v = np.broadcast_to(self._p[0] if order == 0 else np.zeros(self._k), (t.size, self._k)).copy()
             return v.reshape(shape + self.value_shape)
-        tm, ncyc, sign, linear, outside = _map_times(t, self._t[0], self._t[-1], self._before, self._after)
+        tm, ncyc, sign, linear, outside = map_times(t, self._t[0], self._t[-1], self._before, self._after)
         v = self._inside(tm, order)
         if order == 0:
             if ncyc is not None:
@@ -965,7 +964,7 @@ class _Group:
         return sparse.csr_matrix((w.ravel(), idx, indptr), shape=(f, 4 * self.n_rows))
 
     def __call__(self, t):
-        tm, ncyc, _sign, linear, _outside = _map_times(t, self.t0, self.t1, self.before, self.after)
+        tm, ncyc, _sign, linear, _outside = map_times(t, self.t0, self.t1, self.before, self.after)
         v = self._weights(tm, 0) @ self.table
         if ncyc is not None:
             v += ncyc[:, None] * self.offset
@@ -1100,7 +1099,7 @@ class _FlatGroup:
                 self._eval_runs(t, t, None, None, lo, hi, out, in_place, tmin, tmax)
                 continue
             # One class (shared range and extrapolation): map the times once for all its columns.
-            tm, ncyc = _map_times(t, self.t0[lo], self.t1[lo], self.before[lo], self.after[lo])[:2]
+            tm, ncyc = map_times(t, self.t0[lo], self.t1[lo], self.before[lo], self.after[lo])[:2]
             if hi - lo >= _MIN_SORT_COLUMNS:
                 # Sorting the mapped times once lets every column use the repeat layout.
                 order = np.argsort(tm, kind="stable")
@@ -1185,7 +1184,7 @@ class _FlatGroup:
         return v
 
     def _eval_shifted(self, t, tm, ncyc, lo, hi, out, tmin, tmax):
-        """Shifted search for a few columns of one class at any times; tm, ncyc from _map_times."""
+        """Shifted search for a few columns of one class at any times; tm, ncyc from map_times."""
         for b0, b1, f0, f1 in self._tiles(lo, hi, t.shape[0], False):
             tmb = tm[f0:f1]
             local = np.arange(b0, b1)[:, None]
@@ -1435,7 +1434,7 @@ class ChannelStack:
     @classmethod
     def _from_rows(cls, times, values, interpolation, in_slopes, out_slopes, tension, extrapolation, layout):
         """Vectorised build of C channels with their own key times (no Channel objects)."""
-        before, after = _parse_extrapolation(extrapolation)
+        before, after = parse_extrapolation(extrapolation)
         t = check_finite(times, "times")
         v = check_finite(values, "values")
         dt = np.diff(t, axis=1)
@@ -1482,7 +1481,7 @@ class ChannelStack:
         self.n_columns = n
         self._other = []
         self._groups = []
-        bcode, acode = _EXTRAP_CODE[before], _EXTRAP_CODE[after]
+        bcode, acode = EXTRAPOLATION_CODES[before], EXTRAPOLATION_CODES[after]
         merged, flat = _plan([((float(t[i, 0]), float(t[i, -1]), bcode, acode), t[i], 1) for i in range(n)], layout)
         no_step = np.zeros(n, dtype=bool)          # these interpolations never end on a constant segment
         for (t0, t1, _b, _a), part in merged:

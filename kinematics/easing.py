@@ -33,7 +33,7 @@ import numpy as np
 
 from kinematics.errors import KeyframeError, unknown_name
 
-__all__ = ["EASINGS", "EASING_PARAMS", "ease", "ease_derivative", "check_easing"]
+__all__ = ["EASINGS", "EASING_PARAMS", "ease", "ease_derivative", "ease_unchecked", "check_easing"]
 
 _PI = np.pi
 
@@ -234,8 +234,9 @@ def check_easing(name: str, params: Mapping[str, float] | None = None, where: st
     return params
 
 
-def _raw(name: str, u, params: Mapping[str, float]) -> np.ndarray:
-    """Evaluate without validation or clamping (internal; ``u`` may lie slightly outside [0, 1])."""
+def ease_unchecked(name: str, u, params: Mapping[str, float]) -> np.ndarray:
+    """Evaluate without validation or clamping (for the curve engines, which validate once when
+    a key is made; ``u`` may lie slightly outside [0, 1])."""
     return np.asarray(_FUNCS[name](np.asarray(u, dtype=np.float64), params), dtype=np.float64)
 
 
@@ -265,7 +266,7 @@ def ease(name: str, u, **params) -> np.ndarray:
     """
     params = check_easing(name, params)
     u = np.clip(np.asarray(u, dtype=np.float64), 0.0, 1.0)
-    out = _raw(name, u, params)
+    out = ease_unchecked(name, u, params)
     # Pin the ends exactly: several closed forms (expo, elastic, sinusoidal) land at 1 +- 1 ulp.
     out = np.where(u <= 0.0, 0.0, np.where(u >= 1.0, 1.0, out))
     return out if out.ndim else out[()]
@@ -299,10 +300,10 @@ def ease_derivative(name: str, u, order: int = 1, **params) -> np.ndarray:
     u = np.clip(np.asarray(u, dtype=np.float64), 0.0, 1.0)
     if order == 1:
         h = 1e-6
-        out = (_raw(name, u + h, params) - _raw(name, u - h, params)) / (2.0 * h)
+        out = (ease_unchecked(name, u + h, params) - ease_unchecked(name, u - h, params)) / (2.0 * h)
     elif order == 2:
         h = 1e-4
-        out = (_raw(name, u + h, params) - 2.0 * _raw(name, u, params) + _raw(name, u - h, params)) / (h * h)
+        out = (ease_unchecked(name, u + h, params) - 2.0 * ease_unchecked(name, u, params) + ease_unchecked(name, u - h, params)) / (h * h)
     else:
         raise KeyframeError(f"derivative order must be 1 or 2, got {order!r}")
     return out if out.ndim else out[()]

@@ -17,7 +17,8 @@ of its predecessor), so no segment spins the long way round.
 Examples
 --------
 >>> import numpy as np
->>> from kinematics.curves import Key, RotationChannel
+>>> from kinematics.curves import Key
+>>> from kinematics.rotation_channel import RotationChannel
 >>> from kinematics.rotations import quat_from_axis_angle
 >>> q1 = quat_from_axis_angle([0, 0, 1], np.pi / 2)
 >>> ch = RotationChannel([Key(0.0, [1, 0, 0, 0], "slerp"), Key(1.0, q1)])
@@ -32,8 +33,8 @@ from collections.abc import Iterable
 import numpy as np
 
 from kinematics import rotations as rot
-from kinematics.curves import _EXTRAP_CODE, _as_key, _check_increasing, _map_times, _parse_extrapolation
-from kinematics.easing import EASINGS, _raw as _ease_raw
+from kinematics.curves import EXTRAPOLATION_CODES, as_key, check_increasing, map_times, parse_extrapolation
+from kinematics.easing import EASINGS, ease_unchecked as _ease_raw
 from kinematics.errors import KeyframeError, ShapeError, check_finite, unknown_name
 
 __all__ = ["RotationChannel", "ROTATION_INTERPOLATIONS"]
@@ -79,11 +80,11 @@ class RotationChannel:
     """
 
     def __init__(self, keys: Iterable, extrapolation="constant"):
-        keys = [_as_key(k, i) for i, k in enumerate(keys)]
+        keys = [as_key(k, i) for i, k in enumerate(keys)]
         if not keys:
             raise KeyframeError("a RotationChannel needs at least one key, got none")
         self.keys = tuple(keys)
-        self.extrapolation = _parse_extrapolation(extrapolation)
+        self.extrapolation = parse_extrapolation(extrapolation)
         n = len(keys)
         t = np.empty(n)
         q = np.empty((n, 4))
@@ -110,13 +111,13 @@ class RotationChannel:
                 raise unknown_name("rotation interpolation", k.interpolation, ROTATION_INTERPOLATIONS, f"key {i}")
             k.validate(f"key {i}", ROTATION_INTERPOLATIONS)
             codes[i] = ROTATION_INTERPOLATIONS.index(name)
-        _check_increasing(t)
+        check_increasing(t)
         self._t = t
         self._q = rot.quat_continuous(q)
         self._code = codes
         self._easing = [k.easing for k in keys]
-        self._before = _EXTRAP_CODE[self.extrapolation[0]]
-        self._after = _EXTRAP_CODE[self.extrapolation[1]]
+        self._before = EXTRAPOLATION_CODES[self.extrapolation[0]]
+        self._after = EXTRAPOLATION_CODES[self.extrapolation[1]]
         # The rotation one cycle adds (cycle_offset), as a left factor: q(t + T) = D q(t).
         self._cycle_delta = _mul(self._q[-1], rot.quat_conjugate(self._q[0]))
         if n >= 2:
@@ -200,7 +201,7 @@ class RotationChannel:
         t = t.ravel()
         if len(self._t) == 1:
             return np.broadcast_to(self._q[0], shape + (4,)).copy()
-        tm, ncyc, sign, linear, outside = _map_times(t, self._t[0], self._t[-1], self._before, self._after)
+        tm, ncyc, sign, linear, outside = map_times(t, self._t[0], self._t[-1], self._before, self._after)
         q = self._inside(tm)
         if ncyc is not None:
             q = _mul(_power(self._cycle_delta, ncyc), q)
@@ -276,7 +277,7 @@ class RotationChannel:
     def _eval_plain(self, t):
         if len(self._t) == 1:
             return np.broadcast_to(self._q[0], t.shape + (4,)).copy()
-        tm, ncyc, _, _, _ = _map_times(t, self._t[0], self._t[-1], self._before, self._after)
+        tm, ncyc, _, _, _ = map_times(t, self._t[0], self._t[-1], self._before, self._after)
         q = self._inside(tm)
         if ncyc is not None:
             q = _mul(_power(self._cycle_delta, ncyc), q)

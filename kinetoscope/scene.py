@@ -44,7 +44,7 @@ from . import camera as cameras
 from .animation import Aids, Animation, DeformTrack
 from .bodies import build_figure, rigid_parts, skin_track
 from .props import build_prop, prop_point
-from .scene_schema import FAR, SCENE_SCHEMA, Located, _short, load_located, validate
+from .scene_schema import FAR, SCENE_SCHEMA, Located, short_repr, load_located, validate
 
 __all__ = ["Scene", "load_scene", "load_scene_text", "FOOT_SITES"]
 
@@ -192,7 +192,7 @@ class Scene:
             return
         if not _is_vec3(value):
             names = "a prop" + (" or joint" if allow_joints else "")
-            raise self.error(path, f"{_short(value)} is not [x, y, z] (metres) or {names} name; "
+            raise self.error(path, f"{short_repr(value)} is not [x, y, z] (metres) or {names} name; "
                              f"props: {', '.join(self.props) or 'none'}")
         for i, x in enumerate(value):
             if not np.isfinite(x):
@@ -222,11 +222,11 @@ class Scene:
     def _key_number(self, value, path: tuple) -> float:
         """A key value as a finite float (LimitError-free: ranges are checked by the caller)."""
         if isinstance(value, bool) or not isinstance(value, (int, float)):
-            raise self.error(path, f"{_short(value)} is not a number")
+            raise self.error(path, f"{short_repr(value)} is not a number")
         try:
             v = float(value)
         except OverflowError:
-            raise self.error(path, f"{_short(value)} is too large to be a number") from None
+            raise self.error(path, f"{short_repr(value)} is too large to be a number") from None
         if not np.isfinite(v):
             raise self.error(path, f"{v!r} is not a finite number")
         return v

@@ -358,7 +358,7 @@ class Field:
 
     def _number(self, value: Any, path: tuple, loc: Located, integer: bool = False) -> float:
         if isinstance(value, bool) or not isinstance(value, (int, float)):
-            raise loc.error(path, f"{_short(value)} is not a number{_text_number_hint(value)}")
+            raise loc.error(path, f"{short_repr(value)} is not a number{_text_number_hint(value)}")
         if value != value or value in (float("inf"), float("-inf")):
             raise loc.error(path, f"{value!r} is not a finite number")
         if integer and int(value) != value:
@@ -425,7 +425,7 @@ class Struct:
         if self.shorthand is not None and not isinstance(value, dict):
             value = self.shorthand(value)
         if not isinstance(value, dict):
-            raise loc.error(path, f"{_short(value)} is not a mapping; valid fields: "
+            raise loc.error(path, f"{short_repr(value)} is not a mapping; valid fields: "
                                   f"{', '.join(self.fields)}")
         for name in value:
             if name not in self.fields:
@@ -462,11 +462,11 @@ class MapOf:
         if value is None:
             return {}
         if not isinstance(value, dict):
-            raise loc.error(path, f"{_short(value)} is not a mapping of names to values")
+            raise loc.error(path, f"{short_repr(value)} is not a mapping of names to values")
         return {str(k): self.item.check(v, path + (k,), loc) for k, v in value.items()}
 
 
-def _short(value: Any) -> str:
+def short_repr(value: Any) -> str:
     text = repr(value)
     return text if len(text) < 60 else text[:57] + "..."
 
@@ -711,7 +711,7 @@ def validate(loc: Located) -> dict:
             raise loc.error(("ik", i, "effector"), f"{task['effector']!r}: a look_at task turns "
                             "the head; it takes no effector (remove it)")
         if task["task"] == "pin" and task["target"] is not None:
-            raise loc.error(("ik", i, "target"), f"{_short(task['target'])}: a pin holds its "
+            raise loc.error(("ik", i, "target"), f"{short_repr(task['target'])}: a pin holds its "
                             "effector where the keyed pose puts it; it takes no target (remove it)")
         if task["end"] is not None and task["end"] <= task["start"]:
             raise loc.error(("ik", i, "end"), f"end {task['end']:g} s is not after start "
@@ -734,7 +734,7 @@ def validate(loc: Located) -> dict:
                                                               for v in ph[:2])
                 and isinstance(ph[2], str) and ph[0] < ph[1]):
             raise loc.error(("face", "speech", "phonemes", i),
-                            f"{_short(ph)} is not [start, end, phoneme] with start < end")
+                            f"{short_repr(ph)} is not [start, end, phoneme] with start < end")
     return out
 
 

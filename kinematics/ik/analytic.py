@@ -23,7 +23,8 @@ from .reach_bound import beyond_reach
 from .model import matrix_from_wxyz
 from .result import IKResult
 
-__all__ = ["two_bone", "solve_two_bone", "soften"]
+__all__ = ["two_bone", "solve_two_bone", "soften", "two_bone_core", "two_bone_many", "limb_constants",
+           "axis_rotation", "davenport_angles"]
 
 
 def soften(d, reach, softness):
@@ -37,7 +38,7 @@ def soften(d, reach, softness):
     return start + softness * (1.0 - np.exp(-(d - start) / softness))
 
 
-def _rot(axis, angle):
+def axis_rotation(axis, angle):
     """Rotation matrix (3, 3) about a unit ``axis`` by ``angle`` radians (scalar Rodrigues)."""
     return np.array(_rotm(tuple(float(v) for v in axis), float(angle)))
 
@@ -93,7 +94,7 @@ def _euler_candidates(L, codes):
     return [[a * si, b * sj, c * sk], [alt[0] * si, alt[1] * sj, alt[2] * sk]]
 
 
-def _davenport(L, axes, current, lower, upper, codes=False):
+def davenport_angles(L, axes, current, lower, upper, codes=False):
     """Angles (3,) with ``L = Rot(a1,q1) Rot(a2,q2) Rot(a3,q3)``: the in-limit solution nearest
     ``current`` (or the least violating one). ``codes``: :func:`_coordinate_axes` of ``axes`` if
     the caller has it (False: compute it)."""
@@ -121,7 +122,7 @@ def _davenport(L, axes, current, lower, upper, codes=False):
     good = []
     for c in cands:
         c = (c + np.pi) % (2 * np.pi) - np.pi
-        M = _rot(axes[0], c[0]) @ _rot(axes[1], c[1]) @ _rot(axes[2], c[2])
+        M = axis_rotation(axes[0], c[0]) @ axis_rotation(axes[1], c[1]) @ axis_rotation(axes[2], c[2])
         if np.abs(M - L).max() < 1e-9:
             good.append(c + shifts)  # +-2pi variants may fit the limits better
     good = np.concatenate(good) if good else np.array([q])
@@ -238,7 +239,7 @@ def two_bone(skeleton, pose, root, mid, target, site=None, joint=None, point=Non
         ej, ep = kids[0], np.zeros(3)
 
     W = np.asarray(skeleton.fk(pose), dtype=float) if world is None else world
-    return pose, _two_bone_core(skeleton, limb, pose, W, ej, ep, target, pole, swivel, softness)
+    return pose, two_bone_core(skeleton, limb, pose, W, ej, ep, target, pole, swivel, softness)
 
 
 _LIMBS: "weakref.WeakKeyDictionary" = weakref.WeakKeyDictionary()
@@ -393,7 +394,7 @@ def _unit(a):
     return (a[0] / n, a[1] / n, a[2] / n)
 
 
-def _two_bone_core(skeleton, limb, pose, W, ej, ep, target, pole=None, swivel=None, softness=0.0):
+def two_bone_core(skeleton, limb, pose, W, ej, ep, target, pole=None, swivel=None, softness=0.0):
     """The law-of-cosines solve of :func:`two_bone`; writes the root's and the hinge's DOFs into
     ``pose`` (D,) in place and returns the info dict. ``W`` (J, 4, 4): world transforms of
     ``pose`` (the root's parent, the root and joint ``ej`` are read)."""
@@ -479,14 +480,14 @@ def _two_bone_core(skeleton, limb, pose, W, ej, ep, target, pole=None, swivel=No
     Fe = (e_hat, n_hat, _crossv(e_hat, n_hat))
     L = [[Fd[0][i] * Fe[0][j] + Fd[1][i] * Fe[1][j] + Fd[2][i] * Fe[2][j] for j in range(3)] for i in range(3)]
     lower, upper = limb["lower"], limb["upper"]
-    q, lim = _davenport(L, limb["axes"], pose[root_dofs], lower, upper, codes=limb["codes"])
+    q, lim = davenport_angles(L, limb["axes"], pose[root_dofs], lower, upper, codes=limb["codes"])
     limited |= bool(lim)
     pose[root_dofs] = np.minimum(np.maximum(q, lower), upper)
     return {"reachable": bool(reachable), "limited": bool(limited), "hinge_angle": theta, "distance": d}
 
 
-def _two_bone_many(skeleton, limb, pose, W, ej, ep, targets):
-    """:func:`_two_bone_core` for many targets of one start pose at once (the current bending
+def two_bone_many(skeleton, limb, pose, W, ej, ep, targets):
+    """:func:`two_bone_core` for many targets of one start pose at once (the current bending
     plane kept, no softening), vectorised over targets.
 
     Everything that depends only on the pose (the frames, the bone vectors, the reach range) is

@@ -13,7 +13,9 @@ from ..errors import SolverError, unknown_name
 from .limits import STRATEGY
 from .priority import OPERATORS
 from .result import IKResult
-from .solvers import _DEFAULT_ITERS, JACOBIAN_METHODS, _attempt, _Problem, prepare
+from .iterate import DEFAULT_ITERATIONS, Problem, attempt
+from .problem import prepare
+from .solvers import JACOBIAN_METHODS
 
 __all__ = ["track"]
 
@@ -44,14 +46,14 @@ def track(skeleton, tasks, pose=None, method="dls", dofs=None, max_iterations=No
         raise SolverError("track: pose must be one (D,) start pose")
     extra = collision.joints if collision is not None else ()
     tasks, pose0, F, model = prepare(skeleton, tasks, pose, dofs, extra)
-    prob = _Problem(model, tasks, F, collision)
+    prob = Problem(model, tasks, F, collision)
     op = OPERATORS[method]
-    iters = int(max_iterations or _DEFAULT_ITERS[method])
+    iters = int(max_iterations or DEFAULT_ITERATIONS[method])
     q = np.clip(model.q_from_pose(pose0), model.lower, model.upper)
     Q = np.empty((F, model.k))
     iterations = np.zeros(F, dtype=int)
     for f in range(F):
-        q, info = _attempt(prob, op, method, q, np.array([f]), iters, damping, mu)
+        q, info = attempt(prob, op, method, q, np.array([f]), iters, damping, mu)
         Q[f] = q[0]
         iterations[f] = info["iterations"][0]
     _, _, resid, reached, _ = prob.evaluate(Q, np.arange(F)) if F > 1 else prob.evaluate(Q, np.arange(1))

@@ -12,7 +12,8 @@ from __future__ import annotations
 import numpy as np
 
 from ..errors import SolverError
-from .analytic import _rot
+from .analytic import axis_rotation
+from .problem import prepare
 from .reach_bound import beyond_reach
 from .result import IKResult
 from .tasks import Position
@@ -21,7 +22,7 @@ __all__ = ["solve_ccd"]
 
 
 def _rotate(v, angle, x):
-    return _rot(v, angle) @ x
+    return axis_rotation(v, angle) @ x
 
 
 def solve_ccd(skeleton, tasks, pose=None, dofs=None, max_iterations=None, tolerance=None):
@@ -33,8 +34,6 @@ def solve_ccd(skeleton, tasks, pose=None, dofs=None, max_iterations=None, tolera
         ``limits`` is ``"clamped per DOF"`` (CCD's steps are single-DOF, so clamping each one is
         exact for that DOF).
     """
-    from .solvers import prepare
-
     tasks, pose0, F, model = prepare(skeleton, tasks, pose, dofs)
     if len(tasks) != 1 or not isinstance(tasks[0], Position) or F != 1:
         raise SolverError("ccd: exactly one Position task with one target is supported")

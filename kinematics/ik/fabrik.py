@@ -19,7 +19,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..errors import SolverError, unknown_name
-from .analytic import _davenport, _rot
+from .analytic import axis_rotation, davenport_angles
 from .reach_bound import beyond_reach
 from .result import IKResult
 from .tasks import Position
@@ -101,26 +101,26 @@ def _align_joint(skeleton, pose, j, dofs, R_before, b_local, u):
     cur = pose[dofs].copy()
     if len(dofs) == 3 and abs(axes[0] @ axes[1]) < 1e-9 and abs(axes[1] @ axes[2]) < 1e-9:
         # minimal rotation from the current bone direction to the target, then exact Davenport
-        Rc = _rot(axes[0], cur[0]) @ _rot(axes[1], cur[1]) @ _rot(axes[2], cur[2])
+        Rc = axis_rotation(axes[0], cur[0]) @ axis_rotation(axes[1], cur[1]) @ axis_rotation(axes[2], cur[2])
         c = Rc @ b
         w = np.cross(c, target_local)
         s, co = np.linalg.norm(w), float(np.clip(c @ target_local, -1, 1))
         if s < 1e-12:
-            Rs = np.eye(3) if co > 0 else _rot(_unit(np.cross(c, [1.0, 0.0, 0.0]) if abs(c[0]) < 0.9
+            Rs = np.eye(3) if co > 0 else axis_rotation(_unit(np.cross(c, [1.0, 0.0, 0.0]) if abs(c[0]) < 0.9
                                                      else np.cross(c, [0.0, 1.0, 0.0])), np.pi)
         else:
-            Rs = _rot(w / s, np.arctan2(s, co))
-        q, _ = _davenport(Rs @ Rc, axes, cur, lo, hi)
+            Rs = axis_rotation(w / s, np.arctan2(s, co))
+        q, _ = davenport_angles(Rs @ Rc, axes, cur, lo, hi)
         return np.clip(q, lo, hi)
     q = cur
     for _ in range(12):  # per-axis alignment sweeps (hinges: one exact step)
         for s_i in range(len(dofs)):
             pre = np.eye(3)
             for t in range(s_i):
-                pre = pre @ _rot(axes[t], q[t])
+                pre = pre @ axis_rotation(axes[t], q[t])
             post = np.eye(3)
             for t in range(s_i + 1, len(dofs)):
-                post = post @ _rot(axes[t], q[t])
+                post = post @ axis_rotation(axes[t], q[t])
             a = axes[s_i]
             x = post @ b
             y = pre.T @ target_local
@@ -241,7 +241,7 @@ def solve_fabrik(skeleton, tasks, pose=None, dofs=None, max_iterations=None, con
                                             _bone_local(skeleton, chain, i, task), _unit(Pn[i + 1] - Pn[i]))
             Rl = np.eye(3)
             for d in dofs_j:
-                Rl = Rl @ _rot(skeleton.dof_axis[d], pose[d])
+                Rl = Rl @ axis_rotation(skeleton.dof_axis[d], pose[d])
             Rpar = Rb @ Rl
         W, P = chain_points(pose)
         step = float(np.max(np.abs(pose - old)))

@@ -21,7 +21,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..errors import SolverError
-from .analytic import _two_bone_core, _two_bone_many, limb_constants
+from .analytic import two_bone_core, two_bone_many, limb_constants
 
 __all__ = ["analytic_start", "analytic_start_many", "limb_tasks"]
 
@@ -142,7 +142,7 @@ def analytic_start(skeleton, tasks, model, q0: np.ndarray):
             continue  # already there: keep the given pose
         trial = pose.copy()
         try:
-            _two_bone_core(skeleton, limb, trial, W, ej, np.asarray(pos.point, dtype=float), target)
+            two_bone_core(skeleton, limb, trial, W, ej, np.asarray(pos.point, dtype=float), target)
         except SolverError:  # a target on the root's centre, a degenerate limb: iterate instead
             continue
         if not np.all(np.isfinite(trial)):
@@ -158,7 +158,7 @@ def analytic_start(skeleton, tasks, model, q0: np.ndarray):
 def analytic_start_many(skeleton, tasks, model, q0: np.ndarray):
     """:func:`analytic_start` for a batched solve: F targets from one shared start pose.
 
-    The two-bone step is vectorised over the targets (:func:`.analytic._two_bone_many`);
+    The two-bone step is vectorised over the targets (:func:`.analytic.two_bone_many`);
     targets where it does not apply (a degenerate frame, gimbal lock) are placed one at a time,
     and targets already within tolerance keep the start.
 
@@ -193,7 +193,7 @@ def analytic_start_many(skeleton, tasks, model, q0: np.ndarray):
         if not todo.any():
             continue
         rows = np.flatnonzero(todo)
-        theta, root, ok = _two_bone_many(skeleton, limb, pose, W, ej, point, targets[rows])
+        theta, root, ok = two_bone_many(skeleton, limb, pose, W, ej, point, targets[rows])
         cols = [col[d] for d in limb["root_dofs"]]
         h = col[limb["h"]]
         good = rows[ok]
@@ -203,7 +203,7 @@ def analytic_start_many(skeleton, tasks, model, q0: np.ndarray):
         for f in rows[~ok]:  # one at a time where the vectorised step does not apply
             trial = pose.copy()
             try:
-                _two_bone_core(skeleton, limb, trial, W, ej, point, targets[f])
+                two_bone_core(skeleton, limb, trial, W, ej, point, targets[f])
             except SolverError:
                 continue
             if np.all(np.isfinite(trial)):

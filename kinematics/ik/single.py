@@ -6,7 +6,7 @@ batched loop in :mod:`.solvers` — Levenberg-Marquardt damped least squares wit
 strict priority levels by null-space projection, joint limits by an active set —
 on 2-D arrays with ``ndarray.dot``, select the free columns instead of masking them, project
 each level off the rows of the levels above instead of forming null-space bases, warm-start
-the active set from the previous iteration, and (``_attempt_positions``) cut the common case of
+the active set from the previous iteration, and (``attempt_positions``) cut the common case of
 position tasks on one level to the few numpy calls it needs. Everything constant over a solve
 (task slots, targets, weights, tolerance keys, column masks, the posture Jacobian) is gathered
 once (:func:`_lean_plan`), and bounds are applied with ``minimum`` / ``maximum`` and tested with
@@ -20,9 +20,10 @@ import math
 import numpy as np
 from scipy.linalg.lapack import dposv as _dposv
 
-from .tasks import _rotvec_one, rotvec_from_matrix
+from .tasks import rotvec_one, rotvec_from_matrix
 
-__all__: list[str] = []
+__all__ = ["attempt_one", "attempt_positions", "positions_residuals", "wish_checks", "wish_state",
+           "lean_supported", "MAX_STEP"]
 
 #: Trust region of one iteration: the largest change of any solved DOF (radians, or metres for
 #: a translation). A damped step over several priority levels can still ask for a DOF to swing
@@ -330,7 +331,7 @@ def _lean_evaluate(prob, q):
             if oe is not None:
                 ext, T, rot, clamp, rm, c = oe
                 E = T.dot(WR[ext].dot(rot).T)
-                wv = _rotvec_one(E)
+                wv = rotvec_one(E)
                 if wv is None:
                     wv = rotvec_from_matrix(E[None])[0]
                 n = math.sqrt(float(wv.dot(wv)))
@@ -358,14 +359,14 @@ def _lean_evaluate(prob, q):
     return levels, err2, reached, score, progress, resid
 
 
-def _wish_checks(prob) -> list[tuple[str, float, float]]:
+def wish_checks(prob) -> list[tuple[str, float, float]]:
     """(residual key, tolerance, weight) of the wishes: tasks with ``goal=False`` other than the
     posture pull (a look-at), which do not decide ``reached``."""
     return [(t.name + sfx, tol, t.weight) for t in prob.tasks if not t.goal and t.kind != "posture"
             for sfx, tol in t.tolerances.items()]
 
 
-def _wish_state(wishes, resid, n=1) -> tuple[np.ndarray, np.ndarray]:
+def wish_state(wishes, resid, n=1) -> tuple[np.ndarray, np.ndarray]:
     """For n targets: (weighted sums of squared wish residuals (n,), every wish within its
     tolerance (n,)); ``resid`` maps residual keys to floats or (n,) arrays."""
     score, met = np.zeros(n), np.ones(n, dtype=bool)
@@ -379,7 +380,7 @@ def _wish_state(wishes, resid, n=1) -> tuple[np.ndarray, np.ndarray]:
     return score, met
 
 
-def _attempt_one(prob, q, rows, iters, damping, mu):
+def attempt_one(prob, q, rows, iters, damping, mu):
     """:func:`_attempt` for one target with DLS: 2-D arrays and a column-selected active set.
 
     Once the goals are reached, iterations go on while a wish (a look-at) is unmet and still
@@ -389,7 +390,7 @@ def _attempt_one(prob, q, rows, iters, damping, mu):
     """
     model = prob.model
     q = q[0].copy()
-    wishes = _wish_checks(prob)
+    wishes = wish_checks(prob)
     wish_best, wish_q, wish_stall = np.inf, None, 0
     info = {
         "iterations": np.zeros(1, dtype=int),
@@ -420,7 +421,7 @@ def _attempt_one(prob, q, rows, iters, damping, mu):
         info["score"][0] = lex
         info["reached"][0] = ok
         if ok:
-            wsc, met = _wish_state(wishes, res if lean else resid)
+            wsc, met = wish_state(wishes, res if lean else resid)
             wsc, met = float(wsc[0]), bool(met[0])
             if met:
                 break
@@ -468,7 +469,7 @@ def _attempt_one(prob, q, rows, iters, damping, mu):
         info["history"].append(step)
         info["iterations"][0] += 1
         q += dq
-    if wish_q is not None and (not info["reached"][0] or _wish_state(wishes, res if lean else resid)[0][0] > wish_best):
+    if wish_q is not None and (not info["reached"][0] or wish_state(wishes, res if lean else resid)[0][0] > wish_best):
         # the wishes' best iterate among those that held the goals (the final residuals are
         # evaluated again at the returned pose)
         q = wish_q
@@ -484,7 +485,7 @@ def _attempt_one(prob, q, rows, iters, damping, mu):
     return q[None], info
 
 
-def _positions_residuals(prob, q):
+def positions_residuals(prob, q):
     """Residuals and reached flag of position tasks at one pose (the lean path's final check)."""
     WR, WP, _, _ = prob.model.fk_one(q)
     resid, ok = {}, True
@@ -520,10 +521,10 @@ def _solve3(A, b, lam2=0.0):
                      c02 * b0 + c12 * b1 + c22 * b2]) / det
 
 
-def _attempt_positions(prob, q, iters, damping, mu):
+def attempt_positions(prob, q, iters, damping, mu):
     """The lean loop: one target, position tasks on one level, DLS with the active set.
 
-    Same algorithm as :func:`_attempt_one` (adaptive damping, error clamping, bounded step,
+    Same algorithm as :func:`attempt_one` (adaptive damping, error clamping, bounded step,
     singular-start nudge, stall detection) with the per-iteration work cut to the few numpy
     calls it needs: task constants are gathered once per attempt, the Jacobian rows come from
     one Levi-Civita product (:data:`_EPS`), bounds are checked with ``count_nonzero`` and

@@ -31,10 +31,11 @@ __all__ = [
     "CenterOfMass",
     "Posture",
     "rotvec_from_matrix",
+    "rotvec_one",
 ]
 
 
-def _rotvec_one(R: np.ndarray):
+def rotvec_one(R: np.ndarray):
     """Rotation vector (3,) of one rotation matrix with scalar arithmetic; None near pi."""
     (r00, r01, r02), (r10, r11, r12), (r20, r21, r22) = R.tolist()
     c = max(-1.0, min(1.0, (r00 + r11 + r22 - 1.0) / 2.0))
@@ -51,7 +52,7 @@ def rotvec_from_matrix(R: np.ndarray) -> np.ndarray:
     """Rotation vectors (..., 3) of rotation matrices (..., 3, 3), robust up to pi."""
     R = np.asarray(R, dtype=float)
     if R.shape == (1, 3, 3):
-        v = _rotvec_one(R[0])
+        v = rotvec_one(R[0])
         if v is not None:
             return v[None]
     tr = R[..., 0, 0] + R[..., 1, 1] + R[..., 2, 2]

@@ -402,7 +402,7 @@ def test_wrong_shapes_name_the_key():
 
 # ------------------------------------------------------------------ rotation channels
 
-from kinematics.curves import RotationChannel  # noqa: E402
+from kinematics.rotation_channel import RotationChannel  # noqa: E402
 from kinematics.rotations import quat_angle, quat_from_euler, quat_multiply, slerp  # noqa: E402
 
 from hypothesis.extra.numpy import arrays  # noqa: E402

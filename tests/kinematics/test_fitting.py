@@ -4,7 +4,8 @@ import numpy as np
 import pytest
 from hypothesis import given, strategies as st
 
-from kinematics.curves import Channel, Key, RotationChannel
+from kinematics.curves import Channel, Key
+from kinematics.rotation_channel import RotationChannel
 from kinematics.errors import KeyframeError, ShapeError, UnknownNameError
 from kinematics.fitting import bake, fit_keys, frame_times, resample
 from kinematics.rotations import quat_angle, quat_from_euler, slerp

@@ -7,7 +7,7 @@ from hypothesis import strategies as st
 
 from kinematics import ik
 from kinematics.ik.reach_bound import beyond_reach
-from kinematics.ik.solvers import prepare
+from kinematics.ik.problem import prepare
 from kinematics.skeleton import Dof, Joint, Skeleton
 
 

@@ -13,7 +13,7 @@ from hypothesis import strategies as st
 
 from figures import human, reach
 from kinematics import ik
-from kinematics.ik import single, solvers
+from kinematics.ik import iterate, problem, single
 
 
 @pytest.fixture(scope="module")
@@ -25,8 +25,8 @@ def _whole_body(fig):
     sk = fig.skeleton
     h = sk.site_positions(sk.defaults, ["left_hand", "right_hand"]) + [0.2, 0.0, 0.2]
     tasks, dofs = reach.reach_tasks(fig, {"left_hand": h[0], "right_hand": h[1]})
-    tasks, pose0, F, model = solvers.prepare(sk, tasks, None, dofs)
-    return solvers._Problem(model, tasks, F, None), pose0
+    tasks, pose0, F, model = problem.prepare(sk, tasks, None, dofs)
+    return iterate.Problem(model, tasks, F, None), pose0
 
 
 def test_homogeneous_fk_matches_serial_walk(fig):
@@ -107,12 +107,12 @@ def test_positions_loop_agrees_with_general_loop(fig):
         P = sk.defaults.copy()
         P[idx] = sk.lower[idx] + (sk.upper[idx] - sk.lower[idx]) * rng.random(len(idx))
         target = sk.site_positions(P, ["right_hand"])[0]
-        tasks, pose0, F, model = solvers.prepare(sk, ik.Position(target, site="right_hand"), None, arm)
-        prob = solvers._Problem(model, tasks, F, None)
+        tasks, pose0, F, model = problem.prepare(sk, ik.Position(target, site="right_hand"), None, arm)
+        prob = iterate.Problem(model, tasks, F, None)
         assert prob.positions_only and prob.lean
         q0 = np.clip(model.q_from_pose(pose0), model.lower, model.upper)
-        qa, ia = single._attempt_positions(prob, q0, 60, 1e-3, 0.5)
-        qb, ib = single._attempt_one(prob, q0, np.arange(1), 60, 1e-3, 0.5)
+        qa, ia = single.attempt_positions(prob, q0, 60, 1e-3, 0.5)
+        qb, ib = single.attempt_one(prob, q0, np.arange(1), 60, 1e-3, 0.5)
         assert bool(ia["reached"][0]) == bool(ib["reached"][0])
         assert np.all(qa >= model.lower - 1e-12) and np.all(qa <= model.upper + 1e-12)
         got = sk.site_positions(model.pose_from_q(qa)[0], ["right_hand"])[0]
