@@ -43,6 +43,7 @@ __all__ = [
     "GIMBAL_LOCK_TOLERANCE",
     "quat_identity",
     "quat_normalize",
+    "skew",
     "quat_canonical",
     "quat_continuous",
     "quat_multiply",
@@ -588,6 +589,15 @@ def quat_from_matrix(m, orthonormalize: bool = True) -> np.ndarray:
     q = np.take_along_axis(cand, k[..., None, None], axis=-2)[..., 0, :]
     q = q / np.linalg.norm(q, axis=-1, keepdims=True)
     return quat_canonical(q)
+
+
+def skew(v) -> np.ndarray:
+    """Cross-product matrices: ``skew(a) @ b == cross(a, b)``, (..., 3) -> (..., 3, 3)."""
+    a = np.asarray(v, dtype=np.float64)
+    z = np.zeros(a.shape[:-1])
+    return np.stack([np.stack([z, -a[..., 2], a[..., 1]], -1),
+                     np.stack([a[..., 2], z, -a[..., 0]], -1),
+                     np.stack([-a[..., 1], a[..., 0], z], -1)], -2)
 
 
 def matrix_from_quat(q) -> np.ndarray:

@@ -34,6 +34,7 @@ import numpy as np
 from .errors import (LimitError, ShapeError, SkeletonError, UnknownNameError, check_finite,
                      unknown_name)
 from .fk import FKPlan, SmallPlan, compile_plan
+from .rotations import matrix_from_quat
 
 __all__ = ["Dof", "Joint", "Site", "Skeleton", "LimitViolation", "UnknownParentError"]
 
@@ -63,16 +64,6 @@ def _unit_quat(value, field_name: str) -> np.ndarray:
     if n < 1e-12:
         raise SkeletonError(f"{field_name}: zero quaternion {arr.tolist()}; need a unit (w, x, y, z)")
     return arr / n
-
-
-def _quat_matrix(q: np.ndarray) -> np.ndarray:
-    """(4,) unit wxyz -> (3, 3) rotation matrix."""
-    w, x, y, z = q
-    return np.array([
-        [1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],
-        [2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)],
-        [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)],
-    ])
 
 
 def _check_name(name, what: str) -> str:
@@ -307,7 +298,7 @@ class Skeleton:
         for a in (self.dof_joint, self.dof_axis, self.dof_is_translation, self.lower, self.upper, self.defaults):
             a.setflags(write=False)
 
-        self._rest_mats = np.array([_quat_matrix(j.rest_rotation) for j in joints])
+        self._rest_mats = np.array([matrix_from_quat(j.rest_rotation) for j in joints])
         offsets = np.array([j.offset for j in joints])
         self._plan: FKPlan = compile_plan(self.parents, offsets, self._rest_mats, specs, self.n_dofs)
         self._small = SmallPlan(self._plan, self.depth)
@@ -594,7 +585,7 @@ class Skeleton:
         W, single = self._world(poses)
         ji = np.array([self._joint_index[s.joint] for s in sites], dtype=np.intp)
         local = np.zeros((len(sites), 4, 4))
-        local[:, :3, :3] = [_quat_matrix(s.rotation) for s in sites]
+        local[:, :3, :3] = [matrix_from_quat(s.rotation) for s in sites]
         local[:, :3, 3] = [s.offset for s in sites]
         local[:, 3, 3] = 1.0
         # (S, 4, 4, F) = W[ji] (S, 4, 4, F) contracted with local (S, 4, 4)

@@ -15,57 +15,20 @@ Only these documented parts of :class:`kinematics.skeleton.Skeleton` are read: `
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 import numpy as np
 
 from ..errors import SolverError
+from ..rotations import matrix_from_quat, quat_normalize, skew
 
 __all__ = ["KinematicModel", "ModelState", "matrix_from_wxyz"]
 
 
 def matrix_from_wxyz(q) -> np.ndarray:
-    """Rotation matrices from unit quaternions (w, x, y, z).
-
-    Parameters
-    ----------
-    q : array_like, shape (..., 4)
-
-    Returns
-    -------
-    ndarray, shape (..., 3, 3)
-    """
-    q = np.asarray(q, dtype=float)
-    if q.shape == (4,):  # one quaternion: scalar arithmetic (set-up paths call this a lot)
-        n = math.sqrt(float(q @ q))
-        w, x, y, z = (float(v) / n for v in q)
-        return np.array([[1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],
-                         [2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)],
-                         [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)]])
-    q = q / np.linalg.norm(q, axis=-1, keepdims=True)
-    w, x, y, z = np.moveaxis(q, -1, 0)
-    return np.stack(
-        [
-            np.stack([1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)], -1),
-            np.stack([2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)], -1),
-            np.stack([2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)], -1),
-        ],
-        -2,
-    )
-
-
-def _skew(a: np.ndarray) -> np.ndarray:
-    """Cross-product matrices of vectors ``a`` (..., 3) -> (..., 3, 3)."""
-    z = np.zeros(a.shape[:-1])
-    return np.stack(
-        [
-            np.stack([z, -a[..., 2], a[..., 1]], -1),
-            np.stack([a[..., 2], z, -a[..., 0]], -1),
-            np.stack([-a[..., 1], a[..., 0], z], -1),
-        ],
-        -2,
-    )
+    """Rotation matrices (..., 3, 3) of quaternions (w, x, y, z) (..., 4) of any non-zero norm
+    (normalised first): :func:`kinematics.rotations.matrix_from_quat`."""
+    return matrix_from_quat(quat_normalize(q))
 
 
 @dataclass
@@ -208,7 +171,7 @@ class KinematicModel:
         self.slot_axes = axes
         self.slot_is_trans = is_trans
         self.slot_dof = slot_dof
-        self._K = _skew(axes)
+        self._K = skew(axes)
         self._K2 = self._K @ self._K
         self._rot_mask = (~is_trans).astype(float)
         self._trans_axes = axes * is_trans[..., None]
@@ -272,7 +235,7 @@ class KinematicModel:
         real = [(i, si) for i in range(m) for si in range(S) if slot_dof[i, si] >= 0]
         self._flat_slot_dof = np.array([slot_dof[i, si] for i, si in real], dtype=int)
         self._flat_rot = np.array([0.0 if is_trans[i, si] else 1.0 for i, si in real])
-        self._flat_K = _skew(self._flat_axes) if real else np.zeros((0, 3, 3))
+        self._flat_K = skew(self._flat_axes) if real else np.zeros((0, 3, 3))
         self._flat_K2 = self._flat_K @ self._flat_K
         self._all_rot = bool(np.all(self._flat_rot == 1.0))
         self._act_all = bool(len(self._act_flat) == len(real) and np.array_equal(self._act_flat, np.arange(len(real))))
@@ -364,7 +327,7 @@ class KinematicModel:
                 if sk.dof_is_translation[d]:
                     tl = tl + np.einsum("fij,j->fi", Rl, a) * v[:, None]
                 else:
-                    K = _skew(a)
+                    K = skew(a)
                     M = np.eye(3) + np.sin(v)[:, None, None] * K + (1 - np.cos(v))[:, None, None] * (K @ K)
                     Rl = Rl @ M
             p = int(parents[j])

@@ -487,3 +487,16 @@ def test_matrix_round_trip_property(q):
     np.testing.assert_allclose(m @ m.T, np.eye(3), atol=1e-14)
     np.testing.assert_allclose(np.linalg.det(m), 1.0, atol=1e-14)
     np.testing.assert_allclose(R.quat_from_matrix(m), R.quat_canonical(q), atol=1e-14)
+
+
+def test_skew_is_the_cross_product_and_the_one_kernel_is_used():
+    from kinematics.ik import model as ik_model
+    from kinematics.rotations import skew
+    rng = np.random.default_rng(5)
+    a, b = rng.normal(size=(2, 7, 3))
+    np.testing.assert_allclose(skew(a) @ b[..., None], np.cross(a, b)[..., None], atol=1e-15)
+    q = rng.normal(size=(7, 4)) * 3.0   # any norm: normalised first
+    from scipy.spatial.transform import Rotation
+    np.testing.assert_allclose(ik_model.matrix_from_wxyz(q),
+                               Rotation.from_quat(q[:, [1, 2, 3, 0]]).as_matrix(), atol=1e-12)
+    assert not hasattr(ik_model, "_skew")   # one implementation, in kinematics.rotations
