@@ -20,8 +20,8 @@ from .solvers import JACOBIAN_METHODS
 __all__ = ["track"]
 
 
-def track(skeleton, tasks, pose=None, method="dls", dofs=None, max_iterations=None, damping=1e-3,
-          mu=0.5, collision=None) -> IKResult:
+def track(skeleton, tasks, pose=None, method="dls", dofs=None, max_iterations=None, damping=None,
+          mu=None, collision=None) -> IKResult:
     """Follow per-frame targets, each frame warm-started from the previous solution.
 
     Parameters
@@ -33,6 +33,9 @@ def track(skeleton, tasks, pose=None, method="dls", dofs=None, max_iterations=No
     pose : ndarray, shape (D,), optional
         Pose of the first frame's start.
     method : {"dls", "sdls", "pinv", "transpose"}
+    damping, mu : float, optional
+        ``"dls"``'s damping floor (default 1e-3 m) and error damping factor (default 0.5); the
+        other methods do not damp and refuse them.
     collision : CollisionModel, optional
 
     Returns
@@ -42,6 +45,12 @@ def track(skeleton, tasks, pose=None, method="dls", dofs=None, max_iterations=No
     """
     if method not in JACOBIAN_METHODS:
         raise unknown_name("tracking method", method, JACOBIAN_METHODS, where="track")
+    unused = [n for n, v in (("damping", damping), ("mu", mu)) if v is not None and method != "dls"]
+    if unused:
+        raise SolverError(f"track: method {method!r} got option(s) it does not use: "
+                          f"{', '.join(unused)} (only 'dls' damps)")
+    damping = 1e-3 if damping is None else float(damping)
+    mu = 0.5 if mu is None else float(mu)
     if pose is not None and np.ndim(pose) != 1:
         raise SolverError("track: pose must be one (D,) start pose")
     extra = collision.joints if collision is not None else ()

@@ -224,3 +224,11 @@ def test_options_a_method_uses_are_accepted():
     assert ik.solve(sk, t, method="ccd", max_iterations=50, tolerance=1e-4).reached
     assert ik.solve(sk, t, method="fabrik", max_iterations=50).reached
     assert ik.solve(sk, t, method="dls", restarts=0, seed=3, damping=1e-3, mu=0.5, start="pose").reached
+
+
+def test_track_refuses_damping_for_methods_that_do_not_damp():
+    sk = planar()
+    t = ik.Position(np.array([[0.3, 0.2, 0.0], [0.31, 0.2, 0.0]]), joint="tip")
+    with pytest.raises(SolverError, match="'pinv' got option.*damping"):
+        ik.track(sk, t, method="pinv", damping=0.1)
+    assert ik.track(sk, t, method="dls", damping=1e-3, mu=0.5).reached.all()
