@@ -30,6 +30,7 @@ from functools import lru_cache
 import numpy as np
 
 from kinematics.errors import LimitError
+from kinematics.frozen import freeze
 
 from .conformation import resolve_conformation
 from .shape import HeadLayout, head_layout, head_sdf
@@ -595,10 +596,10 @@ def _build(conf_items: tuple, resolution: float, color_items: tuple = ()) -> Fac
     sf = capped_grid_faces(si["rows"], si["cols"])
     scol = np.tile(np.array(_COLORS["skin"], float), (len(sv), 1))
     # lips: closeness to the lip primitives (vermilion) and the mouth pocket
-    from .shape import _ell, lip_ellipsoids  # the same primitives the shape uses
+    from .shape import ellipsoid_sdf, lip_ellipsoids  # the same primitives the shape uses
     (upper_c, upper_r), (lower_c, lower_r) = lip_ellipsoids(lay)
-    d_up = _ell(sv, upper_c, upper_r)
-    d_lo = _ell(sv, lower_c, lower_r)
+    d_up = ellipsoid_sdf(sv, upper_c, upper_r)
+    d_lo = ellipsoid_sdf(sv, lower_c, lower_r)
     lipw = np.clip(1.0 - np.minimum(d_up, d_lo) / 0.0016, 0.0, 1.0)
     lipw *= (np.abs(sv[:, 1]) < lay.mouth_half_width * 1.05)
     scol = scol * (1 - lipw[:, None]) + np.array(_COLORS["lip"], float) * lipw[:, None]
@@ -774,7 +775,8 @@ def _build(conf_items: tuple, resolution: float, color_items: tuple = ()) -> Fac
 
 @lru_cache(maxsize=8)
 def _build_cached(conf_items: tuple, resolution: float, color_items: tuple = ()) -> FaceMesh:
-    return _build(conf_items, resolution, color_items)
+    # shared by every caller with these arguments: read-only (arrays, dicts, the eyes)
+    return freeze(_build(conf_items, resolution, color_items))
 
 
 #: Colour names :func:`build_face` accepts (Parke's colour conformation), RGB 0..255.
@@ -811,7 +813,8 @@ def build_face(conformation: dict | None = None, resolution: float = 1.0, colors
     Returns
     -------
     FaceMesh
-        Treat as read-only (it may be shared through a cache).
+        Shared through a cache, hence read-only (its arrays and dicts refuse writes);
+        ``copy.deepcopy`` it to edit.
     """
     res = float(resolution)
     if not (0.5 <= res <= 3.0):

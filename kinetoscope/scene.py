@@ -31,15 +31,21 @@ from pathlib import Path
 
 import numpy as np
 
+from face.api import check_setting
+from face.conformation import resolve_conformation
+from face.controls import control_names
+from face.speech import VISEMES
+from figures.representations import representation as canonical_representation
 from kinematics.curves import Channel, Key
 from kinematics.errors import KinetoscopeError, SceneError, unknown_name
+from kinematics.ik import METHODS as IK_METHODS
 
 from . import camera as cameras
-from . import parts
 from .animation import Aids, Animation, DeformTrack
+from .bodies import build_figure, rigid_parts, skin_track
 from .prop_ffd import build_prop_ffd
 from .props import build_prop, prop_point
-from .scene_schema import FAR, SCENE_SCHEMA, Located, _short, load_located, validate
+from .scene_schema import FAR, SCENE_SCHEMA, Located, short_repr, load_located, validate
 
 __all__ = ["Scene", "load_scene", "load_scene_text", "FOOT_SITES"]
 
@@ -49,7 +55,7 @@ _MAX_DURATION = SCENE_SCHEMA.fields["duration"].hi  # seconds: the longest scene
 _LIMIT_TOL = 1e-9        # radians: a key on a joint limit (degrees -> radians rounding) is inside
 
 
-def load_scene(path: str | Path, strict: bool = True) -> "Scene":
+def load_scene(path: str | Path) -> "Scene":
     """Read, validate and name-check a scene file.
 
     Raises
@@ -60,13 +66,12 @@ def load_scene(path: str | Path, strict: bool = True) -> "Scene":
     p = Path(path)
     if not p.is_file():
         raise SceneError(f"{p}: no such scene file")
-    return Scene(load_located(p), p.parent, strict)
+    return Scene(load_located(p), p.parent)
 
 
-def load_scene_text(text: str, name: str = "<scene>", base_dir: str | Path = ".",
-                    strict: bool = True) -> "Scene":
+def load_scene_text(text: str, name: str = "<scene>", base_dir: str | Path = ".") -> "Scene":
     """Like :func:`load_scene` for YAML text (``name`` is used in messages)."""
-    return Scene(load_located(name, text), Path(base_dir), strict)
+    return Scene(load_located(name, text), Path(base_dir))
 
 
 class Scene:
@@ -78,10 +83,6 @@ class Scene:
         The loaded document with line numbers.
     base_dir : Path
         Folder that relative paths in the scene (mesh props, phoneme files) start from.
-    strict : bool
-        If False, parts of the composition that are not installed (IK, face, physics) are
-        skipped and listed in :attr:`missing` instead of raising
-        :class:`kinetoscope.parts.MissingPartError` (the demo renders what exists).
 
     Attributes
     ----------
@@ -93,10 +94,8 @@ class Scene:
         Seconds.
     """
 
-    def __init__(self, loc: Located, base_dir: Path, strict: bool = True):
+    def __init__(self, loc: Located, base_dir: Path):
         self.loc = loc
-        self.strict = strict
-        self.missing: list[str] = []   # parts skipped (non-strict evaluation only)
         self.base_dir = Path(base_dir)
         self.spec = validate(loc)
         self.fps = int(self.spec["fps"])
@@ -150,14 +149,9 @@ class Scene:
     def figure(self):
         """The figure (``figures.human.build``) with the scene's height, mass and build."""
         f = self.spec["figure"]
-        return parts.build_figure(f["height"], f["mass"], f["build"])
-
-    def _names_available(self) -> bool:
-        return parts.available("figures.human", "build")
+        return build_figure(f["height"], f["mass"], f["build"])
 
     def _check_names(self) -> None:
-        if not self._names_available():
-            return  # without the body, names are checked when the scene is evaluated
         sk = self.figure.skeleton
         for name in self.spec["keys"]:
             if name.startswith("face."):
@@ -177,11 +171,9 @@ class Scene:
             if task["effector"] and task["effector"] not in effectors:
                 raise unknown_name("effector", task["effector"], effectors,
                                    where=f"{self.loc.file}:{self.loc.line(('ik', i, 'effector'))}: ik[{i}].effector")
-            if task["method"] and parts.available("kinematics.ik", "METHODS"):
-                from kinematics.ik import METHODS
-                if task["method"] not in METHODS:
-                    raise unknown_name("IK method", task["method"], METHODS,
-                                       where=f"{self.loc.file}:{self.loc.line(('ik', i, 'method'))}: ik[{i}].method")
+            if task["method"] and task["method"] not in IK_METHODS:
+                raise unknown_name("IK method", task["method"], IK_METHODS,
+                                   where=f"{self.loc.file}:{self.loc.line(('ik', i, 'method'))}: ik[{i}].method")
             if task["task"] == "pin":
                 continue  # a pin holds the effector where the keyed pose puts it
             self._check_point(task["target"], ("ik", i, "target"), allow_joints=False)
@@ -208,7 +200,7 @@ class Scene:
             return
         if not _is_vec3(value):
             names = "a prop" + (" or joint" if allow_joints else "")
-            raise self.error(path, f"{_short(value)} is not [x, y, z] (metres) or {names} name; "
+            raise self.error(path, f"{short_repr(value)} is not [x, y, z] (metres) or {names} name; "
                              f"props: {', '.join(self.props) or 'none'}")
         for i, x in enumerate(value):
             if not np.isfinite(x):
@@ -238,11 +230,11 @@ class Scene:
     def _key_number(self, value, path: tuple) -> float:
         """A key value as a finite float (LimitError-free: ranges are checked by the caller)."""
         if isinstance(value, bool) or not isinstance(value, (int, float)):
-            raise self.error(path, f"{_short(value)} is not a number")
+            raise self.error(path, f"{short_repr(value)} is not a number")
         try:
             v = float(value)
         except OverflowError:
-            raise self.error(path, f"{_short(value)} is too large to be a number") from None
+            raise self.error(path, f"{short_repr(value)} is too large to be a number") from None
         if not np.isfinite(v):
             raise self.error(path, f"{v!r} is not a finite number")
         return v
@@ -251,7 +243,7 @@ class Scene:
         """``face.viseme`` keys may name the viseme (``PP``); the control is its index."""
         if not isinstance(value, str):
             return value
-        visemes = list(parts.require("face.speech", "VISEMES").VISEMES)
+        visemes = list(VISEMES)
         if value not in visemes:
             raise unknown_name("viseme", value, visemes,
                                where=f"{self.loc.file}:{self.loc.line(path)}: {path_text(path)}")
@@ -267,8 +259,7 @@ class Scene:
             if not path.is_file():
                 raise self.error(("face", "speech", "file"), f"{str(path)!r}: no such phoneme "
                                  "file (a relative path starts from the scene's folder)")
-        if spec["conformation"] and parts.available("face.conformation", "resolve_conformation"):
-            from face.conformation import resolve_conformation
+        if spec["conformation"]:
             for name, value in spec["conformation"].items():
                 try:
                     resolve_conformation({name: value})
@@ -277,12 +268,6 @@ class Scene:
         names = self.face_channel_names()
         if not (names or spec["expression"]):
             return
-        if not (parts.available("face.api", "check_setting")
-                and parts.available("face.controls", "control_names")
-                and parts.available("face.rig", "default_model")):
-            return  # without the face, its names are checked when it is evaluated
-        from face.api import check_setting
-        from face.controls import control_names
         from .face_track import face_api
         model = face_api().model
         valid = control_names(model)
@@ -294,7 +279,7 @@ class Scene:
                 raise unknown_name("face control", name, valid,
                                    where=f"{self.loc.file}:{self.loc.line(path)}: {path_text(path)}")
             try:
-                check_setting(model, key, value)
+                check_setting(model, key, value, degrees=True)
             except KinetoscopeError as exc:
                 raise self._wrap(path, exc) from None
         for name in names:
@@ -308,7 +293,7 @@ class Scene:
                     value = self._viseme_index(value, path)
                 value = self._key_number(value, path)
                 try:
-                    check_setting(model, name, value)
+                    check_setting(model, name, value, degrees=True)
                 except KinetoscopeError as exc:
                     raise self._wrap(path, exc) from None
 
@@ -436,17 +421,7 @@ class Scene:
             return poses, {"targets": np.zeros((n, 0, 3)), "active": np.zeros((n, 0), bool),
                            "residual_m": np.zeros((n, 0))}
         from .scene_ik import apply_ik
-        try:
-            return apply_ik(self, np.asarray(times, float), poses)
-        except KinetoscopeError:
-            raise
-        except Exception as exc:  # noqa: BLE001 - non-strict: a broken part is left out
-            if self.strict:
-                raise
-            self.missing.append(f"IK skipped: {type(exc).__name__}: {exc}")
-            n = len(times)
-            return poses, {"targets": np.zeros((n, 0, 3)), "active": np.zeros((n, 0), bool),
-                           "residual_m": np.zeros((n, 0))}
+        return apply_ik(self, np.asarray(times, float), poses)
 
     # -- points ---------------------------------------------------------------------------
 
@@ -471,13 +446,13 @@ class Scene:
         target = self.point_path(c["target"], times, world, poses)
         if c["type"] == "orbit":
             return cameras.orbit(times, target, c["radius"], c["height"], c["period"],
-                                 start_position=c["position"], up=c["up"], fov=c["fov"])
+                                 start_position=c["position"], up=c["up"], fov=np.radians(c["fov"]))
         if c["type"] == "follow":
             sk = self.figure.skeleton
             followed = world[:, sk.joint_index(c["joint"]), :3, 3]
             return cameras.follow(times, followed, c["offset"], c["stiffness"], c["damping"],
-                                  up=c["up"], fov=c["fov"])
-        return cameras.fixed(n, c["position"], target, c["up"], c["fov"])
+                                  up=c["up"], fov=np.radians(c["fov"]))
+        return cameras.fixed(n, c["position"], target, c["up"], np.radians(c["fov"]))
 
     def _aids(self, times, world, poses, ik) -> Aids:
         a = self.spec["aids"]
@@ -505,9 +480,7 @@ class Scene:
         """Build an :class:`Animation` for given body poses (F, D) (the scene's look and aids)."""
         f = self.spec["figure"]
         rep = representation or f["representation"]
-        if rep not in ("stick", "volume", "surface"):
-            raise unknown_name("representation", rep, ("stick", "volume", "surface"),
-                               where="representation")
+        rep = canonical_representation(rep, where="representation")   # "skin" is "surface"
         fig = self.figure
         world = fig.skeleton.fk(poses)
         n = len(times)
@@ -515,22 +488,14 @@ class Scene:
         deform = []
         rigid = []
         if rep == "surface":
-            faces, pts = parts.skin_track(fig, poses, f["color"])
+            faces, pts = skin_track(fig, poses, f["color"])
             deform.append(DeformTrack("skin", faces, pts, f["color"]))
         else:
-            rigid = parts.rigid_parts(fig, rep, f["color"], f["joint_color"])
-        extra = {"figure": fig, "face_error": None}
+            rigid = rigid_parts(fig, rep, f["color"], f["joint_color"])
+        extra = {"figure": fig}
         if with_face and self.spec["face"]["enabled"]:
             from .face_track import face_track
-            try:
-                track = face_track(self, times, poses, world)
-            except KinetoscopeError:
-                raise
-            except Exception as exc:  # noqa: BLE001 - non-strict: a broken part is left out
-                if self.strict:
-                    raise
-                track, extra["face_error"] = None, f"{type(exc).__name__}: {exc}"
-                self.missing.append(f"face skipped: {extra['face_error']}")
+            track = face_track(self, times, poses, world)
             if track is not None:
                 deform.append(track)
                 # the face mesh is a whole head: it replaces the volume figure's head
@@ -559,18 +524,8 @@ class Scene:
         mode = self.spec["dynamics"]["mode"]
         if mode == "off":
             return [self.animation_from_poses(times, poses, ik, representation)]
-        try:
-            from .physics import simulate_poses
-            sim = simulate_poses(self, times, poses, mode="track" if mode == "compare" else mode)
-        except KinetoscopeError:
-            raise
-        except Exception as exc:  # noqa: BLE001 - non-strict: a broken part is left out
-            if self.strict:
-                if isinstance(exc, ImportError):
-                    raise parts.MissingPartError(f"dynamics: {exc}") from None
-                raise
-            self.missing.append(f"physics skipped: {type(exc).__name__}: {exc}")
-            return [self.animation_from_poses(times, poses, ik, representation)]
+        from .physics import simulate_poses   # imports MuJoCo: only scenes with physics pay for it
+        sim = simulate_poses(self, times, poses, mode="track" if mode == "compare" else mode)
         if mode == "compare":
             return [self.animation_from_poses(times, poses, ik, representation, "keyframed"),
                     self.animation_from_poses(times, sim.poses, None, representation, "physics")]

@@ -9,9 +9,11 @@ from pathlib import Path
 
 import numpy as np
 
+from figures.representations import representation as _representation
+
 from . import camera as cameras
-from . import parts
 from .animation import Aids, Animation, DeformTrack
+from .bodies import FIGURE_COLOR, rigid_parts, skin_track
 from .render import Renderer, write_animation
 
 __all__ = ["pose_animation", "face_animation", "render_pose", "render_face", "render_images", "face_points",
@@ -31,11 +33,6 @@ def face_points(figure, pose: np.ndarray, params: np.ndarray | None = None, mode
 
     Give rig ``params`` (P,) for the default face model, or a ``model`` with its deformed
     ``vertices`` (V, 3) in the face frame (e.g. from :func:`face.api.face_from_settings`).
-
-    Raises
-    ------
-    MissingPartError
-        Without the face package.
     """
     from .face_track import FaceAPI, face_api, mount_transforms
     api = face_api() if model is None else FaceAPI(model)
@@ -47,8 +44,8 @@ def face_points(figure, pose: np.ndarray, params: np.ndarray | None = None, mode
 
 
 def pose_animation(figure, pose: np.ndarray, representation: str = "volume", face: bool = True,
-                   face_params: np.ndarray | None = None, targets=None, color=parts.FIGURE_COLOR,
-                   direction=FRONT_RIGHT, fov: float = 28.0, aspect: float = 4 / 3,
+                   face_params: np.ndarray | None = None, targets=None, color=FIGURE_COLOR,
+                   direction=FRONT_RIGHT, fov: float = float(np.radians(28.0)), aspect: float = 4 / 3,
                    floor: bool = True, extra_points=None, face_model=None,
                    face_vertices: np.ndarray | None = None) -> Animation:
     """A one-frame :class:`Animation` of ``pose`` (D,), camera framing the whole figure.
@@ -56,22 +53,24 @@ def pose_animation(figure, pose: np.ndarray, representation: str = "volume", fac
     Parameters
     ----------
     representation : {"stick", "volume", "surface"}
+        (``"skin"`` is another name for ``"surface"``)
     face : bool
-        Mount the face on the head when the face package is available.
+        Mount the face on the head (not on the stick figure).
     targets : array_like (T, 3), optional
         IK targets to mark.
     extra_points : array_like (N, 3), optional
         Further points the camera must fit (targets, props).
     """
+    representation = _representation(representation, where="representation")  # "skin" = "surface"
     pose = np.asarray(pose, float)
     world = figure.skeleton.fk(pose[None])
     rigid, deform = [], []
     if representation == "surface":
-        faces, pts = parts.skin_track(figure, pose[None])
+        faces, pts = skin_track(figure, pose[None])
         deform.append(DeformTrack("skin", faces, pts, color))
     else:
-        rigid = parts.rigid_parts(figure, representation, color)
-    if face and representation != "stick" and parts.available("face.rig", "default_model"):
+        rigid = rigid_parts(figure, representation, color)
+    if face and representation != "stick":
         f, pts, cols = face_points(figure, pose, face_params, face_model, face_vertices)
         deform.append(DeformTrack("face", f, pts[None], cols))
         rigid = [r for r in rigid if r.name != "head"]
@@ -90,7 +89,7 @@ def pose_animation(figure, pose: np.ndarray, representation: str = "volume", fac
 
 
 def face_animation(figure, params: np.ndarray | None = None, pose: np.ndarray | None = None,
-                   direction=FACE_VIEW, fov: float = 22.0, aspect: float = 1.0, model=None,
+                   direction=FACE_VIEW, fov: float = float(np.radians(22.0)), aspect: float = 1.0, model=None,
                    vertices: np.ndarray | None = None, margin: float = 1.06) -> Animation:
     """A one-frame close-up of the face mounted on the figure's head (body below it).
 

@@ -12,7 +12,9 @@ from __future__ import annotations
 import numpy as np
 
 from ..errors import SolverError
-from .analytic import _rot
+from .analytic import axis_rotation
+from .problem import prepare
+from .reach_bound import beyond_reach
 from .result import IKResult
 from .tasks import Position
 
@@ -20,7 +22,7 @@ __all__ = ["solve_ccd"]
 
 
 def _rotate(v, angle, x):
-    return _rot(v, angle) @ x
+    return axis_rotation(v, angle) @ x
 
 
 def solve_ccd(skeleton, tasks, pose=None, dofs=None, max_iterations=None, tolerance=None):
@@ -32,8 +34,6 @@ def solve_ccd(skeleton, tasks, pose=None, dofs=None, max_iterations=None, tolera
         ``limits`` is ``"clamped per DOF"`` (CCD's steps are single-DOF, so clamping each one is
         exact for that DOF).
     """
-    from .solvers import prepare
-
     tasks, pose0, F, model = prepare(skeleton, tasks, pose, dofs)
     if len(tasks) != 1 or not isinstance(tasks[0], Position) or F != 1:
         raise SolverError("ccd: exactly one Position task with one target is supported")
@@ -83,7 +83,8 @@ def solve_ccd(skeleton, tasks, pose=None, dofs=None, max_iterations=None, tolera
     res = task.evaluate(model, st)[2][""]
     r = float(res[0])
     reached = r <= tol
-    why = "" if reached else ("unreachable" if settled else "iterations")
+    beyond = not reached and beyond_reach(skeleton, tasks, pose0, model.active)[0] > 0
+    why = "" if reached else ("unreachable" if settled or beyond else "iterations")
     return IKResult(pose=model.pose_from_q(q[None])[0], residuals={task.name: r}, iterations=it,
                     reached=reached, why=why, method="ccd", limits="clamped per DOF",
                     step_norms=np.asarray(history),
