@@ -507,11 +507,15 @@ def _local_transforms(skeleton: Skeleton, poses: np.ndarray) -> np.ndarray:
     W = np.ascontiguousarray(skeleton.fk(poses))
     L = W.copy()
     par = skeleton.parents
-    nz = par >= 0
+    nz = np.flatnonzero(par >= 0)
     Pw = W[:, par[nz]]
+    Cw = W[:, nz]
     Rt = np.swapaxes(Pw[..., :3, :3], -1, -2)
-    L[:, nz, :3, :3] = Rt @ W[:, nz, :3, :3]
-    L[:, nz, :3, 3] = np.einsum("fjab,fjb->fja", Rt, W[:, nz, :3, 3] - Pw[..., :3, 3])
+    loc = np.zeros_like(Cw)
+    loc[..., :3, :3] = Rt @ Cw[..., :3, :3]
+    loc[..., :3, 3] = np.einsum("fjab,fjb->fja", Rt, Cw[..., :3, 3] - Pw[..., :3, 3])
+    loc[..., 3, 3] = 1.0
+    L[:, nz] = loc
     return L
 
 
