@@ -22,7 +22,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from kinematics.errors import DataFileError, unknown_name
+from kinematics.errors import DataFileError, LimitError, unknown_name
 from kinematics.skeleton import Dof, Joint, Site, Skeleton
 
 from .anthropometry import BUILDS, Segment, joint_centres, segments, site_table, tables
@@ -140,10 +140,59 @@ def _rom_limits(joint: str, dof: str) -> tuple[float, float]:
     return np.deg2rad(lo), np.deg2rad(hi)
 
 
-def build_skeleton(height: float = 1.75) -> Skeleton:
-    """The human joint tree for a stature (joint table + anthropometry + ROM limits)."""
+def _fitted_centres(centres: dict, fit: Mapping[str, float] | None) -> dict:
+    """Joint centres with the offsets named in ``fit`` set to those lengths (directions kept).
+
+    ``fit`` maps a joint name to the length (m) of its offset from its parent joint (``left_knee``:
+    the thigh). Every joint keeps its own offset from its parent otherwise, so the children of a
+    fitted joint move with it.
+    """
+    if not fit:
+        return centres
     jt = tables()["joints"]
-    centres = joint_centres(height)
+    parent = {spec["name"]: spec["parent"] for spec in jt["joints"]}
+    for name, value in fit.items():
+        if name in site_table():
+            continue
+        if name not in parent:
+            raise unknown_name("joint or site", name, list(parent) + list(site_table()), where="build(fit=...)")
+        if parent[name] is None:
+            raise LimitError(f"build(fit=...): {name!r} is the root; it has no offset to fit")
+    out = {}
+    for spec in jt["joints"]:  # parents come first in the table
+        n, p = spec["name"], spec["parent"]
+        if p is None:
+            out[n] = centres[n].copy()
+            continue
+        off = centres[n] - centres[p]
+        if n in fit:
+            off = _fitted_offset(off, fit[n], n)
+        out[n] = out[p] + off
+    return out
+
+
+def _fitted_offset(off: np.ndarray, value, name: str) -> np.ndarray:
+    """An offset set to a length (direction kept) or replaced by a vector (rest frame, m)."""
+    v = np.asarray(value, dtype=np.float64)
+    if v.shape == (3,):
+        if not np.all(np.isfinite(v)) or np.linalg.norm(v) >= 2.0:
+            raise LimitError(f"build(fit=...): offset {v.tolist()} m for {name!r} must be finite and shorter than 2 m")
+        return v.copy()
+    if v.shape != () or not np.isfinite(v) or not 0.0 < float(v) < 2.0:
+        raise LimitError(f"build(fit=...): {value!r} for {name!r} is neither a length in (0, 2) m nor a 3-vector")
+    n = np.linalg.norm(off)
+    return off * (float(v) / n) if n > 0 else off
+
+
+def build_skeleton(height: float = 1.75, fit: Mapping[str, float] | None = None) -> Skeleton:
+    """The human joint tree for a stature (joint table + anthropometry + ROM limits).
+
+    ``fit`` (joint name -> length of its offset from its parent, metres) changes those offsets;
+    see :func:`build`.
+    """
+    jt = tables()["joints"]
+    base = joint_centres(height)
+    centres = _fitted_centres(base, fit)
     joints = []
     for spec in jt["joints"]:
         name = spec["name"]
@@ -160,11 +209,44 @@ def build_skeleton(height: float = 1.75) -> Skeleton:
                 default = float(centres[name][2])  # the pelvis stands at its height above the floor
             dofs.append(Dof(d["name"], kind, tuple(d["axis"]), lo, hi, default))
         joints.append(Joint(name, parent, offset=offset, dofs=dofs))
-    sites = [Site(n, j, offset=p - centres[j]) for n, (j, p) in site_table(height).items()]
-    return Skeleton(joints, sites, mirror=jt.get("mirror") or {})
+    sites = [Site(n, j, offset=_fitted_offset(p - base[j], fit[n], n) if fit and n in fit else p - base[j])
+             for n, (j, p) in site_table(height).items()]
+    skel = Skeleton(joints, sites, mirror=jt.get("mirror") or {})
+    if fit:
+        # the feet stand on the floor in the rest pose whatever the fitted legs
+        lift = -float(skel.site_positions(skel.defaults, ["left_sole", "right_sole"])[:, 2].min())
+        if abs(lift) > 0:
+            joints[0] = Joint(joints[0].name, None, offset=joints[0].offset, dofs=[
+                Dof(d.name, d.kind, d.axis, d.lower, d.upper, d.default + (lift if d.name == "tz" else 0.0))
+                for d in joints[0].dofs])
+            skel = Skeleton(joints, sites, mirror=jt.get("mirror") or {})
+    return skel
 
 
-def build(height: float = 1.75, mass: float = 70.0, build: str = "average") -> Figure:
+def _fit_segments(segs: dict, fitted: Skeleton, plain: Skeleton) -> dict:
+    """Segments stretched along their axis to the fitted bone lengths (radii and masses kept)."""
+    import dataclasses
+
+    out = {}
+    for name, seg in segs.items():
+        j = plain.joint_index(seg.joint)
+        kids = [c for c in range(plain.n_joints) if plain.parents[c] == j]
+        k = 1.0
+        if kids:
+            # the child joint the segment reaches towards gives the stretch
+            d = seg.end - seg.start
+            best = max(kids, key=lambda c: float(np.dot(plain.joints[c].offset, d)))
+            a, b = np.linalg.norm(plain.joints[best].offset), np.linalg.norm(fitted.joints[best].offset)
+            if a > 0 and np.dot(plain.joints[best].offset, d) > 0:
+                k = b / a
+        out[name] = dataclasses.replace(seg, start=seg.start * k, end=seg.end * k, com=seg.com * k,
+                                        radii=np.where(np.abs(seg.end - seg.start) > 1e-9,
+                                                       seg.radii * k, seg.radii))
+    return out
+
+
+def build(height: float = 1.75, mass: float = 70.0, build: str = "average",
+          fit: Mapping[str, float] | None = None) -> Figure:
     """Build a human figure.
 
     Parameters
@@ -175,13 +257,24 @@ def build(height: float = 1.75, mass: float = 70.0, build: str = "average") -> F
         Body mass (kg), 1-500.
     build : {"slim", "average", "muscled", "heavy"}
         Changes volumes and the distribution of mass over the segments, not the joint tree.
+    fit : mapping of str to float or (3,) array, optional
+        Measured proportions: joint name -> length (m) of that joint's offset from its parent
+        (``{"left_knee": 0.44}`` is a 44 cm thigh, ``"left_elbow"`` the upper arm, ``"neck"``
+        the top of the trunk), or the offset itself as a vector in the rest frame (m); a site
+        name sets that site's offset from its joint (``"left_sole"``: the ankle's height above
+        the floor). Lengths keep the anthropometric figure's directions; children move
+        with their fitted parents; the segment volumes follow the new lengths; ``pelvis.tz``'s
+        rest value puts the soles on the floor. Masses still come from ``mass``. Used by
+        :mod:`figures.retarget` to match a motion-capture skeleton.
 
     Returns
     -------
     Figure
     """
     segs = segments(height, mass, build)  # checks height, mass and build first
-    skel = build_skeleton(height)
+    skel = build_skeleton(height, fit)
+    if fit:
+        segs = _fit_segments(segs, skel, build_skeleton(height))
     numbers = {spec["name"]: spec.get("number") for spec in tables()["joints"]["joints"]}
     return Figure(skeleton=skel, height=float(height), mass=float(mass), build=build, segments=segs,
                   table_numbers=numbers)
