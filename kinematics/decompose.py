@@ -97,10 +97,16 @@ class EulerAxes:
 
     def to_quat(self, angles) -> np.ndarray:
         """DOF angles (..., n) -> rotations (..., 4) wxyz."""
+        # the product of the DOFs' own axis-angle quaternions (intrinsic: in DOF order); this is
+        # quat_from_euler of the signed angles, without scipy's per-call overhead in the loops
         a = np.asarray(angles, dtype=np.float64)
-        full = np.zeros(a.shape[:-1] + (3,))
-        full[..., : self.n] = a * self.signs[: self.n]
-        return quat_from_euler(full, self.order)
+        half = 0.5 * a
+        c, s = np.cos(half), np.sin(half)
+        q = None
+        for k in range(self.n):
+            qk = np.concatenate([c[..., k:k + 1], s[..., k:k + 1] * self.axes[k]], axis=-1)
+            q = qk if q is None else quat_multiply(q, qk)
+        return q * np.where(q[..., :1] < 0.0, -1.0, 1.0)
 
     def to_matrix(self, angles) -> np.ndarray:
         """DOF angles (..., n) -> rotation matrices (..., 3, 3)."""

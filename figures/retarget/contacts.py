@@ -42,7 +42,7 @@ def _clean(mask: np.ndarray, min_run: int, max_gap: int) -> np.ndarray:
 
 
 def detect_contacts(points: dict, fps: float, height: float, height_tol: float = 0.02,
-                    speed_tol: float = 0.25) -> dict:
+                    speed_tol: float = 0.12) -> dict:
     """Heel and ball contacts of both feet from source landmark positions.
 
     Parameters
@@ -194,8 +194,12 @@ def _lower_pelvis_to_reach(sk, Q, contacts, holds, fps) -> np.ndarray:
             frames = np.flatnonzero((owner == ki) & (weight > 0))
             if frames.size == 0:
                 continue
-            reach = 0.995 * float(np.linalg.norm(_figure_point(sk, rest, contacts[key])[0]
-                                                 - sk.joint_positions(rest)[0, sk.joint_index(f"{side}_thigh")]))
+            # the straight leg's reach: thigh + shank + the ankle-to-point distance (the ankle can
+            # line the foot up with the shank on push-off), less a little so the knee keeps a bend
+            ankle = sk.joint_positions(rest)[0, sk.joint_index(f"{side}_ankle")]
+            reach = 0.99 * float(np.linalg.norm(sk.joint(f"{side}_knee").offset)
+                                 + np.linalg.norm(sk.joint(f"{side}_ankle").offset)
+                                 + np.linalg.norm(_figure_point(sk, rest, contacts[key])[0] - ankle))
             d = target[frames] - hip[frames]
             horiz2 = d[:, 0] ** 2 + d[:, 1] ** 2
             # lower the hip by dz so that |d + dz e_z| = reach (d_z < 0: the foot is below the hip)

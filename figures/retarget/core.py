@@ -114,8 +114,11 @@ def _rot_about(axis, angle):
 
 
 def _point(skel, W, poses, name, is_site):
+    """World position (F, 3) of a joint or site from world transforms W (F, J, 4, 4)."""
     if is_site:
-        return skel.site_positions(poses, [name])[:, 0]
+        st = skel.sites[name]
+        Wj = W[:, skel.joint_index(st.joint)]
+        return np.einsum("fij,j->fi", Wj[:, :3, :3], st.offset) + Wj[:, :3, 3]
     return W[:, skel.joint_index(name), :3, 3]
 
 
@@ -141,7 +144,7 @@ def _figure_reference(ref: str, src_arm_angle: float | None) -> str:
 
 def retarget(source, joint_map="cmu", *, figure=None, height: float = 1.75, mass: float = 70.0,
              fit: bool = False, reference: str = "auto", source_reference="rest", rom: str = "clamp",
-             root: str = "keep", feet: bool = True, scale: float = 1.0) -> Retargeted:
+             root: str = "keep", feet: bool = True, scale: float = 1.0, heading: str = "x") -> Retargeted:
     """Retarget a motion onto the human.
 
     Parameters
@@ -175,6 +178,9 @@ def retarget(source, joint_map="cmu", *, figure=None, height: float = 1.75, mass
         them still by inverse kinematics of the legs.
     scale : float
         Metres per file unit when ``source`` is a path.
+    heading : {"x", "source"}
+        ``x`` (default) turns the motion about the vertical so the figure faces +X at the first
+        frame (Kinetoscope's forward); ``source`` keeps the file's heading.
 
     Returns
     -------
@@ -192,12 +198,14 @@ def retarget(source, joint_map="cmu", *, figure=None, height: float = 1.75, mass
     if not isinstance(source, bvh_mod.Bvh):
         source = bvh_mod.read(source, scale=scale)
     for val, valid, what in ((rom, ROM_POLICIES, "ROM policy"), (root, ROOT_MODES, "root mode"),
+                             (heading, ("x", "source"), "heading"),
                              (reference, REFERENCES, "reference pose")):
         if val not in valid:
             raise unknown_name(what, val, valid, where="retarget")
     jm = get_map(joint_map)
     ssk = source.skeleton
     rmap = resolve(jm, ssk, source.file_names)
+    tips = _group_tips(rmap)
     Q_src = source.poses
     F = Q_src.shape[0]
     if isinstance(source_reference, str):
@@ -210,8 +218,15 @@ def retarget(source, joint_map="cmu", *, figure=None, height: float = 1.75, mass
             raise KinetoscopeError(f"retarget: source_reference frame {k} outside 0..{F - 1}")
         q_sref = Q_src[k].copy()
 
-    W_src = np.ascontiguousarray(ssk.fk(Q_src))
+    W_src = np.array(ssk.fk(Q_src))
     W_sref = np.ascontiguousarray(ssk.fk(q_sref[None]))
+    if heading == "x":
+        # turn the whole motion about the vertical so the source faces +X at its first frame
+        lv = W_src[0, ssk.joint_index(rmap.hips[0]), :3, 3] - W_src[0, ssk.joint_index(rmap.hips[1]), :3, 3]
+        yaw = np.arctan2(-lv[0], lv[1])  # heading of the forward direction (left x up)
+        c, sn = np.cos(-yaw), np.sin(-yaw)
+        Rz = np.array([[c, -sn, 0.0], [sn, c, 0.0], [0.0, 0.0, 1.0]])
+        W_src[..., :3, :] = np.einsum("ij,fkjl->fkil", Rz, W_src[..., :3, :])
 
     def src_mid(ref=False):
         return 0.5 * (src_pt(rmap.hips[0], ref=ref) + src_pt(rmap.hips[1], ref=ref))
@@ -241,7 +256,7 @@ def retarget(source, joint_map="cmu", *, figure=None, height: float = 1.75, mass
     for g in rmap.groups:
         for fj, sj in zip(g.figure, g.source):
             src_land[fj] = src_pt(sj)
-        src_land[FIGURE_TIPS[g.figure[-1]]] = src_pt(g.tip, g.tip_is_site)
+        src_land[tips[g.figure[-1]]] = src_pt(g.tip, g.tip_is_site)
     src_land = {k: v - [0.0, 0.0, floor_src] for k, v in src_land.items()}
     src_contacts = detect_contacts(src_land, source.fps, H_src) if feet else {}
 
@@ -253,7 +268,7 @@ def retarget(source, joint_map="cmu", *, figure=None, height: float = 1.75, mass
             c = src_contacts.get(f"{side}_heel")
             if c is not None and c["mask"].any():
                 stance[side] = float(np.median(src_land[f"{side}_ankle"][c["mask"], 2]))
-        fit_lengths = _fit_lengths(rmap, ssk, W_sref, q_sref, kH, height, stance) if fit else None
+        fit_lengths = _fit_lengths(rmap, ssk, W_sref, q_sref, kH, height, stance, tips) if fit else None
         figure = human.build(height=height, mass=mass, fit=fit_lengths)
     sk = figure.skeleton
     q_fref = _figure_pose(figure, fig_ref)
@@ -282,7 +297,7 @@ def retarget(source, joint_map="cmu", *, figure=None, height: float = 1.75, mass
     for g in rmap.groups:
         last_f, last_s = g.figure[-1], g.source[-1]
         f_first = g.figure[0]
-        f_tip = FIGURE_TIPS[last_f]
+        f_tip = tips[last_f]
         tip_ref, tip_t = src_pt(g.tip, g.tip_is_site, ref=True), src_pt(g.tip, g.tip_is_site)
         fig_first = f_first
         if len(g.figure) > 1:
@@ -293,7 +308,7 @@ def retarget(source, joint_map="cmu", *, figure=None, height: float = 1.75, mass
             # the clavicle's bone starts where the figure's clavicle joint is, carried by the
             # source's chest (the last spine joint): the shoulder then lands on the source's
             chest = ssk.joint_index(spine.source[-1])
-            fneck = fig_pt_ref(FIGURE_TIPS[spine.figure[-1]])
+            fneck = fig_pt_ref(tips[spine.figure[-1]])
             sneck = src_pt(spine.tip, spine.tip_is_site, ref=True)
             first_ref = sneck + Yf @ (fig_pt_ref(f_first) - fneck) / kH
             Wc = W_sref[0, chest]
@@ -354,7 +369,8 @@ def retarget(source, joint_map="cmu", *, figure=None, height: float = 1.75, mass
         p = int(sk.parents[j])
         idx = np.flatnonzero((sk.dof_joint == j) & ~sk.dof_is_translation)
         if name in chains:
-            chain_local.update(_spread(sk, chains[name], Wr[:, p], targets[chains[name][-1]], chord_dir[name]))
+            chain_local.update(_spread(sk, chains[name], tips[chains[name][-1]], Wr[:, p], targets[chains[name][-1]],
+                                       chord_dir[name]))
         if name in chain_local:
             local = chain_local[name]
         elif name in targets:
@@ -380,6 +396,10 @@ def retarget(source, joint_map="cmu", *, figure=None, height: float = 1.75, mass
     # ---- range of motion
     rom_report = _rom_report(sk, Q)
     if rom == "clamp":
+        # the pelvis turns freely (+-180 deg): a turn past it is the same rotation, wrapped
+        free = np.flatnonzero((sk.dof_joint == 0) & ~sk.dof_is_translation
+                              & (sk.lower <= -np.pi + 1e-9) & (sk.upper >= np.pi - 1e-9))
+        Q[:, free] = np.mod(Q[:, free] + np.pi, 2.0 * np.pi) - np.pi
         Q = np.clip(Q, sk.lower, sk.upper)
     elif rom == "extend":
         sk = _extended(sk, Q)
@@ -388,11 +408,18 @@ def retarget(source, joint_map="cmu", *, figure=None, height: float = 1.75, mass
     # ---- source landmarks in the figure's world (for feet and for checking)
     src_points = {k: v * s for k, v in src_land.items()}
 
+    dir_before = _direction_errors(sk, Q, bone_pairs)
     # ---- feet on the floor, held during contacts
     contacts, slide = {}, 0.0
     if feet:
         contacts = src_contacts
-        Q, slide = hold_feet(sk, Q, contacts, source.fps)
+        # with "extend" the legs may go a little past the retarget's own range to keep a foot
+        # planted; the returned limits then cover what the legs did
+        hold_sk = _extended(sk, Q, margin=np.radians(20.0)) if rom == "extend" else sk
+        Q, slide = hold_feet(hold_sk, Q, contacts, source.fps)
+        if rom == "extend":
+            sk = _extended(sk, Q)
+            figure = dataclasses.replace(figure, skeleton=sk)
         if rom != "keep":
             Q = np.clip(Q, sk.lower, sk.upper)  # the legs' solve keeps to the limits; this removes round-off
 
@@ -412,7 +439,8 @@ def retarget(source, joint_map="cmu", *, figure=None, height: float = 1.75, mass
         "rom": rom_report,
         "contacts": {k: int(v["mask"].sum()) for k, v in contacts.items()},
         "foot_slide_m": float(slide),
-        "direction_error_deg": _direction_errors(sk, Q, bone_pairs),
+        "direction_error_deg": dir_before,
+        "direction_error_after_feet_deg": _direction_errors(sk, Q, bone_pairs) if feet else dir_before,
         "decomposition_residual_deg": residual,
         "scale": float(s),
         "source_height": H_src,
@@ -435,7 +463,42 @@ def _turn_onto(D, b_local, want):
     return _rot_about(ax, ang) @ D
 
 
-def _spread(sk, chain, W_base, D_top, chord, iterations: int = 4) -> dict:
+def _path_offset(sk, top: str, tip: str) -> np.ndarray:
+    """Offset (top's frame) from joint ``top`` to joint ``tip`` below it, through joints at rest."""
+    v, cur = np.zeros(3), tip
+    while cur != top:
+        v = v + sk.joint(cur).offset
+        cur = sk.joint(cur).parent
+    return v
+
+
+def _group_tips(rmap) -> dict:
+    """Each group's figure tip: the figure joint driven from the group's source tip, if a group
+    further down starts there (pymo's spine runs to ``Head``: the tip is the figure's head), else
+    :data:`FIGURE_TIPS`."""
+    from ..anthropometry import tables
+
+    parent = {spec["name"]: spec["parent"] for spec in tables()["joints"]["joints"]}
+
+    def below(a, b):  # a strictly below b
+        cur = parent.get(a)
+        while cur is not None:
+            if cur == b:
+                return True
+            cur = parent.get(cur)
+        return False
+
+    out = {}
+    for g in rmap.groups:
+        t = FIGURE_TIPS[g.figure[-1]]
+        for h in rmap.groups:
+            if h is not g and h.source[0] == g.tip and below(h.figure[0], g.figure[-1]):
+                t = h.figure[0]
+        out[g.figure[-1]] = t
+    return out
+
+
+def _spread(sk, chain, tip, W_base, D_top, chord, iterations: int = 4) -> dict:
     """Local rotations (F, 3, 3) of a chain (the vertebrae) from its base frame to the top target.
 
     The rotation from the base frame to the top target is spread evenly over the joints; the
@@ -446,7 +509,7 @@ def _spread(sk, chain, W_base, D_top, chord, iterations: int = 4) -> dict:
     k = len(chain)
     L = np.swapaxes(W_base, -1, -2) @ D_top
     part = matrix_from_quat(quat_from_rotvec(rotvec_from_quat(quat_from_matrix(L)) / k))
-    offs = [sk.joint(c).offset for c in chain[1:]] + [sk.joint(FIGURE_TIPS[chain[-1]]).offset]
+    offs = [sk.joint(c).offset for c in chain[1:]] + [_path_offset(sk, chain[-1], tip)]
     corr = np.broadcast_to(np.eye(3), W_base.shape).copy()
     for _ in range(iterations):
         # world frames of chain[0..k-1]: base @ corr-adjusted partial rotations; the top is D_top
@@ -521,9 +584,10 @@ def _rom_report(sk, Q) -> dict:
     return out
 
 
-def _extended(sk: Skeleton, Q) -> Skeleton:
-    lo = np.minimum(sk.lower, Q.min(axis=0))
-    hi = np.maximum(sk.upper, Q.max(axis=0))
+def _extended(sk: Skeleton, Q, margin: float = 0.0) -> Skeleton:
+    """The skeleton with its limits widened to cover poses Q, then by ``margin`` on every DOF."""
+    lo = np.minimum(sk.lower, Q.min(axis=0)) - margin
+    hi = np.maximum(sk.upper, Q.max(axis=0)) + margin
     joints = []
     for j, joint in enumerate(sk.joints):
         dofs = []
@@ -546,7 +610,8 @@ def _direction_errors(sk, Q, bone_pairs) -> dict:
     return out
 
 
-def _fit_lengths(rmap: ResolvedMap, ssk, W_sref, q_sref, kH: float, height: float, stance: dict) -> dict:
+def _fit_lengths(rmap: ResolvedMap, ssk, W_sref, q_sref, kH: float, height: float, stance: dict,
+                 tips: dict) -> dict:
     """Figure offset lengths (m) from the source's reference pose, scaled by kH (m per source unit)."""
     plain = human.build_skeleton(height)
     P = plain.joint_positions(plain.defaults[None])[0]
@@ -576,14 +641,20 @@ def _fit_lengths(rmap: ResolvedMap, ssk, W_sref, q_sref, kH: float, height: floa
         scale_path([f"{side}_hip", f"{side}_thigh"], "pelvis", f"{side}_thigh", width / 2)
     mid = 0.5 * (spos(lh) + spos(rh))
     for g in rmap.groups:
-        f_tip = FIGURE_TIPS[g.figure[-1]]
+        f_tip = tips[g.figure[-1]]
         b = spos(g.tip, g.tip_is_site)
+        between = []  # unmapped joints between the group's last joint and its tip
+        if f_tip in plain.joint_names:
+            cur = plain.joint(f_tip).parent
+            while cur is not None and cur != g.figure[-1]:
+                between.append(cur)
+                cur = plain.joint(cur).parent
         if g.figure[0] == "vertebra_1":
             # the trunk: from between the hips to the top of the spine
-            scale_path(list(g.figure) + [f_tip], "pelvis", f_tip, np.linalg.norm(b - mid) * kH)
+            scale_path(list(g.figure) + between + [f_tip], "pelvis", f_tip, np.linalg.norm(b - mid) * kH)
         else:
             a = spos(g.source[0])
-            scale_path(list(g.figure[1:]) + [f_tip], g.figure[0], f_tip, np.linalg.norm(b - a) * kH)
+            scale_path(list(g.figure[1:]) + between + [f_tip], g.figure[0], f_tip, np.linalg.norm(b - a) * kH)
     fit = {k: v for k, v in fit.items() if 1e-4 < v < 2.0}
     # shoulders: where the source's are relative to the top of its spine (a vector, rest frame)
     spine = next((g for g in rmap.groups if g.figure[0] == "vertebra_1"), None)
@@ -599,7 +670,8 @@ def _fit_lengths(rmap: ResolvedMap, ssk, W_sref, q_sref, kH: float, height: floa
         clav = next((g for g in rmap.groups if g.figure == (f"{side}_clavicle",)), None)
         if spine is not None and clav is not None and not clav.tip_is_site:
             v = Yf.T @ (spos(clav.tip) - spos(spine.tip, spine.tip_is_site)) * kH
-            neck, cj = FP[fitted.joint_index("neck")], FP[fitted.joint_index(f"{side}_clavicle")]
+            neck = FP[fitted.joint_index(tips[spine.figure[-1]])]
+            cj = FP[fitted.joint_index(f"{side}_clavicle")]
             fit[f"{side}_shoulder"] = (neck + v - cj).tolist()
         h = stance.get(side, 0.0) * kH
         if 1e-3 < h < 0.5:

@@ -1,0 +1,203 @@
+"""Retargeting BVH onto the human: bone directions, end effectors with fit, planted feet, limits,
+root motion, joint maps."""
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from figures import human, retarget
+from figures.retarget import maps
+from kinematics import bvh
+from kinematics.errors import DataFileError, UnknownNameError
+
+DATA = Path(__file__).resolve().parents[1] / "data" / "mocap"
+# bones whose DOFs can point them anywhere the source's go (3-DOF joints, the 2-DOF wrist swing,
+# the hinges below squared ball joints); the 1-DOF ankle and toe cannot follow a foot's yaw
+POINTABLE = ("vertebra_1+vertebra_2+vertebra_3+vertebra_4+vertebra_5", "neck", "head", "left_shoulder",
+             "right_shoulder", "left_elbow", "right_elbow", "left_wrist", "right_wrist", "left_thigh",
+             "right_thigh", "left_knee", "right_knee")
+ENDS = ("left_wrist", "right_wrist", "left_ankle", "right_ankle", "head")
+
+
+@pytest.fixture(scope="module", params=["cgspeed_131_01", "pymo_walk"])
+def fitted(request):
+    src = bvh.read(DATA / f"{request.param}.bvh")
+    return request.param, src, retarget.retarget(src, "cmu", fit=True, rom="extend")
+
+
+def test_bones_point_as_the_source(fitted):
+    name, src, out = fitted
+    err = out.report["direction_error_deg"]
+    present = [b for b in POINTABLE if b in err]
+    assert len(present) >= 11
+    after = out.report["direction_error_after_feet_deg"]
+    for b in present:
+        assert err[b] < 0.5, (name, b, err[b])
+        assert after[b] < 2.5, (name, b, after[b])  # holding the feet bends the legs a little
+    assert err["left_clavicle"] < 3.0 and err["right_clavicle"] < 3.0
+
+
+def test_bone_directions_independently(fitted):
+    # from raw joint positions, not from the report: the knee angle (thigh to shank) is the
+    # source's wherever the foot is not being held (the retarget turns the whole motion about Z,
+    # which keeps angles between bones)
+    from scipy.ndimage import binary_dilation
+
+    name, src, out = fitted
+    sk = out.figure.skeleton
+    P = sk.joint_positions(out.poses)
+    S = src.positions()
+    g = {x.figure[-1]: x for x in maps.resolve(maps.get_map("cmu"), src.skeleton, src.file_names).groups}
+
+    def ang(u, v):
+        return np.degrees(np.arccos(np.clip(np.sum(u * v, 1) / np.linalg.norm(u, axis=1)
+                                            / np.linalg.norm(v, axis=1), -1, 1)))
+
+    for side in ("left", "right"):
+        th = P[:, sk.joint_index(f"{side}_knee")] - P[:, sk.joint_index(f"{side}_thigh")]
+        sh = P[:, sk.joint_index(f"{side}_ankle")] - P[:, sk.joint_index(f"{side}_knee")]
+        gt, gk = g[f"{side}_thigh"], g[f"{side}_knee"]
+        sth = S[:, src.skeleton.joint_index(gt.tip)] - S[:, src.skeleton.joint_index(gt.source[0])]
+        ssh = S[:, src.skeleton.joint_index(gk.tip)] - S[:, src.skeleton.joint_index(gk.source[0])]
+        held = out.report["contact_masks"][f"{side}_heel"] | out.report["contact_masks"][f"{side}_ball"]
+        free = ~binary_dilation(held, iterations=20)
+        assert free.sum() > 50
+        assert np.abs(ang(th, sh) - ang(sth, ssh))[free].mean() < 0.5
+
+
+def test_fit_puts_hands_feet_head_on_the_source(fitted):
+    name, src, out = fitted
+    sk = out.figure.skeleton
+    P = sk.joint_positions(out.poses)
+    for j in ENDS:
+        e = np.linalg.norm(P[:, sk.joint_index(j)] - out.source_points[j], axis=1)
+        assert e.mean() < 0.02, (name, j, e.mean())
+
+
+def test_feet_in_contact_stay_put(fitted):
+    name, src, out = fitted
+    sk = out.figure.skeleton
+    assert out.report["foot_slide_m"] <= 0.005
+    # independently: every heel contact run of at least 10 frames
+    for side in ("left", "right"):
+        mask = out.report["contact_masks"][f"{side}_heel"]
+        sole = sk.site_positions(out.poses, [f"{side}_sole"])[:, 0]
+        for a, b in retarget.contacts.contact_runs(mask):
+            if b - a < 10:
+                continue
+            seg = sole[a + 3:b - 3] if b - a > 12 else sole[a:b]
+            # the heel is held while it is the contact point (the ball takes over in push-off)
+            ball = out.report["contact_masks"].get(f"{side}_ball")
+            assert np.abs(seg[:, 2]).min() < 0.01
+    # and the feet are on the floor: the heels' median height in contact is 0
+    z = np.concatenate([sk.site_positions(out.poses, [f"{s}_sole"])[out.report["contact_masks"][f"{s}_heel"], 0, 2]
+                        for s in ("left", "right")])
+    assert abs(np.median(z)) < 0.005
+
+
+def test_extend_covers_the_motion(fitted):
+    name, src, out = fitted
+    assert out.report["rom"]  # these walks leave the default limits somewhere...
+    assert out.figure.skeleton.violations(out.poses) == []  # ...and the extended figure covers them
+
+
+@pytest.fixture(scope="module")
+def clamped():
+    src = bvh.read(DATA / "cgspeed_131_01.bvh")
+    return src, retarget.retarget(src, "cmu", rom="clamp")
+
+
+def test_clamp_keeps_every_frame_in_limits(clamped):
+    src, out = clamped
+    assert out.figure.skeleton.violations(out.poses) == []
+    rom = out.report["rom"]
+    assert rom and all(v["frames"] > 0 for v in rom.values())
+    default = human.build().skeleton
+    np.testing.assert_array_equal(out.figure.skeleton.lower, default.lower)
+
+
+def test_keep_leaves_the_frames_and_reports_them():
+    src = bvh.read(DATA / "cgspeed_131_01.bvh")
+    src.poses = src.poses[:200]
+    out = retarget.retarget(src, "cmu", rom="keep", feet=False)
+    viol = {v.dof for v in out.figure.skeleton.violations(out.poses)}
+    assert viol == set(out.report["rom"])
+
+
+def test_root_modes():
+    src = bvh.read(DATA / "cgspeed_131_01.bvh")
+    src.poses = src.poses[:300]
+    keep = retarget.retarget(src, "cmu", feet=False)
+    ext = retarget.retarget(src, "cmu", feet=False, root="extract")
+    inp = retarget.retarget(src, "cmu", feet=False, root="in_place")
+    sk = keep.figure.skeleton
+    txy = sk.dof_indices(["pelvis.tx", "pelvis.ty"])
+    assert np.ptp(keep.poses[:, txy[0]]) > 0.3  # it walks
+    np.testing.assert_allclose(ext.root_path[:, :2], keep.poses[:, txy])
+    assert np.all(ext.poses[:, txy] == 0) and np.all(inp.poses[:, txy] == 0)
+    assert inp.root_path is None
+    np.testing.assert_allclose(inp.poses[:, 3:], keep.poses[:, 3:])
+    # heading: the walk goes along +X at its start
+    assert keep.poses[20, txy[0]] > keep.poses[0, txy[0]]
+
+
+def test_maps_resolve_presets_and_yaml(tmp_path):
+    free = bvh.read(DATA / "freebvh.bvh")
+    m = maps.resolve(maps.get_map("mixamo"), free.skeleton, free.file_names)
+    assert m.root == "mixamorig:Hips"
+    spine = next(g for g in m.groups if len(g.figure) == 5)
+    assert spine.source == ("mixamorig:Spine", "mixamorig:Spine1", "mixamorig:Spine2")
+    cg = bvh.read(DATA / "cgspeed_131_01.bvh")
+    m = maps.resolve(maps.get_map("cmu"), cg.skeleton)
+    neck = next(g for g in m.groups if g.figure == ("neck",))
+    assert neck.source == ("lowerneck", "Neck")  # several source joints onto one
+    wrist = next(g for g in m.groups if g.figure == ("left_wrist",))
+    assert wrist.tip == "LFingers"  # CMU's lhand sits on the wrist: the bone runs on
+    y = tmp_path / "map.yaml"
+    y.write_text("root: Hips\nhips: [LeftHip, RightHip]\ngroups:\n"
+                 "  - {figure: [vertebra_1, vertebra_2, vertebra_3, vertebra_4, vertebra_5], "
+                 "source: [lowerback, Chest, Chest2], tip: lowerneck}\n"
+                 "  - {figure: left_thigh, source: LeftHip, tip: LeftKnee}\n")
+    um = maps.resolve(maps.load_map(y), cg.skeleton)
+    assert [g.figure for g in um.groups][1] == ("left_thigh",)
+    assert "left_knee" in um.unmapped
+    out = retarget.retarget(cg, str(y), feet=False)
+    assert out.report["direction_error_deg"]["left_thigh"] < 0.5
+
+
+def test_map_errors(tmp_path):
+    with pytest.raises(UnknownNameError, match="did you mean 'cmu'"):
+        maps.get_map("cmuu")
+    y = tmp_path / "bad.yaml"
+    y.write_text("root: Hips\nhips: [a, b]\ngroups:\n  - {figure: left_thig, source: X, tip: Y}\n")
+    with pytest.raises(UnknownNameError, match="left_thigh"):
+        maps.load_map(y)
+    y.write_text("root: Hips\n")
+    with pytest.raises(DataFileError, match="missing field 'hips'"):
+        maps.load_map(y)
+    src = bvh.read(DATA / "sinusoidal.bvh")
+    with pytest.raises(UnknownNameError, match="hip joints"):
+        retarget.retarget(src, "cmu")
+    with pytest.raises(UnknownNameError, match="ROM policy"):
+        retarget.retarget(bvh.read(DATA / "pfnn.bvh"), "cmu", rom="clip")
+
+
+def test_every_biped_fixture_retargets():
+    for name in ("freebvh", "mocapbank", "pfnn", "bvhio_example"):
+        src = bvh.read(DATA / f"{name}.bvh")
+        out = retarget.retarget(src, "mixamo" if name == "freebvh" else "cmu", feet=False)
+        assert np.all(np.isfinite(out.poses))
+        assert out.figure.skeleton.violations(out.poses) == []
+
+
+def test_human_fit_lengths():
+    fig = human.build(fit={"left_knee": 0.5, "left_elbow": 0.4, "left_sole": 0.09})
+    sk = fig.skeleton
+    assert np.linalg.norm(sk.joint("left_knee").offset) == pytest.approx(0.5)
+    assert np.linalg.norm(sk.joint("left_elbow").offset) == pytest.approx(0.4)
+    assert np.linalg.norm(sk.sites["left_sole"].offset) == pytest.approx(0.09)
+    assert sk.site_positions(sk.defaults, ["left_sole", "right_sole"])[:, 2].min() == pytest.approx(0, abs=1e-12)
+    assert fig.segments["left_thigh"].length == pytest.approx(0.5, rel=0.02)
+    with pytest.raises(UnknownNameError):
+        human.build(fit={"left_kne": 0.5})
