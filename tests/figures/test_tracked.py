@@ -77,7 +77,7 @@ def test_bad_recordings(tmp_path):
     p = tmp_path / "bad.csv"
     lines = (DATA / "Ges04_comehere.csv").read_text().splitlines()
     p.write_text("\n".join(lines[:3] + [lines[3].rsplit(",", 4)[0]] + lines[4:6]))
-    with pytest.raises(DataFileError, match=r"bad\.csv:4: 97 values"):
+    with pytest.raises(DataFileError, match=r"bad\.csv:4: 98 values"):
         tracked.read_kinect_csv(p)
     p.write_text("\n".join(lines[:2] + [lines[2].replace(",2,", ",x,", 1)]))
     with pytest.raises(DataFileError, match=r":3: 'x' is not a number"):
