@@ -38,6 +38,7 @@ from __future__ import annotations
 
 import os
 import re
+import warnings
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from functools import cached_property
@@ -387,6 +388,22 @@ def _parse_motion_header(lines, motion_line: int, src: str):
 
 def _parse_rows(lines, start: int, n_frames: int, n_cols: int, src: str) -> np.ndarray:
     body = lines[start:]
+    # fast path: numpy's C reader over the whole block; anything odd goes to the checks below,
+    # which find the line to name
+    if n_cols > 0 and n_frames > 0:
+        try:
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore")
+                data = np.loadtxt(body, dtype=np.float64, ndmin=2, comments=None)
+            if data.shape == (n_frames, n_cols) and np.all(np.isfinite(data)):
+                return data
+        except ValueError:
+            pass
+    return _check_rows(body, start, n_frames, n_cols, src)
+
+
+def _check_rows(body, start: int, n_frames: int, n_cols: int, src: str) -> np.ndarray:
+    """The careful parse: every row's count and numbers checked, the first bad line named."""
     rows = [ln.split() for ln in body]
     keep = [k for k, r in enumerate(rows) if r]
     if len(keep) != len(rows):

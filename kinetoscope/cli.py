@@ -227,6 +227,25 @@ def build_parser() -> argparse.ArgumentParser:
                        "pose library, effectors, face action units, visemes and the scene schema.")
     p.add_argument("--json", action="store_true", help="print everything as JSON")
     p.add_argument("--schema", action="store_true", help="print the scene schema (Markdown)")
+    p.add_argument("file", nargs="?", type=_existing_file,
+                   help="a motion file (.bvh): its joints, channel orders, frames, fps and units")
+    p.add_argument("--scale", type=float, default=1.0, help="metres per unit of the motion file (default 1)")
+
+    p = sub.add_parser("convert", help="motion files: BVH in; BVH or a scene YAML out, retargeted onto the human",
+                       description="Read IN.bvh; write OUT.bvh (the same motion, or with --retarget the "
+                       "human's skeleton) or OUT.yaml (a scene whose keys play the retargeted motion).")
+    p.add_argument("input", type=_existing_file, help="motion file (.bvh)")
+    p.add_argument("output", type=_output, help="OUT.bvh or OUT.yaml")
+    p.add_argument("--retarget", metavar="MAP", help="joint map: cmu, mixamo, kinect or a map YAML file")
+    p.add_argument("--in-place", action="store_true", help="remove the root's horizontal travel")
+    p.add_argument("--fit", action="store_true", help="size the figure's bones from the source's")
+    p.add_argument("--height", type=float, default=1.75, help="stature of the figure in metres (default 1.75)")
+    p.add_argument("--rom", default="clamp", help="frames outside the limits: clamp (default), keep or extend")
+    p.add_argument("--scale", type=float, default=1.0, help="metres per unit of IN (default 1)")
+    p.add_argument("--out-scale", type=float, default=0.01,
+                   help="metres per unit written to OUT.bvh (default 0.01: centimetres)")
+    p.add_argument("--fps", type=float, help="key rate of OUT.yaml (default the source's, at most 60)")
+    p.add_argument("--json", action="store_true", help="print the report as JSON")
     return parser
 
 
@@ -262,6 +281,11 @@ def _progress() -> bool:
 
 def _cmd_info(args) -> int:
     from . import info
+    if args.file is not None:
+        from .convert import motion_info, motion_info_text
+        data = motion_info(args.file, args.scale)
+        _emit(args, data, motion_info_text(data))
+        return EXIT_OK
     if args.schema:
         from .scene_schema import schema_markdown
         sys.stdout.write(schema_markdown() + "\n")
@@ -327,6 +351,16 @@ _COMMANDS = {"info": _cmd_info, "validate": _cmd_validate, "render": _cmd_render
              "view": _cmd_view, "demo": _cmd_demo}
 _COMMANDS.update({name: _run_command(name)
                   for name in ("pose", "reach", "face", "simulate", "compare", "curves")})
+
+
+def _cmd_convert(args) -> int:
+    from .convert import convert
+    result = convert(args)
+    _emit(args, result.payload, result.text)
+    return EXIT_OK
+
+
+_COMMANDS["convert"] = _cmd_convert
 
 
 def main(argv: Sequence[str] | None = None) -> int:

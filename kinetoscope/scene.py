@@ -134,8 +134,28 @@ class Scene:
                 for i, ph in enumerate(self.spec["face"]["speech"]["phonemes"])]
         return out
 
+    @cached_property
+    def _motion(self):
+        """The ``motion:`` block's clip on the figure (None without one)."""
+        spec = self.spec.get("motion") or {}
+        if not spec.get("file"):
+            if isinstance(self.loc.data, dict) and self.loc.data.get("motion") is not None:
+                raise self.error(("motion",), "a motion block needs `file` (a .bvh path)")
+            return None
+        from .convert import scene_motion
+        try:
+            return scene_motion(spec, self.figure, self.base_dir)
+        except KinetoscopeError as exc:
+            raise self._wrap(("motion", "file"), exc) from None
+
+    def motion_clip(self):
+        """The motion file's clip (``motion:``), retargeted onto the scene's figure, or None."""
+        return self._motion
+
     def _last_time(self) -> float:
         times = [t for t, _ in self._timed_items()]
+        if self._motion is not None and not self._motion.loop:
+            times.append(self._motion.end)
         return max(times) if times else 0.0
 
     @cached_property
@@ -399,13 +419,16 @@ class Scene:
                 except KinetoscopeError as exc:
                     raise self._wrap(("poses", i), exc) from None
             poses[:] = Channel(keys)(t)
-        base = self.base_pose()
+        motion = self.motion_clip()
+        if motion is not None:
+            poses[:] = motion.sample(times=t)  # the motion file is the base; keys go on top
+        base = self.base_pose() if motion is None else poses
         for name, ch in self.body_channels().items():
             i = sk.dof_index(name)
             # translations (pelvis.tx/ty/tz) are keyed as offsets from the base pose, so a
             # scene works for any stature; rotations are absolute angles
             with np.errstate(over="ignore", invalid="ignore"):
-                poses[:, i] = ch(t) + (base[i] if sk.dof_is_translation[i] else 0.0)
+                poses[:, i] = ch(t) + (base[..., i] if sk.dof_is_translation[i] else 0.0)
             bad = ~np.isfinite(poses[:, i])
             if bad.any():
                 raise self.error(("keys", name), f"the curve is not finite at t = "

@@ -620,6 +620,16 @@ SCENE_SCHEMA = Struct({
                                   "`face.<name>` (`face.au12`, `face.happiness`, `face.viseme_PP`, "
                                   "`face.jaw_rotation` in degrees)"),
     "ik": ListOf(_IK, "IK tasks over time"),
+    "motion": Struct({
+        "file": Field("str", "motion file (.bvh), relative to the scene file (required in a motion block)"),
+        "retarget": Field("str", "joint map: cmu, mixamo, kinect or a map YAML file", default="cmu"),
+        "scale": Field("number", "metres per unit of the file", default=1.0, lo=1e-9, hi=FAR),
+        "start": Field("number", "scene time (s) where the motion's first frame plays", default=0.0,
+                       lo=-3600.0, hi=3600.0),
+        "in_place": Field("bool", "remove the root's horizontal travel", default=False),
+        "rom": Field("choice", "frames outside the limits", default="clamp", choices=("clamp", "keep")),
+        "loop": Field("choice", "repeat the motion", choices=("cycle", "cycle_offset", "mirror")),
+    }, doc="a motion file played as the base motion (retargeted onto the figure; keys and IK on top)"),
     "props": ListOf(_PROP, "objects in the scene"),
     "floor": _FLOOR,
     "dynamics": _DYNAMICS,
