@@ -102,9 +102,9 @@ def test_extend_covers_the_motion(fitted):
     assert out.figure.skeleton.violations(out.poses) == []  # ...and the extended figure covers them
 
 
-@pytest.fixture(scope="module")
-def clamped():
-    src = bvh.read(DATA / "cgspeed_131_01.bvh")
+@pytest.fixture(scope="module", params=["cgspeed_131_01", "pymo_walk"])
+def clamped(request):
+    src = bvh.read(DATA / f"{request.param}.bvh")
     return src, retarget.retarget(src, "cmu", rom="clamp")
 
 
@@ -201,3 +201,22 @@ def test_human_fit_lengths():
     assert fig.segments["left_thigh"].length == pytest.approx(0.5, rel=0.02)
     with pytest.raises(UnknownNameError):
         human.build(fit={"left_kne": 0.5})
+
+
+def test_kinect_preset(tmp_path):
+    # a Kinect-named skeleton: the pymo walk's joints renamed to Kinect v2's
+    ren = {"Hips": "SpineBase", "Spine": "SpineMid", "Head": "Head"}
+    for S in ("Left", "Right"):
+        ren.update({f"{S}Shoulder": f"Clavicle{S}", f"{S}Arm": f"Shoulder{S}", f"{S}ForeArm": f"Elbow{S}",
+                    f"{S}Hand": f"Wrist{S}", f"{S}Hand_End": f"Hand{S}", f"{S}HandThumb1": f"Thumb{S}",
+                    f"{S}UpLeg": f"Hip{S}", f"{S}Leg": f"Knee{S}", f"{S}Foot": f"Ankle{S}",
+                    f"{S}ToeBase": f"Foot{S}"})
+    m = bvh.read(DATA / "pymo_walk.bvh")
+    p = tmp_path / "kinect.bvh"
+    bvh.write(p, m.skeleton, m.poses[:200], frame_time=m.frame_time, names=ren)
+    k = bvh.read(p)
+    assert "ShoulderLeft" in k.skeleton.joint_names
+    out = retarget.retarget(k, "kinect", feet=False, rom="extend")
+    err = out.report["direction_error_deg"]
+    for b in ("left_shoulder", "right_elbow", "left_thigh", "right_knee", "left_wrist"):
+        assert err[b] < 0.5, (b, err[b])
