@@ -220,3 +220,30 @@ def test_kinect_preset(tmp_path):
     err = out.report["direction_error_deg"]
     for b in ("left_shoulder", "right_elbow", "left_thigh", "right_knee", "left_wrist"):
         assert err[b] < 0.5, (b, err[b])
+
+
+def test_hip_flexion_through_gimbal_lock_stays_continuous(tmp_path):
+    # the human's own motion written as BVH and retargeted back onto the human: the thigh's
+    # pivot-flexion-twist order locks at 90 deg flexion; the angles must come back unspun
+    fig = human.build()
+    sk = fig.skeleton
+    F = 150
+    s = np.sin(np.linspace(0, np.pi, F))
+    q = np.tile(sk.defaults, (F, 1))
+    q[:, sk.dof_index("left_thigh.flexion")] = np.radians(115) * s
+    q[:, sk.dof_index("left_thigh.pivot")] = np.radians(12) * s
+    q[:, sk.dof_index("left_thigh.twist")] = np.radians(-15) * s
+    q[:, sk.dof_index("left_knee.flexion")] = np.radians(90) * s
+    p = bvh.write(tmp_path / "kick.bvh", sk, q, fps=60)
+    src = bvh.read(p)
+    y = tmp_path / "self.yaml"
+    groups = "".join(f"  - {{figure: {j}, source: {j}, tip: {t}}}\n" for j, t in (
+        ("left_thigh", "left_knee"), ("left_knee", "left_ankle"), ("right_thigh", "right_knee"),
+        ("right_knee", "right_ankle")))
+    y.write_text("root: pelvis\nhips: [left_thigh, right_thigh]\ngroups:\n" + groups)
+    out = retarget.retarget(src, str(y), feet=False, rom="keep", heading="source", reference="rest")
+    got = out.poses[:, sk.dof_indices(["left_thigh.pivot", "left_thigh.flexion", "left_thigh.twist"])]
+    want = q[:, sk.dof_indices(["left_thigh.pivot", "left_thigh.flexion", "left_thigh.twist"])]
+    assert np.degrees(np.abs(np.diff(got, axis=0))).max() < 2.5  # no spin near 90 deg
+    assert np.degrees(np.abs(got - want)).max() < 1.0
+    assert out.report["direction_error_deg"]["left_thigh"] < 0.05
