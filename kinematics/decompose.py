@@ -30,7 +30,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .errors import ShapeError, SkeletonError, check_finite
-from .rotations import (euler_from_quat, matrix_from_quat, quat_from_euler, quat_from_matrix,
+from .rotations import (euler_from_quat, matrix_from_quat, quat_from_matrix,
                         quat_multiply, quat_conjugate, quat_rotate, rotvec_from_quat)
 
 __all__ = ["Decomposition", "EulerAxes", "decompose", "joint_angles", "LOCK_TOLERANCE"]

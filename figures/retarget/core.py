@@ -342,7 +342,7 @@ def retarget(source, joint_map="cmu", *, figure=None, height: float = 1.75, mass
 
     # ---- root path: the figure's pelvis (between its thighs) at the source's mid-hip point
     mid = 0.5 * (src_pt(lh) + src_pt(rh))
-    fig_leg = (np.linalg.norm(sk.joint(f"left_knee").offset) + np.linalg.norm(sk.joint("left_ankle").offset))
+    fig_leg = (np.linalg.norm(sk.joint("left_knee").offset) + np.linalg.norm(sk.joint("left_ankle").offset))
     src_leg = None
     for g in rmap.groups:
         if g.figure == ("left_thigh",):

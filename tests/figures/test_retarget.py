@@ -87,8 +87,7 @@ def test_feet_in_contact_stay_put(fitted):
             if b - a < 10:
                 continue
             seg = sole[a + 3:b - 3] if b - a > 12 else sole[a:b]
-            # the heel is held while it is the contact point (the ball takes over in push-off)
-            ball = out.report["contact_masks"].get(f"{side}_ball")
+            # the heel is on the floor while it is the contact point
             assert np.abs(seg[:, 2]).min() < 0.01
     # and the feet are on the floor: the heels' median height in contact is 0
     z = np.concatenate([sk.site_positions(out.poses, [f"{s}_sole"])[out.report["contact_masks"][f"{s}_heel"], 0, 2]
