@@ -51,6 +51,7 @@ FIGURE_TIPS = {
     "right_knee": "right_ankle", "right_ankle": "right_toe", "right_toe": "right_toe_tip",
 }
 _MID = "<between the hips>"
+_FEET = ("_ankle", "_toe")
 #: Ball joints whose child is a hinge: parent -> (child hinge).
 _HINGES = {"left_thigh": "left_knee", "right_thigh": "right_knee",
            "left_shoulder": "left_elbow", "right_shoulder": "right_elbow"}
@@ -322,6 +323,13 @@ def retarget(source, joint_map="cmu", *, figure=None, height: float = 1.75, mass
             # a zero-length source bone (CMU's hand, an end site on the joint): no direction to
             # align with; the figure bone keeps its reference direction relative to the joint
             Rmin = np.eye(3)
+        elif last_f.endswith(_FEET):
+            # the one-DOF ankle and toe cannot point a foot anywhere; and skeletons draw the foot
+            # bone differently (CMU's ankle-to-toe bone is 10 deg steeper than ours at rest). So
+            # the foot turns with the source's foot *relative to the reference*: the source's
+            # reference foot is the figure's neutral foot, and the ankle stays in its range.
+            Rmin = np.eye(3)
+            bone_pairs.append(("+".join(g.figure), fig_first, f_tip, first_t, tip_t))
         else:
             Rmin = matrix_from_quat(quat_from_two_vectors(_unit(b_fig), _unit(d_src)))
             bone_pairs.append(("+".join(g.figure), fig_first, f_tip, first_t, tip_t))

@@ -13,7 +13,8 @@ from kinematics.errors import DataFileError, UnknownNameError
 
 DATA = Path(__file__).resolve().parents[1] / "data" / "mocap"
 # bones whose DOFs can point them anywhere the source's go (3-DOF joints, the 2-DOF wrist swing,
-# the hinges below squared ball joints); the 1-DOF ankle and toe cannot follow a foot's yaw
+# the hinges below squared ball joints); the 1-DOF ankle and toe turn with the source's feet
+# relative to the reference instead (they cannot follow a foot's yaw)
 POINTABLE = ("vertebra_1+vertebra_2+vertebra_3+vertebra_4+vertebra_5", "neck", "head", "left_shoulder",
              "right_shoulder", "left_elbow", "right_elbow", "left_wrist", "right_wrist", "left_thigh",
              "right_thigh", "left_knee", "right_knee")
