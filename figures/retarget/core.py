@@ -9,7 +9,8 @@ local rotation is its target relative to its parent's *reached* frame, decompose
 joint's own DOFs (:mod:`kinematics.decompose`). Before a ball joint whose child is a hinge (the
 thigh above the knee, the shoulder above the elbow) is decomposed, it is turned about its own bone
 so the hinge axis is square to the plane of the two bones: the hinge can then bend the child
-along the source's child bone.
+along the source's child bone. The feet (the one-DOF ankle and toe) are the exception: they turn
+with the source's feet relative to the reference pose rather than along its foot bones.
 """
 
 from __future__ import annotations
