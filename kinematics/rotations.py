@@ -6,8 +6,9 @@ angles and interpolation parameters ``(...)``. Everything is float64 and in radi
 ``degrees`` flag says otherwise. Products are Hamilton products, and a quaternion ``q`` rotates a
 vector ``v`` as ``q v q*`` (an active rotation, the same convention as scipy and MuJoCo).
 
-The one boundary with scipy's scalar-last (x, y, z, w) layout is :func:`as_scipy` /
-:func:`from_scipy`; nothing else in Kinetoscope reorders quaternion components.
+The one boundary with the scalar-last (x, y, z, w) layout of scipy, glTF and USD is
+:func:`to_xyzw` / :func:`from_xyzw` (used by :func:`as_scipy` / :func:`from_scipy`); nothing else
+in Kinetoscope reorders quaternion components.
 
 Unit quaternions are required wherever a rotation is meant (matrices, Euler angles, rotating
 vectors, interpolation). Inputs whose norm is within :data:`UNIT_TOLERANCE` of 1 are accepted
@@ -66,6 +67,8 @@ __all__ = [
     "is_gimbal_locked",
     "as_scipy",
     "from_scipy",
+    "to_xyzw",
+    "from_xyzw",
     "slerp",
     "nlerp",
     "squad",
@@ -627,14 +630,29 @@ def as_scipy(q) -> Rotation:
         A single rotation for shape (4,), else a stack of ``prod(leading)`` rotations.
     """
     q = _unit_quat(q)
-    xyzw = q[..., [1, 2, 3, 0]]
+    xyzw = to_xyzw(q)
     return Rotation.from_quat(xyzw if q.ndim == 1 else xyzw.reshape(-1, 4))
 
 
 def from_scipy(r: Rotation) -> np.ndarray:
     """Quaternions (w, x, y, z) of a scipy ``Rotation``: shape (4,) or (N, 4)."""
-    xyzw = np.asarray(r.as_quat(), dtype=np.float64)
-    return xyzw[..., [3, 0, 1, 2]]
+    return from_xyzw(np.asarray(r.as_quat(), dtype=np.float64))
+
+
+def to_xyzw(q) -> np.ndarray:
+    """Reorder (..., 4) scalar-first (w, x, y, z) to scalar-last (x, y, z, w) (scipy, glTF, USD).
+
+    No normalisation: quaternion *derivatives* (glTF cubic-spline tangents) cross this
+    boundary too.
+    """
+    q = check_shape(q, (4,), "q")
+    return q[..., [1, 2, 3, 0]]
+
+
+def from_xyzw(q) -> np.ndarray:
+    """Reorder (..., 4) scalar-last (x, y, z, w) to scalar-first (w, x, y, z); no normalisation."""
+    q = check_shape(q, (4,), "q")
+    return q[..., [3, 0, 1, 2]]
 
 
 # --------------------------------------------------------------------------------------------
