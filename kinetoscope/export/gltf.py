@@ -332,11 +332,17 @@ def _camera_matrices(position: np.ndarray, focal: np.ndarray, up: np.ndarray) ->
     return m
 
 
+def _yup_camera(m: np.ndarray) -> np.ndarray:
+    """A camera frame's *world* side to Y-up: ``C M`` (its local axes already follow glTF's
+    camera convention, so they are not conjugated)."""
+    return ZUP_TO_YUP @ m
+
+
 def _camera_node(b: _Builder, shot: Shot) -> int:
     lens = shot.lens
     cam = b.add("cameras", {"name": "camera", "type": "perspective", "perspective": {
         "yfov": float(lens.yfov), "aspectRatio": float(lens.aspect), "znear": 0.05, "zfar": 200.0}})
-    m = _yup_matrices(_camera_matrices(lens.position[None], lens.focal[None], lens.up)[0])
+    m = _yup_camera(_camera_matrices(lens.position[None], lens.focal[None], lens.up)[0])
     return b.add("nodes", {"name": "camera", "camera": cam, **_trs(m)})
 
 
@@ -402,7 +408,7 @@ def _animation(b: _Builder, shot: Shot, take, mode: str, joint_nodes, face_node,
         s = _sampler(b, anim, time_acc, np.asarray(take.face_weights, float), None, m, "SCALAR")
         anim["channels"].append({"sampler": s, "target": {"node": face_node, "path": "weights"}})
     if take.camera_position is not None and cam_node is not None and shot.lens is not None:
-        cams = _yup_matrices(_camera_matrices(np.asarray(take.camera_position, float),
+        cams = _yup_camera(_camera_matrices(np.asarray(take.camera_position, float),
                                               np.asarray(take.camera_focal, float), shot.lens.up))
         if np.ptp(cams, axis=0).max() > 1e-9:  # a moving camera gets its own channels
             m = "STEP" if mode == "STEP" else "LINEAR"
