@@ -227,6 +227,21 @@ def build_parser() -> argparse.ArgumentParser:
                        "pose library, effectors, face action units, visemes and the scene schema.")
     p.add_argument("--json", action="store_true", help="print everything as JSON")
     p.add_argument("--schema", action="store_true", help="print the scene schema (Markdown)")
+    # -- export (kinetoscope/export/command.py) -----------------------------------------------
+    p = sub.add_parser("export", help="export a scene as glTF (.glb/.gltf), USD (.usda/.usdc/.usdz) "
+                       "or a web page that plays it (.html)",
+                       description="Export a scene's animation: the skinned figure, the face as "
+                       "morph targets, props, the camera. The format follows the extension.")
+    p.add_argument("scene", type=Path, help="scene YAML file")
+    p.add_argument("-o", "--out", type=_output, required=True,
+                   help="output: .glb, .gltf (+ .bin), .usda, .usdc, .usdz or .html")
+    p.add_argument("--face", default="facs", help="face morph targets: facs (one per action "
+                   "unit, default), arkit (the 52 ARKit blendshapes) or none")
+    p.add_argument("--interpolation", default="linear", help="linear (default), cubic or step")
+    p.add_argument("--fps", type=_fps, help="keys per second, 1..240 (default: the scene's)")
+    p.add_argument("--three-url", help=".html: load three.js from this URL instead of inlining "
+                   "the installed npm package")
+    p.add_argument("--json", action="store_true", help="print what was written as JSON")
     return parser
 
 
@@ -327,6 +342,16 @@ _COMMANDS = {"info": _cmd_info, "validate": _cmd_validate, "render": _cmd_render
              "view": _cmd_view, "demo": _cmd_demo}
 _COMMANDS.update({name: _run_command(name)
                   for name in ("pose", "reach", "face", "simulate", "compare", "curves")})
+
+
+def _cmd_export(args) -> int:
+    from .export.command import run
+    payload, text = run(args)
+    _emit(args, payload, text)
+    return EXIT_OK
+
+
+_COMMANDS["export"] = _cmd_export
 
 
 def main(argv: Sequence[str] | None = None) -> int:
