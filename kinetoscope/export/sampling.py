@@ -328,9 +328,11 @@ def _stepped_joints(skeleton, channels: dict) -> np.ndarray:
     smooth = np.zeros(skeleton.n_joints, bool)
     for name, ch in channels.items():
         j = skeleton.dof_joint[skeleton.dof_index(name)]
-        keyed[j] = True
         keys = getattr(ch, "keys", ())
-        if not keys or any(k.interpolation != "constant" for k in keys[:-1]):
+        if len(keys) < 2:
+            continue  # a constant channel: neither stepped nor smooth
+        keyed[j] = True
+        if any(k.interpolation != "constant" for k in keys[:-1]):
             smooth[j] = True
     return keyed & ~smooth
 

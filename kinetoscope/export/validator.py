@@ -17,21 +17,26 @@ from kinetoscope.parts import MissingPartError
 
 __all__ = ["node_modules", "validate", "codes"]
 
-# Reads the asset from stdin-given path; prints the report as JSON. External resources (a
+# Validates the files named on the command line; prints their reports as one JSON list. External resources (a
 # .gltf's .bin) are read from the asset's folder.
 _SCRIPT = r"""
 const fs = require('fs'), path = require('path');
 const validator = require(process.argv[1]);
-const file = process.argv[2];
-const data = new Uint8Array(fs.readFileSync(file));
-validator.validateBytes(data, {
-  uri: path.basename(file), maxIssues: 0, format: file.endsWith('.glb') ? 'glb' : 'gltf',
-  externalResourceFunction: (uri) => new Promise((resolve, reject) => {
-    fs.readFile(path.join(path.dirname(file), decodeURIComponent(uri)),
-                (err, d) => err ? reject(err.toString()) : resolve(new Uint8Array(d)));
-  }),
-}).then((report) => { process.stdout.write(JSON.stringify(report)); },
-        (err) => { process.stderr.write(String(err)); process.exit(3); });
+async function one(file) {
+  const data = new Uint8Array(fs.readFileSync(file));
+  return validator.validateBytes(data, {
+    uri: path.basename(file), maxIssues: 0, format: file.endsWith('.glb') ? 'glb' : 'gltf',
+    externalResourceFunction: (uri) => new Promise((resolve, reject) => {
+      fs.readFile(path.join(path.dirname(file), decodeURIComponent(uri)),
+                  (err, d) => err ? reject(err.toString()) : resolve(new Uint8Array(d)));
+    }),
+  });
+}
+(async () => {
+  const out = [];
+  for (const file of process.argv.slice(2)) out.push(await one(file));
+  process.stdout.write(JSON.stringify(out));
+})().catch((err) => { process.stderr.write(String(err)); process.exit(3); });
 """
 
 
@@ -54,17 +59,22 @@ def _package(name: str) -> Path:
     return nm / name
 
 
-def validate(path, timeout: float = 120.0) -> dict:
-    """Run the Khronos validator on a ``.glb`` / ``.gltf``; its report as a dict."""
+def validate(path, *more, timeout: float = 300.0):
+    """Run the Khronos validator on ``.glb`` / ``.gltf`` files (one Node.js process for all).
+
+    Returns the validator's report (a dict) for one path, a list of reports for several.
+    """
     node = shutil.which("node")
     if node is None:
         raise MissingPartError("Node.js (`node`) is not on PATH; the glTF validator runs on it")
     pkg = _package("gltf-validator")
-    res = subprocess.run([node, "-e", _SCRIPT, str(pkg), str(Path(path).resolve())],
+    files = [str(Path(p).resolve()) for p in (path, *more)]
+    res = subprocess.run([node, "-e", _SCRIPT, str(pkg), *files],
                          capture_output=True, text=True, timeout=timeout)
     if res.returncode != 0:
-        raise RuntimeError(f"gltf-validator failed on {str(path)!r}: {res.stderr.strip()}")
-    return json.loads(res.stdout)
+        raise RuntimeError(f"gltf-validator failed on {files}: {res.stderr.strip()}")
+    reports = json.loads(res.stdout)
+    return reports[0] if not more else reports
 
 
 def codes(report: dict, severity: int | None = None) -> list[str]:
