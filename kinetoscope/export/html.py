@@ -157,20 +157,28 @@ new GLTFLoader().parse(bytes(), '', (gltf) => {
   $('play').textContent = state.playing ? 'pause' : 'play';
   renderer.render(scene, camera());
   window.kinetoscope.ready = true;
+  dirty = true;
   document.title = document.title + ' (ready)';
 }, (err) => { $('msg').textContent = 'cannot read the embedded GLB: ' + err; });
 
 $('play').onclick = () => { state.playing = !state.playing; $('play').textContent = state.playing ? 'pause' : 'play'; };
 $('scrub').oninput = (e) => { state.playing = false; $('play').textContent = 'play'; show(parseFloat(e.target.value)); };
-$('take').onchange = (e) => selectTake(parseInt(e.target.value, 10));
-$('camera').onchange = (e) => { state.camera = e.target.value; };
+$('take').onchange = (e) => { selectTake(parseInt(e.target.value, 10)); redraw(); };
+$('camera').onchange = (e) => { state.camera = e.target.value; redraw(); };
 window.addEventListener('keydown', (e) => { if (e.code === 'Space') { e.preventDefault(); $('play').click(); } });
 window.addEventListener('resize', resize);
 
+// draw only when something changed: a paused page costs nothing (and a headless screenshot
+// of it does not wait on a software renderer drawing the same frame again and again)
+let dirty = true;
+const redraw = () => { dirty = true; };
+controls.addEventListener('change', redraw);
+for (const id of ['scrub', 'take', 'camera']) $(id).addEventListener('input', redraw);
+window.addEventListener('resize', redraw);
 renderer.setAnimationLoop(() => {
   const dt = clock.getDelta();
-  if (mixer && state.playing && duration() > 0) show((state.time + dt) % duration());
-  renderer.render(scene, camera());
+  if (mixer && state.playing && duration() > 0) { show((state.time + dt) % duration()); dirty = true; }
+  if (dirty) { renderer.render(scene, camera()); dirty = false; }
 });
 </script>
 </body></html>
