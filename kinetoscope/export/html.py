@@ -123,7 +123,8 @@ function duration() { return actions.length ? actions[state.take].getClip().dura
 
 function show(t) {
   state.time = Math.min(Math.max(t, 0), duration());
-  if (mixer) { mixer.setTime(state.time); }
+  // a repeating action wraps t = duration to 0: show the last frame just before the end instead
+  if (mixer) { mixer.setTime(Math.min(state.time, Math.max(duration() - 1e-4, 0))); }
   $('scrub').value = state.time;
   $('time').textContent = state.time.toFixed(2) + ' / ' + duration().toFixed(2) + ' s';
 }

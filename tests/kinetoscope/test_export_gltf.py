@@ -207,8 +207,9 @@ def _trs_matrix(t, r, s) -> np.ndarray:
     return m
 
 
-def _skinned_frames(g) -> np.ndarray:
-    """Every key frame of animation 0 skinned on the CPU the way the glTF spec defines it."""
+def _skinned_frames(g, with_world: bool = False):
+    """Every key frame of animation 0 skinned on the CPU the way the glTF spec defines it
+    (and, with ``with_world``, the world matrix of every node at every frame)."""
     anim = g.animations[0]
     n_keys = g.accessors[anim.samplers[0].input].count
     over = {}  # (node, path) -> (F, n) key values
@@ -225,7 +226,7 @@ def _skinned_frames(g) -> np.ndarray:
     weights = _accessor(g, prim.attributes.WEIGHTS_0).astype(float)
     ibm = _accessor(g, skin.inverseBindMatrices).astype(float).reshape(-1, 4, 4).transpose(0, 2, 1)
     parent = {c: i for i, n in enumerate(g.nodes) for c in (n.children or [])}
-    frames = []
+    frames, worlds = [], []
     for k in range(n_keys):
         world = {}
 
@@ -242,7 +243,8 @@ def _skinned_frames(g) -> np.ndarray:
         ph = np.concatenate([pos, np.ones((len(pos), 1))], axis=1)
         moved = np.einsum("vkij,vj->vki", jm[joints], ph)[..., :3]   # (V, 4, 3)
         frames.append(np.einsum("vk,vki->vi", weights, moved))
-    return np.stack(frames)
+        worlds.append(np.stack([world_of(i) for i in range(len(g.nodes))]))
+    return (np.stack(frames), np.stack(worlds)) if with_world else np.stack(frames)
 
 
 def test_reskinned_walk_matches_our_skin_at_every_frame(walk, tmp_path):
@@ -268,6 +270,28 @@ def test_scene_face_weights_read_back_equal(walk_face, tmp_path):
     want = shot.takes[0].face_weights
     assert want.shape[1] == len(shot.face.names) and np.ptp(want) > 0.1  # blinks are in there
     np.testing.assert_allclose(got, want, atol=1e-6)
+
+
+def test_face_rides_on_the_head_as_the_renderer_draws_it(walk_face, tmp_path):
+    """Head joint x face node x morphed face, from the file, against the scene's own face
+    track (world points of the rig, Y-up): within the morph fit's error at every frame."""
+    scene = load_scene(SCENES / "walk.yaml")
+    track = next(d for d in scene.animations(FPS, "stick")[0].deform if d.name == "face")
+    path = write_glb(walk_face, tmp_path / "walk_face.glb")
+    g = pygltflib.GLTF2().load(str(path))
+    _, worlds = _skinned_frames(g, with_world=True)
+    face_node = next(i for i, n in enumerate(g.nodes) if n.name == "face")
+    prim = g.meshes[g.nodes[face_node].mesh].primitives[0]
+    base = _accessor(g, prim.attributes.POSITION).astype(float)
+    targets = np.stack([_accessor(g, t["POSITION"]).astype(float) for t in prim.targets])
+    anim = g.animations[0]
+    ch = next(c for c in anim.channels if c.target.path == "weights")
+    w = _accessor(g, anim.samplers[ch.sampler].output).astype(float).reshape(len(worlds), -1)
+    local = base + np.einsum("fk,kvc->fvc", w, targets)
+    m = worlds[:, face_node]
+    pts = np.einsum("fij,fvj->fvi", m[:, :3, :3], local) + m[:, None, :3, 3]
+    err = np.linalg.norm(pts - to_gltf_frame(track.points), axis=-1).max()
+    assert err < max(2.5 * walk_face.face_residual_m, 1e-4), err
 
 
 def _hermite(p0, m0, p1, m1, u, dt):
