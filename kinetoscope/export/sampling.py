@@ -117,7 +117,8 @@ class FaceMorphs:
     def points(self, weights) -> np.ndarray:
         """Face-frame vertices for weights (F, K) -> (F, V, 3) (the linear morph)."""
         w = np.atleast_2d(np.asarray(weights, float))
-        return self.neutral + np.einsum("fk,kvc->fvc", w, self.targets)
+        k, v = self.targets.shape[:2]
+        return self.neutral + (w @ self.targets.reshape(k, 3 * v)).reshape(len(w), v, 3)
 
 
 @dataclass
@@ -289,8 +290,11 @@ def fit_face_weights(morphs: FaceMorphs, points) -> tuple[np.ndarray, float]:
     c, lower = cho_factor(g, lower=True)
     lt = np.tril(c).T                                             # G = L L^T, min |L^T w - L^-1 D^T r|
     rhs = solve_triangular(np.tril(c), d.T @ r, lower=True)      # (K, F)
-    w = np.empty((pts.shape[0], len(morphs.names)))
-    for f in range(len(pts)):  # K-dimensional problems, one per frame
+    # the unconstrained optimum of every frame at once; frames where it leaves 0..1 (beyond
+    # round-off) are solved again with the bounds, each a K-dimensional problem
+    w = solve_triangular(lt, rhs, lower=False).T                  # (F, K)
+    outside = np.any((w < -1e-9) | (w > 1.0 + 1e-9), axis=1)
+    for f in np.flatnonzero(outside):
         w[f] = lsq_linear(lt, rhs[:, f], bounds=(0.0, 1.0), method="bvls").x
     w = np.clip(w, 0.0, 1.0)
     resid = float(np.max(np.linalg.norm(morphs.points(w) - pts, axis=-1))) if len(pts) else 0.0
