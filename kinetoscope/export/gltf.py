@@ -373,8 +373,6 @@ def _sampler(b: _Builder, anim: dict, time_acc: int, values: np.ndarray, tangent
 
 def _animation(b: _Builder, shot: Shot, take, mode: str, joint_nodes, face_node, cam_node) -> None:
     t = np.asarray(take.times, float) - float(take.times[0])
-    if len(t) < 2 and take.poses is None and take.face_weights is None:
-        return
     anim = {"name": take.name, "channels": [], "samplers": []}
     time_acc = b.accessor(t.astype(np.float32), _FLOAT, "SCALAR", bounds=True)
     sk = shot.skeleton

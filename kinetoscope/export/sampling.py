@@ -341,10 +341,6 @@ def _stepped_joints(skeleton, channels: dict) -> np.ndarray:
     return keyed & ~smooth
 
 
-def _scene_channels(scene) -> dict:
-    return {n: ch for n, ch in scene.body_channels().items()}
-
-
 def shot_from_scene(scene, fps: float | None = None, face_set: str | None = "facs") -> Shot:
     """Sample a scene: the skin, every take (two in ``compare`` mode), face, props, floor, camera.
 
@@ -365,7 +361,7 @@ def shot_from_scene(scene, fps: float | None = None, face_set: str | None = "fac
     sk = fig.skeleton
     times = _check_times(anims[0].times, f"scene {scene.spec['name'] or scene.loc.file!r}")
     mode = scene.spec["dynamics"]["mode"]
-    channels = _scene_channels(scene)
+    channels = scene.body_channels()
     analytic = not scene.spec["ik"] and mode == "off"
     stepped = _stepped_joints(sk, channels)
     if scene.spec["poses"] and any((p["easing"] or p["interpolation"]) != "constant"
@@ -430,7 +426,8 @@ def shot_from_clips(figure, clips: Sequence, fps: float | None = None, face_clip
     figure : Figure
     clips : sequence of Motion
         Sampled at ``fps`` (default each clip's own) over its frames; velocities for cubic
-        tangents come from the curves (central differences of the clip itself).
+        tangents come from the curves (central differences of the clip itself). A clip of zero
+        duration raises :class:`EmptyClipError`.
     face_clip : FaceClip, optional
         Face weights on the first take's frames (its names must be the ``face_set``'s).
     face_set : {"facs", "arkit"}
@@ -442,8 +439,10 @@ def shot_from_clips(figure, clips: Sequence, fps: float | None = None, face_clip
     takes = []
     for i, clip in enumerate(clips):
         label = getattr(clip, "name", None) or f"clip_{i}"
-        t = _check_times(clip.frame_times(fps) if getattr(clip, "duration", 0.0) > 0 or fps
-                         else np.zeros(0), f"clip {label!r}")
+        if not clip.duration > 0.0:  # keys at one instant at most: a still, not an animation
+            raise EmptyClipError(f"clip {label!r}: the clip has no frames (duration "
+                                 f"{clip.duration:g} s); valid: a clip whose keys span some time")
+        t = _check_times(clip.frame_times(fps), f"clip {label!r}")
         poses = clip.sample(times=t)
         vel = _one_sided(lambda tt: clip.sample(times=tt), t.copy())
         chans = getattr(clip, "channels", {}) or {}

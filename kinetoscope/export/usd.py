@@ -101,7 +101,7 @@ def _author(shot: Shot, layer_path: Path) -> None:
 
     sk = shot.skeleton
     if sk is not None:
-        skel_root = UsdSkel.Root.Define(stage, "/Root/Figure")
+        UsdSkel.Root.Define(stage, "/Root/Figure")
         skel = UsdSkel.Skeleton.Define(stage, "/Root/Figure/Skel")
         UsdSkel.BindingAPI.Apply(skel.GetPrim())
         joints = Vt.TokenArray(_joint_paths(sk))
@@ -137,7 +137,6 @@ def _author(shot: Shot, layer_path: Path) -> None:
             binding.CreateGeomBindTransformAttr(Gf.Matrix4d(1.0))
         if shot.face is not None:
             _face(stage, shot, sk, skel, anim, bind, codes, take, Gf, UsdGeom, UsdSkel, Vt)
-        del skel_root
     elif shot.face is not None:
         face = shot.face
         _mesh(UsdGeom, Vt, stage, "/Root/Face", face.neutral, face.faces, face.colors)
