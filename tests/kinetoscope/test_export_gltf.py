@@ -407,3 +407,21 @@ def test_a_clip_with_no_frames_is_an_error_and_writes_nothing(tmp_path):
     with pytest.raises(KinetoscopeError, match="AU99"):
         shot_from_face_clip(FaceClip(np.zeros(1), np.zeros((1, 1)), ("AU99",)))
     assert list(tmp_path.iterdir()) == []
+
+
+def test_a_failed_write_keeps_the_old_file(tmp_path, monkeypatch):
+    import kinetoscope.export.gltf as gltf
+    from kinematics.errors import OutputError
+
+    shot = shot_from_face_clip(_face_clip(), "facs")
+    out = tmp_path / "face.glb"
+    out.write_bytes(b"old")
+
+    def incomplete(data):
+        raise OutputError("simulated incomplete file")
+
+    monkeypatch.setattr(gltf, "check_glb", incomplete)  # the check before the rename fails
+    with pytest.raises(OutputError, match="simulated"):
+        gltf.write_glb(shot, out)
+    assert out.read_bytes() == b"old"
+    assert list(tmp_path.iterdir()) == [out]  # no temporary left behind
