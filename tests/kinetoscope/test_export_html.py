@@ -65,3 +65,11 @@ def test_chromium_draws_the_figure_and_time_changes_the_picture(page, tmp_path):
         assert (img[: h - 40] > 245).all(axis=-1).mean() > 0.2  # and the white background around it
     moved = np.abs(early - wave).sum(axis=-1) > 40
     assert moved[: h - 40].mean() > 0.003, moved.mean()  # the raised arm: a different picture
+
+
+def test_three_from_a_url_when_asked():
+    from kinetoscope.export.html import player_html
+    text = player_html(b"glTF-bytes", "t", three_url="https://example.org/three/")
+    imap = text.split('<script type="importmap">')[1].split("</script>")[0]
+    assert '"three": "https://example.org/three/build/three.module.min.js"' in imap
+    assert "data:text/javascript" not in imap
