@@ -24,7 +24,7 @@ __all__ = ["FORMATS", "FACE_SETS", "export", "export_shot", "output_format", "Sh
 
 #: Output extensions -> format written.
 FORMATS = {".glb": "glb", ".gltf": "gltf", ".usda": "usd", ".usdc": "usd", ".usdz": "usd",
-           ".html": "html"}
+           ".html": "html", ".bvh": "bvh"}
 
 
 def output_format(path) -> str:

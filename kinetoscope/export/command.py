@@ -37,6 +37,13 @@ def run(args) -> tuple[dict, str]:
         from .usd import require_usd
         require_usd()
     scene = load_scene(args.scene)
+    if kind == "bvh":  # the body's motion only: BVH has no meshes, faces or cameras
+        path = bvh_export(scene, out, args.fps)
+        from kinematics import bvh
+        frames = bvh.read(path, scale=BVH_METRES_PER_UNIT).n_frames  # what was written reads back
+        payload = {"output": str(path), "format": kind, "frames": frames, "unit": "cm",
+                   "bytes": path.stat().st_size}
+        return payload, f"{path} (bvh, {frames} frames)"
     shot = shot_from_scene(scene, args.fps, face)
     export_shot(shot, out, args.interpolation, getattr(args, "three_url", None))
     frames = int(shot.takes[0].n_frames)
@@ -50,10 +57,13 @@ def run(args) -> tuple[dict, str]:
 
 def bvh_export(scene, path, fps: float | None = None) -> Path:
     """The human's motion of ``scene`` as BVH: the poses the other formats export, handed to the
-    BVH writer of ``kinematics.bvh`` (Y-up, channel orders kept). Connect it by adding ``.bvh``
-    to :data:`kinetoscope.export.FORMATS` and calling this from :func:`kinetoscope.export.export_shot`'s
-    caller :func:`run` for that extension."""
+    BVH writer of :mod:`kinematics.bvh` (Y-up, centimetres as motion-capture tools expect)."""
     from kinematics import bvh  # the mocap work's reader / writer
     shot = shot_from_scene(scene, fps, None)
     take = shot.takes[0]
-    return bvh.write(path, shot.skeleton, take.poses, fps=float(fps or scene.fps))
+    return bvh.write(path, shot.skeleton, take.poses, fps=float(fps or scene.fps),
+                     scale=BVH_METRES_PER_UNIT)
+
+
+#: BVH files are written in centimetres, the unit motion-capture tools and Blender expect.
+BVH_METRES_PER_UNIT = 0.01
