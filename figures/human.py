@@ -27,7 +27,7 @@ from kinematics.skeleton import Dof, Joint, Site, Skeleton
 
 from .anthropometry import BUILDS, Segment, joint_centres, segments, site_table, tables
 
-__all__ = ["Figure", "Segment", "build", "BUILDS", "EFFECTORS", "CHAINS", "FACE_MOUNT"]
+__all__ = ["Figure", "Segment", "build", "BUILDS", "SURFACES", "EFFECTORS", "CHAINS", "FACE_MOUNT"]
 
 #: effector name -> site name (targets for inverse kinematics)
 EFFECTORS: dict[str, str] = {
@@ -77,6 +77,8 @@ class Figure:
         The site (on joint ``head``) whose frame carries the face.
     table_numbers : dict of str to int or None
         Each joint's number in the original joint table (None for the added neck and head).
+    surface : figures.makehuman.body.Body or None
+        The skinned MakeHuman body when built with ``surface="makehuman"`` (None otherwise).
     """
 
     skeleton: Skeleton
@@ -88,6 +90,7 @@ class Figure:
     chains: dict[str, list[str]] = field(default_factory=lambda: {k: list(v) for k, v in CHAINS.items()})
     face_mount: str = FACE_MOUNT
     table_numbers: dict[str, int | None] = field(default_factory=dict)
+    surface: object = None
 
     def pose(self, name_or_dict: str | Mapping[str, float] | None = None, degrees: bool = True) -> np.ndarray:
         """A (D,) pose: a library pose by name (``"t_pose"``) or DOF values by name.
@@ -164,7 +167,12 @@ def build_skeleton(height: float = 1.75) -> Skeleton:
     return Skeleton(joints, sites, mirror=jt.get("mirror") or {})
 
 
-def build(height: float = 1.75, mass: float = 70.0, build: str = "average") -> Figure:
+#: ``surface=`` choices of :func:`build`: the segment-volume figure, or the MakeHuman body.
+SURFACES = ("volumes", "makehuman")
+
+
+def build(height: float = 1.75, mass: float = 70.0, build: str = "average", sex=None, age=None,
+          surface: str | None = None) -> Figure:
     """Build a human figure.
 
     Parameters
@@ -175,11 +183,29 @@ def build(height: float = 1.75, mass: float = 70.0, build: str = "average") -> F
         Body mass (kg), 1-500.
     build : {"slim", "average", "muscled", "heavy"}
         Changes volumes and the distribution of mass over the segments, not the joint tree.
+    sex : {"female", "male"} or float in [0, 1], optional
+        MakeHuman figure only (default male).
+    age : float, optional
+        Years, 25-90; MakeHuman figure only (default 25).
+    surface : {"volumes", "makehuman"}, optional
+        ``"makehuman"``: skeleton, segments and skin from the MakeHuman body morphed to this
+        person (:mod:`figures.makehuman`). Default: ``"makehuman"`` when ``sex`` or ``age`` is
+        given, else ``"volumes"`` (joint centres from the anthropometric tables).
 
     Returns
     -------
     Figure
     """
+    if surface is None:
+        surface = "makehuman" if (sex is not None or age is not None) else "volumes"
+    if surface not in SURFACES:
+        raise unknown_name("surface", surface, SURFACES, where="human.build(surface=...)")
+    if surface == "makehuman":
+        from .makehuman.figure import build_figure
+        return build_figure(height, mass, build, "male" if sex is None else sex, 25.0 if age is None else age)
+    if sex is not None or age is not None:
+        raise unknown_name("surface", surface, ("makehuman",),
+                           where="human.build(sex=/age=...) needs surface='makehuman'")
     segs = segments(height, mass, build)  # checks height, mass and build first
     skel = build_skeleton(height)
     numbers = {spec["name"]: spec.get("number") for spec in tables()["joints"]["joints"]}
