@@ -57,7 +57,8 @@ def figure_from_args(args):
     for name, value, lo, hi in (("--height", args.height, 1.0, 2.5), ("--mass", args.mass, 20.0, 250.0)):
         if not (np.isfinite(value) and lo <= value <= hi):
             raise KinetoscopeError(f"{name}: {value!r} is out of range; valid: {lo:g}..{hi:g}")
-    return parts.build_figure(float(args.height), float(args.mass), args.build)
+    return parts.build_figure(float(args.height), float(args.mass), args.build,
+                              parts.surface_for(args.representation))
 
 
 def _apply_sets(figure, pose: np.ndarray, sets) -> np.ndarray:

@@ -18,7 +18,7 @@ from kinematics.errors import KinetoscopeError
 from .animation import RigidPart
 
 __all__ = ["MissingPartError", "require", "available", "build_figure", "rigid_parts",
-           "stick_parts", "skin_track", "FIGURE_COLOR"]
+           "stick_parts", "skin_track", "surface_for", "FIGURE_COLOR"]
 
 FIGURE_COLOR = (0.88, 0.70, 0.55)
 
@@ -60,10 +60,20 @@ def available(module: str, *names: str) -> bool:
 
 
 @lru_cache(maxsize=8)
-def build_figure(height: float = 1.75, mass: float = 70.0, build: str = "average"):
-    """``figures.human.build(...)`` (cached: figures are immutable once built)."""
+def build_figure(height: float = 1.75, mass: float = 70.0, build: str = "average", surface: str | None = None):
+    """``figures.human.build(...)`` (cached: figures are immutable once built).
+
+    ``surface="makehuman"`` gives the MakeHuman body (what ``representation: surface`` draws).
+    """
     human = require("figures.human", "build")
-    return human.build(height=height, mass=mass, build=build)
+    if surface is None:
+        return human.build(height=height, mass=mass, build=build)
+    return human.build(height=height, mass=mass, build=build, surface=surface)
+
+
+def surface_for(representation: str) -> str | None:
+    """The ``surface=`` a figure drawn as ``representation`` is built with."""
+    return "makehuman" if representation == "surface" else None
 
 
 def _segment_meshes(figure, representation: str) -> dict:
@@ -121,6 +131,10 @@ def skin_track(figure, poses: np.ndarray, color=FIGURE_COLOR):
     faces : ndarray (K, 3)
     points : ndarray (F, V, 3)
     """
+    body = getattr(figure, "surface", None)
+    if body is not None:  # the MakeHuman body (figures.makehuman), skinned with its own method
+        world = figure.skeleton.fk(np.atleast_2d(poses))
+        return np.asarray(body.faces, np.int64), np.asarray(body.deform(world), float).reshape(len(world), -1, 3)
     skin = require("figures.skin")
     build = getattr(skin, "build_skin", None) or getattr(skin, "build", None) or getattr(skin, "Skin", None)
     if build is None:

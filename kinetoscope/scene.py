@@ -142,7 +142,7 @@ class Scene:
     def figure(self):
         """The figure (``figures.human.build``) with the scene's height, mass and build."""
         f = self.spec["figure"]
-        return parts.build_figure(f["height"], f["mass"], f["build"])
+        return parts.build_figure(f["height"], f["mass"], f["build"], parts.surface_for(f["representation"]))
 
     def _names_available(self) -> bool:
         return parts.available("figures.human", "build")
@@ -544,6 +544,11 @@ class Scene:
         representation : {"stick", "volume", "surface"}, optional
             Overrides ``figure.representation``.
         """
+        if representation in ("stick", "volume", "surface") and \
+                representation != self.spec["figure"]["representation"]:
+            # the figure follows what is drawn ("surface" is the MakeHuman body, with its skeleton)
+            self.spec["figure"]["representation"] = representation
+            self.__dict__.pop("figure", None)
         times = self.times(fps)
         poses, ik = self.poses(times)
         mode = self.spec["dynamics"]["mode"]

@@ -18,7 +18,7 @@ Weights (:func:`merge_weights`)
     MakeHuman bones that move as one of our joints are merged onto it by adding their weight
     columns (exact under linear blend skinning for bones that move together): spine05..spine01
     -> vertebra_1..5 (lowest first), neck01-03 -> neck, the head and all face bones (jaw, eyes,
-    tongue, lids, lips) -> head, shoulder01 -> clavicle, upperarm01+02 -> shoulder,
+    tongue, lids, lips) -> head, upperarm01+02 and shoulder01 (the deltoid) -> shoulder,
     lowerarm01+02 -> elbow, wrist + metacarpals + all finger bones -> wrist (the finger joints
     come with the hands issue; until then the fingers ride on the wrist), pelvis -> hip,
     upperleg01+02 -> thigh, lowerleg01+02 -> knee, foot -> ankle, toes -> toe. Every MakeHuman
@@ -43,7 +43,9 @@ __all__ = ["JOINT_BONES", "BIND_DOFS", "bone_to_joint", "joint_centres", "merge_
 MAX_INFLUENCES = 4
 
 _SIDE = {"left": "L", "right": "R"}
-#: our joint -> the MakeHuman bone whose head is its centre (and whose weights it takes)
+#: our joint -> MakeHuman bones whose weights it takes; the first one's head is its centre (the
+#: toe's centre is the mean of the five toe bones' heads). shoulder01 (the deltoid helper) goes
+#: with the arm: left on the clavicle, the shoulder cap stays behind when the arm moves.
 JOINT_BONES: dict[str, tuple[str, ...]] = {
     "pelvis": ("root",),
     "vertebra_1": ("spine05",), "vertebra_2": ("spine04",), "vertebra_3": ("spine03",),
@@ -52,7 +54,7 @@ JOINT_BONES: dict[str, tuple[str, ...]] = {
 }
 for _s, _c in _SIDE.items():
     JOINT_BONES.update({
-        f"{_s}_clavicle": (f"clavicle.{_c}",), f"{_s}_shoulder": (f"upperarm01.{_c}",),
+        f"{_s}_clavicle": (f"clavicle.{_c}",), f"{_s}_shoulder": (f"upperarm01.{_c}", f"shoulder01.{_c}"),
         f"{_s}_elbow": (f"lowerarm01.{_c}",), f"{_s}_wrist": (f"wrist.{_c}",),
         f"{_s}_hip": (f"pelvis.{_c}",), f"{_s}_thigh": (f"upperleg01.{_c}",),
         f"{_s}_knee": (f"lowerleg01.{_c}",), f"{_s}_ankle": (f"foot.{_c}",),
@@ -61,7 +63,8 @@ for _s, _c in _SIDE.items():
 
 #: DOFs of the bind (A-) pose, solved from the mesh: joint -> (DOF names, child joint)
 BIND_DOFS = {f"{s}_shoulder": (("pivot", "flexion"), f"{s}_elbow") for s in _SIDE} | \
-            {f"{s}_elbow": (("flexion",), f"{s}_wrist") for s in _SIDE}
+            {f"{s}_elbow": (("flexion",), f"{s}_wrist") for s in _SIDE} | \
+            {f"{s}_thigh": (("pivot",), f"{s}_ankle") for s in _SIDE}
 
 
 def bone_to_joint(assets: Assets, joint_names) -> np.ndarray:
@@ -96,7 +99,9 @@ def joint_centres(assets: Assets, vertices: np.ndarray) -> dict[str, np.ndarray]
     head = dict(zip(assets.bones, assets.bone_head))
     out = {}
     for j, bones in JOINT_BONES.items():
-        out[j] = np.mean([pos[head[b]] for b in bones], axis=0)
+        # the centre is the first bone's head; the toe joint is the mean of the five MTP heads
+        centre_bones = bones if j.endswith("_toe") else bones[:1]
+        out[j] = np.mean([pos[head[b]] for b in centre_bones], axis=0)
     # the pelvis (the root) sits between the hip joints; our hip (the half pelvis) above its
     # thigh joint, at the height of the lumbosacral joint (spine05's head), as in the joint table
     out["pelvis"] = 0.5 * (out["left_thigh"] + out["right_thigh"])
