@@ -118,7 +118,7 @@ def _sites(assets, v, centres, joints, order) -> dict[str, tuple[str, np.ndarray
 
 
 @lru_cache(maxsize=16)
-def _build(height: float, sex: float, age: float, build: str) -> Body:
+def _build(height: float | None, sex: float, age: float, build: str) -> Body:
     from figures.human import build_skeleton  # the template joint tree (DOFs, limits)
 
     assets = data.load()
@@ -127,7 +127,7 @@ def _build(height: float, sex: float, age: float, build: str) -> Body:
     offset = place(assets, v)
     v = v + offset
     v.flags.writeable = False
-    template = build_skeleton(height)
+    template = build_skeleton(1.75 if height is None else height)
     names = template.joint_names
     joints, weights = fit.merge_weights(assets, names)
     centres = fit.joint_centres(assets, v)
@@ -141,8 +141,11 @@ def _build(height: float, sex: float, age: float, build: str) -> Body:
     return Body(skel, bind_pose, skin, v, m, hmod, scale, offset, eyes)
 
 
-def build_body(height: float = 1.75, sex="male", age: float = 25.0, build: str = "average") -> Body:
+def build_body(height: float | None = 1.75, sex="male", age: float = 25.0, build: str = "average") -> Body:
     """A MakeHuman person of a stature (m), sex, age (years) and build, fitted and skinned (cached).
+
+    ``height=None`` keeps the morphed mesh's own size (no height target, scale 1): with the
+    average build that is the base mesh itself, after the unit change.
 
     Raises
     ------
@@ -153,6 +156,6 @@ def build_body(height: float = 1.75, sex="male", age: float = 25.0, build: str =
     """
     from figures.anthropometry import _check_body
 
-    h, _ = _check_body(height, 70.0)
+    h = None if height is None else _check_body(height, 70.0)[0]
     m = morph.macros(sex, age, build)  # validates before the cache sees the arguments
     return _build(h, m.sex, m.age, build)
