@@ -31,6 +31,9 @@ REFERENCE_HEIGHT = 1.75
 
 def mount_transforms(figure, poses: np.ndarray) -> np.ndarray:
     """World transforms (F, 4, 4) of the face frame: the face_mount site, scaled by H / 1.75."""
+    if getattr(figure, "surface", None) is not None:  # the MakeHuman body: the face fitted to its head
+        from .makehuman_face import mount_transforms as on_body
+        return on_body(figure, poses)
     sk = figure.skeleton
     m = np.asarray(sk.site_transforms(np.atleast_2d(poses), [figure.face_mount]))[:, 0]
     s = float(figure.height) / REFERENCE_HEIGHT

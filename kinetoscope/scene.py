@@ -523,6 +523,9 @@ class Scene:
                     raise
                 track, extra["face_error"] = None, f"{type(exc).__name__}: {exc}"
                 self.missing.append(f"face skipped: {extra['face_error']}")
+            if track is not None and getattr(fig, "surface", None) is not None:
+                from .makehuman_face import compose  # the face carried onto the MakeHuman head
+                deform[0], track = compose(fig, deform[0], track, world, _scene_face_model(self))
             if track is not None:
                 deform.append(track)
                 # the face mesh is a whole head: it replaces the volume figure's head
@@ -590,3 +593,9 @@ def _is_vec3(v) -> bool:
 def path_text(path: tuple) -> str:
     from .scene_schema import path_str
     return path_str(path)
+
+
+def _scene_face_model(scene):
+    """The scene's face rig (its conformation), for fitting it onto a MakeHuman head."""
+    from .face_track import _scene_face
+    return _scene_face(scene).model
