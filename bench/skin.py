@@ -95,8 +95,53 @@ def main():
         "max_abs_difference_m": err,
         "target_ms_per_frame": 5.0,
         "meets_target": bool(ours_ms <= 5.0),
+        "makehuman": makehuman_case(),
     }))
 
 
+# -- the MakeHuman body (figures.makehuman): 13,380 vertices, four merged weights each -----------
+
+MH_TARGET_MS = 1.0  # LBS per frame, batched
+
+
+def makehuman_case(frames: int = FRAMES) -> dict:
+    """The MakeHuman surface (13,380 vertices) skinned by the same LBS / DQS, and the peer LBS.
+
+    Prints its lines and returns its figures (``python bench/skin.py --makehuman`` runs only
+    this and prints them as the last JSON line).
+    """
+    fig = human.build(sex="male")
+    skin = fig.surface.skin
+    skel = fig.skeleton
+    rng = np.random.default_rng(1)
+    lo = np.where(np.isfinite(skel.lower), skel.lower, -0.5)
+    hi = np.where(np.isfinite(skel.upper), skel.upper, 0.5)
+    poses = rng.uniform(np.maximum(lo, -1.0), np.minimum(hi, 1.0), size=(frames, skel.n_dofs))
+    world = skel.fk(poses)
+    skin.deform(world[:2], "lbs")  # first-call set-up out of the timing
+    lbs_s, lbs_cpu, ours = best_of(lambda: skin.deform(world, "lbs"))
+    dqs_s, dqs_cpu, _ = best_of(lambda: skin.deform(world, "dqs"))
+    peer_s, peer_cpu, peer = best_of(lambda: peer_lbs(world, skin.bind, skin.joints, skin.weights,
+                                                      np.asarray(skin.vertices)), repeats=3)
+    ms = {k: 1e3 * v / frames for k, v in (("lbs", lbs_s), ("dqs", dqs_s), ("peer", peer_s),
+                                            ("lbs_cpu", lbs_cpu), ("dqs_cpu", dqs_cpu), ("peer_cpu", peer_cpu))}
+    err = float(np.abs(ours - peer).max())
+    print(f"makehuman: {skin.n_vertices} vertices, {frames} frames")
+    print(f"ours  LBS {ms['lbs']:8.3f} ms/frame wall ({ms['lbs_cpu']:.3f} CPU), DQS {ms['dqs']:8.3f} "
+          f"({ms['dqs_cpu']:.3f} CPU); peer LBS {ms['peer']:8.3f}; max |ours - peer| = {err:.2e} m; "
+          f"target LBS <= {MH_TARGET_MS} ms/frame")
+    return {"vertices": int(skin.n_vertices), "frames": frames,
+            "ours_lbs_ms_per_frame": round(ms["lbs"], 4), "ours_dqs_ms_per_frame": round(ms["dqs"], 4),
+            "peer_einsum_lbs_ms_per_frame": round(ms["peer"], 4),
+            "ours_lbs_cpu_ms_per_frame": round(ms["lbs_cpu"], 4),
+            "ours_dqs_cpu_ms_per_frame": round(ms["dqs_cpu"], 4),
+            "speedup_ratio": round(ms["peer"] / ms["lbs"], 2), "max_abs_difference_m": err,
+            "target_lbs_ms_per_frame": MH_TARGET_MS, "meets_target": bool(ms["lbs"] <= MH_TARGET_MS)}
+
+
 if __name__ == "__main__":
-    main()
+    import sys
+    if "--makehuman" in sys.argv[1:]:
+        print(json.dumps({"benchmark": "skin-makehuman", **makehuman_case()}))
+    else:
+        main()

@@ -1,0 +1,190 @@
+"""Render the MakeHuman figure's pictures into ``docs/images/`` (``python -m kinetoscope.makehuman_images``).
+
+* ``makehuman_builds.png`` -- slim, average, muscled, heavy; male above, female below;
+* ``makehuman_people.png`` -- male and female, 25 and 90 years (heavy build, where the shipped
+  targets differ by sex and age);
+* ``makehuman_face.png`` -- face close-ups: neutral, smiling, speaking ("aa", "oo"), a blink and a
+  sideways gaze, all on the MakeHuman head;
+* ``makehuman_face_modes.png`` -- the two ways of putting the face on, compared (transfer, replace);
+* ``makehuman_skinning.png`` -- LBS and DQS at a deep elbow, knee and shoulder bend;
+* ``makehuman_reach.png`` -- a whole-body reach to a target; ``makehuman_walk.png`` -- a walk frame.
+"""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+import numpy as np
+
+from figures import human
+
+from . import camera as cameras
+from .animation import DeformTrack
+from .readme_images import _label, _write_png
+from .stills import pose_animation, render_images
+
+__all__ = ["render_all", "builds_image", "people_image", "face_image", "skinning_image",
+           "reach_image", "walk_image", "face_modes_image"]
+
+VIEW = (1.0, -0.28, 0.1)
+
+
+def _figure(build="average", sex="male", age=25.0, height=1.75):
+    return human.build(height=height, mass=70.0, build=build, sex=sex, age=age)
+
+
+def _panel(fig, pose=None, size=(240, 480), face=True, direction=VIEW, targets=None):
+    pose = fig.skeleton.defaults.copy() if pose is None else pose
+    return pose_animation(fig, pose, "surface", face=face, direction=direction,
+                          aspect=size[0] / size[1], fov=28, targets=targets,
+                          extra_points=None if targets is None else targets)
+
+
+def builds_image(path: Path, size=(240, 480)) -> Path:
+    rows = []
+    for sex in ("male", "female"):
+        figs = [_figure(b, sex) for b in human.BUILDS]
+        imgs = render_images([_panel(f, size=size) for f in figs], size)
+        rows.append(np.concatenate([_label(i, f"{sex}, {b}") for i, b in zip(imgs, human.BUILDS)], axis=1))
+    return _write_png(np.concatenate(rows, axis=0), path)
+
+
+def people_image(path: Path, size=(240, 480)) -> Path:
+    people = [(s, a) for s in ("male", "female") for a in (25.0, 90.0)]
+    figs = [_figure("heavy", s, a) for s, a in people]
+    imgs = render_images([_panel(f, size=size) for f in figs], size)
+    return _write_png(np.concatenate([_label(i, f"{s}, {a:.0f} y (heavy)") for i, (s, a) in zip(imgs, people)],
+                                     axis=1), path)
+
+
+def _face_closeup(fig, settings=(), expression=None, pose=None, size=(300, 320), mode="transfer",
+                  direction=(1.0, 0.3, 0.08)):
+    from face.api import face_from_settings
+
+    from .makehuman_face import FaceOnBody
+    model, verts, _ = face_from_settings(expression=expression, settings=list(settings))
+    pose = fig.skeleton.defaults.copy() if pose is None else pose
+    anim = pose_animation(fig, pose, "surface", face=False, aspect=size[0] / size[1], fov=22)
+    fob = FaceOnBody(fig.surface, model, mode)
+    skin, parts = fob.tracks(anim.deform[0], np.asarray(verts, float)[None], anim.world)
+    anim.deform = [skin, parts]
+    head = skin.points[0][fig.surface.skin.joints[:, 0] == fig.skeleton.joint_index("head")]
+    pos, focal = cameras.frame_points(head, fov=22, direction=direction, aspect=size[0] / size[1],
+                                      margin=1.04)
+    anim.camera = cameras.fixed(1, pos, focal, fov=22)
+    anim.floor["enabled"] = False
+    return anim
+
+
+#: (caption, expression, settings) of the face panels
+FACE_PANELS = (("neutral", None, ()), ("smiling", "happiness", ()), ('saying "aa"', None, ("viseme_aa=1",)),
+               ('saying "oo"', None, ("viseme_U=1",)), ("blink", None, ("blink=1",)),
+               ("gaze to its left", None, ("eye_yaw_left=25", "eye_yaw_right=25")))
+
+
+def face_image(path: Path, size=(300, 320)) -> Path:
+    fig = _figure("average", "female")
+    anims, labels = [], []
+    for caption, expr, settings in FACE_PANELS:
+        anims.append(_face_closeup(fig, settings, expr, size=size))
+        labels.append(caption)
+    imgs = render_images(anims, size)
+    return _write_png(np.concatenate([_label(i, t) for i, t in zip(imgs, labels)], axis=1), path)
+
+
+def face_modes_image(path: Path, size=(300, 320)) -> Path:
+    fig = _figure("average", "female")
+    anims, labels = [], []
+    for mode in ("transfer", "replace"):
+        for caption, expr, settings in (FACE_PANELS[0], FACE_PANELS[1], FACE_PANELS[2]):
+            anims.append(_face_closeup(fig, settings, expr, size=size, mode=mode))
+            labels.append(f"{mode}: {caption}")
+    imgs = render_images(anims, size)
+    row = lambda a, b: np.concatenate([_label(i, t) for i, t in zip(imgs[a:b], labels[a:b])], axis=1)  # noqa: E731
+    return _write_png(np.concatenate([row(0, 3), row(3, 6)], axis=0), path)
+
+
+#: (caption, DOF values in degrees, joint to look at) of the skinning panels
+BENDS = (("elbow 140 deg", {"left_elbow.flexion": 140, "left_shoulder.pivot": 80}, "left_elbow",
+          (0.15, 0.25, 1.0)),
+         ("knee 130 deg", {"left_knee.flexion": 130, "left_thigh.flexion": 60}, "left_knee", (0.2, 1.0, 0.1)),
+         ("shoulder 170 deg", {"left_shoulder.pivot": 170}, "left_shoulder", (1.0, 0.35, 0.1)))
+
+
+def skinning_image(path: Path, size=(260, 260)) -> Path:
+    fig = _figure("muscled", "male")
+    sk = fig.skeleton
+    anims, labels = [], []
+    for method in ("lbs", "dqs"):
+        for caption, values, joint, d in BENDS:
+            pose = fig.pose(values, degrees=True)
+            world = sk.fk(pose[None])
+            pts = fig.surface.deform(world, method)
+            anim = pose_animation(fig, pose, "surface", face=False, aspect=1.0, fov=24)
+            anim.deform = [DeformTrack("skin", np.asarray(fig.surface.faces), pts, anim.deform[0].color)]
+            c = world[0, sk.joint_index(joint), :3, 3]
+            near = pts[0][np.linalg.norm(pts[0] - c, axis=1) < 0.2]
+            pos, focal = cameras.frame_points(near, fov=24, direction=d, aspect=1.0, margin=1.25)
+            anim.camera = cameras.fixed(1, pos, focal, fov=24)
+            anim.floor["enabled"] = False
+            anims.append(anim)
+            labels.append(f"{method.upper()}: {caption}")
+    imgs = render_images(anims, size)
+    row = lambda a, b: np.concatenate([_label(i, t) for i, t in zip(imgs[a:b], labels[a:b])], axis=1)  # noqa: E731
+    return _write_png(np.concatenate([row(0, 3), row(3, 6)], axis=0), path)
+
+
+#: the reach target (world, m): in front, at chest height, to the figure's right
+REACH_TARGET = (0.5, -0.3, 1.3)
+
+
+def reach_image(path: Path, size=(480, 480)) -> Path:
+    from figures.reach import reach
+    fig = _figure("average", "female")
+    res = reach(fig, "right_hand", REACH_TARGET, look=True)
+    target = np.asarray(REACH_TARGET, float)[None]
+    anim = _panel(fig, res.pose, size=size, direction=(0.7, -0.7, 0.25), targets=target)
+    img = render_images([anim], size)[0]
+    hand = float(np.max(res.residuals["right_hand"]))
+    return _write_png(_label(img, f"reach, looking: hand {1000 * hand:.2f} mm from the target"), path)
+
+
+def walk_image(path: Path, size=(480, 480), time: float = 1.25) -> Path:
+    from kinematics.data import data_path
+
+    from .render import Renderer
+    from .scene import load_scene
+    scene = load_scene(data_path("scenes", "walk.yaml"), strict=False)
+    anims = scene.animations(representation="surface")
+    for a in anims:
+        a.aids.time = False
+    with Renderer(anims, size=size) as ren:
+        ren.set_frame(int(round(time * scene.fps)))
+        img = ren.image()
+    return _write_png(_label(img, f"walk, t = {time:.2f} s"), path)
+
+
+JOBS = {"builds": builds_image, "people": people_image, "face": face_image, "face_modes": face_modes_image,
+        "skinning": skinning_image, "reach": reach_image, "walk": walk_image}
+
+
+def render_all(out_dir: str | Path = "docs/images", only=None) -> list[Path]:
+    """Render the pictures (all, or the names in ``only``) into ``out_dir``."""
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    return [JOBS[n](out / f"makehuman_{n}.png") for n in (only or JOBS)]
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(prog="python -m kinetoscope.makehuman_images", description=__doc__.split("\n")[0])
+    ap.add_argument("--out", default="docs/images")
+    ap.add_argument("--only", nargs="*", choices=sorted(JOBS))
+    args = ap.parse_args(argv)
+    for p in render_all(args.out, args.only):
+        print(p)
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
