@@ -1,0 +1,90 @@
+"""The MakeHuman body in scenes, stills and the CLI, with the face carried onto its head."""
+
+import numpy as np
+import pytest
+
+from kinetoscope import cli
+from kinetoscope.scene import load_scene_text
+
+SCENE = """fps: 4
+duration: 0.5
+size: 96x80
+figure: {representation: surface, height: 1.70}
+face: {enabled: true, blinks: false%s}
+keys:
+  left_elbow.flexion: [[0, 0, linear], [0.5, 90]]
+%s"""
+
+
+def _tracks(anim):
+    return {d.name: d for d in anim.deform}
+
+
+def test_surface_scene_draws_the_makehuman_mesh_with_its_face():
+    sc = load_scene_text(SCENE % (", expression: {happiness: 1}", ""))
+    fig = sc.figure
+    assert fig.surface is not None and fig.surface.skin.n_vertices == 13380
+    anim = sc.animations()[0]
+    tr = _tracks(anim)
+    skin, face = tr["skin"], tr["face"]
+    assert skin.points.shape == (len(sc.times()), 13380, 3)
+    assert np.max(skin.faces) < 13380 and len(skin.faces) == 2 * 13378
+    # the face track holds the rig's eyes, lids, teeth and tongue only (the head is MakeHuman's)
+    from face.rig import default_model
+    assert 0 < face.points.shape[1] < default_model().mesh.n_vertices / 2
+    # the smile is on the body's face: mouth vertices moved from plain skinning, the feet not
+    plain = fig.surface.deform(anim.world)
+    moved = np.linalg.norm(skin.points - plain, axis=-1)
+    head = fig.surface.skin.joints[:, 0] == fig.skeleton.joint_index("head")
+    assert moved[:, head].max() > 0.003
+    assert moved[:, ~head].max() < 1e-9 or moved[:, ~head].max() < moved[:, head].max() / 10
+    foot = fig.surface.skin.joints[:, 0] == fig.skeleton.joint_index("left_ankle")
+    assert moved[:, foot].max() == 0.0
+    # the lips take the rig's lip colour
+    assert np.ndim(skin.color) == 2 and skin.color.shape == (13380, 3)
+
+
+def test_blink_and_gaze_show_on_the_body():
+    keyed = "  face.blink: [[0, 0, linear], [0.25, 1], [0.5, 0]]\n"
+    sc = load_scene_text(SCENE % (", gaze: [2.0, 3.0, 1.5]", keyed))
+    face = _tracks(sc.animations()[0])["face"]
+    pts = face.points
+    # the lids move between the open and the closed frame
+    assert np.linalg.norm(pts[1] - pts[0], axis=-1).max() > 0.004  # t = 0.25 s: closed
+    # the eyes turn to the gaze target on the figure's left (+y): the pupils (the darkest
+    # vertices) move left of where they are when looking ahead
+    sc2 = load_scene_text(SCENE % ("", ""))
+    ahead = _tracks(sc2.animations()[0])["face"]
+    pupil = np.asarray(ahead.color).sum(axis=1) < 0.15
+    assert pupil.sum() > 4
+    shift = (pts[0, pupil] - ahead.points[0, pupil]).mean(axis=0)
+    assert shift[1] > 0.002
+
+
+def test_representation_override_switches_the_figure():
+    text = SCENE.replace("representation: surface", "representation: volume") % ("", "")
+    sc = load_scene_text(text)
+    assert sc.figure.surface is None
+    anim = sc.animations(representation="surface")[0]
+    assert sc.figure.surface is not None
+    assert _tracks(anim)["skin"].points.shape[1] == 13380
+
+
+def test_pose_command_draws_the_surface(tmp_path, capsys):
+    out = tmp_path / "mh.png"
+    code = cli.main(["pose", "--representation", "surface", "--set", "right_shoulder.flexion=90",
+                     "--size", "120x100", "-o", str(out)])
+    assert code == 0 and out.stat().st_size > 1000
+    import imageio.v3 as iio
+    img = iio.imread(out)
+    assert img.shape[:2] == (100, 120)
+    # skin-coloured pixels: the body is drawn (R > G > B, not the grey floor or white sky)
+    r, g, b = (img[..., k].astype(int) for k in range(3))
+    assert np.sum((r - b > 40) & (r > g) & (g > b)) > 200
+
+
+def test_makehuman_build_errors_at_the_api():
+    from figures import human
+    from kinematics.errors import UnknownNameError
+    with pytest.raises(UnknownNameError, match="sex"):
+        human.build(sex="robot")
