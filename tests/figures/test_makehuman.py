@@ -311,3 +311,13 @@ def test_masses_from_the_mesh_volume():
     assert 0.3 < frac < 0.55
     # left and right are mirror images
     assert segs["left_thigh"].mass == pytest.approx(segs["right_thigh"].mass, rel=0.02)
+
+
+def test_documented_examples_print_what_they_say():
+    import doctest
+    import figures.makehuman.body
+    root = Path(__file__).resolve().parents[2]
+    res = doctest.testfile(str(root / "docs" / "makehuman.md"), module_relative=False)
+    assert res.attempted >= 4 and res.failed == 0
+    res = doctest.testmod(figures.makehuman.body)
+    assert res.attempted >= 2 and res.failed == 0
