@@ -216,13 +216,10 @@ class FaceOnBody:
                 d = target - aligned[ball].mean(axis=0)
                 for p in (f"eyeball_{s}", f"upper_lid_{s}", f"lower_lid_{s}"):
                     self._part_shift[part == PARTS.index(p)] = d
-        idx = np.flatnonzero(keep_v)
-        remap = np.full(len(rest), -1)
-        remap[idx] = np.arange(len(idx))
-        fk = np.all(keep_v[faces], axis=1)
-        self.parts_faces = remap[faces[fk]]
-        self.parts_colors = colors[idx]
-        self._parts_idx = idx
+        # the track keeps every rig vertex (so rig vertex numbers and landmarks stay valid for
+        # whoever reads it); only the drawn parts' triangles reference them
+        self.parts_faces = faces[np.all(keep_v[faces], axis=1)]
+        self.parts_colors = colors
         # the MakeHuman side
         bv = (self.body.skin.vertices - self._bind_c) @ self._bind_r
         head_w = np.where(self.body.skin.joints == self._head, self.body.skin.weights, 0).sum(axis=1)
@@ -358,8 +355,9 @@ class FaceOnBody:
         return faces if self._hidden is None else faces[~self._hidden]
 
     def parts_points(self, face_vertices: np.ndarray, world: np.ndarray) -> np.ndarray:
-        """World points (F, P, 3) of the rig parts drawn on the body."""
-        local = face_vertices[:, self._parts_idx] * self.scale + self.shift + self._part_shift[self._parts_idx]
+        """World points (F, N, 3) of every rig vertex on the body (the drawn parts' triangles are
+        :attr:`parts_faces`)."""
+        local = face_vertices * self.scale + self.shift + self._part_shift
         r, c = self._head_frames(world)
         rel = r @ self._bind_r.T
         # head bind frame -> world at the bind pose -> carried by the head's motion
@@ -424,4 +422,7 @@ def compose(figure, skin: DeformTrack, face: DeformTrack, world: np.ndarray, mod
     m = face_on_body(figure, face_api().model).gaze_frame(world)
     inv = np.linalg.inv(m)
     local = np.einsum("fij,fvj->fvi", inv[:, :3, :3], face.points) + inv[:, None, :3, 3]
-    return fob.tracks(skin, local, world)
+    body, parts = fob.tracks(skin, local, world)
+    if hasattr(face, "params"):
+        parts.params = face.params  # the rig parameters per frame, as face_track keeps them
+    return body, parts

@@ -135,8 +135,16 @@ def _build(height: float | None, sex: float, age: float, build: str) -> Body:
     skel, bind_pose = fit.fit_skeleton(template, centres, sites)
     bind = skel.fk(bind_pose)
     tris = assets.triangles()
-    skin = Skin(vertices=np.ascontiguousarray(v[:assets.n_body]), faces=tris, joints=joints,
-                weights=weights, bind=bind, joint_names=tuple(names), skeleton=skel)
+    rest = np.ascontiguousarray(v[:assets.n_body])
+    skin = Skin(vertices=rest, faces=tris, joints=joints, weights=weights, bind=bind,
+                joint_names=tuple(names), skeleton=skel)
+    # straightening the legs lowers the soles a few millimetres: the zero pose stands the
+    # figure on the floor again (the bind pose keeps the mesh's own height, so it stays exact)
+    lift = -float(skin.deform(skel.fk(skel.defaults), SURFACE_METHOD)[:, 2].min())
+    if lift:
+        skel = fit.with_root_height(skel, float(skel.defaults[skel.dof_index("pelvis.tz")]) + lift)
+        skin = Skin(vertices=rest, faces=tris, joints=joints, weights=weights, bind=bind,
+                    joint_names=tuple(names), skeleton=skel)
     eyes = {s: v[assets.eyes[s]].mean(axis=0) for s in ("left", "right")}
     return Body(skel, bind_pose, skin, v, m, hmod, scale, offset, eyes)
 

@@ -38,7 +38,7 @@ from kinematics.skeleton import Dof, Joint, Site, Skeleton
 from .data import Assets
 
 __all__ = ["JOINT_BONES", "BIND_DOFS", "bone_to_joint", "joint_centres", "merge_weights",
-           "fit_skeleton", "MAX_INFLUENCES"]
+           "fit_skeleton", "with_root_height", "MAX_INFLUENCES"]
 
 MAX_INFLUENCES = 4
 
@@ -202,6 +202,17 @@ def fit_skeleton(template: Skeleton, centres: dict[str, np.ndarray],
         for dn, q in vals.items():
             bind[skel.dof_index(f"{jn}.{dn}")] = q
     return skel, bind
+
+
+def with_root_height(skel: Skeleton, tz: float) -> Skeleton:
+    """The same skeleton with the root's ``tz`` rest value set to ``tz`` (metres)."""
+    joints = []
+    for j in skel.joints:
+        dofs = [Dof(d.name, d.kind, tuple(d.axis), d.lower, d.upper, tz if (j.parent is None and d.name == "tz")
+                    else d.default) for d in j.dofs]
+        joints.append(Joint(j.name, j.parent, offset=j.offset, rest_rotation=j.rest_rotation, dofs=dofs))
+    sites = list(skel.sites.values()) if isinstance(skel.sites, dict) else list(skel.sites)
+    return Skeleton(joints, sites, mirror=_mirror_of(skel.joint_names))
 
 
 def _mirror_of(names) -> dict[str, str]:

@@ -78,7 +78,7 @@ def test_zero_pose_is_the_rest_pose(natural):
     assert 30 < q["left_elbow.flexion"] < 60
     # the soles stand on the floor at the rest pose
     v0 = natural.deform_poses(sk.defaults)
-    assert abs(v0[:, 2].min()) < 0.01
+    assert abs(v0[:, 2].min()) < 1e-9  # pelvis.tz rests the straightened legs on the floor
 
 
 def test_weights_sum_to_one_after_the_float_cast(natural):

@@ -29,9 +29,15 @@ def test_surface_scene_draws_the_makehuman_mesh_with_its_face():
     skin, face = tr["skin"], tr["face"]
     assert skin.points.shape == (len(sc.times()), 13380, 3)
     assert np.max(skin.faces) < 13380 and len(skin.faces) == 2 * 13378
-    # the face track holds the rig's eyes, lids, teeth and tongue only (the head is MakeHuman's)
+    # the face track draws the rig's eyes, lids, teeth and tongue only (the head is MakeHuman's);
+    # it keeps every rig vertex so that rig vertex numbers (landmarks) still index it
+    from face.mesh import PARTS
     from face.rig import default_model
-    assert 0 < face.points.shape[1] < default_model().mesh.n_vertices / 2
+    mesh = default_model().mesh
+    assert face.points.shape[1] == mesh.n_vertices
+    drawn = np.unique(face.faces)
+    assert not np.any(mesh.part_mask("skin")[drawn]) and np.any(mesh.part_mask("eyeball_left")[drawn])
+    assert set(PARTS) >= {"skin", "eyeball_left"}
     # the smile is on the body's face: mouth vertices moved from plain skinning, the feet not
     plain = fig.surface.deform(anim.world)
     moved = np.linalg.norm(skin.points - plain, axis=-1)
@@ -88,3 +94,20 @@ def test_makehuman_build_errors_at_the_api():
     from kinematics.errors import UnknownNameError
     with pytest.raises(UnknownNameError, match="sex"):
         human.build(sex="robot")
+
+
+def test_compare_mode_simulates_the_makehuman_figure():
+    """Physics runs on the MakeHuman figure's mesh-derived segments; both sides draw its skin."""
+    text = ("fps: 8\nduration: 0.5\nsize: 96x80\nfigure: {representation: surface}\n"
+            "face: {enabled: false}\ndynamics: {mode: compare, timestep: 0.002}\n"
+            "keys:\n  left_shoulder.flexion: [[0, 0], [0.5, 40]]\n")
+    sc = load_scene_text(text)
+    anims = sc.animations()
+    assert [a.label for a in anims] == ["keyframed", "physics"]
+    for a in anims:
+        assert np.isfinite(a.poses).all()
+        assert _tracks(a)["skin"].points.shape == (len(sc.times()), 13380, 3)
+    # the physics follows the keys roughly: the left hand ends within 15 cm of the keyed one
+    sk = sc.figure.skeleton
+    hk, hp = (sk.site_positions(a.poses[-1], ["left_hand"])[0] for a in anims)
+    assert np.linalg.norm(hk - hp) < 0.15
