@@ -76,7 +76,6 @@ def _rig_landmarks(model) -> dict[str, np.ndarray]:
     skin = v[mesh.part_mask("skin")]
     eyes = {s: v[mesh.part_mask(f"eyeball_{s}")].mean(axis=0) for s in ("left", "right")}
     eye_z = 0.5 * (eyes["left"][2] + eyes["right"][2])
-    mid = np.abs(skin[:, 1]) < 0.006
     back = skin[np.abs(skin[:, 2] - eye_z) < 0.01][:, 0].min()
     nose = np.asarray(lm["nose_tip"], float) if "nose_tip" in lm else skin[np.argmax(skin[:, 0])]
     chin = np.asarray(lm["chin"], float) if "chin" in lm else skin[np.argmin(skin[:, 2])]
