@@ -17,24 +17,32 @@ from kinematics.errors import KinetoscopeError
 
 from .animation import RigidPart
 
-__all__ = ["build_figure", "rigid_parts", "stick_parts", "skin_track", "FIGURE_COLOR"]
+__all__ = ["build_figure", "surface_for", "rigid_parts", "stick_parts", "skin_track", "FIGURE_COLOR"]
 
 FIGURE_COLOR = (0.88, 0.70, 0.55)
 
 
 @lru_cache(maxsize=8)
-def _built(height: float, mass: float, build: str):
-    return human.build(height=height, mass=mass, build=build)
+def _built(height: float, mass: float, build: str, surface: str | None):
+    return human.build(height=height, mass=mass, build=build, surface=surface)
 
 
-def build_figure(height: float = 1.75, mass: float = 70.0, build: str = "average"):
-    """``figures.human.build(...)``, built once per (height, mass, build).
+def build_figure(height: float = 1.75, mass: float = 70.0, build: str = "average",
+                 surface: str | None = None):
+    """``figures.human.build(...)``, built once per (height, mass, build, surface).
+
+    ``surface="makehuman"`` gives the MakeHuman body (what ``representation: surface`` draws).
 
     Each call returns its own copy (a few milliseconds against about 150 ms for a build), so a
     caller that edits its figure (``effectors``, ``chains``, the skeleton's arrays) cannot change
     the figure every later caller gets.
     """
-    return copy.deepcopy(_built(float(height), float(mass), str(build)))
+    return copy.deepcopy(_built(float(height), float(mass), str(build), surface))
+
+
+def surface_for(representation: str) -> str | None:
+    """The ``surface=`` a figure drawn as ``representation`` is built with."""
+    return "makehuman" if representation == "surface" else None
 
 
 def _segment_meshes(figure, representation: str) -> dict:
@@ -91,7 +99,11 @@ def skin_track(figure, poses: np.ndarray, color=FIGURE_COLOR):
     faces : ndarray (K, 3)
     points : ndarray (F, V, 3)
     """
-    model = build_skin(figure)
     world = figure.skeleton.fk(np.atleast_2d(poses))
+    body = getattr(figure, "surface", None)
+    if body is not None:  # the MakeHuman body (figures.makehuman), skinned with its own method
+        return (np.asarray(body.faces, np.int64),
+                np.asarray(body.deform(world), float).reshape(len(world), -1, 3))
+    model = build_skin(figure)
     pts = model.deform(world)
     return np.asarray(model.faces, np.int64), np.asarray(pts, float).reshape(len(world), -1, 3)

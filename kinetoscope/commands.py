@@ -18,7 +18,7 @@ from face.speech import VISEMES
 from figures.representations import representation
 from kinematics.errors import KinetoscopeError, OutputError, unknown_name
 
-from .bodies import build_figure
+from .bodies import build_figure, surface_for
 from .scene_schema import BUILDS
 
 __all__ = ["Result", "pose", "reach", "face", "simulate", "compare", "curves", "figure_from_args",
@@ -57,7 +57,8 @@ def figure_from_args(args):
     for name, value, lo, hi in (("--height", args.height, 1.0, 2.5), ("--mass", args.mass, 20.0, 250.0)):
         if not (np.isfinite(value) and lo <= value <= hi):
             raise KinetoscopeError(f"{name}: {value!r} is out of range; valid: {lo:g}..{hi:g}")
-    return build_figure(float(args.height), float(args.mass), args.build)
+    return build_figure(float(args.height), float(args.mass), args.build,
+                        surface_for(args.representation))
 
 
 def _apply_sets(figure, pose: np.ndarray, sets) -> np.ndarray:

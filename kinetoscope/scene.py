@@ -42,7 +42,7 @@ from kinematics.ik import METHODS as IK_METHODS
 
 from . import camera as cameras
 from .animation import Aids, Animation, DeformTrack
-from .bodies import build_figure, rigid_parts, skin_track
+from .bodies import build_figure, rigid_parts, skin_track, surface_for
 from .prop_ffd import build_prop_ffd
 from .props import build_prop, prop_point
 from .scene_schema import FAR, SCENE_SCHEMA, Located, short_repr, load_located, validate
@@ -169,7 +169,7 @@ class Scene:
     def figure(self):
         """The figure (``figures.human.build``) with the scene's height, mass and build."""
         f = self.spec["figure"]
-        return build_figure(f["height"], f["mass"], f["build"])
+        return build_figure(f["height"], f["mass"], f["build"], surface_for(f["representation"]))
 
     def _check_names(self) -> None:
         sk = self.figure.skeleton
@@ -519,6 +519,9 @@ class Scene:
         if with_face and self.spec["face"]["enabled"]:
             from .face_track import face_track
             track = face_track(self, times, poses, world)
+            if track is not None and deform and getattr(fig, "surface", None) is not None:
+                from .makehuman_face import compose  # the face carried onto the MakeHuman head
+                deform[0], track = compose(fig, deform[0], track, world, _scene_face_model(self))
             if track is not None:
                 deform.append(track)
                 # the face mesh is a whole head: it replaces the volume figure's head
@@ -542,6 +545,11 @@ class Scene:
         representation : {"stick", "volume", "surface"}, optional
             Overrides ``figure.representation``.
         """
+        if representation in ("stick", "volume", "surface") and \
+                representation != self.spec["figure"]["representation"]:
+            # the figure follows what is drawn ("surface" is the MakeHuman body, with its skeleton)
+            self.spec["figure"]["representation"] = representation
+            self.__dict__.pop("figure", None)
         times = self.times(fps)
         poses, ik = self.poses(times)
         mode = self.spec["dynamics"]["mode"]
@@ -573,3 +581,9 @@ def _is_vec3(v) -> bool:
 def path_text(path: tuple) -> str:
     from .scene_schema import path_str
     return path_str(path)
+
+
+def _scene_face_model(scene):
+    """The scene's face rig (its conformation), for fitting it onto a MakeHuman head."""
+    from .face_track import _scene_face
+    return _scene_face(scene).model

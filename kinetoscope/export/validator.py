@@ -13,9 +13,12 @@ import shutil
 import subprocess
 from pathlib import Path
 
-from kinetoscope.parts import MissingPartError
 
-__all__ = ["node_modules", "validate", "codes"]
+__all__ = ["node_modules", "validate", "codes", "MissingToolError"]
+
+
+class MissingToolError(RuntimeError):
+    """Node.js or an npm package the validator needs is not installed (not bad input)."""
 
 # Validates the files named on the command line; prints their reports as one JSON list. External resources (a
 # .gltf's .bin) are read from the asset's folder.
@@ -54,7 +57,7 @@ def node_modules() -> Path | None:
 def _package(name: str) -> Path:
     nm = node_modules()
     if nm is None or not (nm / name / "package.json").is_file():
-        raise MissingPartError(f"the npm package {name!r} is not installed; run `npm ci` in the "
+        raise MissingToolError(f"the npm package {name!r} is not installed; run `npm ci` in the "
                                "repository root (package.json lists it)")
     return nm / name
 
@@ -66,7 +69,7 @@ def validate(path, *more, timeout: float = 300.0):
     """
     node = shutil.which("node")
     if node is None:
-        raise MissingPartError("Node.js (`node`) is not on PATH; the glTF validator runs on it")
+        raise MissingToolError("Node.js (`node`) is not on PATH; the glTF validator runs on it")
     pkg = _package("gltf-validator")
     files = [str(Path(p).resolve()) for p in (path, *more)]
     res = subprocess.run([node, "-e", _SCRIPT, str(pkg), *files],
