@@ -69,6 +69,15 @@ def _generate_references(app) -> None:
     _write_if_changed(out / "scenes.md", scene_reference())
 
 
+def _clear_stale_stubs(app) -> None:
+    # autosummary writes a page per module and never deletes one: a module that was removed or
+    # renamed would leave a page that fails to import
+    import shutil
+
+    shutil.rmtree(Path(app.srcdir) / "_autosummary", ignore_errors=True)
+
+
 def setup(app):
     sys.path.insert(0, str(Path(__file__).resolve().parent))
+    app.connect("builder-inited", _clear_stale_stubs, priority=100)
     app.connect("builder-inited", _generate_references)

@@ -92,7 +92,7 @@ def _mirror_point(p) -> np.ndarray:
     return np.asarray(p, dtype=np.float64) * np.array([1.0, -1.0, 1.0])
 
 
-def _check_body(height: float, mass: float) -> tuple[float, float]:
+def check_body(height: float, mass: float) -> tuple[float, float]:
     h, m = float(height), float(mass)
     if not np.isfinite(h) or not 0.3 <= h <= 3.0:
         raise LimitError(f"height {height!r} m outside the supported range [0.3, 3.0] m")
@@ -134,7 +134,7 @@ def build_factors(build: str) -> dict:
             "width": dict(spec.get("width") or {})}
 
 
-def _segment_specs() -> dict[str, dict]:
+def segment_specs() -> dict[str, dict]:
     """Segment specs for both sides (right ones mirrored from the left)."""
     table = tables()["anthropometry"]["segments"]
     out = {}
@@ -176,10 +176,10 @@ def segments(height: float = 1.75, mass: float = 70.0, build: str = "average") -
     dict of str to Segment
         In table order, the left side before its mirror image.
     """
-    height, mass = _check_body(height, mass)
+    height, mass = check_body(height, mass)
     fac = build_factors(build)
     centres = joint_centres(height)
-    specs = _segment_specs()
+    specs = segment_specs()
     fracs = {n: float(s["mass"]) * float(fac["mass"].get(s["group"], 1.0)) for n, s in specs.items()}
     total = sum(fracs.values())
     out: dict[str, Segment] = {}

@@ -25,7 +25,7 @@ import numpy as np
 from kinematics.drawing.svg import read_svg
 from kinematics.files import atomic_path, make_folder
 
-from .inbetween import _Canvas, _bounds, load_moving, load_skeleton, make_frames, render_frames, write_human_demo
+from .inbetween import Canvas, canvas_bounds, load_moving, load_skeleton, make_frames, render_frames, write_human_demo
 
 __all__ = ["render_all"]
 
@@ -68,7 +68,7 @@ def render_all(out_dir="docs/images") -> list[Path]:
         p, _ = render_frames(frames, out / "inbetween_human.gif", onion=keys, paths=paths, trails=trails,
                              size=(360, 360), fps=8)
         written.append(p)
-        canvas = _Canvas(keys, paths, _bounds(frames + keys), (240, 240), trails)
+        canvas = Canvas(keys, paths, canvas_bounds(frames + keys), (240, 240), trails)
         pick = [0, 3, 6, 9, 13, 18]
         written.append(_sheet([canvas.image(frames[i], i) for i in pick], out / "inbetween_human_frames.png"))
 
@@ -104,7 +104,7 @@ def render_all(out_dir="docs/images") -> list[Path]:
         skel = load_skeleton(demo["skeleton"], 3)
         skel.poses = skel.poses[[0, 2]]
         sk, _ = make_frames(pair, 1, "constant", "linear", skeleton=skel)
-        canvas = _Canvas(pair, [], _bounds(keys), (260, 260))
+        canvas = Canvas(pair, [], canvas_bounds(keys), (260, 260))
         written.append(_sheet([canvas.image(f[1], 0) for f in (lin, intr, sk)], out / "inbetween_methods.png"))
 
         # FFD: a 2-D lattice over the first key, its top row swung sideways

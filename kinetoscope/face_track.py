@@ -132,7 +132,7 @@ def face_track(scene, times: np.ndarray, poses: np.ndarray, world: np.ndarray) -
     ``face.gaze_weight`` to fade it in and out). The face then deforms for all frames at once
     and rides on the head through :func:`mount_transforms`.
     """
-    api = _scene_face(scene)
+    api = scene_face(scene)
     from kinematics.curves import Channel, Key
 
     spec = scene.spec["face"]
@@ -173,7 +173,7 @@ def _scale(api: FaceAPI, name: str) -> float:
     return np.pi / 180.0 if info.get("unit") == "rad" else 1.0
 
 
-def _scene_face(scene) -> FaceAPI:
+def scene_face(scene) -> FaceAPI:
     """The default face, or one built for the scene's ``face.conformation`` (cached)."""
     conf = scene.spec["face"]["conformation"]
     if not conf:

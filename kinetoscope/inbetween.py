@@ -220,7 +220,7 @@ def load_moving(path) -> list[MovingPoint]:
 # drawing the frames
 # --------------------------------------------------------------------------------------------
 
-def _bounds(cels, extra=()) -> np.ndarray:
+def canvas_bounds(cels, extra=()) -> np.ndarray:
     pts = [np.concatenate(c.arrays) for c in cels] + [np.asarray(e).reshape(-1, 2) for e in extra]
     allp = np.concatenate(pts)
     lo, hi = allp.min(axis=0), allp.max(axis=0)
@@ -228,7 +228,7 @@ def _bounds(cels, extra=()) -> np.ndarray:
     return np.stack([lo - pad, hi + pad])
 
 
-class _Canvas:
+class Canvas:
     """One matplotlib figure built once; each frame only replaces the strokes' segments."""
 
     def __init__(self, onion, paths, bounds, size, trails=None, times=None):
@@ -323,7 +323,7 @@ def render_frames(frames, out, onion=(), paths=(), trails=None, size=(480, 480),
     if fmt not in ("svg", "png"):
         raise unknown_name("frame format", fmt, ("svg", "png"), where="--format")
     onion = list(onion)
-    bounds = _bounds(list(frames) + onion, [pts for _, pts in paths])
+    bounds = canvas_bounds(list(frames) + onion, [pts for _, pts in paths])
     if folder:
         make_folder(p)
         if fmt == "svg":
@@ -335,7 +335,7 @@ def render_frames(frames, out, onion=(), paths=(), trails=None, size=(480, 480),
             return p, "svg"
     else:
         check_writable(p)
-    canvas = _Canvas(onion, paths, bounds, size, trails, pcurve_times)
+    canvas = Canvas(onion, paths, bounds, size, trails, pcurve_times)
     import imageio.v3 as iio
     if folder:
         for i, cel in enumerate(frames):

@@ -32,6 +32,7 @@ from functools import lru_cache
 
 import numpy as np
 
+from face import rig
 from kinematics.errors import unknown_name
 
 from .animation import DeformTrack
@@ -400,8 +401,7 @@ def mount_transforms(figure, poses: np.ndarray, model=None) -> np.ndarray:
     """The rig's face frame on a MakeHuman figure (F, 4, 4): the head joint's bind frame with the
     fitted per-axis scale and shift (what ``face_track.mount_transforms`` is for other figures)."""
     if model is None:
-        from .face_track import face_api
-        model = face_api().model
+        model = rig.default_model()
     return face_on_body(figure, model).gaze_frame(figure.skeleton.fk(np.atleast_2d(poses)))
 
 
@@ -413,12 +413,10 @@ def compose(figure, skin: DeformTrack, face: DeformTrack, world: np.ndarray, mod
     of the rig parts drawn on it (eyes, lids, teeth, tongue).
     """
     if model is None:
-        from .face_track import face_api
-        model = face_api().model
+        model = rig.default_model()
     fob = face_on_body(figure, model, mode)
     # the track was carried by mount_transforms (the default rig's frame): undo exactly that
-    from .face_track import face_api
-    m = face_on_body(figure, face_api().model).gaze_frame(world)
+    m = face_on_body(figure, rig.default_model()).gaze_frame(world)
     inv = np.linalg.inv(m)
     local = np.einsum("fij,fvj->fvi", inv[:, :3, :3], face.points) + inv[:, None, :3, 3]
     body, parts = fob.tracks(skin, local, world)

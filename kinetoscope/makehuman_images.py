@@ -21,7 +21,7 @@ from figures import human
 
 from . import camera as cameras
 from .animation import DeformTrack
-from .readme_images import _label, _write_png
+from .readme_images import panel_label, write_png
 from .stills import pose_animation, render_images
 
 __all__ = ["render_all", "builds_image", "people_image", "face_image", "skinning_image",
@@ -46,15 +46,15 @@ def builds_image(path: Path, size=(240, 480)) -> Path:
     for sex in ("male", "female"):
         figs = [_figure(b, sex) for b in human.BUILDS]
         imgs = render_images([_panel(f, size=size) for f in figs], size)
-        rows.append(np.concatenate([_label(i, f"{sex}, {b}") for i, b in zip(imgs, human.BUILDS)], axis=1))
-    return _write_png(np.concatenate(rows, axis=0), path)
+        rows.append(np.concatenate([panel_label(i, f"{sex}, {b}") for i, b in zip(imgs, human.BUILDS)], axis=1))
+    return write_png(np.concatenate(rows, axis=0), path)
 
 
 def people_image(path: Path, size=(240, 480)) -> Path:
     people = [(s, a) for s in ("male", "female") for a in (25.0, 90.0)]
     figs = [_figure("heavy", s, a) for s, a in people]
     imgs = render_images([_panel(f, size=size) for f in figs], size)
-    return _write_png(np.concatenate([_label(i, f"{s}, {a:.0f} y (heavy)") for i, (s, a) in zip(imgs, people)],
+    return write_png(np.concatenate([panel_label(i, f"{s}, {a:.0f} y (heavy)") for i, (s, a) in zip(imgs, people)],
                                      axis=1), path)
 
 
@@ -90,7 +90,7 @@ def face_image(path: Path, size=(300, 320)) -> Path:
         anims.append(_face_closeup(fig, settings, expr, size=size))
         labels.append(caption)
     imgs = render_images(anims, size)
-    return _write_png(np.concatenate([_label(i, t) for i, t in zip(imgs, labels)], axis=1), path)
+    return write_png(np.concatenate([panel_label(i, t) for i, t in zip(imgs, labels)], axis=1), path)
 
 
 def face_modes_image(path: Path, size=(300, 320)) -> Path:
@@ -101,8 +101,8 @@ def face_modes_image(path: Path, size=(300, 320)) -> Path:
             anims.append(_face_closeup(fig, settings, expr, size=size, mode=mode))
             labels.append(f"{mode}: {caption}")
     imgs = render_images(anims, size)
-    row = lambda a, b: np.concatenate([_label(i, t) for i, t in zip(imgs[a:b], labels[a:b])], axis=1)  # noqa: E731
-    return _write_png(np.concatenate([row(0, 3), row(3, 6)], axis=0), path)
+    row = lambda a, b: np.concatenate([panel_label(i, t) for i, t in zip(imgs[a:b], labels[a:b])], axis=1)  # noqa: E731
+    return write_png(np.concatenate([row(0, 3), row(3, 6)], axis=0), path)
 
 
 #: (caption, DOF values in degrees, joint to look at) of the skinning panels
@@ -131,8 +131,8 @@ def skinning_image(path: Path, size=(260, 260)) -> Path:
             anims.append(anim)
             labels.append(f"{method.upper()}: {caption}")
     imgs = render_images(anims, size)
-    row = lambda a, b: np.concatenate([_label(i, t) for i, t in zip(imgs[a:b], labels[a:b])], axis=1)  # noqa: E731
-    return _write_png(np.concatenate([row(0, 3), row(3, 6)], axis=0), path)
+    row = lambda a, b: np.concatenate([panel_label(i, t) for i, t in zip(imgs[a:b], labels[a:b])], axis=1)  # noqa: E731
+    return write_png(np.concatenate([row(0, 3), row(3, 6)], axis=0), path)
 
 
 #: the reach target (world, m): in front, at chest height, to the figure's right
@@ -147,7 +147,7 @@ def reach_image(path: Path, size=(480, 480)) -> Path:
     anim = _panel(fig, res.pose, size=size, direction=(0.7, -0.7, 0.25), targets=target)
     img = render_images([anim], size)[0]
     hand = float(np.max(res.residuals["right_hand"]))
-    return _write_png(_label(img, f"reach, looking: hand {1000 * hand:.2f} mm from the target"), path)
+    return write_png(panel_label(img, f"reach, looking: hand {1000 * hand:.2f} mm from the target"), path)
 
 
 def walk_image(path: Path, size=(480, 480), time: float = 1.25) -> Path:
@@ -162,7 +162,7 @@ def walk_image(path: Path, size=(480, 480), time: float = 1.25) -> Path:
     with Renderer(anims, size=size) as ren:
         ren.set_frame(int(round(time * scene.fps)))
         img = ren.image()
-    return _write_png(_label(img, f"walk, t = {time:.2f} s"), path)
+    return write_png(panel_label(img, f"walk, t = {time:.2f} s"), path)
 
 
 JOBS = {"builds": builds_image, "people": people_image, "face": face_image, "face_modes": face_modes_image,

@@ -37,7 +37,7 @@ SHOWCASE_POSE = {"right_shoulder.pivot": 85, "right_shoulder.twist": -80, "right
                  "head.twist": -10, "head.pivot": 6}
 
 
-def _write_png(img: np.ndarray, path: Path) -> Path:
+def write_png(img: np.ndarray, path: Path) -> Path:
     import imageio.v3 as iio
     with atomic_path(path) as tmp:
         iio.imwrite(tmp, img, extension=".png")
@@ -49,7 +49,7 @@ def _write_png(img: np.ndarray, path: Path) -> Path:
 CAPTION_HEIGHT = 30
 
 
-def _label(img: np.ndarray, text: str) -> np.ndarray:
+def panel_label(img: np.ndarray, text: str) -> np.ndarray:
     """Write ``text`` centred in a white strip added under an image (matplotlib's text)."""
     import matplotlib
     matplotlib.use("Agg", force=False)
@@ -79,8 +79,8 @@ def representations_image(path: Path, size=(360, 480)) -> Path:
                             aspect=aspect, fov=np.radians(30))
              for rep in ("stick", "volume", "surface")]
     imgs = render_images(anims, size)
-    labelled = [_label(i, t) for i, t in zip(imgs, ("stick", "volume", "surface (skin)"))]
-    return _write_png(np.concatenate(labelled, axis=1), path)
+    labelled = [panel_label(i, t) for i, t in zip(imgs, ("stick", "volume", "surface (skin)"))]
+    return write_png(np.concatenate(labelled, axis=1), path)
 
 
 def faces_image(path: Path, size=(300, 340)) -> Path:
@@ -91,8 +91,8 @@ def faces_image(path: Path, size=(300, 340)) -> Path:
         model, verts, _ = face_from_settings(expression=expression, au=au, settings=list(settings))
         anims.append(face_animation(fig, model=model, vertices=verts, aspect=size[0] / size[1]))
     imgs = render_images(anims, size)
-    labelled = [_label(i, f[0]) for i, f in zip(imgs, FACES)]
-    return _write_png(np.concatenate(labelled, axis=1), path)
+    labelled = [panel_label(i, f[0]) for i, f in zip(imgs, FACES)]
+    return write_png(np.concatenate(labelled, axis=1), path)
 
 
 #: Times (seconds) of the two demo stills side by side at the top of the README: mid-wave,
@@ -115,7 +115,7 @@ def demo_image(path: Path) -> Path:
         for t in STILL_TIMES:
             ren.set_frame(int(round(t * scene.fps)))
             stills.append(ren.image())
-    return _write_png(np.concatenate(stills, axis=1), path)
+    return write_png(np.concatenate(stills, axis=1), path)
 
 
 def render_all(out_dir: str | Path = "docs/images") -> list[Path]:

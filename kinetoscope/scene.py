@@ -585,5 +585,5 @@ def path_text(path: tuple) -> str:
 
 def _scene_face_model(scene):
     """The scene's face rig (its conformation), for fitting it onto a MakeHuman head."""
-    from .face_track import _scene_face
-    return _scene_face(scene).model
+    from .face_track import scene_face
+    return scene_face(scene).model

@@ -119,7 +119,7 @@ def _sites(assets, v, centres, joints, order) -> dict[str, tuple[str, np.ndarray
 
 @lru_cache(maxsize=16)
 def _build(height: float | None, sex: float, age: float, build: str) -> Body:
-    from figures.human import build_skeleton  # the template joint tree (DOFs, limits)
+    from figures.joint_tree import build_skeleton  # the template joint tree (DOFs, limits)
 
     assets = data.load()
     m = morph.macros(sex, age, build)
@@ -162,8 +162,8 @@ def build_body(height: float | None = 1.75, sex="male", age: float = 25.0, build
     LimitError
         Height outside 0.3-3 m or age outside 25-90 years.
     """
-    from figures.anthropometry import _check_body
+    from figures.anthropometry import check_body
 
-    h = None if height is None else _check_body(height, 70.0)[0]
+    h = None if height is None else check_body(height, 70.0)[0]
     m = morph.macros(sex, age, build)  # validates before the cache sees the arguments
     return _build(h, m.sex, m.age, build)

@@ -15,7 +15,7 @@ from functools import lru_cache
 
 import numpy as np
 
-from figures.anthropometry import Segment, _check_body, _segment_specs, segments as dempster_segments
+from figures.anthropometry import Segment, check_body, segment_specs, segments as dempster_segments
 
 from . import body as mh_body
 from . import mass as mh_mass
@@ -57,7 +57,7 @@ def _ends(skel, joint: str) -> tuple[np.ndarray, np.ndarray]:
 
 def _segments(b: mh_body.Body, height: float, mass: float, build: str):
     skel = b.skeleton
-    specs = _segment_specs()
+    specs = segment_specs()
     names = skel.joint_names
     dens = np.full(len(names), 1050.0)
     by_joint = {}
@@ -112,7 +112,8 @@ def _segments(b: mh_body.Body, height: float, mass: float, build: str):
 
 @lru_cache(maxsize=16)
 def _figure(height: float, mass: float, build: str, sex: float, age: float):
-    from figures.human import Figure, tables
+    from figures.anthropometry import tables
+    from figures.joint_tree import Figure
 
     b = mh_body.build_body(height, sex, age, build)
     segs, info = _segments(b, height, mass, build)
@@ -136,7 +137,7 @@ def build_figure(height: float = 1.75, mass: float = 70.0, build: str = "average
     """
     from .morph import macros
 
-    h, m = _check_body(height, mass)
+    h, m = check_body(height, mass)
     mac = macros(sex, age, build)
     return _figure(h, m, build, mac.sex, mac.age)
 

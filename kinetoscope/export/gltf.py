@@ -319,7 +319,7 @@ def _prop_node(b: _Builder, prop) -> int:
     return b.add("nodes", {"name": prop.name, "mesh": mesh})
 
 
-def _camera_matrices(position: np.ndarray, focal: np.ndarray, up: np.ndarray) -> np.ndarray:
+def camera_matrices(position: np.ndarray, focal: np.ndarray, up: np.ndarray) -> np.ndarray:
     """Z-up camera frames (F, 4, 4): glTF cameras look down their local -Z with +Y up."""
     f = focal - position
     f = f / np.linalg.norm(f, axis=-1, keepdims=True)
@@ -342,7 +342,7 @@ def _camera_node(b: _Builder, shot: Shot) -> int:
     lens = shot.lens
     cam = b.add("cameras", {"name": "camera", "type": "perspective", "perspective": {
         "yfov": float(lens.yfov), "aspectRatio": float(lens.aspect), "znear": 0.05, "zfar": 200.0}})
-    m = _yup_camera(_camera_matrices(lens.position[None], lens.focal[None], lens.up)[0])
+    m = _yup_camera(camera_matrices(lens.position[None], lens.focal[None], lens.up)[0])
     return b.add("nodes", {"name": "camera", "camera": cam, **_trs(m)})
 
 
@@ -406,7 +406,7 @@ def _animation(b: _Builder, shot: Shot, take, mode: str, joint_nodes, face_node,
         s = _sampler(b, anim, time_acc, np.asarray(take.face_weights, float), None, m, "SCALAR")
         anim["channels"].append({"sampler": s, "target": {"node": face_node, "path": "weights"}})
     if take.camera_position is not None and cam_node is not None and shot.lens is not None:
-        cams = _yup_camera(_camera_matrices(np.asarray(take.camera_position, float),
+        cams = _yup_camera(camera_matrices(np.asarray(take.camera_position, float),
                                               np.asarray(take.camera_focal, float), shot.lens.up))
         if np.ptp(cams, axis=0).max() > 1e-9:  # a moving camera gets its own channels
             m = "STEP" if mode == "STEP" else "LINEAR"
@@ -475,7 +475,7 @@ def check_glb(data: bytes) -> dict:
     return doc
 
 
-def _publish_mode(tmp: Path) -> None:
+def publish_mode(tmp: Path) -> None:
     """Temporary files are created 0600; a published file gets the usual 0666 & ~umask."""
     mask = os.umask(0)
     os.umask(mask)
@@ -491,7 +491,7 @@ def write_bytes_atomic(path, data: bytes, check=None) -> Path:
         tmp.write_bytes(data)
         if check is not None:
             check(tmp.read_bytes())
-        _publish_mode(tmp)
+        publish_mode(tmp)
     return path
 
 
@@ -520,6 +520,6 @@ def write_gltf(shot: Shot, path, interpolation: str = "linear") -> Path:
         if len(tmp_bin.read_bytes()) != doc["buffers"][0]["byteLength"]:
             raise OutputError(f"{str(bin_path)!r}: incomplete write")
         json.loads(tmp_js.read_text("utf-8"))
-        _publish_mode(tmp_bin)
-        _publish_mode(tmp_js)
+        publish_mode(tmp_bin)
+        publish_mode(tmp_js)
     return path

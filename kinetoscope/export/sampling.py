@@ -221,8 +221,8 @@ def local_rotations(skeleton, poses) -> np.ndarray:
 # ------------------------------------------------------------------------------------------
 
 def _face_model(scene=None):
-    from kinetoscope.face_track import _scene_face, face_api
-    return (face_api() if scene is None else _scene_face(scene)).model
+    from kinetoscope.face_track import scene_face, face_api
+    return (face_api() if scene is None else scene_face(scene)).model
 
 
 def face_morphs(face_set: str = "facs", figure=None, model=None) -> FaceMorphs:
@@ -405,7 +405,7 @@ def shot_from_scene(scene, fps: float | None = None, face_set: str | None = "fac
     cam = anims[0].camera
     if cam is not None:
         w, h = scene.size
-        lens = Lens(np.radians(float(cam.fov)), float(w) / float(h), np.asarray(cam.up, float),
+        lens = Lens(float(cam.fov), float(w) / float(h), np.asarray(cam.up, float),
                     cam.position[0].copy(), cam.focal[0].copy())
     return Shot(scene.spec["name"] or "shot", takes, fig, build_skin(fig),
                 tuple(scene.spec["figure"]["color"]), face, props, lens, residual)

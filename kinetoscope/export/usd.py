@@ -175,7 +175,7 @@ def _face(stage, shot, sk, skel, anim, bind, codes, take, Gf, UsdGeom, UsdSkel, 
 
 
 def _camera(stage, shot, take, codes, Gf, UsdGeom) -> None:
-    from .gltf import _camera_matrices
+    from .gltf import camera_matrices
     lens = shot.lens
     cam = UsdGeom.Camera.Define(stage, "/Root/Camera")
     vertical = 24.0  # mm; focal length from the vertical field of view
@@ -186,7 +186,7 @@ def _camera(stage, shot, take, codes, Gf, UsdGeom) -> None:
     op = cam.AddTransformOp()
     pos = take.camera_position if take.camera_position is not None else lens.position[None]
     foc = take.camera_focal if take.camera_focal is not None else lens.focal[None]
-    m = _camera_matrices(np.asarray(pos, float), np.asarray(foc, float), lens.up)  # USD cameras look down -Z too
+    m = camera_matrices(np.asarray(pos, float), np.asarray(foc, float), lens.up)  # USD cameras look down -Z too
     if np.ptp(m, axis=0).max() <= 1e-9:
         op.Set(Gf.Matrix4d(*m[0].T.ravel().tolist()))
     else:
@@ -204,7 +204,7 @@ def write_usd(shot: Shot, path) -> Path:
     _, _, _, _, _, UsdUtils, _ = require_usd()
     from kinematics.files import atomic_path
 
-    from .gltf import _publish_mode
+    from .gltf import publish_mode
     path = Path(path)
     ext = path.suffix.lower()
     if ext not in (".usda", ".usdc", ".usdz"):
@@ -226,7 +226,7 @@ def write_usd(shot: Shot, path) -> Path:
         errors = validate_usd(tmp, structure_only=True)
         if errors:
             raise OutputError(f"{str(path)!r}: the written stage does not open cleanly: {errors[0]}")
-        _publish_mode(tmp)
+        publish_mode(tmp)
     return path
 
 

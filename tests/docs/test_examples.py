@@ -87,6 +87,7 @@ def test_page_examples_run_and_print_what_they_say(page, tmp_path, monkeypatch):
     # examples are written for the repository root (paths like data/scenes/walk.yaml) but must not
     # leave their output files in the checkout
     (tmp_path / "data").symlink_to(ROOT / "data", target_is_directory=True)
+    (tmp_path / "tests").symlink_to(ROOT / "tests", target_is_directory=True)  # sample files
     monkeypatch.chdir(tmp_path)
     name = page.relative_to(ROOT).as_posix()
     failures: list[str] = []
