@@ -4,7 +4,39 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["lowest_points", "floor_lift", "com_positions"]
+__all__ = ["lowest_points", "floor_lift", "com_positions", "sole_boxes", "SOLE_HALF_THICKNESS"]
+
+#: Half thickness of the flat sole box under each foot (see :func:`sole_boxes`), m.
+SOLE_HALF_THICKNESS = 0.004
+
+
+def sole_boxes(figure) -> dict:
+    """The flat sole under each foot ellipsoid, in the foot joint's frame.
+
+    A foot is a joint that carries a ``*_sole`` site and an ellipsoid segment. Its sole is a box
+    as long as the ellipsoid, 85 % of its half width, 4 mm thick, its bottom at the ellipsoid's
+    lowest point (an ellipsoid touches a plane at one point and rolls; a person stands on a sole).
+
+    Returns
+    -------
+    dict
+        joint name -> ``(centre (3,), half extents (3,))``, m.
+    """
+    out = {}
+    if figure is None or not getattr(figure, "segments", None):
+        return out
+    sk = figure.skeleton
+    for name, site in sk.sites.items():
+        if not name.endswith("_sole") or site.joint in out:
+            continue
+        seg = next((s for s in figure.segments.values() if s.joint == site.joint and s.shape == "ellipsoid"), None)
+        if seg is None:
+            continue
+        c = 0.5 * (np.asarray(seg.start, dtype=float) + np.asarray(seg.end, dtype=float))
+        r = np.asarray(seg.radii, dtype=float)
+        half = np.array([r[0], 0.85 * r[1], SOLE_HALF_THICKNESS])
+        out[site.joint] = (np.array([c[0], c[1], c[2] - r[2] + half[2]]), half)
+    return out
 
 
 def lowest_points(figure, poses) -> np.ndarray:
@@ -19,7 +51,8 @@ def lowest_points(figure, poses) -> np.ndarray:
     Returns
     -------
     ndarray, shape (F, S) or (S,)
-        Metres, segments in ``figure.segments`` order; negative = below the floor.
+        Metres, segments in ``figure.segments`` order, then the foot soles (:func:`sole_boxes`);
+        negative = below the floor.
     """
     p = np.asarray(poses, dtype=float)
     single = p.ndim == 1
@@ -42,6 +75,15 @@ def lowest_points(figure, poses) -> np.ndarray:
     ell = shape == "ellipsoid"
     if ell.any():
         low[:, ell] = zc[:, ell] - np.sqrt(np.sum((R[:, ell, 2, :] * radii[ell]) ** 2, axis=-1))
+    soles = sole_boxes(figure)
+    if soles:
+        sj = np.array([sk.joint_index(j) for j in soles])
+        c = np.array([v[0] for v in soles.values()])
+        hb = np.array([v[1] for v in soles.values()])
+        Tb = T[:, sj]
+        Rz = Tb[..., 2, :3]  # (F, B, 3): world z row of each foot frame
+        zb = Tb[..., 2, 3] + np.einsum("fbj,bj->fb", Rz, c) - np.sum(np.abs(Rz) * hb, axis=-1)
+        low = np.concatenate([low, zb], axis=1)
     return low[0] if single else low
 
 

@@ -9,7 +9,10 @@ roll``) becomes one free joint: position = ``offset + R_rest @ (tx, ty, tz)``, o
 ``q_rest * q(yaw) * q(pitch) * q(roll)`` stored w-first in ``qpos[3:7]``.
 
 Geoms come from the figure's volume segments (capsule / sphere / ellipsoid), masses, centres of
-mass and inertias from its anthropometry (``<inertial fullinertia>``; geoms carry no mass). A
+mass and inertias from its anthropometry (``<inertial fullinertia>``; geoms carry no mass). Each
+foot (a joint with a ``*_sole`` site and an ellipsoid segment) also gets a thin flat box under
+its ellipsoid (``<joint>_sole``, collision only): an ellipsoid touches a plane at one point, so
+a foot on it rolls and cannot carry a moment; a sole gives four contact corners. A
 floor plane at z = 0; contacts excluded between adjacent bodies (parent / child and siblings) and
 between any two bodies whose geoms already touch at the default pose or in ``exclude_poses``
 (default for a figure: its ``relaxed_stand`` library pose, where the forearms rest on the
@@ -174,7 +177,8 @@ class FigureModel:
                  servo_damping_ratio: float = 1.0, passive_damping_ratio: float = 2.0,
                  armature: float = 1e-2, gains: Mapping[str, tuple[float, float]] | None = None,
                  floor: bool = True, self_collision: bool = True, friction: float = 1.0,
-                 free_root: bool | None = None, gravity=(0.0, 0.0, -9.81), exclude_poses=None):
+                 free_root: bool | None = None, gravity=(0.0, 0.0, -9.81), exclude_poses=None,
+                 soles: bool = True):
         if not np.isfinite(timestep) or timestep <= 0:
             raise LimitError(f"timestep: {timestep!r} s is not a positive finite number of seconds")
         for name, v in (("servo_frequency", servo_frequency), ("servo_damping_ratio", servo_damping_ratio),
@@ -196,6 +200,8 @@ class FigureModel:
         self.dofs = tuple(skeleton.dofs)
         self._analyse_root(free_root)
         self._segments = self._collect_segments(figure)
+        self.soles = bool(soles)
+        self._sole_joints = self._sole_joints_of()
         self._layout()
         # Phase 1: compile with all contacts and unit gains to measure inertia and rest contacts.
         self._excludes: list[tuple[str, str]] = self._adjacent_pairs()
@@ -426,6 +432,8 @@ class FigureModel:
                                  f' armature="{_f(self._armature)}"{damp}{rng}/>')
             for s in self._segments.get(j.name, []):
                 lines.append(f'{pad}  {self._geom(s)}')
+            if j.name in self._sole_joints:
+                lines.append(f'{pad}  {self._sole(j.name)}')
             for name, site in sites_by_joint.get(j.name, []):
                 rot = np.asarray(getattr(site, "rotation", (1, 0, 0, 0)), dtype=float)
                 lines.append(f'{pad}  <site name={quoteattr(name)} pos="{_f(site.offset)}" quat="{_f(rot)}" '
@@ -459,6 +467,19 @@ class FigureModel:
         lines.append(f'  <keyframe><key name="default" qpos="{_f(q0)}"/></keyframe>')
         lines.append('</mujoco>')
         return "\n".join(lines) + "\n"
+
+    def _sole_joints_of(self) -> dict:
+        if not self.soles or self.figure is None:
+            return {}
+        from .ground import sole_boxes
+        return sole_boxes(self.figure)
+
+    def _sole(self, joint: str) -> str:
+        # a foot standing on an ellipsoid touches the floor at one point and rolls; a person
+        # stands on a sole. The box is collision only (no mass), under the ellipsoid.
+        centre, half = self._sole_joints[joint]
+        return (f'<geom name={quoteattr(joint + "_sole")} type="box" pos="{_f(centre)}" size="{_f(half)}" '
+                'mass="0" rgba="0.8 0.6 0.5 0"/>')
 
     def _geom(self, s) -> str:
         name = quoteattr(s.name)
@@ -774,7 +795,9 @@ def build_model(figure, **options) -> FigureModel:
         ``servo_damping_ratio`` (1), ``passive_damping_ratio`` (2), ``armature`` (kg m^2, 0.01),
         ``gains`` ({dof: (kp, kv)} overrides), ``floor`` (True), ``self_collision`` (True),
         ``friction`` (1), ``free_root`` (auto), ``gravity`` (m/s^2), ``exclude_poses`` (poses
-        whose touching body pairs get no contact; default the figure's ``relaxed_stand``).
+        whose touching body pairs get no contact; default the figure's ``relaxed_stand``),
+        ``soles`` (True: a flat collision box under each foot ellipsoid, see
+        :func:`dynamics.ground.sole_boxes`).
 
     Returns
     -------

@@ -119,6 +119,8 @@ def lowest_point(model, data) -> float:
     low[cap] = z[cap] - np.abs(R[cap, 2, 2]) * size[cap, 1] - size[cap, 0]
     ell = tt == mujoco.mjtGeom.mjGEOM_ELLIPSOID
     low[ell] = z[ell] - np.sqrt(np.sum((R[ell, 2, :] * size[ell]) ** 2, axis=1))
+    box = tt == mujoco.mjtGeom.mjGEOM_BOX
+    low[box] = z[box] - np.sum(np.abs(R[box, 2, :]) * size[box], axis=1)
     return float(low.min())
 
 
