@@ -44,6 +44,12 @@ class SimulationResult:
         Non-fatal notes (gains lowered, etc.).
     reference_poses : ndarray or None, shape (N, D)
         The keyframed motion on the same grid (track / replay).
+    controller : dict or None
+        Whole-body controller runs: ``name``, ``solver``, ``qp_ms`` (per QP), ``qp_failures``,
+        ``planned_force`` (N, feet, 3), ``torque_ratio`` (N, A: |tau| / strength),
+        ``schedule``, ``control_rate_hz``, ``gains`` (see :mod:`dynamics.wbc.controller`).
+    cheat : CheatReport or None
+        What the keyframed motion needs from outside the body (:mod:`dynamics.wbc.cheat`).
     """
 
     mode: str
@@ -60,6 +66,8 @@ class SimulationResult:
     fell_at: float | None = None
     warnings: list = field(default_factory=list)
     reference_poses: np.ndarray | None = None
+    controller: dict | None = None
+    cheat: object = None
     _com: np.ndarray | None = field(default=None, repr=False)
     _energy: np.ndarray | None = field(default=None, repr=False)
 

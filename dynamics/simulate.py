@@ -370,9 +370,21 @@ def passive(fm, pose=None, *, duration: float = 5.0, drop_height: float | None =
 
 
 def track(fm, reference, *, fps=None, times=None, duration=None, feedforward: bool = True,
-          root: str = "assisted", pushes: Sequence[Push] = (), fix_gains: bool = False,
+          root: str = "free", controller: str = "wbc", pushes: Sequence[Push] = (), contacts=None,
+          gains=None, solver: str | None = None, fix_gains: bool = False,
           fall_fraction: float = 0.6) -> SimulationResult:
-    """Physics-driven playback of a keyframed motion by PD servos.
+    """Physics-driven playback of a keyframed motion.
+
+    Two controllers:
+
+    * ``controller="wbc"`` (default, ``root="free"`` only): the whole-body controller
+      (:mod:`dynamics.wbc`): joint torques from one QP per control step, nothing holds the
+      pelvis; the stance feet come from the contact schedule (derived from the clip, edited by
+      ``contacts``). The result's ``controller`` dict has the QP times, planned contact forces
+      and torque / strength ratios.
+    * ``controller="pd"``: position servos per joint (with inverse-dynamics feed-forward), the
+      root free (it falls within about a second) or ``"assisted"`` (a support spring on the
+      pelvis, see the module notes).
 
     Parameters
     ----------
@@ -383,8 +395,15 @@ def track(fm, reference, *, fps=None, times=None, duration=None, feedforward: bo
         Frame timing of an array / mapping reference; seconds to keep.
     feedforward : bool
         Add the inverse-dynamics force (see the module notes).
-    root : {"assisted", "free"}
+    root : {"free", "assisted"}
+    controller : {"wbc", "pd"}
     pushes : sequence of Push
+    contacts : sequence of ContactOverride (or dicts ``foot, start, end, stance``), ContactSchedule, or None
+        ``wbc``: overrides of the derived contact schedule (:mod:`dynamics.wbc.contacts`).
+    gains : WBCGains or mapping, optional
+        ``wbc``: controller gains and weights (:class:`dynamics.wbc.WBCGains`).
+    solver : str, optional
+        ``wbc``: the ``qpsolvers`` backend (default :data:`dynamics.wbc.qp.DEFAULT_SOLVER`).
     fix_gains : bool
         Lower unstable servo gains instead of raising.
     fall_fraction : float
@@ -395,9 +414,20 @@ def track(fm, reference, *, fps=None, times=None, duration=None, feedforward: bo
     SimulationResult
         ``mode="track"``; ``root_wrench`` for the assisted root; ``fell_at`` for a free root.
     """
-    roots = ("assisted", "free")
+    roots = ("free", "assisted")
     if root not in roots:
         raise unknown_name("root mode", root, roots, "track(root=...)")
+    controllers = ("wbc", "pd")
+    if controller not in controllers:
+        raise unknown_name("controller", controller, controllers, "track(controller=...)")
+    if controller == "wbc":
+        if root != "free":
+            raise LimitError("track: controller='wbc' drives a free root; the assisted root is the PD "
+                             "servos' (controller='pd', root='assisted')")
+        from .wbc.qp import DEFAULT_SOLVER
+        from .wbc.run import track_wbc
+        return track_wbc(fm, reference, fps=fps, times=times, duration=duration, pushes=pushes,
+                         contacts=contacts, gains=gains, solver=solver or DEFAULT_SOLVER)
     warnings = _prepare(fm, fix_gains)
     t, poses = sample_reference(fm, reference, fps=fps, times=times, duration=duration)
     if len(t) < 2:

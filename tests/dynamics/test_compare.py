@@ -94,7 +94,7 @@ def test_strength_table_has_a_source_and_scales_with_mass():
 
 def test_compare_report_is_json_and_tracks_the_demo(fm, figure, clip):
     inv = inverse_dynamics(fm, clip)
-    res = track(fm, clip, feedforward=True)
+    res = track(fm, clip, feedforward=True, controller="pd", root="assisted")
     cmp = compare(res, inv)
     text = cmp.to_json()
     rep = json.loads(text)
@@ -119,7 +119,7 @@ def test_compare_report_is_json_and_tracks_the_demo(fm, figure, clip):
 
 def test_compare_reports_keyframed_penetration_and_sliding(fm, figure):
     clip = wave_clip(figure, duration=1.5, sink=0.006)  # keys sink the lowest volume 6 mm
-    res = track(fm, clip, feedforward=False)
+    res = track(fm, clip, feedforward=False, controller="pd", root="assisted")
     low = lowest_points(figure, res.reference_poses)  # checked against MuJoCo's geoms above
     feet = [i for i, s in enumerate(figure.segments.values()) if s.joint.endswith(("_ankle", "_toe"))
             and s.joint.startswith("left_")]

@@ -50,7 +50,7 @@ def _rms_deg(res):
 
 
 def test_track_assisted_with_feedforward_within_half_a_degree(fm, clip):
-    res = track(fm, clip, feedforward=True, root="assisted")
+    res = track(fm, clip, feedforward=True, controller="pd", root="assisted")
     assert _rms_deg(res) <= 0.5
     assert res.root_wrench is not None and np.isfinite(res.root_wrench).all()
     # the feet sit 1 mm in the soft floor: support and floor together carry the body weight
@@ -62,13 +62,13 @@ def test_track_assisted_with_feedforward_within_half_a_degree(fm, clip):
     floor = res.contact_force[:-1, :, 2].sum(axis=1)
     assert 0.9 * weight < np.median(support + floor) < 1.1 * weight
     assert np.median(floor) > 0.1 * weight and np.median(np.abs(support)) > 0.1 * weight
-    without = track(fm, clip, feedforward=False, root="assisted")
+    without = track(fm, clip, feedforward=False, controller="pd", root="assisted")
     assert _rms_deg(without) > 5 * max(_rms_deg(res), 1e-3)
     assert without.summary()["peak_root_support_force_N"] > 0
 
 
 def test_track_free_root_reports_the_fall(fm, clip):
-    res = track(fm, clip, feedforward=False, root="free", duration=2.0,
+    res = track(fm, clip, feedforward=False, controller="pd", root="free", duration=2.0,
                 pushes=[Push("vertebra_5", force=(400.0, 0, 0), time=0.1, duration=0.2)])
     assert res.fell_at is not None and 0.1 < res.fell_at <= 2.0
     assert any("fell" in w for w in res.warnings)
@@ -86,8 +86,8 @@ def test_inverse_dynamics_replay_reproduces_the_clip_over_2s(fm, clip):
 def test_absurd_gains_refused_before_the_run(figure, clip):
     fm = build_model(figure, gains={"right_toe.flexion": (1e8, 0.0)})
     with pytest.raises(SimulationError, match="right_toe.flexion"):
-        track(fm, clip, duration=0.2)
-    res = track(fm, clip, duration=0.2, fix_gains=True)
+        track(fm, clip, duration=0.2, controller="pd")
+    res = track(fm, clip, duration=0.2, fix_gains=True, controller="pd")
     assert np.isfinite(res.qpos).all() and any("right_toe.flexion" in w for w in res.warnings)
 
 

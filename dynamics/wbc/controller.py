@@ -1,0 +1,305 @@
+"""The whole-body controller's run: a free-root figure driven by joint torques from one QP per
+control step (task-space inverse dynamics; see :mod:`dynamics.wbc.qp` for the problem).
+
+Per control step (``control_rate``, default 250 Hz, physics at the model's timestep, 1 kHz
+recommended) the controller reads the state, builds
+
+* the equations of motion (``mj_fullM``; ``h = qfrc_bias - qfrc_passive``: the model's joint
+  damping is part of the simulation, so the controller compensates it),
+* the stance feet's contact points (the four sole corners, point Jacobians from the body
+  Jacobian) with friction pyramids,
+* the tasks: stance feet held where they landed (6-D), centre of mass with capture-point
+  feedback (desired centre of pressure clipped into the support polygon) and height PD, the
+  clip's joint trajectory (reference acceleration + PD, the root's orientation included),
+  angular momentum about the CoM damped,
+
+solves the QP, and applies ``tau = M_a qdd + h_a - J_a^T f`` through ``qfrc_applied`` (the
+position servos are switched off), held until the next control step. The physics' own soft
+contacts produce the floor forces: the QP's ``f`` is the controller's plan, not an applied force.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Sequence
+
+import mujoco
+import numpy as np
+
+from kinematics.errors import LimitError, SimulationError
+
+from ..ground import com_positions
+from ..inverse import _qvel_series, actuation, strength_limits
+from ..results import SimulationResult
+from ..simulate import CHECK_EVERY, Push, _check_block, _push_events, _warning_counts
+from .contacts import ContactSchedule, feet_of
+from .gains import WBCGains
+from .qp import DEFAULT_SOLVER, QPSetup, Task, assemble, solve
+from .support import clip_to_polygon, convex_hull
+
+__all__ = ["run_wbc", "reference_derivatives", "fall_check", "HANDS_AND_FEET"]
+
+#: Bodies allowed on the floor without counting as a fall (name suffixes).
+HANDS_AND_FEET = ("_ankle", "_toe", "_wrist")
+
+
+def reference_derivatives(fm, qref: np.ndarray):
+    """Velocities and accelerations of a ``qpos`` trajectory on the simulation grid.
+
+    ``v_k = (q_k - q_{k-1}) / h`` (MuJoCo's manifold difference), ``a_k = (v_{k+1} - v_k) / h``
+    (the last repeated): what a semi-implicit Euler step reproduces.
+
+    Returns
+    -------
+    vref, aref : ndarray, shape (N, nv)
+    """
+    h = fm.model.opt.timestep
+    v = _qvel_series(fm.model, qref, h)
+    a = np.zeros_like(v)
+    if len(v) > 1:
+        a[:-1] = np.diff(v, axis=0) / h
+        a[-1] = a[-2]
+    return v, a
+
+
+def _skew_rows(r: np.ndarray) -> np.ndarray:
+    """(K, 3) -> (K, 3, 3) cross-product matrices."""
+    z = np.zeros(len(r))
+    return np.stack([np.stack([z, -r[:, 2], r[:, 1]], -1), np.stack([r[:, 2], z, -r[:, 0]], -1),
+                     np.stack([-r[:, 1], r[:, 0], z], -1)], 1)
+
+
+def fall_check(fm, qpos: np.ndarray, in_contact: np.ndarray, z0: float, times: np.ndarray):
+    """The first time the figure has fallen: pelvis below half its start height, or a body other
+    than the feet and hands on the floor. Returns ``(fell, fell_at_s, why)``."""
+    z = qpos[:, fm._free_qadr + 2]
+    low = z < 0.5 * z0
+    others = [k for k, b in enumerate(fm.contact_bodies) if not b.endswith(HANDS_AND_FEET)]
+    touch = in_contact[:, others].any(axis=1) if others else np.zeros(len(z), bool)
+    bad = low | touch
+    if not bad.any():
+        return False, None, ""
+    k = int(np.flatnonzero(bad)[0])
+    if low[k]:
+        why = "pelvis below half its start height"
+    else:
+        names = [fm.contact_bodies[j] for j in others if in_contact[k, j]]
+        why = "on the floor: " + ", ".join(names)
+    return True, float(times[k]), why
+
+
+def run_wbc(fm, qref: np.ndarray, schedule: ContactSchedule, *, gains: WBCGains | None = None,
+            pushes: Sequence[Push] = (), solver: str = DEFAULT_SOLVER, com_ref: np.ndarray | None = None,
+            stop_on_fall: bool = False) -> SimulationResult:
+    """Simulate the free figure under the whole-body controller.
+
+    Parameters
+    ----------
+    fm : FigureModel
+        With a free root and a figure (feet with soles).
+    qref : ndarray, shape (N, nq)
+        The reference on the simulation grid.
+    schedule : ContactSchedule
+        Stance flags on the same grid.
+    gains : WBCGains, optional
+    pushes : sequence of Push
+    solver : str
+        ``qpsolvers`` backend.
+    com_ref : ndarray, shape (N, 3), optional
+        Reference centre of mass (default: from the reference poses).
+    stop_on_fall : bool
+        Stop at the fall (the result is shorter).
+
+    Returns
+    -------
+    SimulationResult
+        ``mode="track"``, ``applied`` holds the controller's torques; ``controller`` a dict with
+        ``qp_ms`` (per QP), ``planned_force`` (N, nc per foot), ``qp_failures``, ``torque_ratio``
+        (N, A: |tau| / strength), ``schedule``.
+    """
+    if not fm.free_root or fm.figure is None:
+        raise LimitError("the whole-body controller needs a figure with a free root")
+    g = WBCGains() if gains is None else gains
+    m, d = fm.model, fm.data
+    h = m.opt.timestep
+    nv = m.nv
+    n = len(qref) - 1
+    if n < 1:
+        raise LimitError("reference: the motion is shorter than one timestep")
+    if len(schedule.stance) != len(qref):
+        raise LimitError(f"contact schedule: {len(schedule.stance)} samples for a {len(qref)}-sample reference")
+    n_sub = max(1, int(round(1.0 / (g.control_rate * h))))
+    vref, aref = reference_derivatives(fm, qref)
+    poses = fm.from_qpos(qref)
+    if com_ref is None:
+        com_ref = com_positions(fm.figure, poses)
+    cd_ref = np.gradient(com_ref, h, axis=0) if len(com_ref) > 2 else np.zeros_like(com_ref)
+    cdd_ref = np.gradient(cd_ref, h, axis=0) if len(com_ref) > 2 else np.zeros_like(com_ref)
+    feet = feet_of(fm.figure)
+    foot_by_name = {f.name: f for f in feet}
+    col = [foot_by_name[nm] for nm in schedule.feet]
+    bids = [fm.body_ids[f.joint] for f in col]
+    act = fm._act_dofadr
+    limits = strength_limits(fm.actuated_dofs, float(fm.figure.mass)) * g.torque_multiple
+    limits = np.where(np.isfinite(limits), limits, 1e3)
+    root = slice(fm._free_vadr, fm._free_vadr + 6)
+    setup = QPSetup(root=root, act=act, tau_pos=limits[:, 1], tau_neg=limits[:, 0])
+    # posture weights and gains per velocity row
+    wpost = np.full(nv, g.w_posture)
+    wpost[root] = 0.0
+    wpost[fm._free_vadr + 3:fm._free_vadr + 6] = g.w_root
+    kp = np.full(nv, g.posture_kp); kd = np.full(nv, g.kd("posture"))
+    kp[root], kd[root] = g.root_kp, g.kd("root")
+    g_z = -m.opt.gravity[2]
+
+    fm.reset()
+    d.qpos[:] = qref[0]
+    d.qvel[:] = vref[0]
+    mujoco.mj_forward(m, d)
+    z0 = float(d.qpos[fm._free_qadr + 2])
+    omega0 = np.sqrt(g_z / max(com_ref[0, 2], 0.1))
+
+    nq, ns = m.nq, m.nsensordata
+    Q = np.empty((n + 1, nq)); V = np.empty((n + 1, nv)); S = np.zeros((n + 1, ns))
+    APP = np.zeros((n + 1, nv))
+    TR = np.zeros((n + 1, len(act)))
+    PF = np.zeros((n + 1, len(col), 3))
+    Q[0] = d.qpos; V[0] = d.qvel
+    qp_ms, failures = [], 0
+    events = _push_events(fm, pushes, n, h)
+    base = _warning_counts(d)
+    M = np.zeros((nv, nv)); err = np.zeros(nv)
+    jp = np.zeros((3, nv)); jr = np.zeros((3, nv)); jdp = np.zeros((3, nv)); jdr = np.zeros((3, nv))
+    Jcom = np.zeros((3, nv)); H = np.zeros((3, nv))
+    hold: dict[int, tuple] = {}
+    hull = None
+    x_prev = None
+    prev_stance = None
+    tau = np.zeros(len(act))
+    d.qfrc_applied[:] = 0.0
+    d.xfrc_applied[:] = 0.0
+    step, stops = 0, set(range(CHECK_EVERY, n + 1, CHECK_EVERY)) | {n}
+    last_check = 0
+    with actuation(m, False):
+        for k in range(n):
+            for bid, w in events.get(k, ()):
+                d.xfrc_applied[bid] += w
+            control = k % n_sub == 0
+            if control:  # step1: positions, velocities, M, bias, passive, contacts for this state
+                mujoco.mj_step1(m, d)
+                mujoco.mj_fullM(m, d, M)
+                hvec = d.qfrc_bias - d.qfrc_passive
+                v = d.qvel
+                stance = schedule.stance[k]
+                tasks, Jc_rows, pts_xy = [], [], []
+                for i, bid in enumerate(bids):
+                    mujoco.mj_jacBody(m, d, jp, jr, bid)
+                    R = d.xmat[bid].reshape(3, 3)
+                    p = d.xpos[bid]
+                    if not stance[i]:
+                        if hold.pop(i, None) is not None:
+                            hull = None
+                        continue
+                    r = col[i].corners @ R.T
+                    Jc_rows.append((jp[None] - _skew_rows(r) @ jr[None]).reshape(-1, nv))
+                    if i not in hold:
+                        hold[i] = (p.copy(), R.copy())
+                        hull = None  # a foot landed: new support polygon
+                    pts_xy.append((hold[i][0] + col[i].corners @ hold[i][1].T)[:, :2])
+                    mujoco.mj_jacDot(m, d, jdp, jdr, p, bid)
+                    ph, Rh = hold[i]
+                    Re = Rh @ R.T  # small: the axis-angle is the skew part (exact to second order)
+                    e = np.concatenate([ph - p, 0.5 * np.array([Re[2, 1] - Re[1, 2], Re[0, 2] - Re[2, 0],
+                                                                Re[1, 0] - Re[0, 1]])])
+                    J6 = np.vstack([jp, jr])
+                    a_star = g.foot_kp * e - g.kd("foot") * (J6 @ v) - np.concatenate([jdp @ v, jdr @ v])
+                    tasks.append(Task(J6.copy(), a_star, g.w_foot))
+                Jc = np.vstack(Jc_rows) if Jc_rows else np.zeros((0, nv))
+                # joint trajectory (root orientation included; root translation left to the CoM)
+                mujoco.mj_differentiatePos(m, err, 1.0, d.qpos, qref[k])
+                a_post = aref[k] + kp * err + kd * (vref[k] - v)
+                tasks.append(Task(None, a_post, wpost))
+                # centre of mass
+                mujoco.mj_jacSubtreeCom(m, d, Jcom, 1)
+                c = d.subtree_com[1]
+                cd = Jcom @ v
+                cdd = np.empty(3)
+                cdd[2] = cdd_ref[k, 2] + g.com_z_kp * (com_ref[k, 2] - c[2]) + g.kd("com_z") * (cd_ref[k, 2] - cd[2])
+                if pts_xy:
+                    xi = c[:2] + cd[:2] / omega0
+                    xi_ref = com_ref[k, :2] + cd_ref[k, :2] / omega0
+                    p_ref = com_ref[k, :2] - cdd_ref[k, :2] / omega0 ** 2
+                    p_des = p_ref + (1.0 + g.com_k / omega0) * (xi - xi_ref)
+                    if hull is None:  # the polygon of the held (landed) feet: changes at touch-down / lift-off
+                        hull = convex_hull(np.vstack(pts_xy))
+                    p_des = clip_to_polygon(p_des, hull)
+                    cdd[:2] = omega0 ** 2 * (c[:2] - p_des)
+                    tasks.append(Task(Jcom.copy(), cdd, g.w_com))
+                else:  # flight: only the height plan is meaningful (ballistic anyway)
+                    tasks.append(Task(Jcom[2:].copy(), cdd[2:], g.w_com))
+                mujoco.mj_angmomMat(m, d, H, 1)
+                tasks.append(Task(H.copy(), -g.angmom_kd * (H @ v), g.w_angmom))
+                key = tuple(stance)
+                if key != prev_stance:
+                    x_prev = None  # the problem's size changed
+                    prev_stance = key
+                prob = assemble(setup, M, hvec, Jc, tasks)
+                t0 = time.perf_counter()
+                try:
+                    x = solve(prob, solver, initvals=x_prev)
+                except SimulationError:
+                    failures += 1
+                    x = None
+                qp_ms.append(1e3 * (time.perf_counter() - t0))
+                if x is not None:
+                    x_prev = x
+                    qdd, f = x[:nv], x[nv:nv + Jc.shape[0]]
+                    tau = M[act] @ qdd + hvec[act] - Jc[:, act].T @ f
+                    tau = np.clip(tau, -setup.tau_neg, setup.tau_pos)
+                    fi = f.reshape(-1, 4, 3).sum(axis=1) if len(f) else np.zeros((0, 3))
+                    pf = np.zeros((len(col), 3))
+                    pf[np.flatnonzero(stance)] = fi
+                else:
+                    pf = np.zeros((len(col), 3))
+                d.qfrc_applied[:] = 0.0
+                d.qfrc_applied[act] = tau
+            APP[k, act] = tau
+            TR[k] = np.abs(tau) / np.where(tau >= 0, limits[:, 1], limits[:, 0]) * g.torque_multiple
+            PF[k] = pf
+            if control:
+                mujoco.mj_step2(m, d)
+            else:
+                mujoco.mj_step(m, d)
+            Q[k + 1] = d.qpos; V[k + 1] = d.qvel; S[k] = d.sensordata
+            if k + 1 in stops:
+                _check_block(fm, Q, V, 0.0, last_check, k + 1, base, d)
+                last_check = k + 1
+                if stop_on_fall:
+                    nb = len(fm.contact_bodies)
+                    inc = S[:k + 1, :4 * nb].reshape(k + 1, nb, 4)[..., 0] > 0
+                    if fall_check(fm, Q[:k + 1], inc, z0, h * np.arange(k + 1))[0]:
+                        n = k + 1
+                        Q, V, S, APP, TR, PF = Q[:n + 1], V[:n + 1], S[:n + 1], APP[:n + 1], TR[:n + 1], PF[:n + 1]
+                        break
+    d.qfrc_applied[:] = 0.0
+    d.xfrc_applied[:] = 0.0
+    mujoco.mj_forward(m, d)
+    S[n] = d.sensordata
+    nb = len(fm.contact_bodies)
+    sens = S[:, :4 * nb].reshape(n + 1, nb, 4)
+    times = h * np.arange(n + 1)
+    res = SimulationResult(mode="track", fm=fm, times=times, qpos=Q, qvel=V,
+                           actuator_force=np.zeros((n + 1, m.nu)), applied=APP,
+                           contact_force=-sens[..., 1:], in_contact=sens[..., 0] > 0,
+                           contact_bodies=fm.contact_bodies, root_wrench=None)
+    fell, at, why = fall_check(fm, Q, res.in_contact, z0, times)
+    res.fell_at = at
+    if fell:
+        res.warnings.append(f"the figure fell at t = {at:.3f} s ({why})")
+    if failures:
+        res.warnings.append(f"{failures} of {len(qp_ms)} QPs found no solution (torques held)")
+    res.reference_poses = poses[:n + 1]
+    res.controller = {"name": "wbc", "solver": solver, "qp_ms": np.asarray(qp_ms), "qp_failures": failures,
+                      "planned_force": PF, "torque_ratio": TR, "schedule": schedule,
+                      "control_rate_hz": 1.0 / (n_sub * h), "gains": g}
+    return res

@@ -1,0 +1,79 @@
+"""The whole-body controller's gains and weights, checked on construction."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, fields
+
+from kinematics.errors import LimitError
+
+__all__ = ["WBCGains"]
+
+
+@dataclass(frozen=True)
+class WBCGains:
+    """Gains (1/s^2 for stiffness-like, 1/s for damping-like) and task weights of the controller.
+
+    Every value must be finite and >= 0 (``control_rate`` > 0); a bad one raises
+    :class:`~kinematics.errors.LimitError` naming it. Damping gains left at ``None`` are critical,
+    ``2 sqrt(kp)``.
+
+    Attributes
+    ----------
+    posture_kp, posture_kd : float
+        Joint trajectory PD on top of the reference acceleration.
+    root_kp, root_kd : float
+        Pelvis orientation PD (the posture task's root rows).
+    com_k : float
+        Capture-point feedback gain ``k`` (1/s): the desired centre of pressure is
+        ``p_ref + (1 + k / omega0) (xi - xi_ref)``, clipped into the support polygon.
+    com_z_kp, com_z_kd : float
+        Centre-of-mass height PD.
+    foot_kp, foot_kd : float
+        Stance feet held where they landed (6-D PD).
+    angmom_kd : float
+        Angular momentum about the CoM damped at this rate, 1/s.
+    w_posture, w_root, w_com, w_foot, w_angmom : float
+        Task weights.
+    torque_multiple : float
+        Torque limits are this multiple of ``data/strength.yaml`` (isometric peak strength; fast
+        motion and balance need more than the isometric figure, see docs/physics.md).
+    control_rate : float
+        QPs per second (torques held between them), Hz.
+    """
+
+    posture_kp: float = 400.0
+    posture_kd: float | None = None
+    root_kp: float = 200.0
+    root_kd: float | None = None
+    com_k: float = 6.0
+    com_z_kp: float = 100.0
+    com_z_kd: float | None = None
+    foot_kp: float = 400.0
+    foot_kd: float | None = None
+    angmom_kd: float = 2.0
+    w_posture: float = 1.0
+    w_root: float = 10.0
+    w_com: float = 30.0
+    w_foot: float = 1000.0
+    w_angmom: float = 0.05
+    torque_multiple: float = 2.0
+    control_rate: float = 250.0
+
+    def __post_init__(self):
+        for f in fields(self):
+            v = getattr(self, f.name)
+            if v is None and f.name.endswith("_kd"):
+                continue
+            try:
+                x = float(v)
+            except (TypeError, ValueError):
+                raise LimitError(f"controller gain {f.name}: {v!r} is not a number") from None
+            if not math.isfinite(x) or x < 0 or (f.name == "control_rate" and x == 0):
+                raise LimitError(f"controller gain {f.name}: {v!r} must be a finite number >= 0"
+                                 + (" and > 0" if f.name == "control_rate" else ""))
+
+    def kd(self, name: str) -> float:
+        """Damping gain ``name`` (``"posture"``, ``"root"``, ``"com_z"``, ``"foot"``), critical when unset."""
+        v = getattr(self, f"{name}_kd")
+        return 2.0 * math.sqrt(getattr(self, f"{name}_kp")) if v is None else float(v)

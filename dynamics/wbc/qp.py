@@ -1,0 +1,177 @@
+"""One control step's quadratic program: assembled from the equations of motion, the contacts and
+the weighted tasks, solved through ``qpsolvers``.
+
+Variables ``x = [qdd (nv), f (3 nc), w (6, optional slack)]``. The torques are eliminated: the
+actuated rows of the equations of motion give ``tau = M_a qdd + h_a - J_a^T f`` (affine in ``x``),
+so the torque limits and the torque regulariser are written on ``x`` and ``tau`` is recovered
+after the solve. The root's six rows are the equality ``M_r qdd + h_r = J_r^T f (+ w)``: what
+makes the motion physical (with ``w``, the "cheat" slack, heavily penalised).
+
+Cost ``sum_k || sqrt(W_k) (A_k qdd - b_k) ||^2 + eps_tau ||tau||^2 + eps_f ||f||^2 + W_s ||w||^2``.
+Inequalities: a four-sided friction pyramid per contact point (``|f_x|, |f_y| <= mu f_z / sqrt 2``,
+``f_z >= 0``) and ``-tau_neg <= tau <= tau_pos``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import qpsolvers
+
+from kinematics.errors import SimulationError, unknown_name
+
+__all__ = ["Task", "QPSetup", "assemble", "solve", "SOLVERS", "DEFAULT_SOLVER"]
+
+#: Backends tried by bench/control.py; the default is the fastest that converged here
+#: (see docs/physics.md for the measured times per QP).
+SOLVERS = ("daqp", "proxqp", "osqp", "quadprog")
+DEFAULT_SOLVER = "daqp"
+
+
+@dataclass
+class Task:
+    """A weighted least-squares task on the joint accelerations.
+
+    Attributes
+    ----------
+    A : ndarray, shape (r, nv), or None
+        Task Jacobian; None for the identity (a task on every joint acceleration, ``r = nv``).
+    b : ndarray, shape (r,)
+        Desired task acceleration minus the drift term ``Jdot qd``.
+    weight : ndarray, shape (r,) or float
+    """
+
+    A: np.ndarray | None
+    b: np.ndarray
+    weight: np.ndarray | float
+
+
+@dataclass
+class QPSetup:
+    """Constants of the problem over a run.
+
+    Attributes
+    ----------
+    root : slice
+        The free joint's six velocity rows.
+    act : ndarray, shape (na,) int
+        Actuated velocity addresses.
+    tau_pos, tau_neg : ndarray, shape (na,)
+        Torque limits (positive / negative direction, both >= 0), N m.
+    mu : float
+        Friction coefficient used in the pyramid.
+    eps_tau, eps_f, eps_qdd : float
+        Regularisers.
+    slack_weight : float or None
+        With a number, the six root slack variables are added with this weight (per N^2).
+    """
+
+    root: slice
+    act: np.ndarray
+    tau_pos: np.ndarray
+    tau_neg: np.ndarray
+    mu: float = 0.7
+    eps_tau: float = 1e-4
+    eps_f: float = 1e-6
+    eps_qdd: float = 1e-6
+    slack_weight: float | None = None
+
+
+def assemble(setup: QPSetup, M: np.ndarray, h: np.ndarray, Jc: np.ndarray, tasks: list[Task]):
+    """Build ``(P, q, G, hineq, A, b, lb)`` for ``qpsolvers.solve_qp``.
+
+    Parameters
+    ----------
+    setup : QPSetup
+    M : ndarray, shape (nv, nv)
+        Mass matrix.
+    h : ndarray, shape (nv,)
+        Bias plus the negative of the passive forces (``qfrc_bias - qfrc_passive``).
+    Jc : ndarray, shape (3 nc, nv)
+        Stacked point Jacobians of the stance contact points (world frame).
+    tasks : list of Task
+
+    Returns
+    -------
+    tuple
+        The QP's matrices; ``x`` has ``nv + 3 nc (+ 6)`` entries.
+    """
+    nv = M.shape[0]
+    nf = Jc.shape[0]
+    ns = 6 if setup.slack_weight is not None else 0
+    n = nv + nf + ns
+    P = np.zeros((n, n))
+    q = np.zeros(n)
+    Pq = P[:nv, :nv]
+    diag = np.arange(nv)
+    for t in tasks:
+        if t.A is None:  # identity: diagonal weights, no matrix product
+            Pq[diag, diag] += t.weight
+            q[:nv] -= t.weight * t.b
+            continue
+        WA = np.asarray(t.weight)[..., None] * t.A if np.ndim(t.weight) else t.weight * t.A
+        Pq += t.A.T @ WA
+        q[:nv] -= WA.T @ t.b
+    act, root = setup.act, setup.root
+    # tau = T x + h_a
+    T = np.zeros((len(act), n))
+    T[:, :nv] = M[act]
+    T[:, nv:nv + nf] = -Jc[:, act].T
+    ha = h[act]
+    P += setup.eps_tau * (T.T @ T)
+    q += setup.eps_tau * (T.T @ ha)
+    idx = np.arange(nv)
+    P[idx, idx] += setup.eps_qdd
+    idf = np.arange(nv, nv + nf)
+    P[idf, idf] += setup.eps_f
+    if ns:
+        ids = np.arange(nv + nf, n)
+        P[ids, ids] += setup.slack_weight
+    A = np.zeros((6, n))
+    A[:, :nv] = M[root]
+    A[:, nv:nv + nf] = -Jc[:, root].T
+    if ns:
+        A[:, nv + nf:] = -np.eye(6)
+    b = -h[root]
+    nc = nf // 3
+    mu = setup.mu / np.sqrt(2.0)
+    G_f = np.zeros((4 * nc, n))
+    r = np.arange(nc)
+    for k, (axis, sign) in enumerate(((0, 1), (0, -1), (1, 1), (1, -1))):
+        G_f[4 * r + k, nv + 3 * r + axis] = sign
+        G_f[4 * r + k, nv + 3 * r + 2] = -mu
+    G = np.vstack([G_f, T, -T])
+    hin = np.concatenate([np.zeros(4 * nc), setup.tau_pos - ha, setup.tau_neg + ha])
+    lb = np.full(n, -np.inf)
+    lb[nv + 2:nv + nf:3] = 0.0
+    return P, q, G, hin, A, b, lb
+
+
+def solve(problem, solver: str = DEFAULT_SOLVER, initvals=None) -> np.ndarray:
+    """Solve an assembled QP; raise :class:`SimulationError` if the backend fails.
+
+    Parameters
+    ----------
+    problem : tuple
+        From :func:`assemble`.
+    solver : str
+        A ``qpsolvers`` backend name.
+    initvals : ndarray, optional
+        Warm start (the previous step's solution).
+
+    Returns
+    -------
+    ndarray
+        ``x``.
+    """
+    if solver not in qpsolvers.available_solvers:
+        raise unknown_name("QP solver", solver, qpsolvers.available_solvers, "controller solver")
+    P, q, G, hin, A, b, lb = problem
+    kw = {}
+    if solver == "osqp":
+        kw = dict(eps_abs=1e-6, eps_rel=1e-6, max_iter=20000, polish=True)
+    x = qpsolvers.solve_qp(P, q, G, hin, A, b, lb, None, solver=solver, initvals=initvals, **kw)
+    if x is None or not np.all(np.isfinite(x)):
+        raise SimulationError(f"the whole-body controller's QP ({solver}) found no solution")
+    return x
