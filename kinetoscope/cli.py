@@ -120,6 +120,17 @@ def _add_image_args(p: argparse.ArgumentParser, default_size: str = "640x480") -
     p.add_argument("--size", type=_size, default=_size(default_size), help=f"WxH (default {default_size})")
 
 
+def _add_physics_args(p, pushes: bool = False) -> None:
+    """simulate / compare: the root, the controller (physics issue 12) and, for simulate, pushes."""
+    p.add_argument("--root", choices=("free", "assisted"),
+                   help="track: free pelvis (default, the scene's dynamics.root) or assisted (a support spring)")
+    p.add_argument("--controller", choices=("wbc", "pd"),
+                   help="track: wbc = whole-body QP controller (default; free root), pd = servos")
+    if pushes:
+        p.add_argument("--push", action="append", default=[], metavar="BODY:FX,FY,FZ@T+DUR",
+                       help="push a body (N, world frame) at T for DUR seconds; repeatable")
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The argparse tree of every command."""
     parser = _Parser(prog="kinetoscope", description="Articulated human and face animation: "
@@ -198,6 +209,7 @@ def build_parser() -> argparse.ArgumentParser:
                        "from the first frame) or track (PD control following the keys).")
     p.add_argument("scene", type=Path, help="scene YAML file")
     p.add_argument("--mode", required=True, choices=("passive", "track"), help="simulation mode")
+    _add_physics_args(p, pushes=True)
     p.add_argument("-o", "--out", type=_output, help="render the simulated motion (.mp4/.gif/.png)")
     p.add_argument("--size", type=_size, help="WxH (default: the scene's)")
     p.add_argument("--json", action="store_true", help="print the simulation metrics as JSON")
@@ -208,6 +220,7 @@ def build_parser() -> argparse.ArgumentParser:
                        "(keyframed and physics side by side).")
     p.add_argument("scene", type=Path, help="scene YAML file")
     p.add_argument("-o", "--out", type=_output, required=True, help="output folder")
+    _add_physics_args(p)
     p.add_argument("--size", type=_size, help="WxH of the whole video (default: the scene's)")
     p.add_argument("--json", action="store_true", help="print the metrics as JSON")
 

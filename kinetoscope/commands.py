@@ -179,13 +179,20 @@ def simulate(args) -> Result:
     """``kinetoscope simulate``: MuJoCo passive / track run of a scene; metrics JSON; optional video."""
     from .physics import metrics, simulate_poses
     _check_output(args.out)
+    from .physics import parse_push
+    pushes = [parse_push(t) for t in getattr(args, "push", None) or []]
     scene, times, poses, ik = _scene_motion(args.scene)
-    run = simulate_poses(scene, times, poses, mode=args.mode)
+    run = simulate_poses(scene, times, poses, mode=args.mode, root=getattr(args, "root", None),
+                         controller=getattr(args, "controller", None), pushes=pushes)
     payload = metrics(run)
-    text = (f"{payload['mode']}: {payload['duration_s']:.2f} s, RMS joint error "
+    if run.mode == "track" and payload["root"] == "free" and payload["controller"] == "pd":
+        payload["note"] = "PD servos cannot balance a free root; use --controller wbc"
+    text = (f"{payload['mode']} ({payload['root']} root, {payload['controller']}): "
+            f"{payload['duration_s']:.2f} s, RMS joint error "
             f"{payload['rms_joint_error_deg']:.2f} deg, floor penetration "
             f"{payload['max_floor_penetration_m'] * 1000:.1f} mm, "
-            f"{'fell' if payload['fell'] else 'stayed up'}, {payload['realtime_factor']:.1f}x real time")
+            f"{'fell at %.2f s' % payload['fell_at_s'] if payload['fell'] else 'stayed up'}, "
+            f"{payload['realtime_factor']:.2f}x real time")
     if args.out:
         from .render import write_animation
         anim = scene.animation_from_poses(times, run.poses, None, label=args.mode)
@@ -205,9 +212,16 @@ def compare(args) -> Result:
         raise OutputError(f"-o {str(out)!r}: it is a file; compare writes a folder "
                           "(metrics.json, compare.png, compare.mp4)")
     scene, times, poses, ik = _scene_motion(args.scene)
-    run = simulate_poses(scene, times, poses, mode="track")
+    run = simulate_poses(scene, times, poses, mode="track", root=getattr(args, "root", None),
+                         controller=getattr(args, "controller", None))
     make_folder(out)
     report = {"simulate": metrics(run)}
+    cheat = getattr(run.result, "cheat", None)
+    if cheat is not None:  # what the keyframed motion needs from outside the body, per frame
+        report["cheat"] = {**cheat.summary(), "per_frame": {
+            "times_s": cheat.times, "wrench_force_N": cheat.wrench[:, :3], "wrench_torque_Nm": cheat.wrench[:, 3:],
+            "pull": cheat.pull, "slip": cheat.slip, "over_strength": cheat.over_strength,
+            "max_torque_ratio": cheat.torque_ratio.max(axis=1)}}
     try:
         from dynamics.compare import compare as dyn_compare
         report["dynamics"] = dyn_compare(run.result).report
@@ -218,7 +232,7 @@ def compare(args) -> Result:
         tmp.write_text(json.dumps(report, indent=2, default=_json_default), encoding="utf-8")
     from . import plots
     plot_path = plots.plot_compare(times, list(scene.figure.skeleton.dofs), poses, run.poses,
-                                   out / "compare.png")
+                                   out / "compare.png", top=3, extra=_cheat_series(run, times))
     w, h = args.size or scene.size
     anims = [scene.animation_from_poses(times, poses, ik, label="keyframed"),
              scene.animation_from_poses(times, run.poses, None, label="physics")]
@@ -227,6 +241,31 @@ def compare(args) -> Result:
     payload = {"metrics": str(metrics_path), "plot": str(plot_path), "video": str(video),
                **report["simulate"]}
     return Result(payload, "\n".join([str(metrics_path), str(plot_path), str(video)]))
+
+
+def _cheat_series(run, times) -> dict:
+    """compare.png's lower panels: the hand-of-god wrench the keys need, torque over strength
+    (keys' need and the simulation's), and the assisted root's support force when there is one."""
+    res, t = run.result, np.asarray(times, float) - float(times[0])
+    out = {}
+    cheat = getattr(res, "cheat", None)
+    if cheat is not None:
+        f = np.column_stack([np.interp(t, cheat.times, cheat.wrench[:, i]) for i in range(3)])
+        out["hand of god: slack force the keyed motion needs (N)"] = {
+            "labels": ["|F|", "Fx", "Fy", "Fz"], "values": np.column_stack([np.linalg.norm(f, axis=1), f])}
+        ratio = {"keyframed needs": np.interp(t, cheat.times, cheat.torque_ratio.max(axis=1))}
+        ctl = getattr(res, "controller", None)
+        if ctl is not None:
+            ratio["physics (controller)"] = np.interp(t, res.times - res.times[0],
+                                                      ctl["torque_ratio"].max(axis=1) / ctl["gains"].torque_multiple)
+        out["largest torque / strength over the joints (1 = isometric strength)"] = {
+            "labels": list(ratio), "values": np.column_stack(list(ratio.values())), "hline": 1.0}
+    if getattr(res, "root_wrench", None) is not None:
+        w = res.root_wrench[:, :3]
+        out["assisted root: support force on the pelvis (N)"] = {
+            "labels": ["|F|", "Fz"], "values": np.column_stack([np.interp(t, res.times - res.times[0], np.linalg.norm(w, axis=1)),
+                                                                np.interp(t, res.times - res.times[0], w[:, 2])])}
+    return out
 
 
 def _json_default(o):

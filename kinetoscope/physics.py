@@ -14,9 +14,10 @@ import numpy as np
 
 from . import parts
 
-__all__ = ["SimRun", "simulate_poses", "metrics", "ROOT_MODES"]
+__all__ = ["SimRun", "simulate_poses", "metrics", "parse_push", "ROOT_MODES", "CONTROLLERS"]
 
-ROOT_MODES = ("assisted", "free")
+ROOT_MODES = ("free", "assisted")
+CONTROLLERS = ("wbc", "pd")
 
 
 @dataclass
@@ -55,8 +56,33 @@ def _dynamics():
     return model, simulate
 
 
+def parse_push(text: str):
+    """``BODY:FX,FY,FZ@T+DUR`` (newtons, seconds) -> ``dynamics.simulate.Push``.
+
+    Raises
+    ------
+    LimitError
+        A malformed or non-finite push, naming it and the form expected.
+    """
+    from kinematics.errors import LimitError
+    from dynamics.simulate import Push
+    form = "BODY:FX,FY,FZ@T+DUR (e.g. pelvis:150,0,0@1.0+0.1)"
+    try:
+        body, rest = text.split(":", 1)
+        force, when = rest.split("@", 1)
+        t, dur = when.split("+", 1)
+        f = [float(x) for x in force.split(",")]
+        t, dur = float(t), float(dur)
+    except ValueError:
+        raise LimitError(f"--push {text!r}: not of the form {form}") from None
+    if len(f) != 3 or not all(np.isfinite(f + [t, dur])) or t < 0 or dur <= 0:
+        raise LimitError(f"--push {text!r}: needs 3 finite force components, a time >= 0 and a duration > 0 "
+                         f"({form})")
+    return Push(body.strip(), force=tuple(f), time=t, duration=dur)
+
+
 def simulate_poses(scene, times: np.ndarray, poses: np.ndarray, mode: str = "track",
-                   root: str = "assisted") -> SimRun:
+                   root: str | None = None, controller: str | None = None, pushes=None) -> SimRun:
     """Simulate a scene's motion.
 
     Parameters
@@ -67,34 +93,72 @@ def simulate_poses(scene, times: np.ndarray, poses: np.ndarray, mode: str = "tra
     poses : ndarray, shape (F, D)
         Keyed (and IK-corrected) poses.
     mode : {"passive", "track"}
-        ``passive``: a ragdoll released from the first pose; ``track``: PD servos follow the
-        poses (with inverse-dynamics feed-forward).
-    root : {"assisted", "free"}
-        ``track`` only: the pelvis is held by a support spring ("hand of god") or free.
+        ``passive``: a ragdoll released from the first pose; ``track``: the keys followed.
+    root : {"free", "assisted"}, optional
+        ``track``: nothing holds the pelvis, or a support spring does ("hand of god"); default
+        the scene's ``dynamics.root`` (``free``).
+    controller : {"wbc", "pd"}, optional
+        ``track``: the whole-body QP controller (free root) or PD servos with inverse-dynamics
+        feed-forward; default the scene's ``dynamics.controller`` (``wbc``).
+    pushes : sequence of dynamics.simulate.Push, optional
+        Added to the scene's ``dynamics.pushes``.
 
     Returns
     -------
     SimRun
+        With ``cheat`` (:class:`dynamics.wbc.cheat.CheatReport`, track mode, free-root figures).
     """
+    from kinematics.errors import KinetoscopeError, SceneError
     if len(times) < 2 and mode != "passive":
-        from kinematics.errors import SceneError
         raise SceneError(f"{scene.loc.file}: duration: {scene.duration:g} s at {scene.fps} fps is "
                          "one frame; tracking needs at least two (a longer duration or a higher fps)")
     model, simulate = _dynamics()
+    spec = scene.spec["dynamics"]
+    root = spec.get("root", "free") if root is None else root
+    controller = spec.get("controller", "wbc") if controller is None else controller
     fig = scene.figure
-    step = float(scene.spec["dynamics"]["timestep"])
+    step = float(spec["timestep"])
     fm = model.build_model(fig, timestep=step)
+    all_pushes = [simulate.Push(p["body"], force=tuple(p["force"]), time=float(p["time"]),
+                                duration=float(p["duration"])) for p in spec.get("pushes", [])]
+    all_pushes += list(pushes or ())
+    bodies = set(fig.skeleton.joint_names)
+    n_scene = len(spec.get("pushes", []))
+    for i, p in enumerate(all_pushes):  # name the push where the user wrote it
+        if p.body not in bodies:
+            from kinematics.errors import unknown_name
+            where = f"{scene.loc.file}: dynamics.pushes[{i}].body" if i < n_scene else f"--push {i - n_scene + 1}"
+            raise unknown_name("body", p.body, fig.skeleton.joint_names, where)
+    contacts = [{"foot": c["foot"], "start": float(c["start"]),
+                 "end": float("inf") if c.get("end") is None else float(c["end"]), "stance": bool(c["stance"])}
+                for c in spec.get("contacts", [])]
     fps = 1.0 / float(np.median(np.diff(times))) if len(times) > 1 else float(scene.fps)
     duration = float(times[-1] - times[0]) if len(times) > 1 else 1.0 / fps
     t0 = time.perf_counter()
-    if mode == "passive":
-        res = simulate.passive(fm, poses[0], duration=max(duration, step * 2))
-    else:
-        res = simulate.track(fm, poses, fps=fps, root=root)
+    cheat = None
+    try:
+        if mode == "passive":
+            res = simulate.passive(fm, poses[0], duration=max(duration, step * 2), pushes=all_pushes)
+        else:
+            res = simulate.track(fm, poses, fps=fps, root=root, controller=controller, pushes=all_pushes,
+                                 contacts=contacts or None)
+    except KinetoscopeError as e:
+        if "pushes[" in str(e) or "contacts[" in str(e):
+            raise SceneError(f"{scene.loc.file}: dynamics.{e}") from None
+        raise
     wall = time.perf_counter() - t0
+    if mode != "passive" and fm.free_root:
+        from dynamics.reference import sample_reference
+        from dynamics.wbc.cheat import cheat_report
+        from dynamics.wbc.run import schedule_for
+        t_ref, p_ref = sample_reference(fm, poses, fps=fps)
+        cheat = cheat_report(fm, fm.to_qpos(p_ref), schedule_for(fm, t_ref, p_ref, contacts or None))
+        res.cheat = cheat
     sim = _resample(np.asarray(res.times, float) - float(res.times[0]), np.asarray(res.poses, float),
                     np.asarray(times, float) - float(times[0]))
-    return SimRun(mode, sim, poses, np.asarray(times, float), res, wall, fig)
+    run = SimRun(mode, sim, poses, np.asarray(times, float), res, wall, fig)
+    run.root, run.controller = (root, controller) if mode != "passive" else ("free", "none")
+    return run
 
 
 def _resample(t_src: np.ndarray, x: np.ndarray, t: np.ndarray) -> np.ndarray:
@@ -107,27 +171,49 @@ def _resample(t_src: np.ndarray, x: np.ndarray, t: np.ndarray) -> np.ndarray:
 
 
 def metrics(run: SimRun) -> dict:
-    """``simulate --json``: mode, duration, RMS joint error, floor penetration, fell, real-time factor.
+    """``simulate --json``.
 
-    ``rms_joint_error_deg`` is over the rotational DOFs, simulated against the keyed poses on the
-    frame times. ``max_floor_penetration_m`` is the deepest any body volume goes below the floor
-    (0 if none does). ``fell`` is true when the pelvis drops below 60 % of its keyed height.
+    Keys: ``mode``, ``root``, ``controller``, ``duration_s``, ``fell`` (pelvis below half its
+    start height, or a body other than the feet and hands on the floor), ``fell_at_s``,
+    ``rms_joint_error_deg`` (rotational DOFs, simulated against the keyed poses on the frame
+    times), ``support_force_rms_N`` (the assisted root's support force; 0 when free),
+    ``cheat_wrench_rms_N`` (the keyframed motion's hand-of-god force, :mod:`dynamics.wbc.cheat`),
+    ``max_floor_penetration_m`` (deepest any body volume goes below the floor at any simulation
+    step), ``max_rom_excess_deg`` (furthest any DOF goes past its range of motion at any step),
+    ``realtime_factor``.
     """
     sk = run.figure.skeleton
+    res = run.result
     rot = ~np.asarray(sk.dof_is_translation, bool)
     err = run.poses[:, rot] - run.reference[:, rot]
     err = (err + np.pi) % (2 * np.pi) - np.pi
     rms = float(np.degrees(np.sqrt(np.mean(err ** 2)))) if err.size else 0.0
-    try:
-        from dynamics.ground import lowest_points
-        low = float(np.min(lowest_points(run.figure, run.poses)))
-    except ImportError:
-        low = float(np.min(sk.joint_positions(run.poses)[..., 2]))
-    pelvis = sk.joint_index("pelvis")
-    z_sim = sk.joint_positions(run.poses)[:, pelvis, 2]
-    z_ref = sk.joint_positions(run.reference)[:, pelvis, 2]
-    fell = bool(np.any(z_sim < 0.6 * z_ref)) or getattr(run.result, "fell_at", None) is not None
+    steps = np.asarray(res.poses, float)  # every simulation step
+    from dynamics.ground import lowest_points
+    low = float(np.min(lowest_points(run.figure, steps)))
+    lo, hi = np.asarray(sk.lower, float), np.asarray(sk.upper, float)
+    over = np.maximum(steps - hi, lo - steps)[:, rot]
+    over = over[:, np.isfinite(over).all(axis=0)] if over.size else over
+    rom = float(np.degrees(max(0.0, over.max()))) if over.size else 0.0
+    fell_at = getattr(res, "fell_at", None)
+    if fell_at is None and run.mode == "passive":
+        fell_at = None  # a ragdoll is expected to fall: reported by its own figures
+    support = 0.0
+    if getattr(res, "root_wrench", None) is not None:
+        support = float(np.sqrt(np.mean(np.sum(res.root_wrench[:-1, :3] ** 2, axis=1))))
+    cheat = getattr(res, "cheat", None)
     duration = float(run.times[-1] - run.times[0]) if len(run.times) > 1 else 0.0
-    return {"mode": run.mode, "duration_s": duration, "rms_joint_error_deg": rms,
-            "max_floor_penetration_m": max(0.0, -low), "fell": fell,
-            "realtime_factor": float(duration / run.wall_s) if run.wall_s > 0 else float("inf")}
+    out = {"mode": run.mode, "root": getattr(run, "root", "free"), "controller": getattr(run, "controller", "pd"),
+           "duration_s": duration, "fell": fell_at is not None,
+           "fell_at_s": None if fell_at is None else float(fell_at), "rms_joint_error_deg": rms,
+           "support_force_rms_N": support,
+           "cheat_wrench_rms_N": None if cheat is None else cheat.summary()["cheat_wrench_rms_N"],
+           "max_floor_penetration_m": max(0.0, -low), "max_rom_excess_deg": rom,
+           "realtime_factor": float(duration / run.wall_s) if run.wall_s > 0 else float("inf")}
+    ctl = getattr(res, "controller", None)
+    if ctl is not None:
+        q = ctl["qp_ms"]
+        out["qp_ms_median"] = float(np.median(q)) if len(q) else None
+        out["qp_solver"] = ctl["solver"]
+        out["max_torque_over_strength"] = float(ctl["torque_ratio"].max())
+    return out

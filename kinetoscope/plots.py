@@ -284,8 +284,10 @@ def plot_compare(times, dofs: Sequence[str], keyframed, simulated, path: str | o
         Output image.
     top : int
         How many DOFs to show (those with the largest RMS difference).
-    extra : mapping of str to array, shape (F,), optional
-        Further time series to plot under the DOFs (e.g. ``"root residual force (N)"``).
+    extra : mapping of str to array (F,) or to dict, optional
+        Further time series to plot under the DOFs (e.g. ``"root residual force (N)"``); a dict
+        ``{"labels": [...], "values": (F, k), "hline": y}`` draws labelled lines (and a dotted
+        reference line).
     """
     t = np.asarray(times, dtype=float)
     k = np.asarray(keyframed, dtype=float)
@@ -318,7 +320,15 @@ def plot_compare(times, dofs: Sequence[str], keyframed, simulated, path: str | o
     axes[len(order)].set_ylabel("deg")
     axes[len(order)].grid(alpha=0.3)
     for ax, (label, series) in zip(axes[len(order) + 1:], extra.items()):
-        ax.plot(t, np.asarray(series, dtype=float).reshape(len(t), -1))
+        if isinstance(series, Mapping):  # {"labels": [...], "values": (F, k), "hline": y (optional)}
+            vals = np.asarray(series["values"], dtype=float).reshape(len(t), -1)
+            for i, name in enumerate(series.get("labels", [])[:vals.shape[1]]):
+                ax.plot(t, vals[:, i], label=name, lw=1.8 if i == 0 else 1.0)
+            if series.get("hline") is not None:
+                ax.axhline(float(series["hline"]), color="k", lw=0.8, ls=":")
+            ax.legend(fontsize=7, loc="upper right")
+        else:
+            ax.plot(t, np.asarray(series, dtype=float).reshape(len(t), -1))
         ax.set_title(label, fontsize=9)
         ax.grid(alpha=0.3)
     axes[-1].set_xlabel("time (s)")

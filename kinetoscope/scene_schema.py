@@ -597,6 +597,23 @@ _DYNAMICS = Struct({
     "timestep": Field("number", "simulation step in seconds", default=0.002, lo=1e-5, hi=0.05),
     "kp": Field("number", "tracking stiffness scale", default=1.0, lo=0.0),
     "kd": Field("number", "tracking damping scale", default=1.0, lo=0.0),
+    # physics issue 12: the free root, its controller, pushes and contact-schedule overrides
+    "root": Field("choice", "track: free (nothing holds the pelvis) or assisted (a support spring)",
+                  default="free", choices=("free", "assisted")),
+    "controller": Field("choice", "track: wbc (whole-body QP controller, free root) or pd (servos)",
+                        default="wbc", choices=("wbc", "pd")),
+    "pushes": ListOf(Struct({
+        "body": Field("str", "body (joint) name, e.g. pelvis", required=True),
+        "force": Field("vec3", "world force in newtons", required=True, lo=-1e5, hi=1e5),
+        "time": Field("number", "start, seconds", default=0.0, lo=0.0),
+        "duration": Field("number", "seconds", default=0.1, lo=1e-4, hi=3600.0),
+    }), "external pushes during the simulation"),
+    "contacts": ListOf(Struct({
+        "foot": Field("str", "left or right", required=True),
+        "start": Field("number", "seconds", default=0.0, lo=0.0),
+        "end": Field("number", "seconds (default: the end)", lo=0.0),
+        "stance": Field("bool", "true: planted; false: in the air", default=True),
+    }), "overrides of the contact schedule derived from the keys (whole-body controller)"),
 }, shorthand=lambda v: {"mode": v} if isinstance(v, str) else v)
 
 SCENE_SCHEMA = Struct({

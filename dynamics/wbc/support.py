@@ -23,10 +23,13 @@ def convex_hull(points: np.ndarray) -> np.ndarray:
     if len(p) < 3:
         return p
 
+    def cross(o, a, b):
+        return (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0])
+
     def half(pts):
         out = []
         for x in pts:
-            while len(out) >= 2 and np.cross(out[-1] - out[-2], x - out[-2]) <= 0:
+            while len(out) >= 2 and cross(out[-2], out[-1], x) <= 0:
                 out.pop()
             out.append(x)
         return out

@@ -90,8 +90,10 @@ def test_simulate_and_compare_json(tmp_path, capsys):
     code = cli.main(["simulate", str(scene), "--mode", "track", "--json"])
     data = json.loads(capsys.readouterr().out)
     assert code == 0
-    assert set(data) == {"mode", "duration_s", "rms_joint_error_deg", "max_floor_penetration_m",
-                         "fell", "realtime_factor"}
+    assert set(data) >= {"mode", "root", "controller", "duration_s", "fell", "fell_at_s", "rms_joint_error_deg",
+                         "support_force_rms_N", "cheat_wrench_rms_N", "max_floor_penetration_m",
+                         "max_rom_excess_deg", "realtime_factor"}
+    assert (data["root"], data["controller"], data["support_force_rms_N"]) == ("free", "wbc", 0.0)
     assert data["mode"] == "track" and not data["fell"] and data["rms_joint_error_deg"] < 5
     code = cli.main(["compare", str(scene), "-o", str(tmp_path / "cmp"), "--json"])
     out = json.loads(capsys.readouterr().out)
