@@ -30,7 +30,8 @@ from kinematics.errors import DataFileError
 
 from .reference import sample_reference
 
-__all__ = ["InverseResult", "inverse_dynamics", "inverse_from_qpos", "strength_limits", "load_strength"]
+__all__ = ["InverseResult", "inverse_dynamics", "inverse_from_qpos", "strength_limits", "load_strength",
+           "interpenetrations"]
 
 
 @contextmanager
@@ -194,6 +195,20 @@ class InverseResult:
         Whether the servos were part of the model (then ``qfrc`` excludes their force).
     limits : bool
         Whether joint limits were active (by default they are not: see :func:`inverse_from_qpos`).
+    rigid_torques : ndarray, shape (N - 1, A)
+        The rigid-body part of ``joint_torques``: what the body's muscles must produce (the
+        simulation-only joint damping and armature removed). This is what :meth:`strength`
+        compares with human strength.
+    sim_torques : ndarray, shape (N - 1, A)
+        The simulation-only part, ``joint_torques - rigid_torques``: what the model's joint
+        damping and armature add (the rigid part is ``mj_inverse`` on the same states with both
+        set to zero).
+    self_contacts : bool
+        Whether body-body contacts took part (off by default: a hand keyed into the thorax
+        would otherwise read as a huge shoulder torque).
+    interpenetration : list of dict
+        Keyframed body-body penetrations deeper than 1 mm: ``bodies``, ``frames_s``,
+        ``max_depth_m``.
     """
 
     fm: object = field(repr=False)
@@ -206,6 +221,10 @@ class InverseResult:
     root_wrench: np.ndarray | None
     actuators: bool = False
     limits: bool = False
+    rigid_torques: np.ndarray | None = None
+    sim_torques: np.ndarray | None = None
+    self_contacts: bool = False
+    interpenetration: list = field(default_factory=list)
 
     def strength(self, body_mass: float | None = None) -> list[dict]:
         """Peak torque per actuated DOF against the strength table (``data/strength.yaml``).
@@ -227,7 +246,7 @@ class InverseResult:
             fig = getattr(self.fm, "figure", None)
             mass = float(fig.mass) if fig is not None else float(self.fm.model.body_subtreemass[0])
         lim = strength_limits(self.fm.actuated_dofs, mass)
-        tau = self.joint_torques
+        tau = self.joint_torques if self.rigid_torques is None else self.rigid_torques
         if len(tau) == 0:
             return []
         k = np.argmax(np.abs(tau), axis=0)
@@ -246,7 +265,14 @@ class InverseResult:
     def report(self) -> dict:
         """JSON-able summary: peak torques vs strength, root residual force / torque statistics."""
         out = {"steps": int(len(self.qfrc)), "timestep_s": float(self.fm.model.opt.timestep),
-               "strength_source": load_strength()["source"], "strength": self.strength()}
+               "strength_source": load_strength()["source"], "strength": self.strength(),
+               "self_contacts": self.self_contacts, "interpenetration": self.interpenetration}
+        if self.sim_torques is not None and len(self.sim_torques):
+            k = np.argmax(np.abs(self.sim_torques).max(axis=0))
+            out["simulation_only_torque"] = {
+                "peak_Nm": float(np.abs(self.sim_torques).max()), "dof": self.fm.actuated_dofs[int(k)],
+                "rms_Nm": float(np.sqrt(np.mean(self.sim_torques ** 2))),
+                "note": "joint damping and armature of the model, not the body's; excluded from strength"}
         if self.root_wrench is not None and len(self.root_wrench):
             f = np.linalg.norm(self.root_wrench[:, :3], axis=1)
             t = np.linalg.norm(self.root_wrench[:, 3:], axis=1)
@@ -269,7 +295,7 @@ def root_wrench_world(fm, qpos: np.ndarray, qfrc: np.ndarray) -> np.ndarray | No
 
 
 def inverse_dynamics(fm, reference, *, fps=None, times=None, duration=None, actuators: bool = False,
-                     limits: bool = False) -> InverseResult:
+                     limits: bool = False, self_contacts: bool = False) -> InverseResult:
     """Joint torques and root residual a keyframed motion needs.
 
     Parameters
@@ -284,14 +310,108 @@ def inverse_dynamics(fm, reference, *, fps=None, times=None, duration=None, actu
     limits : bool
         Keep joint-limit constraints (default False: joint torques include what a limit would
         carry; see :func:`inverse_from_qpos`).
+    self_contacts : bool
+        Let body-body contacts take part (default False; penetrations are reported in
+        ``interpenetration`` either way).
 
     Returns
     -------
     InverseResult
+        ``joint_torques`` (what a replay applies) = ``rigid_torques`` (compared with strength)
+        + ``sim_torques`` (the model's damping and armature).
     """
     t, poses = sample_reference(fm, reference, fps=fps, times=times, duration=duration)
     qpos = fm.to_qpos(poses)
-    qvel, _, qfrc, _ = inverse_from_qpos(fm, qpos, actuators=actuators, limits=limits)
+    m = fm.model
+    with _self_contacts(fm, self_contacts):
+        qvel, qacc, qfrc, _ = inverse_from_qpos(fm, qpos, actuators=actuators, limits=limits)
     tau = qfrc[:, fm._act_dofadr]
+    rigid = _rigid_torques(fm, qpos, qvel, qacc, actuators, limits, self_contacts)
+    sim_a = tau - rigid
     return InverseResult(fm=fm, times=t, poses=poses, qpos=qpos, qvel=qvel, qfrc=qfrc, joint_torques=tau,
-                         root_wrench=root_wrench_world(fm, qpos, qfrc), actuators=actuators, limits=limits)
+                         root_wrench=root_wrench_world(fm, qpos, qfrc), actuators=actuators, limits=limits,
+                         rigid_torques=rigid, sim_torques=sim_a, self_contacts=bool(self_contacts),
+                         interpenetration=interpenetrations(fm, qpos, t))
+
+
+def _rigid_torques(fm, qpos, qvel, qacc, actuators, limits, self_contacts) -> np.ndarray:
+    """Actuated rows of ``mj_inverse`` on the same states with the model's joint damping and
+    armature set to zero (restored after): the body's own rigid-body torques, ``(N - 1, A)``."""
+    m = fm.model
+    damping, armature = m.dof_damping.copy(), m.dof_armature.copy()
+    d = mujoco.MjData(m)
+    out = np.zeros((len(qacc), len(fm._act_dofadr)))
+    try:
+        m.dof_damping[:] = 0.0
+        m.dof_armature[:] = 0.0
+        with _self_contacts(fm, self_contacts), actuation(m, actuators, limits):
+            for k in range(len(qacc)):  # one state at a time, as inverse_from_qpos
+                d.qpos[:] = qpos[k]
+                d.qvel[:] = qvel[k]
+                d.qacc[:] = qacc[k]
+                mujoco.mj_inverse(m, d)
+                out[k] = d.qfrc_inverse[fm._act_dofadr]
+    finally:
+        m.dof_damping[:] = damping
+        m.dof_armature[:] = armature
+    return out
+
+
+@contextmanager
+def _self_contacts(fm, enabled: bool):
+    """Body-body contacts on or off (the floor's stay): figure geoms get contype 2, which only
+    the floor's conaffinity matches."""
+    m = fm.model
+    old = m.geom_contype.copy()
+    if not enabled:
+        figure_geoms = m.geom_bodyid > 0
+        m.geom_contype[figure_geoms] = 2
+    try:
+        yield
+    finally:
+        m.geom_contype[:] = old
+
+
+def interpenetrations(fm, qpos: np.ndarray, times: np.ndarray, *, depth: float = 1e-3,
+                      rate: float = 50.0) -> list[dict]:
+    """Body-body penetrations of a keyframed motion (those MuJoCo would collide; adjacent and
+    rest-pose touching pairs are excluded by the model).
+
+    Parameters
+    ----------
+    fm : FigureModel
+    qpos : ndarray, shape (N, nq)
+    times : ndarray, shape (N,)
+    depth : float
+        Report penetrations deeper than this, m.
+    rate : float
+        Frames checked per second.
+
+    Returns
+    -------
+    list of dict
+        ``{"bodies": [a, b], "frames_s": [...], "max_depth_m": d}``, deepest first.
+    """
+    m = fm.model
+    if len(times) == 0:
+        return []
+    d = mujoco.MjData(m)
+    stride = max(1, int(round(1.0 / (rate * m.opt.timestep))))
+    found: dict = {}
+    floor = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, "floor")
+    with _self_contacts(fm, True):
+        for k in range(0, len(qpos), stride):  # MuJoCo's collision is one pose at a time
+            d.qpos[:] = qpos[k]
+            mujoco.mj_kinematics(m, d)
+            mujoco.mj_collision(m, d)
+            for c in d.contact[:d.ncon]:
+                if floor in (c.geom1, c.geom2) or c.dist > -depth:
+                    continue
+                pair = tuple(sorted((m.body(int(m.geom_bodyid[c.geom1])).name,
+                                     m.body(int(m.geom_bodyid[c.geom2])).name)))
+                e = found.setdefault(pair, {"bodies": list(pair), "frames_s": [], "max_depth_m": 0.0})
+                tk = round(float(times[k]), 4)
+                if not e["frames_s"] or e["frames_s"][-1] != tk:
+                    e["frames_s"].append(tk)
+                e["max_depth_m"] = max(e["max_depth_m"], float(-c.dist))
+    return sorted(found.values(), key=lambda e: -e["max_depth_m"])

@@ -235,7 +235,8 @@ def compare(args) -> Result:
                                    out / "compare.png", top=3, extra=_cheat_series(run, times))
     w, h = args.size or scene.size
     anims = [scene.animation_from_poses(times, poses, ik, label="keyframed"),
-             scene.animation_from_poses(times, run.poses, None, label="physics")]
+             scene.animation_from_poses(times, run.poses, None,
+                                        label=f"physics ({run.root} root, {run.controller})")]
     video = write_animation(anims, out / "compare.mp4", fps=scene.fps,
                             size=(w * 2, h) if args.size is None else (w, h)).path
     payload = {"metrics": str(metrics_path), "plot": str(plot_path), "video": str(video),
@@ -257,7 +258,7 @@ def _cheat_series(run, times) -> dict:
         ctl = getattr(res, "controller", None)
         if ctl is not None:
             ratio["physics (controller)"] = np.interp(t, res.times - res.times[0],
-                                                      ctl["torque_ratio"].max(axis=1) / ctl["gains"].torque_multiple)
+                                                      ctl["torque_ratio"].max(axis=1))
         out["largest torque / strength over the joints (1 = isometric strength)"] = {
             "labels": list(ratio), "values": np.column_stack(list(ratio.values())), "hline": 1.0}
     if getattr(res, "root_wrench", None) is not None:

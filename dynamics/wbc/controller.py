@@ -14,7 +14,9 @@ recommended) the controller reads the state, builds
   angular momentum about the CoM damped,
 
 solves the QP, and applies ``tau = M_a qdd + h_a - J_a^T f`` through ``qfrc_applied`` (the
-position servos are switched off), held until the next control step. The physics' own soft
+position servos are switched off), held until the next control step. Once the figure has fallen
+(pelvis below half its start height, or a body other than the feet and hands on the floor) the
+controller lets go: the rest of the run is passive. The physics' own soft
 contacts produce the floor forces: the QP's ``f`` is the controller's plan, not an applied force.
 """
 
@@ -178,13 +180,22 @@ def run_wbc(fm, qref: np.ndarray, schedule: ContactSchedule, *, gains: WBCGains 
     tau = np.zeros(len(act))
     d.qfrc_applied[:] = 0.0
     d.xfrc_applied[:] = 0.0
+    down = False
+    zadr = fm._free_qadr + 2
+    other_found = np.array([4 * j for j, b in enumerate(fm.contact_bodies) if not b.endswith(HANDS_AND_FEET)], int)
+    pf = np.zeros((len(col), 3))
     step, stops = 0, set(range(CHECK_EVERY, n + 1, CHECK_EVERY)) | {n}
     last_check = 0
     with actuation(m, False):
         for k in range(n):
             for bid, w in events.get(k, ()):
                 d.xfrc_applied[bid] += w
-            control = k % n_sub == 0
+            control = k % n_sub == 0 and not down
+            if k % n_sub == 0 and not down and (d.qpos[zadr] < 0.5 * z0 or (d.sensordata[other_found] > 0).any()):
+                # fallen: the controller lets go (a body on the floor is a ragdoll, not a QP fighting it)
+                down, control = True, False
+                tau = np.zeros(len(act)); pf = np.zeros((len(col), 3))
+                d.qfrc_applied[:] = 0.0
             if control:  # step1: positions, velocities, M, bias, passive, contacts for this state
                 mujoco.mj_step1(m, d)
                 mujoco.mj_fullM(m, d, M)
@@ -295,7 +306,7 @@ def run_wbc(fm, qref: np.ndarray, schedule: ContactSchedule, *, gains: WBCGains 
     fell, at, why = fall_check(fm, Q, res.in_contact, z0, times)
     res.fell_at = at
     if fell:
-        res.warnings.append(f"the figure fell at t = {at:.3f} s ({why})")
+        res.warnings.append(f"the figure fell at t = {at:.3f} s ({why}); the controller let go")
     if failures:
         res.warnings.append(f"{failures} of {len(qp_ms)} QPs found no solution (torques held)")
     res.reference_poses = poses[:n + 1]
