@@ -184,6 +184,7 @@ def run_wbc(fm, qref: np.ndarray, schedule: ContactSchedule, *, gains: WBCGains 
     zadr = fm._free_qadr + 2
     other_found = np.array([4 * j for j, b in enumerate(fm.contact_bodies) if not b.endswith(HANDS_AND_FEET)], int)
     pf = np.zeros((len(col), 3))
+    ratio = np.zeros(len(act))
     step, stops = 0, set(range(CHECK_EVERY, n + 1, CHECK_EVERY)) | {n}
     last_check = 0
     with actuation(m, False):
@@ -194,7 +195,7 @@ def run_wbc(fm, qref: np.ndarray, schedule: ContactSchedule, *, gains: WBCGains 
             if k % n_sub == 0 and not down and (d.qpos[zadr] < 0.5 * z0 or (d.sensordata[other_found] > 0).any()):
                 # fallen: the controller lets go (a body on the floor is a ragdoll, not a QP fighting it)
                 down, control = True, False
-                tau = np.zeros(len(act)); pf = np.zeros((len(col), 3))
+                tau = np.zeros(len(act)); pf = np.zeros((len(col), 3)); ratio = np.zeros(len(act))
                 d.qfrc_applied[:] = 0.0
             if control:  # step1: positions, velocities, M, bias, passive, contacts for this state
                 mujoco.mj_step1(m, d)
@@ -211,8 +212,9 @@ def run_wbc(fm, qref: np.ndarray, schedule: ContactSchedule, *, gains: WBCGains 
                         if hold.pop(i, None) is not None:
                             hull = None
                         continue
-                    r = col[i].corners @ R.T
-                    Jc_rows.append((jp[None] - _skew_rows(r) @ jr[None]).reshape(-1, nv))
+                    r = col[i].corners @ R.T  # (4, 3) world offsets of the sole corners
+                    # point Jacobian jp - [r]x jr, for the four corners at once
+                    Jc_rows.append((jp[None] - np.cross(r[:, None, :], jr.T[None]).transpose(0, 2, 1)).reshape(-1, nv))
                     if i not in hold:
                         hold[i] = (p.copy(), R.copy())
                         hull = None  # a foot landed: new support polygon
@@ -255,13 +257,13 @@ def run_wbc(fm, qref: np.ndarray, schedule: ContactSchedule, *, gains: WBCGains 
                     x_prev = None  # the problem's size changed
                     prev_stance = key
                 prob = assemble(setup, M, hvec, Jc, tasks)
-                t0 = time.perf_counter()
+                t0 = time.process_time()  # CPU time: the machine may be shared
                 try:
                     x = solve(prob, solver, initvals=x_prev)
                 except SimulationError:
                     failures += 1
                     x = None
-                qp_ms.append(1e3 * (time.perf_counter() - t0))
+                qp_ms.append(1e3 * (time.process_time() - t0))
                 if x is not None:
                     x_prev = x
                     qdd, f = x[:nv], x[nv:nv + Jc.shape[0]]
@@ -274,8 +276,9 @@ def run_wbc(fm, qref: np.ndarray, schedule: ContactSchedule, *, gains: WBCGains 
                     pf = np.zeros((len(col), 3))
                 d.qfrc_applied[:] = 0.0
                 d.qfrc_applied[act] = tau
+                ratio = np.abs(tau) / np.where(tau >= 0, limits[:, 1], limits[:, 0]) * g.torque_multiple
             APP[k, act] = tau
-            TR[k] = np.abs(tau) / np.where(tau >= 0, limits[:, 1], limits[:, 0]) * g.torque_multiple
+            TR[k] = ratio
             PF[k] = pf
             if control:
                 mujoco.mj_step2(m, d)

@@ -15,6 +15,7 @@ Inequalities: a four-sided friction pyramid per contact point (``|f_x|, |f_y| <=
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import lru_cache
 
 import numpy as np
 import qpsolvers
@@ -23,10 +24,12 @@ from kinematics.errors import SimulationError, unknown_name
 
 __all__ = ["Task", "QPSetup", "assemble", "solve", "SOLVERS", "DEFAULT_SOLVER"]
 
-#: Backends tried by bench/control.py; the default is the fastest that converged here
-#: (see docs/physics.md for the measured times per QP).
-SOLVERS = ("daqp", "proxqp", "osqp", "quadprog")
-DEFAULT_SOLVER = "daqp"
+#: Backends tried by bench/control.py. The default is the fastest that converged on the
+#: controller's own problems (83 variables, 138 inequalities, 6 equalities), measured here:
+#: quadprog 0.86 ms per QP, daqp 1.24 ms (same solutions to 3e-10), proxqp 2.3 ms and osqp 13 ms
+#: (neither converged to the same solution at their default tolerances); see docs/physics.md.
+SOLVERS = ("quadprog", "daqp", "proxqp", "osqp")
+DEFAULT_SOLVER = "quadprog"
 
 
 @dataclass
@@ -134,18 +137,29 @@ def assemble(setup: QPSetup, M: np.ndarray, h: np.ndarray, Jc: np.ndarray, tasks
     if ns:
         A[:, nv + nf:] = -np.eye(6)
     b = -h[root]
+    G_f, lb = _cone_rows(nv, nf, ns, setup.mu)
+    G = np.vstack([G_f, T, -T])
+    hin = np.concatenate([np.zeros(len(G_f)), setup.tau_pos - ha, setup.tau_neg + ha])
+    return P, q, G, hin, A, b, lb
+
+
+@lru_cache(maxsize=16)
+def _cone_rows(nv: int, nf: int, ns: int, mu: float):
+    """Friction-pyramid rows and the ``f_z >= 0`` bounds for ``nf / 3`` contact points (cached:
+    they depend only on the problem's size)."""
+    n = nv + nf + ns
     nc = nf // 3
-    mu = setup.mu / np.sqrt(2.0)
+    m = mu / np.sqrt(2.0)
     G_f = np.zeros((4 * nc, n))
     r = np.arange(nc)
     for k, (axis, sign) in enumerate(((0, 1), (0, -1), (1, 1), (1, -1))):
         G_f[4 * r + k, nv + 3 * r + axis] = sign
-        G_f[4 * r + k, nv + 3 * r + 2] = -mu
-    G = np.vstack([G_f, T, -T])
-    hin = np.concatenate([np.zeros(4 * nc), setup.tau_pos - ha, setup.tau_neg + ha])
+        G_f[4 * r + k, nv + 3 * r + 2] = -m
     lb = np.full(n, -np.inf)
     lb[nv + 2:nv + nf:3] = 0.0
-    return P, q, G, hin, A, b, lb
+    G_f.setflags(write=False)
+    lb.setflags(write=False)
+    return G_f, lb
 
 
 def solve(problem, solver: str = DEFAULT_SOLVER, initvals=None) -> np.ndarray:
@@ -171,6 +185,11 @@ def solve(problem, solver: str = DEFAULT_SOLVER, initvals=None) -> np.ndarray:
     kw = {}
     if solver == "osqp":
         kw = dict(eps_abs=1e-6, eps_rel=1e-6, max_iter=20000, polish=True)
+    if solver == "quadprog":  # no bounds in quadprog: the finite lower bounds become rows
+        fin = np.flatnonzero(np.isfinite(lb))
+        rows = np.zeros((len(fin), len(q)))
+        rows[np.arange(len(fin)), fin] = -1.0
+        G, hin, lb = np.vstack([G, rows]), np.concatenate([hin, -lb[fin]]), None
     x = qpsolvers.solve_qp(P, q, G, hin, A, b, lb, None, solver=solver, initvals=initvals, **kw)
     if x is None or not np.all(np.isfinite(x)):
         raise SimulationError(f"the whole-body controller's QP ({solver}) found no solution")

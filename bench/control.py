@@ -1,0 +1,126 @@
+"""Benchmark: the whole-body controller on the free-root human against a bare ``mj_step`` loop on
+the same model, and the QP backends on the controller's own problems.
+
+* WBC: ``dynamics.simulate.track`` (free root, ``controller="wbc"``) on the first ``SECONDS`` of
+  ``data/scenes/demo.yaml`` (wave, speech, reach, feet planted), timestep 2 ms, one QP every
+  2 steps (250 Hz). Real-time factor = simulated seconds / process CPU seconds.
+* bare: ``mj_step`` over the same number of steps from the same state with the controller's
+  recorded torques replayed through ``qfrc_applied`` (the same physics without the controller).
+  ``overhead_vs_bare_step`` = WBC CPU time / bare CPU time.
+* QP backends: every ``QP_EVERY``-th QP of the run, assembled again and solved by each
+  ``qpsolvers`` backend installed (daqp, proxqp, osqp, quadprog); median ms per QP and the largest
+  deviation from daqp's solution (a backend that does not converge shows here).
+
+Timings are process CPU time (the machine is shared; wall time counts other people's work);
+``REPEAT`` runs, best taken. The last stdout line is one JSON object.
+
+Run: ``python bench/control.py``
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import sys
+import time
+
+_HERE = os.path.dirname(os.path.abspath(__file__))
+sys.path[:] = [p for p in sys.path if os.path.abspath(p or os.curdir) != _HERE]
+
+import mujoco  # noqa: E402
+import numpy as np  # noqa: E402
+import qpsolvers  # noqa: E402
+
+import dynamics.wbc.controller as controller  # noqa: E402
+from dynamics.model import build_model  # noqa: E402
+from dynamics.simulate import track  # noqa: E402
+from kinetoscope.scene import load_scene  # noqa: E402
+
+SECONDS = 2.0
+REPEAT = 2
+QP_EVERY = 10
+clock = time.process_time
+
+
+def main() -> None:
+    root = os.path.dirname(_HERE)
+    scene = load_scene(os.path.join(root, "data", "scenes", "demo.yaml"))
+    times = scene.times()
+    poses, _ = scene.poses(times)
+    fm = build_model(scene.figure, timestep=0.002)
+    # record the QPs of one run (assemble is wrapped, the run is otherwise unchanged)
+    problems = []
+    orig = controller.assemble
+
+    def keep(*a, **k):
+        p = orig(*a, **k)
+        if len(problems) % QP_EVERY == 0:
+            problems.append(p)
+        else:
+            problems.append(None)
+        return p
+
+    controller.assemble = keep
+    res = track(fm, poses, fps=scene.fps, duration=SECONDS)
+    controller.assemble = orig
+    problems = [p for p in problems if p is not None]
+    wbc_cpu = []
+    for _ in range(REPEAT):
+        t0 = clock()
+        res = track(fm, poses, fps=scene.fps, duration=SECONDS)
+        wbc_cpu.append(clock() - t0)
+    sim_s = float(res.times[-1])
+    n = len(res.times) - 1
+    m, d = fm.model, fm.data
+    bare_cpu = []
+    for _ in range(REPEAT):
+        mujoco.mj_resetData(m, d)
+        d.qpos[:] = res.qpos[0]
+        d.qvel[:] = res.qvel[0]
+        mujoco.mj_forward(m, d)
+        app = res.applied
+        old = int(m.opt.disableflags)
+        m.opt.disableflags = old | int(mujoco.mjtDisableBit.mjDSBL_ACTUATION)
+        t0 = clock()
+        for k in range(n):
+            d.qfrc_applied[:] = app[k]
+            mujoco.mj_step(m, d)
+        bare_cpu.append(clock() - t0)
+        m.opt.disableflags = old
+    qp_ms = np.asarray(res.controller["qp_ms"])
+    solvers = {}
+    ref = [qpsolvers.solve_qp(*p[:6], p[6], None, solver="daqp") for p in problems]
+    for name in [s for s in ("daqp", "proxqp", "osqp", "quadprog") if s in qpsolvers.available_solvers]:
+        ts, dev, fails = [], 0.0, 0
+        for p, xr in zip(problems, ref):
+            P, q, G, h, A, b, lb = p
+            kw = {"eps_abs": 1e-6, "eps_rel": 1e-6, "max_iter": 20000} if name == "osqp" else {}
+            if name == "quadprog":  # no bound arguments: the f_z >= 0 bounds as rows
+                fin = np.isfinite(lb)
+                G2, h2 = np.vstack([G, -np.eye(len(q))[fin]]), np.concatenate([h, -lb[fin]])
+                t0 = clock(); x = qpsolvers.solve_qp(P, q, G2, h2, A, b, solver=name); ts.append(clock() - t0)
+            else:
+                t0 = clock(); x = qpsolvers.solve_qp(P, q, G, h, A, b, lb, None, solver=name, **kw)
+                ts.append(clock() - t0)
+            if x is None:
+                fails += 1
+            else:
+                dev = max(dev, float(np.abs(x - xr).max()))
+        solvers[name] = {"qp_ms_median": round(1e3 * float(np.median(ts)), 3), "max_dev_from_daqp": dev,
+                         "failed": fails}
+    e = np.degrees(res.poses - res.reference_poses)[:, fm._act_dof]
+    wbc = min(wbc_cpu)
+    bare = min(bare_cpu)
+    out = {"benchmark": "control", "scene": "demo.yaml", "seconds": sim_s, "timestep_s": m.opt.timestep,
+           "control_rate_hz": res.controller["control_rate_hz"], "steps": n, "qps": int(len(qp_ms)),
+           "fell": res.fell_at is not None, "rms_joint_error_deg": round(float(np.sqrt(np.mean(e ** 2))), 3),
+           "wbc_cpu_s": round(wbc, 3), "bare_cpu_s": round(bare, 4),
+           "wbc_realtime_factor": round(sim_s / wbc, 3), "bare_realtime_factor": round(sim_s / bare, 2),
+           "qp_ms_median": round(float(np.median(qp_ms)), 3), "qp_solver": res.controller["solver"],
+           "overhead_vs_bare_step": round(wbc / bare, 2), "solvers": solvers,
+           "qp_size": [int(problems[0][0].shape[0]), int(problems[0][2].shape[0]), int(problems[0][4].shape[0])]}
+    print(json.dumps(out))
+
+
+if __name__ == "__main__":
+    main()
