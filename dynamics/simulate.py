@@ -37,6 +37,7 @@ and runs a lean Python loop around ``mj_step``. Both give the same physics as a 
 from __future__ import annotations
 
 from collections.abc import Sequence
+from contextlib import contextmanager
 from dataclasses import dataclass
 
 import mujoco
@@ -122,6 +123,35 @@ def lowest_point(model, data) -> float:
     box = tt == mujoco.mjtGeom.mjGEOM_BOX
     low[box] = z[box] - np.sum(np.abs(R[box, 2, :]) * size[box], axis=1)
     return float(low.min())
+
+
+#: The passive figure's contact and joint-limit time constant, in timesteps (MuJoCo needs >= 2).
+IMPACT_TIMECONST_STEPS = 2.5
+#: ... and their impedance (solimp d0, d_width, width): stiff from the first millimetre.
+IMPACT_SOLIMP = (0.95, 0.99, 0.001, 0.5, 2.0)
+
+
+@contextmanager
+def impact_contacts(model):
+    """Stiff floor contacts and joint limits for a falling body (restored after).
+
+    MuJoCo's default contact ``solref`` (0.02 s, damping ratio 1) lets a body dropped from 1 m
+    sink about 3 cm into the floor on impact, and a ragdoll's joints pass their limits by 5 deg
+    and more. With a time constant of ``IMPACT_TIMECONST_STEPS`` timesteps (5 ms at 2 ms) and
+    ``IMPACT_SOLIMP`` the impacts stay within 1 cm and the limits within 1 deg (measured:
+    docs/physics.md). Tracking keeps MuJoCo's defaults: its inverse-dynamics feed-forward and
+    the controllers were tuned on them, and a standing figure does not impact.
+    """
+    sr = np.array([max(IMPACT_TIMECONST_STEPS * model.opt.timestep, 0.002), 1.0])
+    old = (model.geom_solref.copy(), model.geom_solimp.copy(), model.jnt_solref.copy(), model.jnt_solimp.copy())
+    model.geom_solref[:] = sr
+    model.geom_solimp[:] = IMPACT_SOLIMP
+    model.jnt_solref[:] = sr
+    model.jnt_solimp[:] = IMPACT_SOLIMP
+    try:
+        yield
+    finally:
+        model.geom_solref[:], model.geom_solimp[:], model.jnt_solref[:], model.jnt_solimp[:] = old
 
 
 def _warning_counts(d) -> np.ndarray:
@@ -363,7 +393,7 @@ def passive(fm, pose=None, *, duration: float = 5.0, drop_height: float | None =
         if v.shape != (fm.model.nv,) or not np.all(np.isfinite(v)):
             raise ShapeError(f"velocity: shape {v.shape} is not a finite ({fm.model.nv},) qvel")
         fm.data.qvel[:] = v
-    with actuation(fm.model, False):
+    with actuation(fm.model, False), impact_contacts(fm.model):
         res = run_steps(fm, int(round(duration / h)), pushes=pushes, mode="passive")
     res.actuator_force[:] = 0.0
     return res

@@ -210,6 +210,8 @@ def metrics(run: SimRun) -> dict:
            "cheat_wrench_rms_N": None if cheat is None else cheat.summary()["cheat_wrench_rms_N"],
            "max_floor_penetration_m": max(0.0, -low), "max_rom_excess_deg": rom,
            "realtime_factor": float(duration / run.wall_s) if run.wall_s > 0 else float("inf")}
+    from dynamics.groups import group_excess
+    out["max_group_excess_deg"] = max(group_excess(sk, steps).values(), default=0.0)
     ctl = getattr(res, "controller", None)
     if ctl is not None:
         q = ctl["qp_ms"]
