@@ -414,7 +414,10 @@ def track(fm, reference, *, fps=None, times=None, duration=None, feedforward: bo
       and torque / strength ratios.
     * ``controller="pd"``: position servos per joint (with inverse-dynamics feed-forward), the
       root free (it falls within about a second) or ``"assisted"`` (a support spring on the
-      pelvis, see the module notes).
+      pelvis, see the module notes). Build its model with ``soles=False``: the servos and their
+      feed-forward were tuned on the ellipsoid feet, and with four sole corners per foot in
+      MuJoCo's soft floor the assisted spring fights the floor (compare.yaml: 13 kN RMS support
+      and 4.8 deg instead of 2.9 kN and 0 deg; kinetoscope's simulate does this).
 
     Parameters
     ----------

@@ -118,7 +118,9 @@ def simulate_poses(scene, times: np.ndarray, poses: np.ndarray, mode: str = "tra
     controller = spec.get("controller", "wbc") if controller is None else controller
     fig = scene.figure
     step = float(spec["timestep"])
-    fm = model.build_model(fig, timestep=step)
+    # the whole-body controller stands on flat soles; the PD servos on the ellipsoid feet they
+    # were tuned on (see dynamics.simulate.track)
+    fm = model.build_model(fig, timestep=step, soles=not (mode == "track" and controller == "pd"))
     all_pushes = [simulate.Push(p["body"], force=tuple(p["force"]), time=float(p["time"]),
                                 duration=float(p["duration"])) for p in spec.get("pushes", [])]
     all_pushes += list(pushes or ())
@@ -192,12 +194,15 @@ def metrics(run: SimRun) -> dict:
     from dynamics.ground import lowest_points
     low = float(np.min(lowest_points(run.figure, steps)))
     lo, hi = np.asarray(sk.lower, float), np.asarray(sk.upper, float)
-    over = np.maximum(steps - hi, lo - steps)[:, rot]
+    joint_dofs = rot & (np.asarray(sk.dof_joint) != 0)  # the root's angles are unbounded (unwrapped)
+    over = np.maximum(steps - hi, lo - steps)[:, joint_dofs]
     over = over[:, np.isfinite(over).all(axis=0)] if over.size else over
     rom = float(np.degrees(max(0.0, over.max()))) if over.size else 0.0
     fell_at = getattr(res, "fell_at", None)
-    if fell_at is None and run.mode == "passive":
-        fell_at = None  # a ragdoll is expected to fall: reported by its own figures
+    if run.mode == "passive" and getattr(res.fm, "free_root", False):
+        from dynamics.wbc.controller import fall_check  # the same rule as the controller's
+        fell_at = fall_check(res.fm, res.qpos, res.in_contact, float(res.qpos[0, res.fm._free_qadr + 2]),
+                             res.times - res.times[0])[1]
     support = 0.0
     if getattr(res, "root_wrench", None) is not None:
         support = float(np.sqrt(np.mean(np.sum(res.root_wrench[:-1, :3] ** 2, axis=1))))

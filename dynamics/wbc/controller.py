@@ -138,6 +138,9 @@ def run_wbc(fm, qref: np.ndarray, schedule: ContactSchedule, *, gains: WBCGains 
     cd_ref = np.gradient(com_ref, h, axis=0) if len(com_ref) > 2 else np.zeros_like(com_ref)
     cdd_ref = np.gradient(cd_ref, h, axis=0) if len(com_ref) > 2 else np.zeros_like(com_ref)
     feet = feet_of(fm.figure)
+    if not feet or not getattr(fm, "soles", False):
+        raise LimitError("the whole-body controller stands on the feet's soles: build the model with "
+                         "build_model(figure, soles=True) (the default)")
     foot_by_name = {f.name: f for f in feet}
     col = [foot_by_name[nm] for nm in schedule.feet]
     bids = [fm.body_ids[f.joint] for f in col]

@@ -19,5 +19,11 @@ def fm(figure):
 
 
 @pytest.fixture(scope="session")
+def fm_pd(figure):
+    """The PD servos' model: ellipsoid feet, no soles (see dynamics.simulate.track)."""
+    return build_model(figure, soles=False)
+
+
+@pytest.fixture(scope="session")
 def clip(figure):
     return wave_clip(figure, duration=2.0)

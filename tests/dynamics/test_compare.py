@@ -92,7 +92,8 @@ def test_strength_table_has_a_source_and_scales_with_mass():
     assert np.allclose(strength_limits(["left_knee.flexion"], 35.0)[0], lim70[0] / 2)
 
 
-def test_compare_report_is_json_and_tracks_the_demo(fm, figure, clip):
+def test_compare_report_is_json_and_tracks_the_demo(fm_pd, figure, clip):
+    fm = fm_pd
     inv = inverse_dynamics(fm, clip)
     res = track(fm, clip, feedforward=True, controller="pd", root="assisted")
     cmp = compare(res, inv)
@@ -117,7 +118,8 @@ def test_compare_report_is_json_and_tracks_the_demo(fm, figure, clip):
     assert len(plots["times"]) == len(res.times) == len(plots["angle_error_rms_deg"])
 
 
-def test_compare_reports_keyframed_penetration_and_sliding(fm, figure):
+def test_compare_reports_keyframed_penetration_and_sliding(fm_pd, figure):
+    fm = fm_pd
     clip = wave_clip(figure, duration=1.5, sink=0.006)  # keys sink the lowest volume 6 mm
     res = track(fm, clip, feedforward=False, controller="pd", root="assisted")
     low = lowest_points(figure, res.reference_poses)  # checked against MuJoCo's geoms above

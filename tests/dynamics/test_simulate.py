@@ -49,25 +49,25 @@ def _rms_deg(res):
     return float(np.sqrt(np.mean(e ** 2)))
 
 
-def test_track_assisted_with_feedforward_within_half_a_degree(fm, clip):
+def test_track_assisted_with_feedforward_within_half_a_degree(fm_pd, clip):
+    fm = fm_pd
     res = track(fm, clip, feedforward=True, controller="pd", root="assisted")
     assert _rms_deg(res) <= 0.5
     assert res.root_wrench is not None and np.isfinite(res.root_wrench).all()
     # the feet sit 1 mm in the soft floor: support and floor together carry the body weight
-    # (the motion is slow, so statics holds to a few per cent); the floor's share is real. With
-    # the flat soles (four corners a foot, each 1 mm deep) the soft floor pushes harder than the
-    # weight and the support spring pulls down: the assisted root's "hand of god" both ways.
+    # (the motion is slow, so statics holds to a few per cent), and each carries a real share
     weight = fm.model.body_subtreemass[0] * 9.81
     support = res.root_wrench[:-1, 2]
     floor = res.contact_force[:-1, :, 2].sum(axis=1)
     assert 0.9 * weight < np.median(support + floor) < 1.1 * weight
-    assert np.median(floor) > 0.1 * weight and np.median(np.abs(support)) > 0.1 * weight
+    assert np.median(support) > 0.1 * weight and np.median(floor) > 0.1 * weight
     without = track(fm, clip, feedforward=False, controller="pd", root="assisted")
     assert _rms_deg(without) > 5 * max(_rms_deg(res), 1e-3)
     assert without.summary()["peak_root_support_force_N"] > 0
 
 
-def test_track_free_root_reports_the_fall(fm, clip):
+def test_track_free_root_reports_the_fall(fm_pd, clip):
+    fm = fm_pd
     res = track(fm, clip, feedforward=False, controller="pd", root="free", duration=2.0,
                 pushes=[Push("vertebra_5", force=(400.0, 0, 0), time=0.1, duration=0.2)])
     assert res.fell_at is not None and 0.1 < res.fell_at <= 2.0

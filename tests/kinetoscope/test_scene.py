@@ -25,7 +25,8 @@ def test_cycle_offset_walk_advances_each_cycle():
     sk = sc.figure.skeleton
     t = np.array([0.2, 1.3, 2.4])
     tx = sc.keyed_poses(t)[:, sk.dof_index("pelvis.tx")]
-    np.testing.assert_allclose(np.diff(tx), 1.74, atol=1e-9)  # two steps per 1.1 s cycle
+    # two steps per 1.1 s cycle: the planted sole's 1.7277 m (walk.yaml's first and last tx keys)
+    np.testing.assert_allclose(np.diff(tx), -1.5723 - (-3.3), atol=1e-9)
     knee = sc.keyed_poses(t)[:, sk.dof_index("left_knee.flexion")]
     np.testing.assert_allclose(knee, knee[0], atol=1e-9)
 
