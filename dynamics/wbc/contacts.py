@@ -3,8 +3,8 @@
 A *foot* is a foot joint with a sole box (:func:`dynamics.ground.sole_boxes`), named by its side
 (``"left"``, ``"right"``: the joint ``left_ankle`` is the foot ``left``). Its contact points are the
 four bottom corners of the sole. The schedule derived from a clip (:func:`derive_schedule`) puts
-a foot in stance where, in the keyframes, its sole's lowest corner is within ``height`` of the
-floor and the sole's centre moves slower than ``speed``; stance and swing phases shorter than
+a foot in stance where, in the keyframes, a sole corner is within ``height`` of the floor and
+moves slower than ``speed`` (a rolling foot's heel or ball stays put while its centre moves); stance and swing phases shorter than
 ``min_phase`` seconds are merged into their neighbours (a foot does not land for 20 ms).
 Overrides (:func:`apply_overrides`) set a foot's state over a time window, in Python or from a
 scene's ``dynamics.contacts`` list.
@@ -134,9 +134,9 @@ def derive_schedule(figure, times: np.ndarray, poses: np.ndarray, *, height: flo
     poses : ndarray, shape (N, D)
         The reference poses.
     height : float
-        A foot can be in stance when its lowest sole corner is below this, m.
+        A sole corner counts as planted below this height, m ...
     speed : float
-        ... and its sole centre moves slower than this, m/s.
+        ... moving slower than this, m/s; the foot is in stance while any corner is planted.
     min_phase : float
         Shorter stance or swing runs are merged into their neighbours, s.
 
@@ -156,13 +156,14 @@ def derive_schedule(figure, times: np.ndarray, poses: np.ndarray, *, height: flo
         Tj = T[:, sk.joint_index(foot.joint)]
         pts = Tj[:, None, :3, :3] @ foot.corners[None, :, :, None]
         pts = pts[..., 0] + Tj[:, None, :3, 3]
-        low = pts[..., 2].min(axis=1)
-        ctr = pts.mean(axis=1)
-        v = np.zeros(len(times))
-        if len(times) > 1:
-            v[1:-1] = np.linalg.norm(ctr[2:] - ctr[:-2], axis=1) / (2 * dt)
-            v[0], v[-1] = v[1] if len(v) > 2 else 0.0, v[-2] if len(v) > 2 else 0.0
-        stance[:, k] = _merge_short((low < height) & (v < speed), int(round(min_phase / dt)))
+        # a corner is planted where it is low and still; the foot is in stance where any corner is
+        # (a rolling foot's centre moves while its heel or ball stays put)
+        vc = np.zeros(pts.shape[:2])
+        if len(times) > 2:
+            vc[1:-1] = np.linalg.norm(pts[2:] - pts[:-2], axis=2) / (2 * dt)
+            vc[0], vc[-1] = vc[1], vc[-2]
+        planted = ((pts[..., 2] < height) & (vc < speed)).any(axis=1)
+        stance[:, k] = _merge_short(planted, int(round(min_phase / dt)))
     return ContactSchedule(tuple(f.name for f in feet), np.asarray(times, float), stance)
 
 
