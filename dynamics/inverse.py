@@ -23,10 +23,10 @@ from functools import lru_cache
 
 import mujoco
 import numpy as np
-from scipy.spatial.transform import Rotation
 
 from kinematics.data import data_path, load_yaml
 from kinematics.errors import DataFileError
+from kinematics.rotations import as_scipy
 
 from .reference import sample_reference
 
@@ -290,7 +290,7 @@ def root_wrench_world(fm, qpos: np.ndarray, qfrc: np.ndarray) -> np.ndarray | No
         return None
     va, qa = fm._free_vadr, fm._free_qadr
     quat = qpos[: len(qfrc), qa + 3:qa + 7]
-    R = Rotation.from_quat(quat[:, [1, 2, 3, 0]])
+    R = as_scipy(quat)
     return np.concatenate([qfrc[:, va:va + 3], R.apply(qfrc[:, va + 3:va + 6])], axis=1)
 
 

@@ -48,10 +48,10 @@ from xml.sax.saxutils import quoteattr
 
 import mujoco
 import numpy as np
-from scipy.spatial.transform import Rotation
 
 from kinematics.errors import (KinetoscopeError, LimitError, ShapeError, SimulationError, SkeletonError,
                                unknown_name)
+from kinematics.rotations import as_scipy
 
 __all__ = ["FigureModel", "build_model", "Gains", "StabilityReport", "stability_bound"]
 
@@ -83,7 +83,9 @@ def _qaxis(axis: np.ndarray, angle: np.ndarray) -> np.ndarray:
 
 
 def _qmat(q: np.ndarray) -> np.ndarray:
-    return Rotation.from_quat(np.asarray(q)[..., [1, 2, 3, 0]]).as_matrix()
+    q = np.asarray(q, dtype=float)
+    m = as_scipy(q).as_matrix()
+    return m.reshape(q.shape[:-1] + (3, 3))
 
 
 def stability_bound(zeta, timestep: float) -> np.ndarray:
@@ -616,7 +618,7 @@ class FigureModel:
             quat = q[:, fa + 3:fa + 7]
             quat = quat / np.linalg.norm(quat, axis=1, keepdims=True)
             rel = _qmul(np.broadcast_to(self._root_rest * [1, -1, -1, -1], quat.shape), quat)
-            ang = Rotation.from_quat(rel[:, [1, 2, 3, 0]]).as_euler(self._root_seq) * self._root_signs
+            ang = as_scipy(rel).as_euler(self._root_seq).reshape(-1, 3) * self._root_signs
             if unwrap and len(ang) > 1:
                 ang = np.unwrap(ang, axis=0)
             out[:, self._root_dofs[3:]] = ang
@@ -648,7 +650,7 @@ class FigureModel:
             # body-frame angular velocity: log(conj(q_{k-1}) q_k) / dt
             a = q[:-1, fa + 3:fa + 7] * [1, -1, -1, -1]
             rel = _qmul(a, q[1:, fa + 3:fa + 7])
-            v[1:, va + 3:va + 6] = Rotation.from_quat(rel[:, [1, 2, 3, 0]]).as_rotvec() / dt
+            v[1:, va + 3:va + 6] = as_scipy(rel).as_rotvec().reshape(-1, 3) / dt
         if len(q) > 1:
             v[0] = v[1]
         return v

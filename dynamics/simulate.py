@@ -400,7 +400,7 @@ def passive(fm, pose=None, *, duration: float = 5.0, drop_height: float | None =
 
 
 def track(fm, reference, *, fps=None, times=None, duration=None, feedforward: bool = True,
-          root: str = "free", controller: str = "wbc", pushes: Sequence[Push] = (), contacts=None,
+          root: str = "free", controller: str | None = None, pushes: Sequence[Push] = (), contacts=None,
           gains=None, solver: str | None = None, fix_gains: bool = False,
           fall_fraction: float = 0.6) -> SimulationResult:
     """Physics-driven playback of a keyframed motion.
@@ -429,7 +429,8 @@ def track(fm, reference, *, fps=None, times=None, duration=None, feedforward: bo
     feedforward : bool
         Add the inverse-dynamics force (see the module notes).
     root : {"free", "assisted"}
-    controller : {"wbc", "pd"}
+    controller : {"wbc", "pd"}, optional
+        Default: ``"wbc"`` for the free root, ``"pd"`` for the assisted one.
     pushes : sequence of Push
     contacts : sequence of ContactOverride (or dicts ``foot, start, end, stance``), ContactSchedule, or None
         ``wbc``: overrides of the derived contact schedule (:mod:`dynamics.wbc.contacts`).
@@ -451,6 +452,8 @@ def track(fm, reference, *, fps=None, times=None, duration=None, feedforward: bo
     if root not in roots:
         raise unknown_name("root mode", root, roots, "track(root=...)")
     controllers = ("wbc", "pd")
+    if controller is None:  # the free root's controller is the WBC; the assisted root is the servos'
+        controller = "wbc" if root == "free" else "pd"
     if controller not in controllers:
         raise unknown_name("controller", controller, controllers, "track(controller=...)")
     if controller == "wbc":

@@ -26,7 +26,7 @@ __all__ = ["Task", "QPSetup", "assemble", "solve", "SOLVERS", "DEFAULT_SOLVER"]
 
 #: Backends tried by bench/control.py. The default is the fastest that converged on the
 #: controller's own problems (83 variables, 138 inequalities, 6 equalities), measured here:
-#: quadprog 0.86 ms per QP, daqp 1.24 ms (same solutions to 3e-10), proxqp 2.3 ms and osqp 13 ms
+#: quadprog 0.68-0.86 ms per QP, daqp 1.2-1.3 ms (same solutions to 3e-10), proxqp 2.1-2.3 ms, osqp 11-13 ms
 #: (neither converged to the same solution at their default tolerances); see docs/physics.md.
 SOLVERS = ("quadprog", "daqp", "proxqp", "osqp")
 DEFAULT_SOLVER = "quadprog"
