@@ -37,6 +37,7 @@ and runs a lean Python loop around ``mj_step``. Both give the same physics as a 
 from __future__ import annotations
 
 from collections.abc import Sequence
+from contextlib import contextmanager
 from dataclasses import dataclass
 
 import mujoco
@@ -119,7 +120,38 @@ def lowest_point(model, data) -> float:
     low[cap] = z[cap] - np.abs(R[cap, 2, 2]) * size[cap, 1] - size[cap, 0]
     ell = tt == mujoco.mjtGeom.mjGEOM_ELLIPSOID
     low[ell] = z[ell] - np.sqrt(np.sum((R[ell, 2, :] * size[ell]) ** 2, axis=1))
+    box = tt == mujoco.mjtGeom.mjGEOM_BOX
+    low[box] = z[box] - np.sum(np.abs(R[box, 2, :]) * size[box], axis=1)
     return float(low.min())
+
+
+#: The passive figure's contact and joint-limit time constant, in timesteps (MuJoCo needs >= 2).
+IMPACT_TIMECONST_STEPS = 2.5
+#: ... and their impedance (solimp d0, d_width, width): stiff from the first millimetre.
+IMPACT_SOLIMP = (0.95, 0.99, 0.001, 0.5, 2.0)
+
+
+@contextmanager
+def impact_contacts(model):
+    """Stiff floor contacts and joint limits for a falling body (restored after).
+
+    MuJoCo's default contact ``solref`` (0.02 s, damping ratio 1) lets a body dropped from 1 m
+    sink about 3 cm into the floor on impact, and a ragdoll's joints pass their limits by 5 deg
+    and more. With a time constant of ``IMPACT_TIMECONST_STEPS`` timesteps (5 ms at 2 ms) and
+    ``IMPACT_SOLIMP`` the impacts stay within 1 cm and the limits within 1 deg (measured:
+    docs/physics.md). Tracking keeps MuJoCo's defaults: its inverse-dynamics feed-forward and
+    the controllers were tuned on them, and a standing figure does not impact.
+    """
+    sr = np.array([max(IMPACT_TIMECONST_STEPS * model.opt.timestep, 0.002), 1.0])
+    old = (model.geom_solref.copy(), model.geom_solimp.copy(), model.jnt_solref.copy(), model.jnt_solimp.copy())
+    model.geom_solref[:] = sr
+    model.geom_solimp[:] = IMPACT_SOLIMP
+    model.jnt_solref[:] = sr
+    model.jnt_solimp[:] = IMPACT_SOLIMP
+    try:
+        yield
+    finally:
+        model.geom_solref[:], model.geom_solimp[:], model.jnt_solref[:], model.jnt_solimp[:] = old
 
 
 def _warning_counts(d) -> np.ndarray:
@@ -361,16 +393,31 @@ def passive(fm, pose=None, *, duration: float = 5.0, drop_height: float | None =
         if v.shape != (fm.model.nv,) or not np.all(np.isfinite(v)):
             raise ShapeError(f"velocity: shape {v.shape} is not a finite ({fm.model.nv},) qvel")
         fm.data.qvel[:] = v
-    with actuation(fm.model, False):
+    with actuation(fm.model, False), impact_contacts(fm.model):
         res = run_steps(fm, int(round(duration / h)), pushes=pushes, mode="passive")
     res.actuator_force[:] = 0.0
     return res
 
 
 def track(fm, reference, *, fps=None, times=None, duration=None, feedforward: bool = True,
-          root: str = "assisted", pushes: Sequence[Push] = (), fix_gains: bool = False,
+          root: str = "free", controller: str | None = None, pushes: Sequence[Push] = (), contacts=None,
+          gains=None, solver: str | None = None, fix_gains: bool = False,
           fall_fraction: float = 0.6) -> SimulationResult:
-    """Physics-driven playback of a keyframed motion by PD servos.
+    """Physics-driven playback of a keyframed motion.
+
+    Two controllers:
+
+    * ``controller="wbc"`` (default, ``root="free"`` only): the whole-body controller
+      (:mod:`dynamics.wbc`): joint torques from one QP per control step, nothing holds the
+      pelvis; the stance feet come from the contact schedule (derived from the clip, edited by
+      ``contacts``). The result's ``controller`` dict has the QP times, planned contact forces
+      and torque / strength ratios.
+    * ``controller="pd"``: position servos per joint (with inverse-dynamics feed-forward), the
+      root free (it falls within about a second) or ``"assisted"`` (a support spring on the
+      pelvis, see the module notes). Build its model with ``soles=False``: the servos and their
+      feed-forward were tuned on the ellipsoid feet, and with four sole corners per foot in
+      MuJoCo's soft floor the assisted spring fights the floor (compare.yaml: 13 kN RMS support
+      and 4.8 deg instead of 2.9 kN and 0 deg; kinetoscope's simulate does this).
 
     Parameters
     ----------
@@ -381,8 +428,16 @@ def track(fm, reference, *, fps=None, times=None, duration=None, feedforward: bo
         Frame timing of an array / mapping reference; seconds to keep.
     feedforward : bool
         Add the inverse-dynamics force (see the module notes).
-    root : {"assisted", "free"}
+    root : {"free", "assisted"}
+    controller : {"wbc", "pd"}, optional
+        Default: ``"wbc"`` for the free root, ``"pd"`` for the assisted one.
     pushes : sequence of Push
+    contacts : sequence of ContactOverride (or dicts ``foot, start, end, stance``), ContactSchedule, or None
+        ``wbc``: overrides of the derived contact schedule (:mod:`dynamics.wbc.contacts`).
+    gains : WBCGains or mapping, optional
+        ``wbc``: controller gains and weights (:class:`dynamics.wbc.WBCGains`).
+    solver : str, optional
+        ``wbc``: the ``qpsolvers`` backend (default :data:`dynamics.wbc.qp.DEFAULT_SOLVER`).
     fix_gains : bool
         Lower unstable servo gains instead of raising.
     fall_fraction : float
@@ -393,9 +448,22 @@ def track(fm, reference, *, fps=None, times=None, duration=None, feedforward: bo
     SimulationResult
         ``mode="track"``; ``root_wrench`` for the assisted root; ``fell_at`` for a free root.
     """
-    roots = ("assisted", "free")
+    roots = ("free", "assisted")
     if root not in roots:
         raise unknown_name("root mode", root, roots, "track(root=...)")
+    controllers = ("wbc", "pd")
+    if controller is None:  # the free root's controller is the WBC; the assisted root is the servos'
+        controller = "wbc" if root == "free" else "pd"
+    if controller not in controllers:
+        raise unknown_name("controller", controller, controllers, "track(controller=...)")
+    if controller == "wbc":
+        if root != "free":
+            raise LimitError("track: controller='wbc' drives a free root; the assisted root is the PD "
+                             "servos' (controller='pd', root='assisted')")
+        from .wbc.qp import DEFAULT_SOLVER
+        from .wbc.run import track_wbc
+        return track_wbc(fm, reference, fps=fps, times=times, duration=duration, pushes=pushes,
+                         contacts=contacts, gains=gains, solver=solver or DEFAULT_SOLVER)
     warnings = _prepare(fm, fix_gains)
     t, poses = sample_reference(fm, reference, fps=fps, times=times, duration=duration)
     if len(t) < 2:
