@@ -50,7 +50,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["FKPlan", "SmallPlan", "compile_plan", "axis_code"]
+__all__ = ["FKPlan", "SmallPlan", "compile_plan", "axis_code", "pack_plan"]
 
 _AXIS_TOL = 1e-15
 # columns mixed by a rotation about e_0, e_1, e_2, as basic slices (views, no copies)
@@ -440,3 +440,40 @@ def compile_plan(parents, offsets, rest_matrices, dof_specs, n_dofs) -> FKPlan:
         off = np.asarray(offsets[j], dtype=np.float64)
         ops.append(_JointOp(j, int(parent), off, tuple(int(k) for k in np.flatnonzero(off)), rest, dofs))
     return FKPlan(ops, n_dofs)
+
+
+def pack_plan(plan: FKPlan) -> np.ndarray:
+    """The plan as one float64 array, the data of the compiled kernels (:mod:`kinematics.kernels`).
+
+    One array (not several) because every array argument costs the kernel's Python call
+    about as much as a small ``np.empty``; indices are stored as floats (exact below 2**53).
+
+    Layout: a header ``[J, D, R, 0, 0, 0, 0, 0]`` (joints, DOFs, rotation DOFs), then ``parent``
+    (J), ``op_start`` (J + 1: joint ``j``'s DOF ops are ops ``op_start[j] .. op_start[j+1]-1``),
+    ``has_rest`` (J), ``offset`` (J, 3), ``rest`` (J, 3, 3) row-major (identity when absent), and
+    per DOF op, in application order, ``[pose index, kind, sign, ux, uy, uz]`` with kind 0-2 a
+    rotation about ``sign * e_kind``, 3 a rotation about the unit axis ``u``, 4 a translation
+    along ``u``. Axis signs are applied to the angle (cos is even, sin odd).
+
+    Returns
+    -------
+    ndarray, shape (8 + 15 J + 1 + 6 D,)
+    """
+    J, D = plan.n_joints, plan.n_dofs
+    ops = [op for j in plan.joint_ops for op in j.dofs]
+    starts = np.cumsum([0] + [len(j.dofs) for j in plan.joint_ops])
+    rest = np.array([np.eye(3) if j.rest is None else j.rest for j in plan.joint_ops]).reshape(J, 9)
+    table = np.zeros((len(ops), 6))
+    for k, op in enumerate(ops):
+        if op.translation:
+            table[k] = (op.dof, 4, 1.0, *op.axis)
+        elif op.code is not None:
+            table[k] = (op.dof, op.code[0], op.code[1], *op.axis)
+        else:
+            table[k] = (op.dof, 3, 1.0, *op.axis)
+    header = [J, D, sum(not op.translation for op in ops), 0, 0, 0, 0, 0]
+    return np.concatenate([np.asarray(header, dtype=np.float64),
+                           [j.parent for j in plan.joint_ops], starts,
+                           [0.0 if j.rest is None else 1.0 for j in plan.joint_ops],
+                           np.array([j.offset for j in plan.joint_ops]).reshape(-1), rest.reshape(-1),
+                           table.reshape(-1)]).astype(np.float64)

@@ -33,11 +33,22 @@ import numpy as np
 
 from .errors import (LimitError, ShapeError, SkeletonError, UnknownNameError, check_finite,
                      unknown_name)
-from .fk import FKPlan, SmallPlan, compile_plan
+from .fk import FKPlan, SmallPlan, compile_plan, pack_plan
 
 __all__ = ["Dof", "Joint", "Site", "Skeleton", "LimitViolation", "UnknownParentError"]
 
 _KINDS = ("rotation", "translation")
+_F64 = np.dtype(np.float64)
+_KFK = None  # the compiled FK / Jacobian kernels, loaded on first use (numba is imported then)
+
+
+def _kernels():
+    global _KFK
+    if _KFK is None:
+        from .kernels import fk_module
+
+        _KFK = fk_module()
+    return _KFK
 # The mirror reflection: y -> -y (the figure's left/right swap in the Z-up, X-forward frame).
 _MIRROR = np.diag([1.0, -1.0, 1.0])
 
@@ -311,6 +322,13 @@ class Skeleton:
         offsets = np.array([j.offset for j in joints])
         self._plan: FKPlan = compile_plan(self.parents, offsets, self._rest_mats, specs, self.n_dofs)
         self._small = SmallPlan(self._plan, self.depth)
+        # the compiled kernels' copy of the plan (validated here, once: per call only shapes are checked)
+        self._packed = pack_plan(self._plan)
+        R = int(self._packed[2])
+        self._nj = len(joints)
+        self._shape1 = (self.n_dofs,)
+        self._nj1 = self._nj + (3 * max(1, R) + 15) // 16  # one pose: + the kernel's trig scratch rows
+        self._site_rows: dict = {}  # site names -> (S, 4) kernel rows (joint index, point)
 
         # ancestor matrix: _anc[j, k] is True when joint k is j or an ancestor of j
         n = len(joints)
@@ -541,15 +559,55 @@ class Skeleton:
         return out[0] if single else out
 
     # ------------------------------------------------------------------ forward kinematics
-    #: below this many frames FK uses the level-by-level 4x4 evaluator (fewer numpy calls)
-    SMALL_BATCH = 8
+    def _flat(self, poses):
+        """Poses as the kernels take them: (C-contiguous float64 array, frames, single pose?).
 
-    def _world(self, poses, want_axes: bool = False):
+        Only shapes are checked here; the kernels check finiteness as they read the values."""
+        q = poses
+        if type(q) is not np.ndarray or q.dtype is not _F64 or not q.flags.c_contiguous:
+            q = np.ascontiguousarray(q, dtype=np.float64)
+        shape = q.shape
+        if len(shape) == 1 and shape[0] == self.n_dofs:
+            return q, 1, True
+        if len(shape) == 2 and shape[1] == self.n_dofs:
+            return q.reshape(-1), shape[0], False
+        raise ShapeError(f"poses: shape {shape} is not (F, {self.n_dofs}) or ({self.n_dofs},) "
+                         f"(this skeleton has {self.n_dofs} DOFs)")
+
+    def _bad_value(self, q, status: int, single: bool):
+        """The error for a kernel status ``1 + f * D + d`` (a non-finite value at frame f, DOF d)."""
+        f, d = divmod(status - 1, self.n_dofs)
+        at = (d,) if single else (f, d)
+        return ShapeError(f"poses: non-finite value {q[status - 1]} at index {at} (DOF {self.dofs[d]!r}); "
+                          "all values must be finite numbers")
+
+    def _world(self, poses):
+        """World transforms (F, J, 4, 4) from the compiled kernel, and whether one (D,) pose was
+        given."""
+        q, n, single = self._flat(poses)
+        K = _KFK or _kernels()
+        if single:  # one allocation: the kernel keeps its scratch in the rows after the joints
+            W = np.empty((1, self._nj1, 4, 4))
+            st = K.fk(q, self._packed, W)
+            W = W[:, :self._nj]
+        else:
+            W = np.empty((n, self._nj, 4, 4))
+            st = K.fk(q, self._packed, W)
+        if st:
+            raise self._bad_value(q, st, single)
+        return W, single
+
+    def _world_numpy(self, poses, want_axes: bool = False):
+        """The numpy twin of :meth:`_world` (the tests' oracle): :class:`~kinematics.fk.SmallPlan`
+        up to :attr:`SMALL_BATCH` poses, :class:`~kinematics.fk.FKPlan` above."""
         q, single = self._poses(poses)
         if q.shape[0] <= self.SMALL_BATCH:
             return self._small.world(q, want_axes), single
         res = self._plan.world(np.ascontiguousarray(q.T), want_axes)
         return res, single
+
+    #: the numpy twin uses the level-by-level 4x4 evaluator up to this many frames
+    SMALL_BATCH = 8
 
     def fk(self, poses) -> np.ndarray:
         """World transforms of every joint.
@@ -562,18 +620,28 @@ class Skeleton:
         Returns
         -------
         ndarray, shape (F, J, 4, 4) (or (J, 4, 4) for one pose)
-            Homogeneous world transforms. The array is a view of a frame-last buffer (that layout
-            is what makes the batched evaluation fast); call ``np.ascontiguousarray`` if you need
-            C order.
+            Homogeneous world transforms, C order.
+
+        Notes
+        -----
+        One compiled kernel (:mod:`kinematics.kernels`) serves every batch size; it releases the
+        GIL, so threads evaluating separate batches run in parallel.
         """
-        W, single = self._world(poses)
-        out = W.transpose(3, 0, 1, 2)
-        return out[0] if single else out
+        q = poses
+        if type(q) is np.ndarray and q.shape == self._shape1 and q.dtype is _F64 and q.flags.c_contiguous:
+            # one pose, already as the kernel takes it: the lean path (one allocation, one call)
+            W = np.empty((1, self._nj1, 4, 4))
+            st = (_KFK or _kernels()).fk(q, self._packed, W)
+            if st:
+                raise self._bad_value(q, st, True)
+            return W[0, :self._nj]
+        W, single = self._world(q)
+        return W[0] if single else W
 
     def joint_positions(self, poses) -> np.ndarray:
         """World joint centres, shape (F, J, 3) (or (J, 3)), metres."""
         W, single = self._world(poses)
-        out = W[:, :3, 3, :].transpose(2, 0, 1)
+        out = W[..., :3, 3]
         return out[0] if single else out
 
     def _site_list(self, names) -> list[Site]:
@@ -597,8 +665,7 @@ class Skeleton:
         local[:, :3, :3] = [_quat_matrix(s.rotation) for s in sites]
         local[:, :3, 3] = [s.offset for s in sites]
         local[:, 3, 3] = 1.0
-        # (S, 4, 4, F) = W[ji] (S, 4, 4, F) contracted with local (S, 4, 4)
-        out = np.einsum("sikf,skj->fsij", W[ji], local)
+        out = np.einsum("fsik,skj->fsij", W[:, ji], local)
         return out[0] if single else out
 
     def site_positions(self, poses, names: Sequence[str] | None = None) -> np.ndarray:
@@ -607,11 +674,32 @@ class Skeleton:
         W, single = self._world(poses)
         ji = np.array([self._joint_index[s.joint] for s in sites], dtype=np.intp)
         off = np.array([s.offset for s in sites]).reshape(-1, 3)
-        Wj = W[ji]
-        out = np.einsum("sikf,sk->fsi", Wj[:, :3, :3], off) + Wj[:, :3, 3].transpose(2, 0, 1)
+        Wj = W[:, ji]
+        out = np.einsum("fsik,sk->fsi", Wj[..., :3, :3], off) + Wj[..., :3, 3]
         return out[0] if single else out
 
     # ------------------------------------------------------------------ Jacobians
+    def _jacobians(self, poses, rows: np.ndarray) -> tuple[np.ndarray, bool]:
+        """(F, S, 6, D) Jacobians of the kernel rows (S, 4) (joint index, point) and single?"""
+        q, n, single = self._flat(poses)
+        K = _KFK or _kernels()
+        out = np.empty((n, rows.shape[0], 6, self.n_dofs))
+        st = K.jacobians(q, self._packed, rows, out)
+        if st:
+            raise self._bad_value(q, st, single)
+        return out, single
+
+    def _rows(self, names) -> np.ndarray:
+        """Kernel rows (S, 4) of sites (all, or ``names`` in that order), cached per name list."""
+        key = names if names is None or isinstance(names, str) else tuple(names)
+        rows = self._site_rows.get(key)
+        if rows is None:
+            sites = self._site_list(names)
+            rows = np.array([[self._joint_index[s.joint], *s.offset] for s in sites],
+                            dtype=np.float64).reshape(-1, 4)
+            self._site_rows[key] = rows
+        return rows
+
     def jacobian(self, poses, joint: str, point=(0.0, 0.0, 0.0)) -> np.ndarray:
         """Geometric Jacobian of a point fixed on a joint, from the DOFs' world axes.
 
@@ -635,12 +723,12 @@ class Skeleton:
         point = check_finite(point, "point")
         if point.shape != (3,):
             raise ShapeError(f"point: shape {point.shape} is not (3,)")
-        (W, axes, pivots), single = self._world(poses, want_axes=True)
-        out = self._jacobian_from(W, axes, pivots, ji, point)
-        return out[0] if single else out
+        out, single = self._jacobians(poses, np.array([[ji, *point]], dtype=np.float64))
+        return out[0, 0] if single else out[:, 0]
 
     def _jacobian_from(self, W, axes, pivots, ji: int, point: np.ndarray) -> np.ndarray:
-        """(F, 6, D) Jacobian of ``point`` on joint ``ji`` from one FK pass (frame-last arrays)."""
+        """(F, 6, D) Jacobian of ``point`` on joint ``ji`` from one FK pass (frame-last arrays):
+        the numpy twin of the compiled kernel, used by :meth:`_jacobians_numpy`."""
         n_frames = W.shape[-1]
         s = np.einsum("ikf,k->if", W[ji, :3, :3], point) + W[ji, :3, 3]  # (3, F)
         cols = np.flatnonzero(self._anc[ji][self.dof_joint])
@@ -658,18 +746,23 @@ class Skeleton:
             Jt[3:, cols] = ang.transpose(1, 0, 2)
         return Jt.transpose(2, 0, 1)
 
+    def _jacobians_numpy(self, poses, names=None) -> np.ndarray:
+        """The numpy twin of :meth:`site_jacobians` (the tests' oracle), shape (F, S, 6, D)."""
+        sites = self._site_list(names)
+        (W, axes, pivots), single = self._world_numpy(poses, want_axes=True)
+        out = np.stack([self._jacobian_from(W, axes, pivots, self._joint_index[st.joint], np.asarray(st.offset))
+                        for st in sites], axis=1)
+        return out[0] if single else out
+
     def site_jacobians(self, poses, names: Sequence[str] | None = None) -> np.ndarray:
         """Jacobians of several sites from one FK pass, shape (F, S, 6, D) (or (S, 6, D)).
 
         The rows are as in :meth:`jacobian`; use this in an IK loop with several tasks.
         """
-        sites = self._site_list(names)
-        (W, axes, pivots), single = self._world(poses, want_axes=True)
-        out = np.stack([self._jacobian_from(W, axes, pivots, self._joint_index[st.joint], np.asarray(st.offset))
-                        for st in sites], axis=1)
+        out, single = self._jacobians(poses, self._rows(names))
         return out[0] if single else out
 
     def site_jacobian(self, poses, site: str) -> np.ndarray:
         """:meth:`jacobian` of a site's origin, shape (F, 6, D) or (6, D)."""
-        s = self._site_list([site])[0]
-        return self.jacobian(poses, s.joint, s.offset)
+        out, single = self._jacobians(poses, self._rows(site))
+        return out[0, 0] if single else out[:, 0]

@@ -79,8 +79,8 @@ def test_world_is_a_row_major_view_and_fk_is_its_transpose(scipy_world):
     poses = _poses(skel, 30, 3)
     W = skel._plan.world(np.ascontiguousarray(poses.T))
     assert W.shape == (skel.n_joints, 4, 4, 30)
-    T = skel.fk(poses)
-    np.testing.assert_array_equal(T, W.transpose(3, 0, 1, 2))
+    T = skel.fk(poses)  # the compiled kernel: the numpy engine is its oracle (within 1e-14)
+    np.testing.assert_allclose(T, W.transpose(3, 0, 1, 2), rtol=0, atol=1e-14)
     # a position is column 3 of the transform, read the row-major way
     R, p = scipy_world(skel, poses)
     np.testing.assert_allclose(W[:, :3, 3, :].transpose(2, 0, 1), p, atol=1e-12)

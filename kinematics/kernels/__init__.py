@@ -1,0 +1,120 @@
+"""Compiled kernels (numba): forward kinematics, point Jacobians, linear and dual-quaternion skinning.
+
+Importing this package does not import numba; :func:`fk_module` and :func:`skinning_module` do,
+the first time a kernel is needed (``import kinematics`` stays light). Each kernel is one generic
+function over plain arrays (the tree is data, see :func:`kinematics.fk.pack_plan`), compiled once
+per machine and cached on disk by numba (``cache=True``: next to the source when that folder is
+writable, else in numba's per-user cache, ``NUMBA_CACHE_DIR`` to choose). A first compile takes
+several seconds; when it takes more than :data:`NOTICE_AFTER` seconds one line says so on stderr.
+
+Every kernel keeps a plain numpy twin that the tests use as the oracle: :class:`kinematics.fk.FKPlan`
+for the kinematics, ``figures.skin``'s numpy paths for skinning.
+"""
+
+from __future__ import annotations
+
+import importlib
+import sys
+import threading
+import time
+
+__all__ = ["fk_module", "skinning_module", "NOTICE_AFTER", "compile_log"]
+
+#: seconds a first call may take before the one-line "compiling" notice is printed
+NOTICE_AFTER = 1.0
+
+#: (module, what, seconds) for every first call that compiled or loaded kernels in this process
+compile_log: list[tuple[str, str, float]] = []
+
+_lock = threading.Lock()
+_loaded: dict[str, object] = {}
+
+
+def _notice() -> None:
+    print("kinetoscope: compiling the numba kernels for this machine (once; later runs load them "
+          "from the cache)...", file=sys.stderr, flush=True)
+
+
+def _load(name: str, warm) -> object:
+    """Import ``kinematics.kernels.<name>`` and run ``warm(module)``, which compiles (or loads from
+    the cache) every kernel in it. If numba compiles and the whole takes longer than
+    NOTICE_AFTER seconds, one line says so on stderr (loading from the cache prints nothing)."""
+    mod = _loaded.get(name)
+    if mod is not None:
+        return mod
+    with _lock:
+        mod = _loaded.get(name)
+        if mod is not None:
+            return mod
+        from numba.core import event
+
+        compiling = threading.Event()
+
+        class _Seen(event.Listener):  # numba fires "numba:compile" only on a real compile
+            def on_start(self, ev):
+                compiling.set()
+
+            def on_end(self, ev):
+                pass
+
+        said = []
+
+        def tick():
+            if compiling.is_set():
+                said.append(True)
+                _notice()
+            elif not done.is_set():
+                timer2 = threading.Timer(0.25, tick)
+                timer2.daemon = True
+                timer2.start()
+
+        done = threading.Event()
+        timer = threading.Timer(NOTICE_AFTER, tick)
+        timer.daemon = True
+        t0 = time.perf_counter()
+        with event.install_listener("numba:compile", _Seen()):
+            timer.start()
+            try:
+                mod = importlib.import_module(f"{__name__}.{name}")
+                warm(mod)
+            finally:
+                done.set()
+                timer.cancel()
+        what = "compiled" if compiling.is_set() else "loaded from the cache"
+        compile_log.append((name, what, time.perf_counter() - t0))
+        _loaded[name] = mod
+        return mod
+
+
+def _warm_fk(mod) -> None:
+    import numpy as np
+
+    from ..fk import compile_plan, pack_plan
+
+    # a two-joint tree with every op kind (a coordinate axis, a general axis, a translation) and
+    # a rest rotation: the one signature each kernel is ever called with (C-contiguous float64)
+    rest = np.array([np.eye(3), [[0.0, -1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, 1.0]]])
+    specs = [[(0, False, (0.0, 0.0, 1.0))], [(1, False, (0.6, 0.8, 0.0)), (2, True, (1.0, 0.0, 0.0))]]
+    P = pack_plan(compile_plan([-1, 0], np.array([[0.0, 0, 0], [0.1, 0, 0]]), rest, specs, 3))
+    q = np.zeros(3)
+    mod.fk(q, P, np.empty((1, 2, 4, 4)))
+    mod.jacobians(q, P, np.zeros((1, 4)), np.empty((1, 1, 6, 3)))
+
+
+def fk_module():
+    """The compiled FK / Jacobian module (:mod:`kinematics.kernels._fk`), compiled or loaded once."""
+    return _load("_fk", _warm_fk)
+
+
+def _warm_skin(mod) -> None:
+    import numpy as np
+
+    w = np.ones((1, 1))
+    ix = np.zeros((1, 1), dtype=np.int64)
+    mod.lbs(np.zeros((1, 3)), ix, w, np.zeros((1, 1, 3, 4)), np.empty((1, 1, 3)))
+    mod.dqs(np.zeros((1, 3)), ix, w, np.zeros((1, 1, 8)), np.ones(1), np.empty((1, 1, 3)))
+
+
+def skinning_module():
+    """The compiled skinning module (:mod:`kinematics.kernels._skin`), compiled or loaded once."""
+    return _load("_skin", _warm_skin)

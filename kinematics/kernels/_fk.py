@@ -1,0 +1,316 @@
+"""Compiled forward kinematics and point Jacobians: one generic kernel each, over a packed plan.
+
+Not imported by ``import kinematics``: :mod:`kinematics.kernels` loads this module (and numba) the
+first time a kernel is needed. Every function here is compiled once per machine and cached on
+disk (``cache=True``); the plan is data (one float64 array, see :func:`kinematics.fk.pack_plan`),
+so one compiled kernel serves every tree. ``nogil=True``: two threads evaluating two batches run
+at once.
+
+Layout: frames FIRST, ``W[f, j]`` is joint ``j``'s 4x4 world transform in frame ``f`` (C order,
+what :meth:`kinematics.skeleton.Skeleton.fk` returns). Frames are taken in chunks of
+:data:`CHUNK`: the chunk's rotation angles are gathered into one contiguous array and their cos
+and sin computed in ONE loop that LLVM vectorises (the expensive part: 56 angles per pose of the
+human); then each frame walks the tree parents first with a joint's rotation and position in
+scalar locals (a rotation about a coordinate axis mixes two columns: 12 flops), writing each
+transform once. Frames outermost keeps the single-pose call free of per-loop set-up costs; the
+frames-innermost form (one loop per DOF, vectorised over frames) was measured slower at one pose
+(its ~200 short loops) and no faster at 10,000 poses, where writing the 33 MB result dominates.
+
+The trig is evaluated here too, branch-free so that it vectorises (libm's ``sin``/``cos`` are
+scalar calls, ~2 µs per pose of the human): Cody-Waite reduction by pi/2 in three parts (exact
+products for ``|k| < 2**20``), then the Taylor series of sin (to r^17) and cos (to r^16) on
+``|r| <= pi/4``, whose truncation error (< 1e-19) is far below an ulp, and the quadrant picked
+by selects. Within 1-2 ulp of libm; angles beyond ``1e5`` rad take ``math.sin``/``math.cos``.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+#: frames per chunk (the working set of one chunk of the 26-joint human: ~210 kB of transforms)
+CHUNK = 64
+
+_LIM = 1.0e5  # |angle| above this: libm trig (the 3-part reduction is exact to |k| < 2**20)
+_P1 = 1.5707963267341256  # pi/2 in three parts: 33 + 33 + 53 bits (k * _P1, k * _P2 exact)
+_P2 = 6.077100506303966e-11
+_P3 = 2.0222662487959506e-21
+_TWO_OVER_PI = 0.6366197723675814
+_SHIFT = 6755399441055744.0  # 1.5 * 2**52: (x + _SHIFT) - _SHIFT rounds x to an integer
+_S1, _S2, _S3, _S4 = -0.16666666666666666, 0.008333333333333333, -0.0001984126984126984, 2.7557319223985893e-06
+_S5, _S6, _S7, _S8 = -2.505210838544172e-08, 1.6059043836821613e-10, -7.647163731819816e-13, 2.8114572543455206e-15
+_C1, _C2, _C3, _C4 = -0.5, 0.041666666666666664, -0.001388888888888889, 2.48015873015873e-05
+_C5, _C6, _C7, _C8 = -2.755731922398589e-07, 2.08767569878681e-09, -1.1470745597729725e-11, 4.779477332387385e-14
+
+_HEADER = 8  # P[0] joints, P[1] DOFs, P[2] rotation DOFs; sections follow (see kinematics.fk.pack_plan)
+_OP = 6  # per DOF op: pose index, kind, sign, axis x, y, z
+
+
+
+@njit(cache=True, nogil=True)
+def _sincos(x, c, s, n, big):
+    """``c[:n], s[:n] = cos(x[:n]), sin(x[:n])``: branch-free (vectorised) unless ``big``."""
+    if big:
+        for i in range(n):
+            c[i] = math.cos(x[i])
+            s[i] = math.sin(x[i])
+        return
+    for i in range(n):
+        xi = x[i]
+        k = (xi * _TWO_OVER_PI + _SHIFT) - _SHIFT
+        r = ((xi - k * _P1) - k * _P2) - k * _P3
+        z = r * r
+        sr = r + r * z * (_S1 + z * (_S2 + z * (_S3 + z * (_S4 + z * (_S5 + z * (_S6 + z * (_S7 + z * _S8)))))))
+        cr = 1.0 + z * (_C1 + z * (_C2 + z * (_C3 + z * (_C4 + z * (_C5 + z * (_C6 + z * (_C7 + z * _C8)))))))
+        m = np.int64(k)
+        odd = (m & 1) == 1
+        sb = 1.0 - 2.0 * ((m >> 1) & 1)  # quadrants 2, 3: sin negated
+        cb = 1.0 - 2.0 * (((m >> 1) ^ m) & 1)  # quadrants 1, 2: cos negated
+        s[i] = (cr if odd else sr) * sb
+        c[i] = (sr if odd else cr) * cb
+
+
+@njit(cache=True, nogil=True)
+def _sincos1(x):
+    """(cos x, sin x) of one angle: the same arithmetic as :func:`_sincos`, libm beyond 1e5."""
+    if not abs(x) < _LIM:
+        return math.cos(x), math.sin(x)
+    k = (x * _TWO_OVER_PI + _SHIFT) - _SHIFT
+    r = ((x - k * _P1) - k * _P2) - k * _P3
+    z = r * r
+    sr = r + r * z * (_S1 + z * (_S2 + z * (_S3 + z * (_S4 + z * (_S5 + z * (_S6 + z * (_S7 + z * _S8)))))))
+    cr = 1.0 + z * (_C1 + z * (_C2 + z * (_C3 + z * (_C4 + z * (_C5 + z * (_C6 + z * (_C7 + z * _C8)))))))
+    m = np.int64(k)
+    sb = 1.0 - 2.0 * ((m >> 1) & 1)
+    cb = 1.0 - 2.0 * (((m >> 1) ^ m) & 1)
+    if m & 1:
+        return sr * cb, cr * sb
+    return cr * cb, sr * sb
+
+
+@njit(cache=True, nogil=True)
+def _chunk(q, f0, n, P, W, w0, want, direct, AX, ang, cs, sn):
+    """Evaluate frames ``f0 .. f0+n-1`` of the flat poses ``q`` (F * D,) into ``W[w0 .. w0+n-1]``.
+
+    With ``want``, each DOF's world axis and pivot of the LAST frame go to ``AX[d, 0:3]`` and
+    ``AX[d, 3:6]`` (the Jacobian kernel calls this one frame at a time). ``direct``: compute
+    each cos / sin where it is used (one frame: no scratch, no set-up); otherwise ``ang``,
+    ``cs``, ``sn`` are scratch of at least ``n * R`` values for the vectorised trig pass.
+    Returns 0, or ``1 + f * D + d`` for the first non-finite pose value (frame f, DOF d).
+    """
+    J = int(P[0])
+    D = int(P[1])
+    R = int(P[2])
+    o_par = _HEADER
+    o_ops = o_par + J
+    o_rf = o_ops + J + 1
+    o_off = o_rf + J
+    o_rest = o_off + 3 * J
+    o_op = o_rest + 9 * J
+    big = False
+    for b in range(f0 * D, (f0 + n) * D):  # check the chunk's values
+        v = q[b]
+        if not abs(v) < _LIM:
+            if not abs(v) < np.inf:
+                return 1 + b
+            big = True
+    if not direct:
+        # gather the rotation angles (signs folded in: cos is even, sin odd), frame-major, then
+        # their trig in one loop
+        for i in range(n):
+            b = (f0 + i) * D
+            rr = i * R
+            for k in range(D):
+                e = o_op + _OP * k
+                if P[e + 1] <= 3.0:
+                    ang[rr] = q[b + int(P[e])] * P[e + 2]
+                    rr += 1
+        _sincos(ang, cs, sn, n * R, big)
+    for i in range(n):
+        f = w0 + i
+        b = (f0 + i) * D
+        rr = i * R
+        for j in range(J):
+            p = int(P[o_par + j])
+            o = o_off + 3 * j
+            ox, oy, oz = P[o], P[o + 1], P[o + 2]
+            if p < 0:
+                g = o_rest + 9 * j
+                r00, r01, r02 = P[g], P[g + 1], P[g + 2]
+                r10, r11, r12 = P[g + 3], P[g + 4], P[g + 5]
+                r20, r21, r22 = P[g + 6], P[g + 7], P[g + 8]
+                t0, t1, t2 = ox, oy, oz
+            else:
+                a00, a01, a02 = W[f, p, 0, 0], W[f, p, 0, 1], W[f, p, 0, 2]
+                a10, a11, a12 = W[f, p, 1, 0], W[f, p, 1, 1], W[f, p, 1, 2]
+                a20, a21, a22 = W[f, p, 2, 0], W[f, p, 2, 1], W[f, p, 2, 2]
+                t0 = W[f, p, 0, 3] + a00 * ox + a01 * oy + a02 * oz
+                t1 = W[f, p, 1, 3] + a10 * ox + a11 * oy + a12 * oz
+                t2 = W[f, p, 2, 3] + a20 * ox + a21 * oy + a22 * oz
+                if P[o_rf + j] != 0.0:
+                    g = o_rest + 9 * j
+                    m00, m01, m02 = P[g], P[g + 1], P[g + 2]
+                    m10, m11, m12 = P[g + 3], P[g + 4], P[g + 5]
+                    m20, m21, m22 = P[g + 6], P[g + 7], P[g + 8]
+                    r00 = a00 * m00 + a01 * m10 + a02 * m20
+                    r01 = a00 * m01 + a01 * m11 + a02 * m21
+                    r02 = a00 * m02 + a01 * m12 + a02 * m22
+                    r10 = a10 * m00 + a11 * m10 + a12 * m20
+                    r11 = a10 * m01 + a11 * m11 + a12 * m21
+                    r12 = a10 * m02 + a11 * m12 + a12 * m22
+                    r20 = a20 * m00 + a21 * m10 + a22 * m20
+                    r21 = a20 * m01 + a21 * m11 + a22 * m21
+                    r22 = a20 * m02 + a21 * m12 + a22 * m22
+                else:
+                    r00, r01, r02 = a00, a01, a02
+                    r10, r11, r12 = a10, a11, a12
+                    r20, r21, r22 = a20, a21, a22
+            for k in range(int(P[o_ops + j]), int(P[o_ops + j + 1])):
+                e = o_op + _OP * k
+                kind = int(P[e + 1])
+                d = int(P[e])
+                ux, uy, uz = P[e + 3], P[e + 4], P[e + 5]
+                if want:  # world axis (R u: unchanged by its own rotation) and pivot
+                    AX[d, 0] = r00 * ux + r01 * uy + r02 * uz
+                    AX[d, 1] = r10 * ux + r11 * uy + r12 * uz
+                    AX[d, 2] = r20 * ux + r21 * uy + r22 * uz
+                    AX[d, 3], AX[d, 4], AX[d, 5] = t0, t1, t2
+                if kind == 4:  # translation along R u
+                    v = q[b + d]
+                    t0 += (r00 * ux + r01 * uy + r02 * uz) * v
+                    t1 += (r10 * ux + r11 * uy + r12 * uz) * v
+                    t2 += (r20 * ux + r21 * uy + r22 * uz) * v
+                    continue
+                if direct:
+                    c, s = _sincos1(q[b + d] * P[e + 2])
+                else:
+                    c = cs[rr]
+                    s = sn[rr]
+                    rr += 1
+                if kind == 0:  # R @ Rot(e_0): columns 1, 2 mix (the sign is in the angle)
+                    r01, r02 = r01 * c + r02 * s, r02 * c - r01 * s
+                    r11, r12 = r11 * c + r12 * s, r12 * c - r11 * s
+                    r21, r22 = r21 * c + r22 * s, r22 * c - r21 * s
+                elif kind == 1:  # columns 2, 0
+                    r02, r00 = r02 * c + r00 * s, r00 * c - r02 * s
+                    r12, r10 = r12 * c + r10 * s, r10 * c - r12 * s
+                    r22, r20 = r22 * c + r20 * s, r20 * c - r22 * s
+                elif kind == 2:  # columns 0, 1
+                    r00, r01 = r00 * c + r01 * s, r01 * c - r00 * s
+                    r10, r11 = r10 * c + r11 * s, r11 * c - r10 * s
+                    r20, r21 = r20 * c + r21 * s, r21 * c - r20 * s
+                else:  # general axis: R' = R (c I + s [u]x + (1 - c) u u^T)
+                    h = 1.0 - c
+                    n00, n01, n02 = c + h * ux * ux, h * ux * uy - s * uz, h * ux * uz + s * uy
+                    n10, n11, n12 = h * uy * ux + s * uz, c + h * uy * uy, h * uy * uz - s * ux
+                    n20, n21, n22 = h * uz * ux - s * uy, h * uz * uy + s * ux, c + h * uz * uz
+                    r00, r01, r02 = (r00 * n00 + r01 * n10 + r02 * n20, r00 * n01 + r01 * n11 + r02 * n21,
+                                     r00 * n02 + r01 * n12 + r02 * n22)
+                    r10, r11, r12 = (r10 * n00 + r11 * n10 + r12 * n20, r10 * n01 + r11 * n11 + r12 * n21,
+                                     r10 * n02 + r11 * n12 + r12 * n22)
+                    r20, r21, r22 = (r20 * n00 + r21 * n10 + r22 * n20, r20 * n01 + r21 * n11 + r22 * n21,
+                                     r20 * n02 + r21 * n12 + r22 * n22)
+            Wj = W[f, j]
+            Wj[0, 0], Wj[0, 1], Wj[0, 2], Wj[0, 3] = r00, r01, r02, t0
+            Wj[1, 0], Wj[1, 1], Wj[1, 2], Wj[1, 3] = r10, r11, r12, t1
+            Wj[2, 0], Wj[2, 1], Wj[2, 2], Wj[2, 3] = r20, r21, r22, t2
+            Wj[3, 0], Wj[3, 1], Wj[3, 2], Wj[3, 3] = 0.0, 0.0, 0.0, 1.0
+    return 0
+
+
+@njit(cache=True, nogil=True)
+def scratch_joints(R):
+    """Extra 4x4 slots a one-pose output needs for the trig scratch of R rotation DOFs."""
+    return (3 * max(1, R) + 15) // 16
+
+
+@njit(cache=True, nogil=True)
+def fk(q, P, W):
+    """World transforms ``W[:, :J]`` (F, J, 4, 4) of the flat poses ``q`` (F * D,); returns a
+    status (0, or ``1 + f * D + d`` for the first non-finite value).
+
+    For one pose, ``W`` may be (1, J + scratch_joints(R), 4, 4): the rows after the joints then
+    hold the trig scratch, so the call allocates nothing."""
+    F = W.shape[0]
+    if F == 0:
+        return 0
+    J = int(P[0])
+    R = int(P[2])
+    AX = W[0, 0]  # not written (want is False)
+    # Arguments that could be typed as literals are passed as plain runtime values, so that the
+    # FK caller needs one compiled _chunk (want=False, a literal, does specialise it: the FK
+    # kernel carries no axis stores) and the Jacobian caller one more.
+    direct = False
+    m = max(1, min(F, CHUNK) * R)
+    if F == 1 and W.shape[1] >= J + scratch_joints(R):
+        # one pose: the caller allocated scratch rows after the J joints (one allocation per call)
+        flat = W[0, J:].reshape(-1)
+        ang, cs, sn = flat[:m], flat[m:2 * m], flat[2 * m:3 * m]
+    else:
+        ang = np.empty(m)
+        cs = np.empty(m)
+        sn = np.empty(m)
+    for f0 in range(0, F, CHUNK):
+        n = min(CHUNK, F - f0)
+        st = _chunk(q, f0, n, P, W, f0, False, direct, AX, ang, cs, sn)
+        if st:
+            return st
+    return 0
+
+
+@njit(cache=True, nogil=True)
+def jacobians(q, P, S, out):
+    """Geometric Jacobians ``out`` (F, S, 6, D) of the points ``S`` (S, 4): joint index and a
+    point in that joint's frame, per row. Rows 0-2 linear, 3-5 angular; columns of DOFs that do
+    not move the joint are zero. Returns a status as :func:`fk`."""
+    F = out.shape[0]
+    J = int(P[0])
+    D = int(P[1])
+    R = int(P[2])
+    o_par = _HEADER
+    o_ops = o_par + J
+    o_op = o_ops + J + 1 + J + 3 * J + 9 * J
+    m = max(1, R)
+    W = np.empty((1, J + scratch_joints(R), 4, 4))
+    flat = W[0, J:].reshape(-1)
+    ang, cs, sn = flat[:m], flat[m:2 * m], flat[2 * m:3 * m]
+    AX = np.empty((max(D, 1), 6))
+    ns = S.shape[0]
+    out[:] = 0.0
+    direct = ns < 0  # False, as a runtime value
+    one = ns - ns + 1
+    z = one - 1
+    for f in range(F):
+        st = _chunk(q, f, one, P, W, z, True, direct, AX, ang, cs, sn)
+        if st:
+            return st
+        for s in range(ns):
+            js = int(S[s, 0])
+            px, py, pz = S[s, 1], S[s, 2], S[s, 3]
+            T = W[0, js]
+            x0 = T[0, 0] * px + T[0, 1] * py + T[0, 2] * pz + T[0, 3]
+            x1 = T[1, 0] * px + T[1, 1] * py + T[1, 2] * pz + T[1, 3]
+            x2 = T[2, 0] * px + T[2, 1] * py + T[2, 2] * pz + T[2, 3]
+            o = out[f, s]
+            j = js
+            while j >= 0:  # the DOFs of the joint and its ancestors move the point
+                for k in range(int(P[o_ops + j]), int(P[o_ops + j + 1])):
+                    e = o_op + _OP * k
+                    d = int(P[e])
+                    v0, v1, v2 = AX[d, 0], AX[d, 1], AX[d, 2]
+                    if P[e + 1] <= 3.0:  # rotation: [v x (x - pivot); v]
+                        r0, r1, r2 = x0 - AX[d, 3], x1 - AX[d, 4], x2 - AX[d, 5]
+                        o[0, d] = v1 * r2 - v2 * r1
+                        o[1, d] = v2 * r0 - v0 * r2
+                        o[2, d] = v0 * r1 - v1 * r0
+                        o[3, d] = v0
+                        o[4, d] = v1
+                        o[5, d] = v2
+                    else:  # translation: [v; 0]
+                        o[0, d] = v0
+                        o[1, d] = v1
+                        o[2, d] = v2
+                j = int(P[o_par + j])
+    return 0
