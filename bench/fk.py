@@ -1,28 +1,32 @@
-"""Forward kinematics of the human: ours (batched, frame-last) against scipy and MuJoCo.
+"""Forward kinematics and site Jacobians of the human: ours (compiled kernel) against MuJoCo,
+pinocchio, scipy and our own numpy engine.
 
 The same 10,000 random in-limit poses of ``figures.human.build()`` (26 joints, 59 DOFs):
 
-* ours: ``Skeleton.fk(poses)`` -> (F, J, 4, 4) world transforms, one call for all frames;
-* scipy: an independent composition of ``scipy.spatial.transform.Rotation`` along the tree, in a
-  Python loop over joints (each step vectorised over all frames), and, on a subset, in a Python
-  loop over poses (one pose at a time, as a per-frame animation loop would);
+* ours: ``Skeleton.fk(poses)`` -> (F, J, 4, 4) world transforms, one call for all frames (the
+  compiled kernel of :mod:`kinematics.kernels`); one pose per call ``Skeleton.fk(q)`` (D,);
+  ``Skeleton.site_jacobian(q, "right_hand")`` (6, D) for one pose;
 * MuJoCo: ``mj_kinematics`` in a Python loop over poses on the MJCF of the same figure
   (``dynamics.model.build_model``), ``qpos`` precomputed outside the timing; timed bare (set qpos +
-  mj_kinematics), as a tighter loop (the ``qpos`` view and the function bound to locals once), and
-  with the world positions and rotations copied out per pose (the work our call returns).
+  mj_kinematics), as a tighter loop, and with the world positions and rotations copied out per
+  pose (the work our call returns). Site Jacobian: set qpos, ``mj_kinematics``, ``mj_comPos``
+  (which ``mj_jacSite`` needs), ``mj_jacSite`` into preallocated arrays;
+* pinocchio (``pip install pin``, the bench extra): the same tree built joint by joint (one
+  revolute / prismatic joint per DOF, each joint's offset on its first DOF), ``forwardKinematics``
+  per pose and ``computeFrameJacobian`` of the hand frame (LOCAL_WORLD_ALIGNED);
+* scipy: an independent composition of ``Rotation`` along the tree (all frames at once, and a
+  per-pose loop on a subset);
+* numpy: our numpy engine (``kinematics.fk.FKPlan`` / ``SmallPlan``), the kernel's test oracle.
 
-The machine is shared, so the two sides are timed in the same process, interleaved: every repeat
-times ours and each MuJoCo loop back to back (alternating which goes first), and the ratio of each
-repeat is taken between neighbours in time. ``speedup_ratio_vs_mujoco`` is the MEDIAN of the
-per-repeat ratios (MuJoCo time over ours, wall clock); the JSON also has the ratio of the best
-times, the interquartile range of the per-repeat ratios, and the same on CPU time
-(``time.process_time``, which leaves out the time the process waits for a core while other
-processes run; both sides are single-threaded: ``fk_threads`` is 1, and ``ours_cores_used``, CPU
-over wall time, shows it). A thread pool over the frame blocks was measured and dropped (see the
-``kinematics.fk`` docstring). ``sweep`` gives the per-pose time at 1, 10, 100 and 1,000 poses per
-call against the tight MuJoCo loop: our per-call overhead makes small batches slower per pose
-than MuJoCo (see :func:`batch_sweep`). The last line is one JSON object.
-Run: ``python bench/fk.py``.
+The machine is shared, so the sides are timed in the same process, interleaved: every repeat
+times ours and each peer back to back (rotating the order), and each ratio is the MEDIAN of the
+per-repeat ratios (peer time over ours, wall clock). ``single_pose_ratio_vs_mujoco`` and
+``jacobian_single_ratio_vs_mujoco`` compare one pose per call, Python call included on both
+sides. ``threads``: two threads on two halves of the batch against one thread on all of it (the
+kernels release the GIL). ``cold``: ``import kinematics`` and the first FK call of a fresh process
+(kernels loaded from numba's cache), in subprocesses; ``--cold-compile`` also times a first
+compile into an empty cache. The last line is one JSON object.
+Run: ``python bench/fk.py [--cold-compile]``.
 """
 
 from __future__ import annotations
@@ -30,7 +34,10 @@ from __future__ import annotations
 import json
 import os
 import platform
+import subprocess
 import sys
+import tempfile
+import threading
 import time
 from pathlib import Path
 
@@ -47,6 +54,8 @@ REPEATS = 21  # interleaved repeats of ours against the MuJoCo loops
 SWEEP = (1, 10, 100, 1_000)  # poses per call for the batch-size sweep
 SWEEP_POSES = 2_000  # poses per timed sweep sample (calls of SWEEP[i] poses each; 500 for one pose)
 SWEEP_REPEATS = 7
+SINGLE_CALLS = 2_000  # one-pose calls per timed sample
+SINGLE_REPEATS = 15
 
 
 def best(fn, repeats=REPEATS) -> float:
@@ -190,8 +199,8 @@ def minimal_mjcf(skel):
 def batch_sweep(skel, poses, mj_loop) -> dict:
     """Per-pose time of ours at a few batch sizes against the tight MuJoCo loop.
 
-    MuJoCo's per-pose cost does not depend on how many poses a caller has; ours does (each call
-    pays a fixed numpy call overhead). Each repeat times ``SWEEP_POSES`` poses as calls of F poses
+    MuJoCo's per-pose cost does not depend on how many poses a caller has; ours falls with the
+    batch (a call's fixed cost is spread, and the kernel's trig pass vectorises). Each repeat times ``SWEEP_POSES`` poses as calls of F poses
     (500 single-pose calls for F = 1) and then the MuJoCo loop over all 10,000 poses, back to back.
     Returns ``{F: {"ours_us_per_pose", "mujoco_us_per_pose", "ratio"}}`` (ratio: MuJoCo / ours,
     median of per-repeat ratios; above 1 ours is faster).
@@ -223,7 +232,116 @@ def batch_sweep(skel, poses, mj_loop) -> dict:
     return out
 
 
-def main() -> dict:
+def pinocchio_model(skel):
+    """The same tree as a pinocchio model: one joint per DOF (RX/RY/RZ for +e_i, an unaligned
+    revolute / prismatic joint otherwise), the skeleton joint's offset and rest rotation on its
+    first DOF, a frame per site. Returns (pin, model, data, last joint id per skeleton joint,
+    site frame ids)."""
+    import pinocchio as pin
+
+    model = pin.Model()
+    last = {}
+    for j, jt in enumerate(skel.joints):
+        parent = 0 if skel.parents[j] < 0 else last[int(skel.parents[j])]
+        rest = np.array(Rotation.from_quat(np.asarray(jt.rest_rotation), scalar_first=True).as_matrix())
+        place = pin.SE3(rest, np.asarray(jt.offset, dtype=float))
+        if not jt.dofs:  # a joint without DOFs: a fixed frame on its parent (none in the human)
+            raise NotImplementedError("DOF-less joints are not mapped to pinocchio here")
+        for k, d in enumerate(jt.dofs):
+            ax = np.asarray(d.axis, dtype=float)
+            code = [i for i in range(3) if ax[i] == 1.0]
+            if d.kind == "translation":
+                jm = pin.JointModelPrismaticUnaligned(ax)
+            elif code:
+                jm = (pin.JointModelRX(), pin.JointModelRY(), pin.JointModelRZ())[code[0]]
+            else:
+                jm = pin.JointModelRevoluteUnaligned(ax)
+            parent = model.addJoint(parent, jm, place if k == 0 else pin.SE3.Identity(), f"{jt.name}.{d.name}")
+        last[j] = parent
+    sites = {}
+    for name, st in skel.sites.items():
+        rot = Rotation.from_quat(np.asarray(st.rotation), scalar_first=True).as_matrix()
+        jid = last[skel.joint_index(st.joint)]
+        sites[name] = model.addFrame(pin.Frame(name, jid, pin.SE3(rot, np.asarray(st.offset, float)),
+                                               pin.FrameType.OP_FRAME))
+    return pin, model, model.createData(), last, sites
+
+
+def pose_to_pin(skel, model, poses):
+    """Our (F, D) poses as pinocchio configurations (F, nq): one coordinate per joint, in the
+    order the joints were added (= our DOF order)."""
+    assert model.nq == skel.n_dofs
+    return np.ascontiguousarray(poses)
+
+
+def single_pose(fns: dict, repeats=SINGLE_REPEATS) -> dict:
+    """Per-call time (median over repeats of SINGLE_CALLS calls) of one-pose callables, interleaved."""
+    times = interleaved(fns, repeats)
+    return {k: w / SINGLE_CALLS for k, (w, c) in times.items()}
+
+
+def thread_speedup(skel, poses, repeats=7) -> dict:
+    """Two threads on the two halves of the batch against one call on all of it (same work)."""
+    half = len(poses) // 2
+    a, b = np.ascontiguousarray(poses[:half]), np.ascontiguousarray(poses[half:])
+
+    def serial():
+        skel.fk(a)
+        skel.fk(b)
+
+    def threaded():
+        ts = [threading.Thread(target=skel.fk, args=(x,)) for x in (a, b)]
+        for t in ts:
+            t.start()
+        for t in ts:
+            t.join()
+
+    def jac_serial():
+        skel.site_jacobians(a[:1000], ["right_hand", "left_hand"])
+        skel.site_jacobians(b[:1000], ["right_hand", "left_hand"])
+
+    def jac_threaded():
+        ts = [threading.Thread(target=skel.site_jacobians, args=(x[:1000], ["right_hand", "left_hand"]))
+              for x in (a, b)]
+        for t in ts:
+            t.start()
+        for t in ts:
+            t.join()
+
+    threaded(), jac_threaded()
+    t = interleaved({"serial": serial, "threaded": threaded, "jac_serial": jac_serial,
+                     "jac_threaded": jac_threaded}, repeats)
+    return {"fk_two_thread_speedup": float(np.median(t["serial"][0] / t["threaded"][0])),
+            "jacobian_two_thread_speedup": float(np.median(t["jac_serial"][0] / t["jac_threaded"][0])),
+            "cpu_count": os.cpu_count()}
+
+
+def cold_start(compile_too: bool) -> dict:
+    """``import kinematics`` and a fresh process's first FK call (kernels from numba's cache), in
+    subprocesses; with ``compile_too`` also a first compile into an empty cache directory."""
+    root = str(Path(__file__).resolve().parents[1])
+    env = dict(os.environ, PYTHONPATH=root)
+    imp = ("import time; t = time.perf_counter(); import kinematics, kinematics.skeleton; "
+           "import sys; print(time.perf_counter() - t, 'numba' in sys.modules)")
+    first = ("import time, numpy as np; from kinematics.skeleton import Skeleton, Joint, Dof; "
+             "s = Skeleton([Joint('a', None, dofs=[Dof('x')])]); t = time.perf_counter(); s.fk(np.zeros(1)); "
+             "t1 = time.perf_counter(); s.fk(np.zeros(1)); print(t1 - t, time.perf_counter() - t1)")
+    out = {}
+    runs = [float(subprocess.run([sys.executable, "-c", imp], capture_output=True, text=True, env=env,
+                                 check=True).stdout.split()[0]) for _ in range(3)]
+    out["import_kinematics_s"] = min(runs)
+    r = subprocess.run([sys.executable, "-c", first], capture_output=True, text=True, env=env, check=True)
+    out["first_fk_call_cached_s"], out["second_fk_call_s"] = map(float, r.stdout.split())
+    if compile_too:
+        with tempfile.TemporaryDirectory() as tmp:
+            r = subprocess.run([sys.executable, "-c", first], capture_output=True, text=True,
+                               env=dict(env, NUMBA_CACHE_DIR=tmp), check=True)
+            out["first_fk_call_compiling_s"] = float(r.stdout.split()[0])
+            out["compile_notice"] = r.stderr.strip()
+    return out
+
+
+def main(cold_compile: bool = False) -> dict:
     fig = human.build(height=1.75, mass=70.0)
     skel = fig.skeleton
     poses = random_poses(skel, N_POSES)
@@ -246,8 +364,7 @@ def main() -> dict:
         "scipy_per_pose_loop_us_per_pose": t_scipy_pp / N_PER_POSE * 1e6,
         "max_abs_error_vs_scipy_m": err_scipy,
     }
-    # the engine evaluates its frame blocks one after another in the calling thread
-    result["fk_threads"] = 1
+    result["fk_threads"] = 1  # one call, one thread (the threads row below is separate)
     fns = {"ours": lambda: skel.fk(poses)}
     try:
         import mujoco
@@ -323,6 +440,89 @@ def main() -> dict:
         result["sweep"] = batch_sweep(skel, poses, fns["mujoco_tight"])
     result["speedup_ratio_vs_scipy"] = t_scipy / ours_w.min()
     result["speedup_ratio_vs_scipy_per_pose_loop"] = (t_scipy_pp / N_PER_POSE) / (ours_w.min() / N_POSES)
+
+    # our numpy engine (the kernel's oracle) on the same batch, and at one pose
+    q_t = np.ascontiguousarray(poses.T)
+    tn = interleaved({"ours": lambda: skel.fk(poses), "numpy": lambda: skel._plan.world(q_t)}, 7)
+    result["numpy_engine_us_per_pose"] = float(np.median(tn["numpy"][0])) * us
+    result["speedup_ratio_vs_numpy_engine"] = float(np.median(tn["numpy"][0] / tn["ours"][0]))
+
+    # one pose per call, Python call included on both sides
+    singles = [np.ascontiguousarray(p) for p in poses[:SINGLE_CALLS]]
+    one = {"ours": lambda: [skel.fk(q) for q in singles],
+           "numpy": lambda: [skel._world_numpy(q) for q in singles],
+           "ours_jac": lambda: [skel.site_jacobian(q, "right_hand") for q in singles]}
+    if "mujoco" in times:
+        qp_s = [np.ascontiguousarray(x) for x in qpos[:SINGLE_CALLS]]
+        sid = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SITE, "right_hand")
+        jacp, jacr = np.zeros((3, model.nv)), np.zeros((3, model.nv))
+
+        def mj_one():
+            for x in qp_s:
+                data.qpos[:] = x
+                mujoco.mj_kinematics(model, data)
+
+        def mj_jac():
+            for x in qp_s:
+                data.qpos[:] = x
+                mujoco.mj_kinematics(model, data)
+                mujoco.mj_comPos(model, data)
+                mujoco.mj_jacSite(model, data, jacp, jacr, sid)
+
+        one.update(mujoco=mj_one, mujoco_jac=mj_jac)
+        # the Jacobians agree (MuJoCo's columns are per qvel: the free root's 6 first)
+        data.qpos[:] = qp_s[0]
+        mujoco.mj_kinematics(model, data)
+        mujoco.mj_comPos(model, data)
+        mujoco.mj_jacSite(model, data, jacp, jacr, sid)
+        Jo = skel.site_jacobian(singles[0], "right_hand")
+        result["jacobian_max_abs_difference_vs_mujoco_nonroot"] = float(
+            np.abs(np.sort(np.abs(Jo[:3, 6:]).ravel()) - np.sort(np.abs(jacp[:, 6:]).ravel())).max())
+    try:
+        pin, pm, pd, last, psites = pinocchio_model(skel)
+        qpin = pose_to_pin(skel, pm, poses)
+        fid = psites["right_hand"]
+        pin.forwardKinematics(pm, pd, qpin[0])
+        T0 = skel.fk(poses[0])
+        result["max_abs_error_vs_pinocchio_m"] = float(max(
+            np.abs(pd.oMi[last[j]].translation - T0[j, :3, 3]).max() for j in range(skel.n_joints)))
+        Jp = pin.computeFrameJacobian(pm, pd, qpin[0], fid, pin.ReferenceFrame.LOCAL_WORLD_ALIGNED)
+        result["jacobian_max_abs_error_vs_pinocchio"] = float(np.abs(Jp - skel.site_jacobian(poses[0], "right_hand")).max())
+        qpin_s = [np.ascontiguousarray(x) for x in qpin[:SINGLE_CALLS]]
+
+        def pin_one():
+            for x in qpin_s:
+                pin.forwardKinematics(pm, pd, x)
+
+        def pin_jac():
+            for x in qpin_s:
+                pin.computeFrameJacobian(pm, pd, x, fid, pin.ReferenceFrame.LOCAL_WORLD_ALIGNED)
+
+        def pin_loop():
+            for x in qpin:
+                pin.forwardKinematics(pm, pd, x)
+
+        one.update(pinocchio=pin_one, pinocchio_jac=pin_jac)
+        tp = interleaved({"ours": lambda: skel.fk(poses), "pinocchio": pin_loop}, 7)
+        result["pinocchio_version"] = pin.__version__
+        result["pinocchio_loop_us_per_pose"] = float(np.median(tp["pinocchio"][0])) * us
+        result["speedup_ratio_vs_pinocchio"] = float(np.median(tp["pinocchio"][0] / tp["ours"][0]))
+    except ImportError as exc:  # the bench extra is not installed
+        result["pinocchio_error"] = str(exc)
+    for fn in one.values():
+        fn()
+    t1 = single_pose(one)
+    for k, v in t1.items():
+        result[f"single_{k}_us_per_call"] = float(np.median(v)) * 1e6
+    for peer, mine, key in (("mujoco", "ours", "single_pose_ratio_vs_mujoco"),
+                            ("mujoco_jac", "ours_jac", "jacobian_single_ratio_vs_mujoco"),
+                            ("pinocchio", "ours", "single_pose_ratio_vs_pinocchio"),
+                            ("pinocchio_jac", "ours_jac", "jacobian_single_ratio_vs_pinocchio"),
+                            ("numpy", "ours", "single_pose_ratio_vs_numpy_engine")):
+        if peer in t1:
+            result[key] = float(np.median(t1[peer] / t1[mine]))
+    result.update(thread_speedup(skel, poses))
+    result["cold"] = cold_start(cold_compile)
     result["load_average_1min_end"] = os.getloadavg()[0]
     result["python"] = platform.python_version()
     result["numpy"] = np.__version__
@@ -330,8 +530,12 @@ def main() -> dict:
 
 
 if __name__ == "__main__":
-    res = main()
+    res = main(cold_compile="--cold-compile" in sys.argv[1:])
     for k, v in res.items():
+        if k == "cold":
+            for kk, vv in v.items():
+                print(f"{'cold ' + kk:40s} {vv}")
+            continue
         if k == "sweep":
             for F, row in v.items():
                 print(f"{'sweep ' + F + ' poses/call':40s} ours {row['ours_us_per_pose']:.3g} us/pose, "

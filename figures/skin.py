@@ -40,6 +40,7 @@ import trimesh
 from skimage.measure import marching_cubes
 
 from kinematics.errors import ShapeError, check_shape, unknown_name
+from kinematics.kernels import skinning_module
 from kinematics.rotations import quat_from_matrix
 
 from .geometry import _segment_arrays, rest_transforms, segment_sdf
@@ -120,6 +121,10 @@ class Skin:
                                                for kk in range(len(used))
                                                if kk != a and np.any(dense_t[kk, lo:hi] > 0)])
         object.__setattr__(self, "_dq_rest", np.ascontiguousarray(v[order].T))
+        # the compiled kernels' tables: influences as columns of the used joints, C order
+        object.__setattr__(self, "_k_joints", np.ascontiguousarray(col, dtype=np.int64))
+        object.__setattr__(self, "_k_weights", np.ascontiguousarray(self.weights, dtype=np.float64))
+        object.__setattr__(self, "_k_rest", np.ascontiguousarray(v, dtype=np.float64))
         for arr in (self.vertices, self.faces, self.joints, self.weights, self.bind):
             arr.flags.writeable = False
 
@@ -166,14 +171,31 @@ class Skin:
         method : {"lbs", "dqs"}
             Linear blend or dual-quaternion skinning.
         chunk : int, optional
-            Frames per block (bounds the temporary memory); default 64 for LBS, 16 for DQS.
+            Frames per block of the numpy twin (:meth:`_deform_numpy`); the compiled kernels
+            need no blocks.
 
         Returns
         -------
         ndarray, shape (F, V, 3) or (V, 3)
             World vertex positions, metres, C-contiguous. The bind transforms give
             :attr:`vertices` exactly.
+
+        Notes
+        -----
+        One compiled kernel per method (:mod:`kinematics.kernels`, compiled once per machine),
+        frame by frame, vertex by vertex over a vertex's four influences; it releases the GIL.
         """
+        rel, single = self._check_world(world_transforms, method)
+        K = skinning_module()
+        out = np.empty((len(rel), self.n_vertices, 3))
+        if method == "lbs":
+            K.lbs(self._k_rest, self._k_joints, self._k_weights, np.ascontiguousarray(rel[:, :, :3, :]), out)
+        else:
+            K.dqs(self._k_rest, self._k_joints, self._k_weights, self._dual_quaternions(rel), out)
+        return out[0] if single else out
+
+    def _check_world(self, world_transforms, method):
+        """(F, K, 4, 4) skinning matrices of the used joints, and whether one pose was given."""
         if method not in SKIN_METHODS:
             raise unknown_name("skinning method", method, SKIN_METHODS, where="Skin.deform(method=...)")
         t = check_shape(world_transforms, (4, 4), "world_transforms")
@@ -183,7 +205,20 @@ class Skin:
         if t.ndim != 4 or t.shape[1] != len(self.joint_names):
             raise ShapeError(f"world_transforms: shape {np.shape(world_transforms)} is not "
                              f"(F, {len(self.joint_names)}, 4, 4) or ({len(self.joint_names)}, 4, 4)")
-        rel = self._relative(t[:, self._used])  # (F, K, 4, 4), exact identity at the bind pose
+        return self._relative(t[:, self._used]), single  # exact identity at the bind pose
+
+    def _dual_quaternions(self, rel: np.ndarray) -> np.ndarray:
+        """(F, K, 8) unit dual quaternions (real wxyz, dual wxyz) of skinning matrices (F, K, 4, 4)."""
+        q = quat_from_matrix(rel[..., :3, :3])  # canonical (w >= 0)
+        identity = np.all(rel == np.eye(4), axis=(-2, -1))
+        q[identity] = (1.0, 0.0, 0.0, 0.0)
+        qe = 0.5 * _quat_mul_pure(rel[..., :3, 3], q)  # dual part 0.5 (0, t) (x) q
+        return np.ascontiguousarray(np.concatenate([q, qe], axis=-1))
+
+    def _deform_numpy(self, world_transforms, method: str = "lbs", chunk: int | None = None) -> np.ndarray:
+        """The numpy twin of :meth:`deform` (the tests' oracle): one dense product per block of
+        frames (LBS), or a dense dual-quaternion blend with the antipodal fix per group (DQS)."""
+        rel, single = self._check_world(world_transforms, method)
         f = len(rel)
         out = np.empty((f, self.n_vertices, 3))
         step = max(1, int(chunk if chunk is not None else (64 if method == "lbs" else 16)))
@@ -221,12 +256,8 @@ class Skin:
 
     def _dqs_block(self, rel: np.ndarray, out: np.ndarray) -> None:
         f, k = rel.shape[:2]
-        q = quat_from_matrix(rel[..., :3, :3])  # (F, K, 4), canonical (w >= 0)
-        identity = np.all(rel == np.eye(4), axis=(-2, -1))
-        q[identity] = (1.0, 0.0, 0.0, 0.0)
-        # Dual part qe = 0.5 * (0, t) (x) q.
-        qe = 0.5 * _quat_mul_pure(rel[..., :3, 3], q)
-        dq = np.concatenate([q, qe], axis=-1)  # (F, K, 8)
+        dq = self._dual_quaternions(rel)  # (F, K, 8)
+        q = dq[..., :4]
         # One product blends every vertex's dual quaternions with all signs as they are ...
         blend = (dq.transpose(0, 2, 1).reshape(8 * f, k) @ self._dq_dense_t).reshape(f, 8, -1)
         # ... then antipodality: where joint k's quaternion lies in the other hemisphere from

@@ -324,10 +324,9 @@ class Skeleton:
         self._small = SmallPlan(self._plan, self.depth)
         # the compiled kernels' copy of the plan (validated here, once: per call only shapes are checked)
         self._packed = pack_plan(self._plan)
-        R = int(self._packed[2])
         self._nj = len(joints)
-        self._shape1 = (self.n_dofs,)
-        self._nj1 = self._nj + (3 * max(1, R) + 15) // 16  # one pose: + the kernel's trig scratch rows
+        self._shape1 = (self.n_dofs,)  # one pose, and its output's shape
+        self._shape_w1 = (1, self._nj, 4, 4)
         self._site_rows: dict = {}  # site names -> (S, 4) kernel rows (joint index, point)
 
         # ancestor matrix: _anc[j, k] is True when joint k is j or an ancestor of j
@@ -586,13 +585,8 @@ class Skeleton:
         given."""
         q, n, single = self._flat(poses)
         K = _KFK or _kernels()
-        if single:  # one allocation: the kernel keeps its scratch in the rows after the joints
-            W = np.empty((1, self._nj1, 4, 4))
-            st = K.fk(q, self._packed, W)
-            W = W[:, :self._nj]
-        else:
-            W = np.empty((n, self._nj, 4, 4))
-            st = K.fk(q, self._packed, W)
+        W = np.empty((n, self._nj, 4, 4))
+        st = K.fk(q, self._packed, W)
         if st:
             raise self._bad_value(q, st, single)
         return W, single
@@ -627,15 +621,19 @@ class Skeleton:
         One compiled kernel (:mod:`kinematics.kernels`) serves every batch size; it releases the
         GIL, so threads evaluating separate batches run in parallel.
         """
-        q = poses
-        if type(q) is np.ndarray and q.shape == self._shape1 and q.dtype is _F64 and q.flags.c_contiguous:
-            # one pose, already as the kernel takes it: the lean path (one allocation, one call)
-            W = np.empty((1, self._nj1, 4, 4))
-            st = (_KFK or _kernels()).fk(q, self._packed, W)
-            if st:
-                raise self._bad_value(q, st, True)
-            return W[0, :self._nj]
-        W, single = self._world(q)
+        if type(poses) is np.ndarray and poses.shape == self._shape1:
+            # one (D,) array: the lean path. The kernel's signature is fixed (C-contiguous float64),
+            # so anything else raises TypeError there and takes the converting path below.
+            W = np.empty(self._shape_w1)
+            try:
+                st = (_KFK or _kernels()).fk(poses, self._packed, W)
+            except TypeError:
+                pass
+            else:
+                if st:
+                    raise self._bad_value(poses, st, True)
+                return W[0]
+        W, single = self._world(poses)
         return W[0] if single else W
 
     def joint_positions(self, poses) -> np.ndarray:
@@ -681,6 +679,16 @@ class Skeleton:
     # ------------------------------------------------------------------ Jacobians
     def _jacobians(self, poses, rows: np.ndarray) -> tuple[np.ndarray, bool]:
         """(F, S, 6, D) Jacobians of the kernel rows (S, 4) (joint index, point) and single?"""
+        if type(poses) is np.ndarray and poses.shape == self._shape1:  # the lean path, as in fk
+            out = np.empty((1, rows.shape[0], 6, self.n_dofs))
+            try:
+                st = (_KFK or _kernels()).jacobians(poses, self._packed, rows, out)
+            except TypeError:
+                pass
+            else:
+                if st:
+                    raise self._bad_value(poses, st, True)
+                return out, True
         q, n, single = self._flat(poses)
         K = _KFK or _kernels()
         out = np.empty((n, rows.shape[0], 6, self.n_dofs))
@@ -764,5 +772,6 @@ class Skeleton:
 
     def site_jacobian(self, poses, site: str) -> np.ndarray:
         """:meth:`jacobian` of a site's origin, shape (F, 6, D) or (6, D)."""
-        out, single = self._jacobians(poses, self._rows(site))
+        rows = self._site_rows.get(site)
+        out, single = self._jacobians(poses, self._rows(site) if rows is None else rows)
         return out[0, 0] if single else out[:, 0]

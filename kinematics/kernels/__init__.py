@@ -107,12 +107,7 @@ def fk_module():
 
 
 def _warm_skin(mod) -> None:
-    import numpy as np
-
-    w = np.ones((1, 1))
-    ix = np.zeros((1, 1), dtype=np.int64)
-    mod.lbs(np.zeros((1, 3)), ix, w, np.zeros((1, 1, 3, 4)), np.empty((1, 1, 3)))
-    mod.dqs(np.zeros((1, 3)), ix, w, np.zeros((1, 1, 8)), np.ones(1), np.empty((1, 1, 3)))
+    pass  # explicit signatures: compiled (or loaded) when the module is imported
 
 
 def skinning_module():

@@ -28,7 +28,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit
+from numba import njit, types
 
 #: frames per chunk (the working set of one chunk of the 26-joint human: ~210 kB of transforms)
 CHUNK = 64
@@ -220,47 +220,41 @@ def _chunk(q, f0, n, P, W, w0, want, direct, AX, ang, cs, sn):
     return 0
 
 
-@njit(cache=True, nogil=True)
-def scratch_joints(R):
-    """Extra 4x4 slots a one-pose output needs for the trig scratch of R rotation DOFs."""
-    return (3 * max(1, R) + 15) // 16
+# Explicit signatures: compiled (or loaded) when this module is imported, and a call with other
+# array types raises TypeError instead of compiling another specialisation (the callers convert).
+# Inputs are typed read-only, which also accepts writable arrays (Skeleton.defaults is read-only).
+_IN1 = types.Array(types.float64, 1, "C", readonly=True)
+_IN2 = types.Array(types.float64, 2, "C", readonly=True)
+_OUT4 = types.Array(types.float64, 4, "C")
 
 
-@njit(cache=True, nogil=True)
+@njit(types.int64(_IN1, _IN1, _OUT4), cache=True, nogil=True)
 def fk(q, P, W):
-    """World transforms ``W[:, :J]`` (F, J, 4, 4) of the flat poses ``q`` (F * D,); returns a
-    status (0, or ``1 + f * D + d`` for the first non-finite value).
-
-    For one pose, ``W`` may be (1, J + scratch_joints(R), 4, 4): the rows after the joints then
-    hold the trig scratch, so the call allocates nothing."""
+    """World transforms ``W`` (F, J, 4, 4) of the flat poses ``q`` (F * D,); returns a status
+    (0, or ``1 + f * D + d`` for the first non-finite value)."""
     F = W.shape[0]
     if F == 0:
         return 0
     J = int(P[0])
     R = int(P[2])
     AX = W[0, 0]  # not written (want is False)
-    # Arguments that could be typed as literals are passed as plain runtime values, so that the
-    # FK caller needs one compiled _chunk (want=False, a literal, does specialise it: the FK
-    # kernel carries no axis stores) and the Jacobian caller one more.
-    direct = False
+    # Arguments that could be typed as literals are passed as plain runtime values, so that
+    # both kernels share ONE compiled _chunk (numba would type and compile it once per literal
+    # combination: ~1/3 of the first compile each)
+    direct = J < 0  # False, as a runtime value
+    want = direct
     m = max(1, min(F, CHUNK) * R)
-    if F == 1 and W.shape[1] >= J + scratch_joints(R):
-        # one pose: the caller allocated scratch rows after the J joints (one allocation per call)
-        flat = W[0, J:].reshape(-1)
-        ang, cs, sn = flat[:m], flat[m:2 * m], flat[2 * m:3 * m]
-    else:
-        ang = np.empty(m)
-        cs = np.empty(m)
-        sn = np.empty(m)
+    scratch = np.empty(3 * m)  # one allocation: angles, cos, sin
+    ang, cs, sn = scratch[:m], scratch[m:2 * m], scratch[2 * m:]
     for f0 in range(0, F, CHUNK):
         n = min(CHUNK, F - f0)
-        st = _chunk(q, f0, n, P, W, f0, False, direct, AX, ang, cs, sn)
+        st = _chunk(q, f0, n, P, W, f0, want, direct, AX, ang, cs, sn)
         if st:
             return st
     return 0
 
 
-@njit(cache=True, nogil=True)
+@njit(types.int64(_IN1, _IN1, _IN2, _OUT4), cache=True, nogil=True)
 def jacobians(q, P, S, out):
     """Geometric Jacobians ``out`` (F, S, 6, D) of the points ``S`` (S, 4): joint index and a
     point in that joint's frame, per row. Rows 0-2 linear, 3-5 angular; columns of DOFs that do
@@ -273,17 +267,18 @@ def jacobians(q, P, S, out):
     o_ops = o_par + J
     o_op = o_ops + J + 1 + J + 3 * J + 9 * J
     m = max(1, R)
-    W = np.empty((1, J + scratch_joints(R), 4, 4))
-    flat = W[0, J:].reshape(-1)
-    ang, cs, sn = flat[:m], flat[m:2 * m], flat[2 * m:3 * m]
+    W = np.empty((1, J, 4, 4))
+    scratch = np.empty(3 * m)
+    ang, cs, sn = scratch[:m], scratch[m:2 * m], scratch[2 * m:]
     AX = np.empty((max(D, 1), 6))
     ns = S.shape[0]
     out[:] = 0.0
     direct = ns < 0  # False, as a runtime value
+    want = ns >= 0  # True
     one = ns - ns + 1
     z = one - 1
     for f in range(F):
-        st = _chunk(q, f, one, P, W, z, True, direct, AX, ang, cs, sn)
+        st = _chunk(q, f, one, P, W, z, want, direct, AX, ang, cs, sn)
         if st:
             return st
         for s in range(ns):
