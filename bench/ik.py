@@ -19,6 +19,10 @@ orientation), the tasks of ``figures.reach.reach`` (hands stop at 1 mm like mink
 A workspace map (``figures.reach.workspace_map``, 720 targets, one batched whole-body solve) is
 timed too (ours only: neither peer has one).
 
+Through the public ``figures.reach.reach`` too (``reach_arm_*``: the arm-only task,
+``keep_feet=False, spine=False``, which adds reach's posture pull at the lowest priority;
+``reach_whole_body_*``: the whole-body task), effectors stopping at 1 mm (``tolerance=1e-3``).
+
 Ours runs twice, interleaved with the peers: with its default analytic start (each arm first
 placed by the two-bone solution, then the Jacobian solve polishes; ``kinematics.ik.seed``) and
 with ``start="pose"`` (iterating from the rest pose, as mink and ikpy do); the JSON has both.
@@ -71,6 +75,26 @@ def make_ours(fig, arm, start="analytic"):
 
     def error(t, pose):
         return float(np.linalg.norm(sk.site_positions(pose, ["right_hand"])[0] - t))
+
+    return solve, error
+
+
+def make_ours_reach(fig, effectors=("right_hand",), arm_only=True):
+    """Ours through the public ``figures.reach.reach``: the arm-only task (``keep_feet=False,
+    spine=False``: the 9 arm DOFs, and reach's posture pull) or the whole-body one (feet pinned,
+    spine and legs helping), effectors stopping at 1 mm (``tolerance=1e-3``) as mink's loop."""
+    sk = fig.skeleton
+    flags = {"keep_feet": False, "spine": False} if arm_only else {}
+    sites = [fig.effectors[e] for e in effectors]
+    h0 = sk.site_positions(sk.defaults, sites) + 0.1
+    reach.reach(fig, dict(zip(effectors, h0)), tolerance=1e-3, **flags)  # warm the caches
+
+    def solve(t):
+        t = np.atleast_2d(t)
+        return reach.reach(fig, dict(zip(effectors, t)), tolerance=1e-3, **flags).pose
+
+    def error(t, pose):
+        return float(np.max(np.linalg.norm(sk.site_positions(pose, sites) - np.atleast_2d(t), axis=1)))
 
     return solve, error
 
@@ -283,7 +307,7 @@ def main():
 
     solvers = {"ours": make_ours(fig, arm), "ikpy": make_ikpy(fig, idx),
                "mink": make_mink(mujoco.MjModel.from_xml_string(arm_mjcf(fig, idx))),
-               "ours_pose_start": make_ours(fig, arm, start="pose")}
+               "ours_pose_start": make_ours(fig, arm, start="pose"), "reach": make_ours_reach(fig)}
     arm_res = interleaved(solvers, targets)
     out = {}
     if args.figure_mink:
@@ -301,8 +325,10 @@ def main():
 
     hands = whole_body_targets(fig, args.whole)
     ms, me, nv = make_mink_whole_body(fig)
+    rw_solve, rw_err = make_ours_reach(fig, ("left_hand", "right_hand"), arm_only=False)
     wb = interleaved({"ours": make_ours_whole_body(fig), "mink": (ms, me),
-                      "ours_pose_start": make_ours_whole_body(fig, start="pose")}, hands)
+                      "ours_pose_start": make_ours_whole_body(fig, start="pose"),
+                      "reach": (rw_solve, lambda h, pose: (rw_err(h, pose), 0.0))}, hands)
     t_wb, e_wb = wb["ours"]
     t_mwb, e_mwb = wb["mink"]
     t_wbp, e_wbp = wb["ours_pose_start"]
@@ -322,6 +348,8 @@ def main():
 
     (t_o, e_o), (t_i, e_i), (t_m, e_m) = arm_res["ours"], arm_res["ikpy"], arm_res["mink"]
     t_op, e_op = arm_res["ours_pose_start"]
+    t_r, e_r = arm_res["reach"]
+    t_rw, e_rw = wb["reach"]
     m_ours, m_ikpy, m_mink = (1e3 * float(np.median(t)) for t in (t_o, t_i, t_m))
     # "at mink's success rate": our time per solve over the targets mink reaches, too
     both = e_m < 1e-3
@@ -345,6 +373,10 @@ def main():
         "ours_pose_start_median_ms": round(1e3 * float(np.median(t_op)), 4),
         "ours_pose_start_success_rate": float(np.mean(e_op < 1e-3)),
         "pose_start_speedup_ratio_vs_mink": round(float(m_mink / (1e3 * np.median(t_op))), 2),
+        "reach_arm_median_ms": round(1e3 * float(np.median(t_r)), 4),
+        "reach_arm_success_rate": float(np.mean(e_r < 1e-3)),
+        "reach_arm_ratio_vs_mink": round(float(np.median(t_m) / np.median(t_r)), 2),
+        "reach_arm_overhead_vs_solve": round(float(np.median(t_r) / np.median(t_o)), 3),
         **out,
         "whole_body_dofs": nd,
         "whole_body_targets": len(hands),
@@ -357,6 +389,9 @@ def main():
         "mink_whole_body_success_rate": float(np.mean(e_mwb[:, 0] < 1e-3)),
         "mink_whole_body_max_feet_drift_mm": round(1e3 * float(np.max(e_mwb[:, 1])), 5),
         "whole_body_speedup_ratio_vs_mink": round(float(np.median(t_mwb) / np.median(t_wb)), 2),
+        "reach_whole_body_median_ms": round(1e3 * float(np.median(t_rw)), 4),
+        "reach_whole_body_success_rate": float(np.mean(e_rw[:, 0] < 1e-3)),
+        "reach_whole_body_ratio_vs_mink": round(float(np.median(t_mwb) / np.median(t_rw)), 2),
         "whole_body_pose_start_median_ms": round(1e3 * float(np.median(t_wbp)), 4),
         "whole_body_pose_start_success_rate": float(np.mean(e_wbp[:, 0] < 1e-3)),
         "whole_body_pose_start_max_feet_drift_mm": round(1e3 * float(np.max(e_wbp[:, 1])), 5),
@@ -375,6 +410,9 @@ def main():
           f"{res['whole_body_success_rate']:.1%} reached, feet drift <= {res['whole_body_max_feet_drift_mm']} mm; "
           f"mink {res['mink_whole_body_median_ms']:.3f} ms, {res['mink_whole_body_success_rate']:.1%}, "
           f"feet drift <= {res['mink_whole_body_max_feet_drift_mm']} mm")
+    print(f"public reach(): arm-only {res['reach_arm_median_ms']:.3f} ms ({res['reach_arm_success_rate']:.1%}), "
+          f"{res['reach_arm_ratio_vs_mink']}x mink, {res['reach_arm_overhead_vs_solve']}x the bare solve; "
+          f"whole body {res['reach_whole_body_median_ms']:.3f} ms, {res['reach_whole_body_ratio_vs_mink']}x mink")
     print(f"from the given pose (start='pose'): arm {res['ours_pose_start_median_ms']:.3f} ms, "
           f"whole body {res['whole_body_pose_start_median_ms']:.3f} ms")
     print(f"batched: {len(bt)} targets in one call, {res['batched_ms_per_target']:.4f} ms per target")

@@ -1,8 +1,10 @@
 """Benchmark: skinning a ~20,000-vertex skin over 300 frames, milliseconds per frame.
 
-Ours: ``Skin.deform(world (F, J, 4, 4), method="lbs")`` -- all frames at once, as one dense
-matrix product of the weighted rest points with the stacked skinning matrices. Also reported:
-dual-quaternion skinning (``method="dqs"``).
+Ours: ``Skin.deform(world (F, J, 4, 4), method="lbs")`` -- all frames in one call of the compiled
+kernel (:mod:`kinematics.kernels`, numba: per vertex, its four influences). Also reported:
+dual-quaternion skinning (``method="dqs"``), our numpy twins of both (``Skin._deform_numpy``: one
+dense matrix product of the weighted rest points with the stacked skinning matrices per block of
+frames; the kernels' test oracle), and one frame per call (an interactive viewer's case).
 
 Peer: the obvious numpy linear blend skinning, frame by frame: blend the four 4x4 skinning
 matrices of every vertex with einsum, then transform the vertex (full 4x4 matrix blending
@@ -14,6 +16,7 @@ Run ``python bench/skin.py``; the last stdout line is one JSON object.
 from __future__ import annotations
 
 import json
+import os
 import time
 
 import numpy as np
@@ -64,8 +67,16 @@ def main():
     poses = rng.uniform(np.maximum(lo, -1.0), np.minimum(hi, 1.0), size=(FRAMES, skel.n_dofs))
     world = skel.fk(poses)
 
+    skin.deform(world[:2], "lbs")  # load the kernels (compiled once per machine)
     ours_s, ours_cpu, ours = best_of(lambda: skin.deform(world, "lbs"))
     dqs_s, dqs_cpu, _ = best_of(lambda: skin.deform(world, "dqs"))
+    np_lbs_s, _, _ = best_of(lambda: skin._deform_numpy(world, "lbs"))
+    np_dqs_s, _, _ = best_of(lambda: skin._deform_numpy(world, "dqs"))
+    one = world[:30]
+    one_lbs_s, _, _ = best_of(lambda: [skin.deform(w, "lbs") for w in one])
+    one_dqs_s, _, _ = best_of(lambda: [skin.deform(w, "dqs") for w in one])
+    one_np_lbs_s, _, _ = best_of(lambda: [skin._deform_numpy(w, "lbs") for w in one])
+    one_np_dqs_s, _, _ = best_of(lambda: [skin._deform_numpy(w, "dqs") for w in one])
     peer_s, peer_cpu, peer = best_of(lambda: peer_lbs(world, skin.bind, skin.joints, skin.weights,
                                                       np.asarray(skin.vertices)), repeats=3)
     err = float(np.abs(ours - peer).max())
@@ -80,6 +91,10 @@ def main():
     print(f"ours  DQS (all frames at once): {dqs_ms:8.3f} ms/frame wall, {cpu['dqs']:8.3f} CPU")
     print(f"peer  LBS (per-frame einsum, 4x4 blending): {peer_ms:8.3f} ms/frame wall, "
           f"{cpu['peer']:8.3f} CPU")
+    print(f"numpy twins (dense products): LBS {1e3 * np_lbs_s / FRAMES:8.3f} ms/frame, "
+          f"DQS {1e3 * np_dqs_s / FRAMES:8.3f} ms/frame")
+    print(f"one frame per call: kernel LBS {1e3 * one_lbs_s / 30:.3f} ms, DQS {1e3 * one_dqs_s / 30:.3f} ms; "
+          f"numpy twin LBS {1e3 * one_np_lbs_s / 30:.3f} ms, DQS {1e3 * one_np_dqs_s / 30:.3f} ms")
     print(f"max |ours - peer| = {err:.2e} m; speed-up {peer_ms / ours_ms:.1f}x; target <= 5 ms/frame")
     print(json.dumps({
         "benchmark": "skin",
@@ -92,6 +107,15 @@ def main():
         "ours_dqs_cpu_ms_per_frame": round(cpu["dqs"], 4),
         "peer_einsum_lbs_cpu_ms_per_frame": round(cpu["peer"], 4),
         "speedup_ratio": round(peer_ms / ours_ms, 2),
+        "numpy_twin_lbs_ms_per_frame": round(1e3 * np_lbs_s / FRAMES, 4),
+        "numpy_twin_dqs_ms_per_frame": round(1e3 * np_dqs_s / FRAMES, 4),
+        "lbs_ratio_vs_numpy_twin": round(np_lbs_s / ours_s, 2),
+        "dqs_ratio_vs_numpy_twin": round(np_dqs_s / dqs_s, 2),
+        "one_frame_lbs_ms": round(1e3 * one_lbs_s / 30, 4),
+        "one_frame_dqs_ms": round(1e3 * one_dqs_s / 30, 4),
+        "one_frame_numpy_twin_lbs_ms": round(1e3 * one_np_lbs_s / 30, 4),
+        "one_frame_numpy_twin_dqs_ms": round(1e3 * one_np_dqs_s / 30, 4),
+        "load_average_1min": os.getloadavg()[0],
         "max_abs_difference_m": err,
         "target_ms_per_frame": 5.0,
         "meets_target": bool(ours_ms <= 5.0),

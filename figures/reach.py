@@ -122,10 +122,19 @@ def _targets(effector, target, orientation):
     return {effector: (target, orientation)}
 
 
+# (skeleton id, effectors, keep_feet, spine, look, balance) -> the DOFs a reach moves: the same
+# for every target, so reach() called in a loop does not redo the name walk (held with the
+# skeleton, which a weak reference would need to outlive)
+_DOF_CACHE: dict = {}
+
+
 def reach_tasks(figure, effector, target=None, orientation=None, keep_feet=True, look=False,
                 spine=True, pose=None, posture_weight=0.02, balance=False, look_target=None,
-                posture_dof_weights=None):
+                posture_dof_weights=None, tolerance=None):
     """The tasks and DOFs of a reach (what :func:`reach` solves).
+
+    ``tolerance`` (metres, optional) is the effectors' position tolerance (default: the task's,
+    0.1 mm); the other parameters are :func:`reach`'s.
 
     Returns
     -------
@@ -149,10 +158,11 @@ def reach_tasks(figure, effector, target=None, orientation=None, keep_feet=True,
         if site is None:
             raise unknown_name("effector", name, list(figure.effectors), where="reach")
         tgt = check_finite(tgt, f"reach target for {name!r}")
+        tol = {} if tolerance is None else {"tolerance": float(tolerance)}
         if ori is None:
-            tasks.append(ik.Position(tgt, site=site, level=1, name=name))
+            tasks.append(ik.Position(tgt, site=site, level=1, name=name, **tol))
         else:
-            tasks.append(ik.Frame(tgt, ori, site=site, level=1, name=name))
+            tasks.append(ik.Frame(tgt, ori, site=site, level=1, name=name, **tol))
     if look:
         lt = look_target
         if lt is None:
@@ -166,6 +176,10 @@ def reach_tasks(figure, effector, target=None, orientation=None, keep_feet=True,
     # The posture pull gets its own, lowest level so it never trades against a goal.
     tasks.append(ik.Posture(ref, weight=posture_weight, level=3, name="posture",
                             dof_weights=posture_dof_weights))
+    key = (id(sk), tuple(goals), bool(keep_feet), bool(spine), bool(look), bool(balance))
+    hit = _DOF_CACHE.get(key)
+    if hit is not None and hit[0] is sk:
+        return tasks, list(hit[1])
     dofs = reach_dofs(figure, list(goals), keep_feet, spine, look)
     # keep only DOFs that move some task's point (the spine does not move a foot)
     moved = set()
@@ -182,12 +196,15 @@ def reach_tasks(figure, effector, target=None, orientation=None, keep_feet=True,
             j = int(sk.parents[j])
     names = {sk.joint_names[j] for j in moved}
     dofs = [d for d in dofs if d.split(".", 1)[0] in names]
+    if len(_DOF_CACHE) > 256:
+        _DOF_CACHE.clear()
+    _DOF_CACHE[key] = (sk, tuple(dofs))
     return tasks, dofs
 
 
 def reach(figure, effector, target=None, orientation=None, keep_feet=True, look=False, spine=True,
           pose=None, obstacles=(), self_collision=False, method="dls", balance=False,
-          posture_weight=0.02, posture_dof_weights=None, **options) -> ik.IKResult:
+          posture_weight=0.02, posture_dof_weights=None, tolerance=None, **options) -> ik.IKResult:
     """Reach for a target with a figure: "right hand on the cup, feet planted, look at it".
 
     Parameters
@@ -221,6 +238,9 @@ def reach(figure, effector, target=None, orientation=None, keep_feet=True, look=
     posture_dof_weights : mapping of str to float, optional
         Relative posture weight per DOF (:class:`kinematics.ik.Posture`'s ``dof_weights``):
         ``{"right_clavicle.flexion": 20, "right_clavicle.pivot": 20}`` keeps the shoulder down.
+    tolerance : float, optional
+        How close (metres) an effector must come to its target to count as reached; default
+        the position task's 1e-4 (0.1 mm). ``1e-3`` stops at a millimetre, as mink's examples do.
     **options
         Passed to :func:`kinematics.ik.solve` (``max_iterations``, ``restarts``, ``start``, ...).
 
@@ -230,7 +250,8 @@ def reach(figure, effector, target=None, orientation=None, keep_feet=True, look=
     """
     sk = figure.skeleton
     tasks, dofs = reach_tasks(figure, effector, target, orientation, keep_feet, look, spine, pose,
-                              posture_weight, balance, posture_dof_weights=posture_dof_weights)
+                              posture_weight, balance, posture_dof_weights=posture_dof_weights,
+                              tolerance=tolerance)
     collision = None
     if obstacles or self_collision:
         moving = {d.split(".", 1)[0] for d in dofs}

@@ -24,6 +24,18 @@ from ..errors import SolverError
 
 __all__ = ["KinematicModel", "ModelState", "matrix_from_wxyz"]
 
+_KFK = None
+
+
+def _fk_kernels():
+    """The compiled FK kernels, loaded on first use (numba is imported then)."""
+    global _KFK
+    if _KFK is None:
+        from ..kernels import fk_module
+
+        _KFK = fk_module()
+    return _KFK
+
 
 def matrix_from_wxyz(q) -> np.ndarray:
     """Rotation matrices from unit quaternions (w, x, y, z).
@@ -307,6 +319,16 @@ class KinematicModel:
         self._h_first = np.array(first, dtype=int)
         self._h_first_pre = np.array(first_pre).reshape(-1, 4, 4)
         self._flat_trans = np.nonzero(self._flat_rot == 0.0)[0]
+        # The compiled path of fk_one (kinematics.kernels): the whole tree in one kernel call,
+        # the ext frames and the solved DOFs' axes and pivots read off its result. Row J of the
+        # output template is the identity base of a dynamic root.
+        J = len(parents)
+        self._P = getattr(skeleton, "_packed", None)
+        self._ext_j = np.array([b if b >= 0 else J for b in base_joints] + [int(j) for j in self.dyn],
+                               dtype=np.intp)
+        self._W1 = np.empty((1, J + 1, 4, 4))
+        self._W1[0, J] = np.eye(4)
+        self._ax_shape = (1, self.n_dofs_full, 6)
         self._base_key = None
         self.set_base(base)
 
@@ -346,6 +368,7 @@ class KinematicModel:
         vals[:, ok] = base[:, self.slot_dof[ok]]
         self._passive = vals
         self._flat_passive = base[0, self._flat_slot_dof].copy()
+        self._base_row = np.ascontiguousarray(base[0], dtype=np.float64).copy()
 
     def _static_frames(self, base):
         """World frames of the static (unsolved) ancestors, walked joint by joint (Fb, 3, 3)."""
@@ -460,7 +483,26 @@ class KinematicModel:
             append.
         axes, pivots : ndarray, shape (k, 3)
             World axis and pivot of each solved DOF.
+
+        Notes
+        -----
+        Runs the compiled FK kernel on the whole tree (:mod:`kinematics.kernels`: one call,
+        every joint) and reads the frames and axes off it; the numpy walk below is its twin
+        (:meth:`_fk_one_numpy`), used for non-finite values so they propagate as before.
         """
+        if self._P is not None:
+            full = self._base_row.copy()
+            full[self.active] = q
+            W = self._W1.copy()
+            AX = np.empty(self._ax_shape)
+            if not _fk_kernels().fk_axes(full, self._P, W, AX):
+                Wx = W[0, self._ext_j]
+                A = AX[0, self.active]
+                return Wx[:, :3, :3], Wx[:, :3, 3], A[:, :3], A[:, 3:]
+        return self._fk_one_numpy(q)
+
+    def _fk_one_numpy(self, q):
+        """The numpy twin of :meth:`fk_one` (same returns): a serial walk of the dynamic joints."""
         if self._act_all:  # every slot solved (an arm chain): the values are q itself
             vals = q
         else:

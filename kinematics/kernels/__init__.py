@@ -91,14 +91,15 @@ def _warm_fk(mod) -> None:
 
     from ..fk import compile_plan, pack_plan
 
-    # a two-joint tree with every op kind (a coordinate axis, a general axis, a translation) and
-    # a rest rotation: the one signature each kernel is ever called with (C-contiguous float64)
+    # the kernels have explicit signatures (compiled or loaded on import); one call each on a
+    # two-joint tree with every op kind and a rest rotation checks they run
     rest = np.array([np.eye(3), [[0.0, -1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, 1.0]]])
     specs = [[(0, False, (0.0, 0.0, 1.0))], [(1, False, (0.6, 0.8, 0.0)), (2, True, (1.0, 0.0, 0.0))]]
     P = pack_plan(compile_plan([-1, 0], np.array([[0.0, 0, 0], [0.1, 0, 0]]), rest, specs, 3))
     q = np.zeros(3)
     mod.fk(q, P, np.empty((1, 2, 4, 4)))
     mod.jacobians(q, P, np.zeros((1, 4)), np.empty((1, 1, 6, 3)))
+    mod.fk_axes(q, P, np.empty((1, 2, 4, 4)), np.empty((1, 3, 6)))
 
 
 def fk_module():

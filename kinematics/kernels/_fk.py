@@ -309,3 +309,22 @@ def jacobians(q, P, S, out):
                         o[2, d] = v2
                 j = int(P[o_par + j])
     return 0
+
+
+@njit(types.int64(_IN1, _IN1, _OUT4, types.Array(types.float64, 3, "C")), cache=True, nogil=True)
+def fk_axes(q, P, W, AX):
+    """:func:`fk` plus each DOF's world axis and pivot: ``AX[f, d, 0:3]`` the axis (R u at the
+    moment the DOF acts), ``AX[f, d, 3:6]`` the joint origin then (what an IK step reads)."""
+    F = W.shape[0]
+    R = int(P[2])
+    m = max(1, R)
+    scratch = np.empty(3 * m)
+    ang, cs, sn = scratch[:m], scratch[m:2 * m], scratch[2 * m:]
+    direct = F < 0  # False, as a runtime value
+    want = F >= 0  # True
+    one = F - F + 1
+    for f in range(F):
+        st = _chunk(q, f, one, P, W, f, want, direct, AX[f], ang, cs, sn)
+        if st:
+            return st
+    return 0
