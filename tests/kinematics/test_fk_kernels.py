@@ -217,3 +217,41 @@ def test_compile_notice_only_when_numba_compiles(monkeypatch, capsys):
     kernels._load("_fk", lambda mod: time.sleep(0.4))  # slow, but nothing compiled: silent
     assert capsys.readouterr().err == ""
     assert kernels.compile_log[-1][1] == "loaded from the cache"
+
+
+@pytest.mark.parametrize("chains", [["right_arm"], ["right_arm", "left_arm", "spine", "left_leg", "right_leg"],
+                                    ["neck"]])
+def test_ik_model_fk_one_matches_its_numpy_walk(chains):
+    """KinematicModel.fk_one (the IK's inner loop) runs the compiled kernel; its numpy walk is the oracle."""
+    from figures import human
+    from kinematics.ik.model import KinematicModel
+
+    fig = human.build()
+    sk = fig.skeleton
+    joints = [j for c in chains for j in fig.chains[c]]
+    rng = np.random.default_rng(len(joints))
+    base = sk.defaults + rng.uniform(-0.3, 0.3, sk.n_dofs)
+    dofs = sk.dof_indices_of_joints(joints)
+    m = KinematicModel(sk, [sk.joint_index(j) for j in joints], dofs, base)
+    for _ in range(5):
+        q = rng.uniform(-1.0, 1.0, len(dofs))
+        got, ref = m.fk_one(q), m._fk_one_numpy(q)
+        for g, r in zip(got, ref):
+            np.testing.assert_allclose(np.asarray(g), np.asarray(r), rtol=0, atol=TOL)
+
+
+def test_reach_tolerance_and_cached_dofs():
+    from figures import human, reach
+
+    fig = human.build()
+    sk = fig.skeleton
+    target = sk.site_positions(sk.defaults, ["right_hand"])[0] + [0.15, -0.05, 0.2]
+    loose = reach.reach(fig, "right_hand", target, keep_feet=False, spine=False, tolerance=1e-3)
+    tight = reach.reach(fig, "right_hand", target, keep_feet=False, spine=False)
+    for r, tol in ((loose, 1e-3), (tight, 1e-4)):
+        assert r.reached
+        assert np.linalg.norm(sk.site_positions(r.pose, ["right_hand"])[0] - target) <= tol
+    t1, d1 = reach.reach_tasks(fig, "right_hand", target, keep_feet=False, spine=False)
+    t2, d2 = reach.reach_tasks(fig, "right_hand", target + 0.01, keep_feet=False, spine=False)
+    assert d1 == d2 and d1 is not d2  # from the cache, as a fresh list
+    assert {d.split(".")[0] for d in d1} == set(fig.chains["right_arm"])
