@@ -274,10 +274,19 @@ def pose_to_pin(skel, model, poses):
     return np.ascontiguousarray(poses)
 
 
-def single_pose(fns: dict, repeats=SINGLE_REPEATS) -> dict:
-    """Per-call time (median over repeats of SINGLE_CALLS calls) of one-pose callables, interleaved."""
+def single_pose(fns: dict, calls: dict, repeats=SINGLE_REPEATS) -> dict:
+    """Per-call times (each repeat's time over its ``calls[k]`` calls) of one-pose loops, interleaved."""
     times = interleaved(fns, repeats)
-    return {k: w / SINGLE_CALLS for k, (w, c) in times.items()}
+    return {k: w / calls.get(k, SINGLE_CALLS) for k, (w, c) in times.items()}
+
+
+def _loop(fn, items):
+    """``fn(x)`` for every x, results dropped at once (as a per-frame loop uses and drops them;
+    MuJoCo's loop overwrites its buffers the same way)."""
+    def run():
+        for x in items:
+            fn(x)
+    return run
 
 
 def thread_speedup(skel, poses, repeats=7) -> dict:
@@ -449,9 +458,10 @@ def main(cold_compile: bool = False) -> dict:
 
     # one pose per call, Python call included on both sides
     singles = [np.ascontiguousarray(p) for p in poses[:SINGLE_CALLS]]
-    one = {"ours": lambda: [skel.fk(q) for q in singles],
-           "numpy": lambda: [skel._world_numpy(q) for q in singles],
-           "ours_jac": lambda: [skel.site_jacobian(q, "right_hand") for q in singles]}
+    one = {"ours": _loop(skel.fk, singles),
+           "numpy": _loop(skel._world_numpy, singles[:100]),
+           "ours_jac": _loop(lambda q: skel.site_jacobian(q, "right_hand"), singles)}
+    calls = {"numpy": 100}
     if "mujoco" in times:
         qp_s = [np.ascontiguousarray(x) for x in qpos[:SINGLE_CALLS]]
         sid = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SITE, "right_hand")
@@ -511,7 +521,7 @@ def main(cold_compile: bool = False) -> dict:
         result["pinocchio_error"] = str(exc)
     for fn in one.values():
         fn()
-    t1 = single_pose(one)
+    t1 = single_pose(one, calls)
     for k, v in t1.items():
         result[f"single_{k}_us_per_call"] = float(np.median(v)) * 1e6
     for peer, mine, key in (("mujoco", "ours", "single_pose_ratio_vs_mujoco"),

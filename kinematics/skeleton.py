@@ -326,7 +326,7 @@ class Skeleton:
         self._packed = pack_plan(self._plan)
         self._nj = len(joints)
         self._shape1 = (self.n_dofs,)  # one pose, and its output's shape
-        self._shape_w1 = (1, self._nj, 4, 4)
+        self._shape_w1 = (self._nj, 4, 4, 1)
         self._site_rows: dict = {}  # site names -> (S, 4) kernel rows (joint index, point)
 
         # ancestor matrix: _anc[j, k] is True when joint k is j or an ancestor of j
@@ -581,11 +581,11 @@ class Skeleton:
                           "all values must be finite numbers")
 
     def _world(self, poses):
-        """World transforms (F, J, 4, 4) from the compiled kernel, and whether one (D,) pose was
-        given."""
+        """World transforms (J, 4, 4, F), frames last, from the compiled kernel, and whether one
+        (D,) pose was given."""
         q, n, single = self._flat(poses)
         K = _KFK or _kernels()
-        W = np.empty((n, self._nj, 4, 4))
+        W = np.empty((self._nj, 4, 4, n))
         st = K.fk(q, self._packed, W)
         if st:
             raise self._bad_value(q, st, single)
@@ -614,7 +614,9 @@ class Skeleton:
         Returns
         -------
         ndarray, shape (F, J, 4, 4) (or (J, 4, 4) for one pose)
-            Homogeneous world transforms, C order.
+            Homogeneous world transforms. A view of a frame-last buffer (the layout the batched
+            kernel writes with its innermost loops over frames); ``np.ascontiguousarray`` gives
+            C order.
 
         Notes
         -----
@@ -632,14 +634,14 @@ class Skeleton:
             else:
                 if st:
                     raise self._bad_value(poses, st, True)
-                return W[0]
+                return W[..., 0]
         W, single = self._world(poses)
-        return W[0] if single else W
+        return W[..., 0] if single else W.transpose(3, 0, 1, 2)
 
     def joint_positions(self, poses) -> np.ndarray:
         """World joint centres, shape (F, J, 3) (or (J, 3)), metres."""
         W, single = self._world(poses)
-        out = W[..., :3, 3]
+        out = W[:, :3, 3, :].transpose(2, 0, 1)
         return out[0] if single else out
 
     def _site_list(self, names) -> list[Site]:
@@ -663,7 +665,7 @@ class Skeleton:
         local[:, :3, :3] = [_quat_matrix(s.rotation) for s in sites]
         local[:, :3, 3] = [s.offset for s in sites]
         local[:, 3, 3] = 1.0
-        out = np.einsum("fsik,skj->fsij", W[:, ji], local)
+        out = np.einsum("sikf,skj->fsij", W[ji], local)
         return out[0] if single else out
 
     def site_positions(self, poses, names: Sequence[str] | None = None) -> np.ndarray:
@@ -672,8 +674,8 @@ class Skeleton:
         W, single = self._world(poses)
         ji = np.array([self._joint_index[s.joint] for s in sites], dtype=np.intp)
         off = np.array([s.offset for s in sites]).reshape(-1, 3)
-        Wj = W[:, ji]
-        out = np.einsum("fsik,sk->fsi", Wj[..., :3, :3], off) + Wj[..., :3, 3]
+        Wj = W[ji]
+        out = np.einsum("sikf,sk->fsi", Wj[:, :3, :3], off) + Wj[:, :3, 3].transpose(2, 0, 1)
         return out[0] if single else out
 
     # ------------------------------------------------------------------ Jacobians

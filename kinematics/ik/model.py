@@ -326,8 +326,8 @@ class KinematicModel:
         self._P = getattr(skeleton, "_packed", None)
         self._ext_j = np.array([b if b >= 0 else J for b in base_joints] + [int(j) for j in self.dyn],
                                dtype=np.intp)
-        self._W1 = np.empty((1, J + 1, 4, 4))
-        self._W1[0, J] = np.eye(4)
+        self._W1 = np.empty((J + 1, 4, 4, 1))
+        self._W1[J, :, :, 0] = np.eye(4)
         self._ax_shape = (1, self.n_dofs_full, 6)
         self._base_key = None
         self.set_base(base)
@@ -496,7 +496,7 @@ class KinematicModel:
             W = self._W1.copy()
             AX = np.empty(self._ax_shape)
             if not _fk_kernels().fk_axes(full, self._P, W, AX):
-                Wx = W[0, self._ext_j]
+                Wx = W[self._ext_j, :, :, 0]
                 A = AX[0, self.active]
                 return Wx[:, :3, :3], Wx[:, :3, 3], A[:, :3], A[:, 3:]
         return self._fk_one_numpy(q)

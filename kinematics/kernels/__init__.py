@@ -97,9 +97,10 @@ def _warm_fk(mod) -> None:
     specs = [[(0, False, (0.0, 0.0, 1.0))], [(1, False, (0.6, 0.8, 0.0)), (2, True, (1.0, 0.0, 0.0))]]
     P = pack_plan(compile_plan([-1, 0], np.array([[0.0, 0, 0], [0.1, 0, 0]]), rest, specs, 3))
     q = np.zeros(3)
-    mod.fk(q, P, np.empty((1, 2, 4, 4)))
+    mod.fk(q, P, np.empty((2, 4, 4, 1)))
+    mod.fk(np.zeros(3 * mod.SOA_MIN), P, np.empty((2, 4, 4, mod.SOA_MIN)))
     mod.jacobians(q, P, np.zeros((1, 4)), np.empty((1, 1, 6, 3)))
-    mod.fk_axes(q, P, np.empty((1, 2, 4, 4)), np.empty((1, 3, 6)))
+    mod.fk_axes(q, P, np.empty((2, 4, 4, 1)), np.empty((1, 3, 6)))
 
 
 def fk_module():

@@ -6,15 +6,18 @@ disk (``cache=True``); the plan is data (one float64 array, see :func:`kinematic
 so one compiled kernel serves every tree. ``nogil=True``: two threads evaluating two batches run
 at once.
 
-Layout: frames FIRST, ``W[f, j]`` is joint ``j``'s 4x4 world transform in frame ``f`` (C order,
-what :meth:`kinematics.skeleton.Skeleton.fk` returns). Frames are taken in chunks of
-:data:`CHUNK`: the chunk's rotation angles are gathered into one contiguous array and their cos
-and sin computed in ONE loop that LLVM vectorises (the expensive part: 56 angles per pose of the
-human); then each frame walks the tree parents first with a joint's rotation and position in
-scalar locals (a rotation about a coordinate axis mixes two columns: 12 flops), writing each
-transform once. Frames outermost keeps the single-pose call free of per-loop set-up costs; the
-frames-innermost form (one loop per DOF, vectorised over frames) was measured slower at one pose
-(its ~200 short loops) and no faster at 10,000 poses, where writing the 33 MB result dominates.
+Layout: frames LAST, ``W[j, r, c, f]`` is row ``r``, column ``c`` of joint ``j``'s world
+transform in frame ``f`` (``Skeleton.fk`` returns the (F, J, 4, 4) view). Two evaluation orders
+share the plan and give the same numbers bit for bit (the same operations in the same order):
+
+* :func:`_chunk`, frame by frame (one pose and batches under :data:`SOA_MIN`): the chunk's
+  rotation angles gathered into one array and their cos / sin computed in ONE vectorised loop,
+  then each frame walks the tree parents first with a joint's rotation and position in scalar
+  locals (a rotation about a coordinate axis mixes two columns: 12 flops), writing each
+  transform once. No per-loop set-up: the one-pose call is as cheap as the walk.
+* :func:`_chunk_soa`, frames innermost (batches): per chunk of :data:`CHUNK_SOA` frames, per
+  joint one loop over the frames for the parent's frame and one per DOF, each vectorised over
+  contiguous frames; about twice as fast per pose at 10,000 poses.
 
 The trig is evaluated here too, branch-free so that it vectorises (libm's ``sin``/``cos`` are
 scalar calls, ~2 µs per pose of the human): Cody-Waite reduction by pi/2 in three parts (exact
@@ -30,8 +33,11 @@ import math
 import numpy as np
 from numba import njit, types
 
-#: frames per chunk (the working set of one chunk of the 26-joint human: ~210 kB of transforms)
+#: frames per chunk of the frame-by-frame walk (its trig pass is vectorised over the chunk)
 CHUNK = 64
+#: from this many poses per call, chunks of CHUNK_SOA frames with the frames innermost
+SOA_MIN = 16
+CHUNK_SOA = 64
 
 _LIM = 1.0e5  # |angle| above this: libm trig (the 3-part reduction is exact to |k| < 2**20)
 _P1 = 1.5707963267341256  # pi/2 in three parts: 33 + 33 + 53 bits (k * _P1, k * _P2 exact)
@@ -92,7 +98,8 @@ def _sincos1(x):
 
 @njit(cache=True, nogil=True)
 def _chunk(q, f0, n, P, W, w0, want, direct, AX, ang, cs, sn):
-    """Evaluate frames ``f0 .. f0+n-1`` of the flat poses ``q`` (F * D,) into ``W[w0 .. w0+n-1]``.
+    """Evaluate frames ``f0 .. f0+n-1`` of the flat poses ``q`` (F * D,) into ``W[..., w0:w0+n]``,
+    one frame at a time (the path for one pose and small batches).
 
     With ``want``, each DOF's world axis and pivot of the LAST frame go to ``AX[d, 0:3]`` and
     ``AX[d, 3:6]`` (the Jacobian kernel calls this one frame at a time). ``direct``: compute
@@ -143,12 +150,12 @@ def _chunk(q, f0, n, P, W, w0, want, direct, AX, ang, cs, sn):
                 r20, r21, r22 = P[g + 6], P[g + 7], P[g + 8]
                 t0, t1, t2 = ox, oy, oz
             else:
-                a00, a01, a02 = W[f, p, 0, 0], W[f, p, 0, 1], W[f, p, 0, 2]
-                a10, a11, a12 = W[f, p, 1, 0], W[f, p, 1, 1], W[f, p, 1, 2]
-                a20, a21, a22 = W[f, p, 2, 0], W[f, p, 2, 1], W[f, p, 2, 2]
-                t0 = W[f, p, 0, 3] + a00 * ox + a01 * oy + a02 * oz
-                t1 = W[f, p, 1, 3] + a10 * ox + a11 * oy + a12 * oz
-                t2 = W[f, p, 2, 3] + a20 * ox + a21 * oy + a22 * oz
+                a00, a01, a02 = W[p, 0, 0, f], W[p, 0, 1, f], W[p, 0, 2, f]
+                a10, a11, a12 = W[p, 1, 0, f], W[p, 1, 1, f], W[p, 1, 2, f]
+                a20, a21, a22 = W[p, 2, 0, f], W[p, 2, 1, f], W[p, 2, 2, f]
+                t0 = W[p, 0, 3, f] + a00 * ox + a01 * oy + a02 * oz
+                t1 = W[p, 1, 3, f] + a10 * ox + a11 * oy + a12 * oz
+                t2 = W[p, 2, 3, f] + a20 * ox + a21 * oy + a22 * oz
                 if P[o_rf + j] != 0.0:
                     g = o_rest + 9 * j
                     m00, m01, m02 = P[g], P[g + 1], P[g + 2]
@@ -212,11 +219,150 @@ def _chunk(q, f0, n, P, W, w0, want, direct, AX, ang, cs, sn):
                                      r10 * n02 + r11 * n12 + r12 * n22)
                     r20, r21, r22 = (r20 * n00 + r21 * n10 + r22 * n20, r20 * n01 + r21 * n11 + r22 * n21,
                                      r20 * n02 + r21 * n12 + r22 * n22)
-            Wj = W[f, j]
-            Wj[0, 0], Wj[0, 1], Wj[0, 2], Wj[0, 3] = r00, r01, r02, t0
-            Wj[1, 0], Wj[1, 1], Wj[1, 2], Wj[1, 3] = r10, r11, r12, t1
-            Wj[2, 0], Wj[2, 1], Wj[2, 2], Wj[2, 3] = r20, r21, r22, t2
-            Wj[3, 0], Wj[3, 1], Wj[3, 2], Wj[3, 3] = 0.0, 0.0, 0.0, 1.0
+            W[j, 0, 0, f], W[j, 0, 1, f], W[j, 0, 2, f], W[j, 0, 3, f] = r00, r01, r02, t0
+            W[j, 1, 0, f], W[j, 1, 1, f], W[j, 1, 2, f], W[j, 1, 3, f] = r10, r11, r12, t1
+            W[j, 2, 0, f], W[j, 2, 1, f], W[j, 2, 2, f], W[j, 2, 3, f] = r20, r21, r22, t2
+            W[j, 3, 0, f], W[j, 3, 1, f], W[j, 3, 2, f], W[j, 3, 3, f] = 0.0, 0.0, 0.0, 1.0
+    return 0
+
+
+@njit(cache=True, nogil=True)
+def _trig_row(qt, d, sign, cs, sn, rr, n, big):
+    """cos / sin of ``sign * qt[d, :n]`` into ``cs[rr, :n]``, ``sn[rr, :n]``."""
+    if big:
+        for i in range(n):
+            x = qt[d, i] * sign
+            cs[rr, i] = math.cos(x)
+            sn[rr, i] = math.sin(x)
+        return
+    for i in range(n):
+        x = qt[d, i] * sign
+        k = (x * _TWO_OVER_PI + _SHIFT) - _SHIFT
+        r = ((x - k * _P1) - k * _P2) - k * _P3
+        z = r * r
+        s = r + r * z * (_S1 + z * (_S2 + z * (_S3 + z * (_S4 + z * (_S5 + z * (_S6 + z * (_S7 + z * _S8)))))))
+        c = 1.0 + z * (_C1 + z * (_C2 + z * (_C3 + z * (_C4 + z * (_C5 + z * (_C6 + z * (_C7 + z * _C8)))))))
+        m = np.int64(k)
+        odd = (m & 1) == 1
+        sb = 1.0 - 2.0 * ((m >> 1) & 1)  # quadrants 2, 3: sin negated
+        cb = 1.0 - 2.0 * (((m >> 1) ^ m) & 1)  # quadrants 1, 2: cos negated
+        sn[rr, i] = (c if odd else s) * sb
+        cs[rr, i] = (s if odd else c) * cb
+
+
+@njit(cache=True, nogil=True)
+def _chunk_soa(q, f0, n, P, W, qt, cs, sn):
+    """:func:`_chunk` for a chunk of many frames, frames innermost: the chunk's poses transposed
+    (``qt`` (D, n)), the trig one row of frames per DOF, then per joint one loop over the frames
+    for its parent's frame and one per DOF (a column pair mixed in place), each vectorised over
+    contiguous frames. Measured about twice as fast per pose as the frame-by-frame walk on
+    10,000 poses, and slower for a few (its ~200 short loops have set-up costs). No axes.
+    Returns 0, or ``1 + f * D + d`` for the first non-finite pose value (frame f, DOF d).
+    """
+    w0 = f0
+    J = int(P[0])
+    D = int(P[1])
+    o_par = _HEADER
+    o_ops = o_par + J
+    o_rf = o_ops + J + 1
+    o_off = o_rf + J
+    o_rest = o_off + 3 * J
+    o_op = o_rest + 9 * J
+    big = False
+    for i in range(n):  # transpose the chunk's poses (frames last) and check them
+        b = (f0 + i) * D
+        for d in range(D):
+            v = q[b + d]
+            qt[d, i] = v
+            if not abs(v) < _LIM:
+                if not abs(v) < np.inf:
+                    return 1 + b + d
+                big = True
+    rr = 0
+    for k in range(D):
+        kind = int(P[o_op + _OP * k + 1])
+        if kind <= 3:
+            _trig_row(qt, int(P[o_op + _OP * k]), P[o_op + _OP * k + 2], cs, sn, rr, n, big)
+            rr += 1
+    rr = 0
+    for j in range(J):
+        p = int(P[o_par + j])
+        o = o_off + 3 * j
+        ox, oy, oz = P[o], P[o + 1], P[o + 2]
+        has_rest = P[o_rf + j] != 0.0
+        g = o_rest + 9 * j
+        m00, m01, m02 = P[g], P[g + 1], P[g + 2]
+        m10, m11, m12 = P[g + 3], P[g + 4], P[g + 5]
+        m20, m21, m22 = P[g + 6], P[g + 7], P[g + 8]
+        if p < 0:
+            for i in range(n):
+                f = w0 + i
+                W[j, 0, 0, f], W[j, 0, 1, f], W[j, 0, 2, f], W[j, 0, 3, f] = m00, m01, m02, ox
+                W[j, 1, 0, f], W[j, 1, 1, f], W[j, 1, 2, f], W[j, 1, 3, f] = m10, m11, m12, oy
+                W[j, 2, 0, f], W[j, 2, 1, f], W[j, 2, 2, f], W[j, 2, 3, f] = m20, m21, m22, oz
+        elif has_rest:
+            for i in range(n):
+                f = w0 + i
+                for r in range(3):
+                    a0, a1, a2 = W[p, r, 0, f], W[p, r, 1, f], W[p, r, 2, f]
+                    W[j, r, 3, f] = W[p, r, 3, f] + a0 * ox + a1 * oy + a2 * oz
+                    W[j, r, 0, f] = a0 * m00 + a1 * m10 + a2 * m20
+                    W[j, r, 1, f] = a0 * m01 + a1 * m11 + a2 * m21
+                    W[j, r, 2, f] = a0 * m02 + a1 * m12 + a2 * m22
+        else:
+            for i in range(n):
+                f = w0 + i
+                for r in range(3):
+                    a0, a1, a2 = W[p, r, 0, f], W[p, r, 1, f], W[p, r, 2, f]
+                    W[j, r, 3, f] = W[p, r, 3, f] + a0 * ox + a1 * oy + a2 * oz
+                    W[j, r, 0, f] = a0
+                    W[j, r, 1, f] = a1
+                    W[j, r, 2, f] = a2
+        for i in range(n):
+            f = w0 + i
+            W[j, 3, 0, f], W[j, 3, 1, f], W[j, 3, 2, f], W[j, 3, 3, f] = 0.0, 0.0, 0.0, 1.0
+        for k in range(int(P[o_ops + j]), int(P[o_ops + j + 1])):
+            e = o_op + _OP * k
+            d = int(P[e])
+            kind = int(P[e + 1])
+            sg = P[e + 2]
+            ux, uy, uz = P[e + 3], P[e + 4], P[e + 5]
+            if kind <= 2:  # rotation about sign * e_kind: mixes the other two columns
+                a = kind
+                cb = (a + 1) % 3
+                ce = (a + 2) % 3
+                for i in range(n):
+                    f = w0 + i
+                    c = cs[rr, i]
+                    s = sn[rr, i]
+                    for r in range(3):
+                        xb = W[j, r, cb, f]
+                        xe = W[j, r, ce, f]
+                        W[j, r, cb, f] = xb * c + xe * s
+                        W[j, r, ce, f] = xe * c - xb * s
+                rr += 1
+            elif kind == 3:  # general axis: R' = R (c I + s [u]x + (1 - c) u u^T)
+                for i in range(n):
+                    f = w0 + i
+                    c = cs[rr, i]
+                    s = sn[rr, i]
+                    t = 1.0 - c
+                    n00, n01, n02 = c + t * ux * ux, t * ux * uy - s * uz, t * ux * uz + s * uy
+                    n10, n11, n12 = t * uy * ux + s * uz, c + t * uy * uy, t * uy * uz - s * ux
+                    n20, n21, n22 = t * uz * ux - s * uy, t * uz * uy + s * ux, c + t * uz * uz
+                    for r in range(3):
+                        a0, a1, a2 = W[j, r, 0, f], W[j, r, 1, f], W[j, r, 2, f]
+                        W[j, r, 0, f] = a0 * n00 + a1 * n10 + a2 * n20
+                        W[j, r, 1, f] = a0 * n01 + a1 * n11 + a2 * n21
+                        W[j, r, 2, f] = a0 * n02 + a1 * n12 + a2 * n22
+                rr += 1
+            else:  # translation along the axis (in the current frame): p += (R u) q
+                for i in range(n):
+                    f = w0 + i
+                    v = qt[d, i]
+                    for r in range(3):
+                        ax = W[j, r, 0, f] * ux + W[j, r, 1, f] * uy + W[j, r, 2, f] * uz
+                        W[j, r, 3, f] += ax * v
     return 0
 
 
@@ -230,13 +376,27 @@ _OUT4 = types.Array(types.float64, 4, "C")
 
 @njit(types.int64(_IN1, _IN1, _OUT4), cache=True, nogil=True)
 def fk(q, P, W):
-    """World transforms ``W`` (F, J, 4, 4) of the flat poses ``q`` (F * D,); returns a status
-    (0, or ``1 + f * D + d`` for the first non-finite value)."""
-    F = W.shape[0]
+    """World transforms ``W`` (J, 4, 4, F), frames last, of the flat poses ``q`` (F * D,);
+    returns a status (0, or ``1 + f * D + d`` for the first non-finite value).
+
+    Fewer than :data:`SOA_MIN` poses go frame by frame (:func:`_chunk`), more in chunks with
+    the frames innermost (:func:`_chunk_soa`)."""
+    F = W.shape[3]
     if F == 0:
         return 0
     J = int(P[0])
+    D = int(P[1])
     R = int(P[2])
+    if F >= SOA_MIN:
+        ch = min(F, CHUNK_SOA)
+        qt = np.empty((max(D, 1), ch))
+        cs = np.empty((max(R, 1), ch))
+        sn = np.empty((max(R, 1), ch))
+        for f0 in range(0, F, CHUNK_SOA):
+            st = _chunk_soa(q, f0, min(CHUNK_SOA, F - f0), P, W, qt, cs, sn)
+            if st:
+                return st
+        return 0
     AX = W[0, 0]  # not written (want is False)
     # Arguments that could be typed as literals are passed as plain runtime values, so that
     # both kernels share ONE compiled _chunk (numba would type and compile it once per literal
@@ -267,7 +427,7 @@ def jacobians(q, P, S, out):
     o_ops = o_par + J
     o_op = o_ops + J + 1 + J + 3 * J + 9 * J
     m = max(1, R)
-    W = np.empty((1, J, 4, 4))
+    W = np.empty((J, 4, 4, 1))
     scratch = np.empty(3 * m)
     ang, cs, sn = scratch[:m], scratch[m:2 * m], scratch[2 * m:]
     AX = np.empty((max(D, 1), 6))
@@ -284,10 +444,10 @@ def jacobians(q, P, S, out):
         for s in range(ns):
             js = int(S[s, 0])
             px, py, pz = S[s, 1], S[s, 2], S[s, 3]
-            T = W[0, js]
-            x0 = T[0, 0] * px + T[0, 1] * py + T[0, 2] * pz + T[0, 3]
-            x1 = T[1, 0] * px + T[1, 1] * py + T[1, 2] * pz + T[1, 3]
-            x2 = T[2, 0] * px + T[2, 1] * py + T[2, 2] * pz + T[2, 3]
+            T = W[js]
+            x0 = T[0, 0, 0] * px + T[0, 1, 0] * py + T[0, 2, 0] * pz + T[0, 3, 0]
+            x1 = T[1, 0, 0] * px + T[1, 1, 0] * py + T[1, 2, 0] * pz + T[1, 3, 0]
+            x2 = T[2, 0, 0] * px + T[2, 1, 0] * py + T[2, 2, 0] * pz + T[2, 3, 0]
             o = out[f, s]
             j = js
             while j >= 0:  # the DOFs of the joint and its ancestors move the point
@@ -315,7 +475,7 @@ def jacobians(q, P, S, out):
 def fk_axes(q, P, W, AX):
     """:func:`fk` plus each DOF's world axis and pivot: ``AX[f, d, 0:3]`` the axis (R u at the
     moment the DOF acts), ``AX[f, d, 3:6]`` the joint origin then (what an IK step reads)."""
-    F = W.shape[0]
+    F = W.shape[3]
     R = int(P[2])
     m = max(1, R)
     scratch = np.empty(3 * m)
