@@ -49,6 +49,8 @@ def _kernels():
 
         _KFK = fk_module()
     return _KFK
+
+
 # The mirror reflection: y -> -y (the figure's left/right swap in the Z-up, X-forward frame).
 _MIRROR = np.diag([1.0, -1.0, 1.0])
 
