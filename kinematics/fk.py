@@ -1,4 +1,10 @@
-"""Batched forward kinematics in a frame-last ("structure of arrays") layout.
+"""Batched forward kinematics in a frame-last ("structure of arrays") layout: the numpy engine.
+
+``Skeleton.fk`` and the Jacobians run the compiled kernels of :mod:`kinematics.kernels`, which
+read the same plan packed into one array (:func:`pack_plan`); this numpy engine is their twin
+and the tests' oracle (``Skeleton._world_numpy``). Measured in ``bench/fk.py`` (issue 19): the
+kernel is 1.9x this engine at 10,000 poses and ~75x at one pose, so the engine is not used on
+any call path any more.
 
 The tree is compiled once into a plan. Evaluation walks it once, parents first, with every
 quantity held with the frames LAST, so one numpy call works on many contiguous numbers and there
