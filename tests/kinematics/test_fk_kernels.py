@@ -55,13 +55,19 @@ def _poses(skel, n, seed, scale=3.0):
     return np.random.default_rng(seed).uniform(-scale, scale, size=(n, skel.n_dofs))
 
 
-def _check(skel, poses):
+def _check(skel, poses, jac_rows=500):
+    """Kernel against the numpy twin: FK of every pose; the Jacobians of one call over all poses,
+    compared with the (slow) numpy twin on the first ``jac_rows`` of them."""
     T = skel.fk(poses)
     (W, axes, pivots), single = skel._world_numpy(poses, want_axes=True)
     ref = W.transpose(3, 0, 1, 2)
     np.testing.assert_allclose(T, ref[0] if single else ref, rtol=0, atol=TOL)
     Jk = skel.site_jacobians(poses)
-    np.testing.assert_allclose(Jk, skel._jacobians_numpy(poses), rtol=0, atol=TOL)
+    if single:
+        np.testing.assert_allclose(Jk, skel._jacobians_numpy(poses), rtol=0, atol=TOL)
+    else:
+        assert Jk.shape[0] == len(poses)
+        np.testing.assert_allclose(Jk[:jac_rows], skel._jacobians_numpy(poses[:jac_rows]), rtol=0, atol=TOL)
 
 
 @settings(max_examples=60, deadline=None)
