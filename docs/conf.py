@@ -34,6 +34,8 @@ extensions = [
 ]
 source_suffix = {".rst": "restructuredtext", ".md": "markdown"}
 root_doc = "index"
+# `x` in a docstring is code, not a cross-reference (names like `contacts` exist in several modules)
+default_role = "code"
 exclude_patterns = ["_build", "_generated/*.tmp", "Thumbs.db", ".DS_Store"]
 myst_heading_anchors = 3
 myst_enable_extensions = ["colon_fence", "dollarmath"]

@@ -49,7 +49,7 @@ def actuation(model, enabled: bool, limits: bool = True):
         model.opt.disableflags = old
 
 
-def _qvel_series(model, qpos: np.ndarray, h: float) -> np.ndarray:
+def qvel_series(model, qpos: np.ndarray, h: float) -> np.ndarray:
     n = len(qpos)
     v = np.zeros((n, model.nv))
     for k in range(1, n):  # MuJoCo's own manifold difference, one pair at a time
@@ -95,7 +95,7 @@ def inverse_from_qpos(fm, qpos, *, timestep: float | None = None, actuators: boo
     h = float(m.opt.timestep if timestep is None else timestep)
     q = np.atleast_2d(np.asarray(qpos, dtype=float))
     n = len(q)
-    v = _qvel_series(m, q, h)
+    v = qvel_series(m, q, h)
     if qvel0 is not None:
         v[0] = qvel0
     a = (v[1:] - v[:-1]) / h

@@ -46,7 +46,7 @@ class SimulationResult:
         The keyframed motion on the same grid (track / replay).
     controller : dict or None
         Whole-body controller runs: ``name``, ``solver``, ``qp_ms`` (per QP), ``qp_failures``,
-        ``planned_force`` (N, feet, 3), ``torque_ratio`` (N, A: |tau| / strength),
+        ``planned_force`` (N, feet, 3), ``torque_ratio`` (N, A: ``|tau|`` / strength),
         ``schedule``, ``control_rate_hz``, ``gains`` (see :mod:`dynamics.wbc.controller`).
     cheat : CheatReport or None
         What the keyframed motion needs from outside the body (:mod:`dynamics.wbc.cheat`).

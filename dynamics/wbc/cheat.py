@@ -33,7 +33,7 @@ from kinematics.errors import LimitError
 
 from ..inverse import root_wrench_world, strength_limits
 from .contacts import ContactSchedule, feet_of
-from .controller import _skew_rows, reference_derivatives
+from .controller import skew_rows, reference_derivatives
 
 __all__ = ["CheatReport", "cheat_report"]
 
@@ -163,7 +163,7 @@ def cheat_report(fm, qref: np.ndarray, schedule: ContactSchedule, *, rate: float
             for i in stance:
                 mujoco.mj_jacBody(m, d, jp, jr, bids[i])
                 R = d.xmat[bids[i]].reshape(3, 3)
-                rows.append((jp[None] - _skew_rows(col[i].corners @ R.T) @ jr[None]).reshape(-1, nv))
+                rows.append((jp[None] - skew_rows(col[i].corners @ R.T) @ jr[None]).reshape(-1, nv))
             Jc = np.vstack(rows) if rows else np.zeros((0, nv))
             nf = Jc.shape[0]
             if nf == 0:

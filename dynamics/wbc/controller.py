@@ -31,9 +31,9 @@ import numpy as np
 from kinematics.errors import LimitError, SimulationError
 
 from ..ground import com_positions
-from ..inverse import _qvel_series, actuation, strength_limits
+from ..inverse import qvel_series, actuation, strength_limits
 from ..results import SimulationResult
-from ..simulate import CHECK_EVERY, Push, _check_block, _push_events, _warning_counts
+from ..stepping import CHECK_EVERY, Push, check_block, push_events, warning_counts
 from .contacts import ContactSchedule, feet_of
 from .gains import WBCGains
 from .qp import DEFAULT_SOLVER, QPSetup, Task, assemble, solve
@@ -56,7 +56,7 @@ def reference_derivatives(fm, qref: np.ndarray):
     vref, aref : ndarray, shape (N, nv)
     """
     h = fm.model.opt.timestep
-    v = _qvel_series(fm.model, qref, h)
+    v = qvel_series(fm.model, qref, h)
     a = np.zeros_like(v)
     if len(v) > 1:
         a[:-1] = np.diff(v, axis=0) / h
@@ -64,7 +64,7 @@ def reference_derivatives(fm, qref: np.ndarray):
     return v, a
 
 
-def _skew_rows(r: np.ndarray) -> np.ndarray:
+def skew_rows(r: np.ndarray) -> np.ndarray:
     """(K, 3) -> (K, 3, 3) cross-product matrices."""
     z = np.zeros(len(r))
     return np.stack([np.stack([z, -r[:, 2], r[:, 1]], -1), np.stack([r[:, 2], z, -r[:, 0]], -1),
@@ -117,7 +117,7 @@ def run_wbc(fm, qref: np.ndarray, schedule: ContactSchedule, *, gains: WBCGains 
     SimulationResult
         ``mode="track"``, ``applied`` holds the controller's torques; ``controller`` a dict with
         ``qp_ms`` (per QP), ``planned_force`` (N, nc per foot), ``qp_failures``, ``torque_ratio``
-        (N, A: |tau| / strength), ``schedule``.
+        (N, A: ``|tau|`` / strength), ``schedule``.
     """
     if not fm.free_root or fm.figure is None:
         raise LimitError("the whole-body controller needs a figure with a free root")
@@ -171,8 +171,8 @@ def run_wbc(fm, qref: np.ndarray, schedule: ContactSchedule, *, gains: WBCGains 
     PF = np.zeros((n + 1, len(col), 3))
     Q[0] = d.qpos; V[0] = d.qvel
     qp_ms, failures = [], 0
-    events = _push_events(fm, pushes, n, h)
-    base = _warning_counts(d)
+    events = push_events(fm, pushes, n, h)
+    base = warning_counts(d)
     M = np.zeros((nv, nv)); err = np.zeros(nv)
     jp = np.zeros((3, nv)); jr = np.zeros((3, nv)); jdp = np.zeros((3, nv)); jdr = np.zeros((3, nv))
     Jcom = np.zeros((3, nv)); H = np.zeros((3, nv))
@@ -289,7 +289,7 @@ def run_wbc(fm, qref: np.ndarray, schedule: ContactSchedule, *, gains: WBCGains 
                 mujoco.mj_step(m, d)
             Q[k + 1] = d.qpos; V[k + 1] = d.qvel; S[k] = d.sensordata
             if k + 1 in stops:
-                _check_block(fm, Q, V, 0.0, last_check, k + 1, base, d)
+                check_block(fm, Q, V, 0.0, last_check, k + 1, base, d)
                 last_check = k + 1
                 if stop_on_fall:
                     nb = len(fm.contact_bodies)

@@ -109,6 +109,7 @@ def test_page_examples_run_and_print_what_they_say(page, tmp_path, monkeypatch):
                                                        str(page), 0)
             out = io.StringIO()
             runner.run(test, out=out.write, clear_globs=False)
+            namespace.update(test.globs)  # the page's later blocks see what this one defined
             if runner.failures:
                 pytest.fail(f"{name} python block {i + 1}:\n{out.getvalue()}")
             continue

@@ -9,7 +9,7 @@ from dynamics.ground import lowest_points
 from dynamics.simulate import Push, track
 from dynamics.wbc import ContactOverride, WBCGains, apply_overrides, derive_schedule, feet_of
 from dynamics.wbc.cheat import cheat_report
-from dynamics.wbc.controller import _skew_rows, reference_derivatives
+from dynamics.wbc.controller import skew_rows, reference_derivatives
 from dynamics.wbc.qp import QPSetup, Task, assemble, solve
 from dynamics.wbc.support import clip_to_polygon, convex_hull
 from kinematics.errors import LimitError, UnknownNameError
@@ -70,7 +70,7 @@ def test_one_qp_step_obeys_the_equations_of_motion_and_the_cones(fm, figure):
     for f in feet_of(figure):
         b = fm.body_ids[f.joint]
         mujoco.mj_jacBody(m, d, jp, jr, b)
-        rows.append((jp[None] - _skew_rows(f.corners @ d.xmat[b].reshape(3, 3).T) @ jr[None]).reshape(-1, m.nv))
+        rows.append((jp[None] - skew_rows(f.corners @ d.xmat[b].reshape(3, 3).T) @ jr[None]).reshape(-1, m.nv))
         # the corner Jacobian is MuJoCo's point Jacobian
         p = d.xpos[b] + d.xmat[b].reshape(3, 3) @ f.corners[1]
         J = np.zeros((3, m.nv)); mujoco.mj_jac(m, d, J, None, p, b)

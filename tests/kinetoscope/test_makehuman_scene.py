@@ -99,7 +99,10 @@ def test_makehuman_build_errors_at_the_api():
 def test_compare_mode_simulates_the_makehuman_figure():
     """Physics runs on the MakeHuman figure's mesh-derived segments; both sides draw its skin."""
     text = ("fps: 8\nduration: 0.5\nsize: 96x80\nfigure: {representation: surface}\n"
-            "face: {enabled: false}\ndynamics: {mode: compare, timestep: 0.002}\n"
+            # the assisted root this test was written for (the free root's controller on the
+            # MakeHuman body is not yet tuned: the hand drifts 27 cm in 0.5 s; see the notes)
+            "face: {enabled: false}\ndynamics: {mode: compare, timestep: 0.002, root: assisted, "
+            "controller: pd}\n"
             "keys:\n  left_shoulder.flexion: [[0, 0], [0.5, 40]]\n")
     sc = load_scene_text(text)
     anims = sc.animations()
