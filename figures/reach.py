@@ -55,6 +55,12 @@ def reach_dofs(figure, effectors, keep_feet=True, spine=True, look=False) -> lis
     joints: list[str] = []
     for e in effectors:
         if e not in EFFECTOR_CHAINS:
+            if isinstance(e, str) and e in getattr(figure, "effectors", {}):
+                # an effector of the figure (the pelvis) that no limb chain ends at
+                raise SolverError(
+                    f"reach: effector {e!r} is the root of the body, not the end of a limb: no chain "
+                    f"reaches with it; move it with the root DOFs in a pose, or reach with one of "
+                    f"{', '.join(EFFECTOR_CHAINS)}")
             raise unknown_name("effector", e, list(EFFECTOR_CHAINS), where="reach")
         joints += chains[EFFECTOR_CHAINS[e]]
     if spine:
@@ -145,7 +151,7 @@ def reach_tasks(figure, effector, target=None, orientation=None, keep_feet=True,
             poly = support_polygon(figure, pose if pose.ndim == 1 else pose[0])
             tasks.append(ik.CenterOfMass(masses, coms, poly, level=0, name="balance"))
     for name, (tgt, ori) in goals.items():
-        site = figure.effectors.get(name)
+        site = figure.effectors.get(name) if isinstance(name, str) else None
         if site is None:
             raise unknown_name("effector", name, list(figure.effectors), where="reach")
         tgt = check_finite(tgt, f"reach target for {name!r}")

@@ -25,6 +25,7 @@ __all__ = [
     "SolverError",
     "SimulationError",
     "OutputError",
+    "MemoryBudgetError",
     "unknown_name",
     "check_finite",
     "check_shape",
@@ -75,6 +76,11 @@ class OutputError(KinetoscopeError):
     """An output file or folder cannot be written where asked (the message names the path and why)."""
 
 
+class MemoryBudgetError(LimitError):
+    """A call would allocate more memory than the budget (:func:`kinematics.validate.memory_budget`);
+    it is refused before allocating, and the message gives the size."""
+
+
 def unknown_name(kind: str, name: object, valid: Iterable[str], where: str = "") -> UnknownNameError:
     """Build the error for an unknown name, with a "did you mean" suggestion.
 
@@ -111,16 +117,13 @@ def check_finite(values, field: str) -> np.ndarray:
         Numbers to check.
     field : str
         Name used in the message ("times", "key 3 value", ...).
+
+    Strings, complex numbers, booleans, objects and ragged lists are refused too
+    (:func:`kinematics.validate.finite_array`).
     """
-    arr = np.asarray(values, dtype=np.float64)
-    if not np.all(np.isfinite(arr)):
-        bad = np.argwhere(~np.isfinite(arr))
-        first = tuple(int(i) for i in bad[0]) if arr.ndim else ()
-        raise ShapeError(
-            f"{field}: non-finite value {arr[first] if arr.ndim else arr} at index {first}; "
-            "all values must be finite numbers"
-        )
-    return arr
+    from .validate import finite_array  # validate builds on this module's classes
+
+    return finite_array(values, field)
 
 
 def check_shape(values, trailing: tuple[int, ...], field: str) -> np.ndarray:
@@ -135,7 +138,9 @@ def check_shape(values, trailing: tuple[int, ...], field: str) -> np.ndarray:
     field : str
         Name used in the message.
     """
-    arr = np.asarray(values, dtype=np.float64)
+    from .validate import real_array
+
+    arr = real_array(values, field)
     n = len(trailing)
     if arr.ndim < n or tuple(arr.shape[arr.ndim - n:]) != tuple(trailing):
         want = "(..., " + ", ".join(str(t) for t in trailing) + ")"

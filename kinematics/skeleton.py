@@ -34,6 +34,7 @@ import numpy as np
 from .errors import (LimitError, ShapeError, SkeletonError, UnknownNameError, check_finite,
                      unknown_name)
 from .fk import FKPlan, SmallPlan, compile_plan
+from . import validate
 
 __all__ = ["Dof", "Joint", "Site", "Skeleton", "LimitViolation", "UnknownParentError"]
 
@@ -399,13 +400,14 @@ class Skeleton:
 
     # ------------------------------------------------------------------ poses
     def _poses(self, poses, field_name: str = "poses") -> tuple[np.ndarray, bool]:
-        arr = np.asarray(poses, dtype=np.float64)
-        single = arr.ndim == 1
-        if arr.ndim not in (1, 2) or arr.shape[-1] != self.n_dofs:
-            raise ShapeError(f"{field_name}: shape {arr.shape} is not (F, {self.n_dofs}) or ({self.n_dofs},) "
-                             f"(this skeleton has {self.n_dofs} DOFs)")
-        check_finite(arr, field_name)
-        return (arr[None] if single else arr), single
+        # one checker for every entry point that takes poses (real, finite, (F, D) or (D,))
+        return validate.poses(poses, self.n_dofs, field_name)
+
+    def _check_world_budget(self, n_frames: int, what: str, per_frame_extra: int = 0) -> None:
+        """Refuse, before FK allocates, a batch whose frame-last buffer exceeds the memory budget."""
+        # world transforms (J, 4, 4, F) plus, for site queries, the gathered copy and the output
+        per_frame = 8.0 * (self.n_joints * 16 * 2 + per_frame_extra)
+        validate.check_budget(per_frame * n_frames, f"{what}: {n_frames} poses x {self.n_joints} joints")
 
     def pose(self, values: Mapping[str, float] | None = None, degrees: bool = False) -> np.ndarray:
         """A pose vector from DOF values by name, starting from :attr:`defaults`.
@@ -421,11 +423,22 @@ class Skeleton:
         -------
         ndarray, shape (D,)
         """
+        if values is not None and not isinstance(values, Mapping):
+            raise ShapeError(f"pose: values must be a mapping {{'joint.dof': value}} or None, not "
+                             f"{type(values).__name__} ({values!r:.60})")
         q = self.defaults.copy()
         for name, v in (values or {}).items():
+            if not isinstance(name, str):
+                raise unknown_name("DOF", name, self.dofs, where="pose")
             i = self.dof_index(name)
-            v = float(check_finite(v, f"pose value {name!r}"))
+            v = validate.number(v, f"pose value {name!r}")
             q[i] = np.deg2rad(v) if degrees and not self.dof_is_translation[i] else v
+            if not self.lower[i] <= q[i] <= self.upper[i]:
+                unit = "deg" if degrees and not self.dof_is_translation[i] else (
+                    "m" if self.dof_is_translation[i] else "rad")
+                conv = np.rad2deg if unit == "deg" else (lambda x: x)
+                raise LimitError(f"pose value {name!r} = {v:.6g} {unit} is outside its range of motion "
+                                 f"[{conv(self.lower[i]):.6g}, {conv(self.upper[i]):.6g}] {unit}")
         return q
 
     def pose_to_dict(self, pose, degrees: bool = False) -> dict[str, float]:
@@ -546,6 +559,7 @@ class Skeleton:
 
     def _world(self, poses, want_axes: bool = False):
         q, single = self._poses(poses)
+        self._check_world_budget(q.shape[0], "forward kinematics", 3 * self.n_joints if want_axes else 0)
         if q.shape[0] <= self.SMALL_BATCH:
             return self._small.world(q, want_axes), single
         res = self._plan.world(np.ascontiguousarray(q.T), want_axes)

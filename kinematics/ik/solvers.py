@@ -21,6 +21,7 @@ import weakref
 import numpy as np
 
 from ..errors import SolverError, check_finite, unknown_name
+from .checks import check_arguments, into_limits
 from .limits import STRATEGY, bounded_step, random_in_limits
 from .model import KinematicModel
 from .priority import OPERATORS
@@ -230,13 +231,15 @@ def solve(skeleton, tasks, pose=None, method: str = DEFAULT_METHOD, dofs=None,
     SolverError
         Unknown method (the message lists the valid ones), no tasks, bad options.
     """
-    if method not in METHODS:
+    if not isinstance(method, str) or method not in METHODS:
         raise unknown_name("IK method", method, METHODS, where="solve")
+    check_arguments(skeleton, pose, dofs, max_iterations, restarts, seed, damping, options)
     if method in ("ccd", "fabrik", "two_bone"):
         from . import analytic, ccd, fabrik
 
         fn = {"ccd": ccd.solve_ccd, "fabrik": fabrik.solve_fabrik, "two_bone": analytic.solve_two_bone}[method]
-        return fn(skeleton, tasks, pose=pose, dofs=dofs, max_iterations=max_iterations, **options)
+        return into_limits(skeleton, fn(skeleton, tasks, pose=pose, dofs=dofs, max_iterations=max_iterations,
+                                        **options))
     extra = collision.joints if collision is not None else ()
     tasks, pose0, F, model = prepare(skeleton, tasks, pose, dofs, extra)
     tol_override = options.pop("tolerance", None)
@@ -249,8 +252,8 @@ def solve(skeleton, tasks, pose=None, method: str = DEFAULT_METHOD, dofs=None,
     if start not in STARTS:
         raise unknown_name("IK start", start, STARTS, where="solve")
     iters = int(max_iterations or _DEFAULT_ITERS[method])
-    return _jacobian_solve(model, tasks, pose0, F, method, iters, int(restarts), seed,
-                           float(damping), mu, collision, start=start, skeleton=skeleton)
+    return into_limits(skeleton, _jacobian_solve(model, tasks, pose0, F, method, iters, int(restarts), seed,
+                                                 float(damping), mu, collision, start=start, skeleton=skeleton))
 
 
 #: Iterations without progress after which a target of a batched solve counts as settled (a

@@ -19,6 +19,7 @@ from collections.abc import Mapping
 import numpy as np
 
 from ..errors import ShapeError, SolverError, check_finite, unknown_name
+from .. import validate
 from .model import KinematicModel, ModelState, matrix_from_wxyz
 
 __all__ = [
@@ -95,7 +96,7 @@ def _world_cached(skeleton, pose: np.ndarray) -> np.ndarray:
 
 
 def _as_target(value, trailing, field) -> np.ndarray:
-    arr = np.asarray(value, dtype=float)
+    arr = validate.real_array(value, field)
     n = len(trailing)
     if arr.ndim < n or tuple(arr.shape[arr.ndim - n:]) != tuple(trailing) or arr.ndim > n + 1:
         raise ShapeError(f"{field}: shape {arr.shape} is not {trailing} or (F, {', '.join(map(str, trailing))})")
@@ -110,12 +111,18 @@ def _rows(arr: np.ndarray, rows, n_trail: int) -> np.ndarray:
 
 
 def _rotation_target(value, field) -> np.ndarray:
-    arr = np.asarray(value, dtype=float)
+    arr = validate.real_array(value, field)
     if arr.shape[-1:] == (4,):
         arr = check_finite(arr, field)
         if arr.ndim > 2:
             raise ShapeError(f"{field}: shape {arr.shape} is not (4,) or (F, 4)")
-        return matrix_from_wxyz(arr)
+        # any non-zero quaternion names a rotation; scale by the largest component first so that
+        # huge or tiny ones normalise too, and refuse (near) zero ones, which name none
+        big = np.max(np.abs(arr), axis=-1, keepdims=True)
+        if np.any(big == 0) or np.any(np.linalg.norm(arr / np.where(big == 0, 1, big), axis=-1) * big[..., 0] < 1e-12):
+            raise ShapeError(f"{field}: zero quaternion {arr.tolist()} names no rotation; give a unit "
+                             "quaternion (w, x, y, z) or a 3x3 rotation matrix")
+        return matrix_from_wxyz(arr / big)
     return _as_target(arr, (3, 3), field)
 
 
@@ -139,14 +146,10 @@ class Task(abc.ABC):
     inequality = False  # only acts while violated (rows are zero otherwise)
 
     def __init__(self, weight=1.0, level=0, tolerance=1e-4, name=None):
-        weight = float(weight)
-        if not np.isfinite(weight) or weight <= 0:
-            raise SolverError(f"{type(self).__name__}.weight must be a positive number, got {weight}")
-        if int(level) != level or level < 0:
-            raise SolverError(f"{type(self).__name__}.level must be an integer >= 0, got {level}")
-        self.weight = weight
-        self.level = int(level)
-        self.tolerance = float(tolerance)
+        cls = type(self).__name__
+        self.weight = validate.positive(weight, f"{cls}.weight")
+        self.level = validate.count(level, f"{cls}.level", lo=0, hi=1000)
+        self.tolerance = validate.positive(tolerance, f"{cls}.tolerance", allow_zero=True)
         self.name = name
         self.joints: list[int] = []
 
