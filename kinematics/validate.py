@@ -65,6 +65,7 @@ __all__ = [
     "positive",
     "choice",
     "finite_output",
+    "as_error",
 ]
 
 #: Default size budget (bytes) of one call's largest allocation: 2 GiB. Override it for the whole
@@ -380,3 +381,24 @@ def finite_output(out, what: str):
         raise ShapeError(f"{what}: the result overflowed float64 (inputs too large in magnitude); "
                          "scale the inputs down")
     return out
+
+
+class as_error:
+    """Context manager re-raising a validator's error as another class of the family, for entry
+    points whose documented error is more specific (``with as_error(SolverError): ...``); the
+    message is kept."""
+
+    def __init__(self, cls):
+        self.cls = cls
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, exc_type, exc, tb):
+        from .errors import KinetoscopeError
+
+        # an unknown name keeps its own class (callers catch UnknownNameError for suggestions)
+        if (exc is not None and isinstance(exc, KinetoscopeError) and not isinstance(exc, self.cls)
+                and not isinstance(exc, UnknownNameError)):
+            raise self.cls(str(exc)) from None
+        return False

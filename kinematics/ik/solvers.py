@@ -20,6 +20,7 @@ import weakref
 
 import numpy as np
 
+from .. import validate
 from ..errors import SolverError, check_finite, unknown_name
 from .checks import check_arguments, into_limits
 from .limits import STRATEGY, bounded_step, random_in_limits
@@ -233,7 +234,8 @@ def solve(skeleton, tasks, pose=None, method: str = DEFAULT_METHOD, dofs=None,
     """
     if not isinstance(method, str) or method not in METHODS:
         raise unknown_name("IK method", method, METHODS, where="solve")
-    check_arguments(skeleton, pose, dofs, max_iterations, restarts, seed, damping, options)
+    with validate.as_error(SolverError):
+        check_arguments(skeleton, pose, dofs, max_iterations, restarts, seed, damping, options)
     if method in ("ccd", "fabrik", "two_bone"):
         from . import analytic, ccd, fabrik
 

@@ -147,9 +147,12 @@ class Task(abc.ABC):
 
     def __init__(self, weight=1.0, level=0, tolerance=1e-4, name=None):
         cls = type(self).__name__
-        self.weight = validate.positive(weight, f"{cls}.weight")
-        self.level = validate.count(level, f"{cls}.level", lo=0, hi=1000)
-        self.tolerance = validate.positive(tolerance, f"{cls}.tolerance", allow_zero=True)
+        with validate.as_error(SolverError):
+            self.weight = validate.positive(weight, f"{cls}.weight")
+            self.level = validate.count(level, f"{cls}.level", lo=0, hi=1000)
+            # inf is a valid tolerance: a wish that is never "unreached" (Posture)
+            self.tolerance = (float("inf") if tolerance == float("inf")
+                              else validate.positive(tolerance, f"{cls}.tolerance", allow_zero=True))
         self.name = name
         self.joints: list[int] = []
 
