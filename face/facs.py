@@ -18,6 +18,7 @@ import re
 from dataclasses import dataclass
 from functools import lru_cache
 
+from kinematics import validate
 from kinematics.errors import UnknownNameError, unknown_name
 
 from ._data import face_yaml
@@ -27,7 +28,7 @@ __all__ = ["INTENSITY_LETTERS", "ActionUnit", "au_table", "au_numbers", "parse_f
 #: FACS intensity letters -> intensity (A is the weakest).
 INTENSITY_LETTERS = {"A": 0.2, "B": 0.4, "C": 0.6, "D": 0.8, "E": 1.0}
 
-_TOKEN = re.compile(r"^([LR])?(\d+)([A-E])?$")
+_TOKEN = re.compile(r"([LR])?([0-9]+)([A-E])?", re.ASCII)
 
 
 @dataclass(frozen=True)
@@ -76,14 +77,16 @@ def parse_facs(text: str) -> list[ActionUnit]:
         A malformed token or an AU number not in the table; the message names the token and lists
         the valid AUs and the syntax.
     """
-    s = str(text).replace(" ", "")
+    if not isinstance(text, str):
+        raise UnknownNameError(f"FACS string: {text!r} ({type(text).__name__}) is not a string such as '1+2+5B+26'")
+    s = text.replace(" ", "")
     if not s:
         return []
     table = au_table()
     valid = [str(n) for n in sorted(table)]
     out = []
     for tok in s.split("+"):
-        m = _TOKEN.match(tok.upper())
+        m = _TOKEN.fullmatch(tok.upper())
         if not m:
             raise UnknownNameError(
                 f"FACS string {text!r}: bad token {tok!r}; expected [L|R]<AU>[A-E] joined by '+', "
@@ -102,6 +105,7 @@ def facs_controls(text: str, scale: float = 1.0) -> dict[str, float]:
 
     Repeated AUs add up (they are clipped to 1 when resolved).
     """
+    scale = validate.number(scale, "facs_controls scale", lo=-100.0, hi=100.0)
     out: dict[str, float] = {}
     for a in parse_facs(text):
         out[a.control] = out.get(a.control, 0.0) + scale * a.intensity

@@ -22,6 +22,7 @@ from __future__ import annotations
 import numpy as np
 
 from kinematics.curves import Channel, Key
+from kinematics import validate
 from kinematics.errors import KeyframeError, ShapeError, check_finite
 
 __all__ = ["frame_times", "resample", "bake", "fit_keys"]
@@ -41,11 +42,8 @@ def frame_times(start: float, end: float, fps: float) -> np.ndarray:
     -------
     ndarray, shape (F,)
     """
-    if not np.isfinite(fps) or fps <= 0:
-        raise KeyframeError(f"fps must be a positive number, got {fps!r}")
-    if not (np.isfinite(start) and np.isfinite(end)) or end < start:
-        raise KeyframeError(f"need finite start <= end, got start={start!r}, end={end!r}")
-    n = int(np.floor((end - start) * fps + 1e-9)) + 1
+    with validate.as_error(KeyframeError):
+        n = validate.frame_count(start, end, fps, "frame_times")
     return start + np.arange(n) / fps
 
 

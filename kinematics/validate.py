@@ -66,6 +66,7 @@ __all__ = [
     "choice",
     "finite_output",
     "as_error",
+    "frame_count",
 ]
 
 #: Default size budget (bytes) of one call's largest allocation: 2 GiB. Override it for the whole
@@ -399,6 +400,34 @@ class as_error:
 
         # an unknown name keeps its own class (callers catch UnknownNameError for suggestions)
         if (exc is not None and isinstance(exc, KinetoscopeError) and not isinstance(exc, self.cls)
-                and not isinstance(exc, UnknownNameError)):
+                and not isinstance(exc, (UnknownNameError, MemoryBudgetError))):
             raise self.cls(str(exc)) from None
         return False
+
+
+def frame_count(start: float, end: float, fps, what: str, bytes_per_frame: float = 128.0) -> int:
+    """The number of frames ``start + i / fps`` up to ``end``, refused over the memory budget.
+
+    Parameters
+    ----------
+    start, end : float
+        Seconds, finite, ``end >= start``.
+    fps : float
+        Frames per second, finite and > 0.
+    what : str
+        The call, for the message.
+    bytes_per_frame : float
+        What one frame costs the caller (all its arrays), so that the budget sees the real size.
+
+    Returns
+    -------
+    int
+    """
+    fps = positive(fps, "fps")
+    start = number(start, "start")
+    end = number(end, "end")
+    if end < start:
+        raise LimitError(f"{what}: end {end!r} is before start {start!r}; need start <= end")
+    n = math.floor((end - start) * fps + 1e-9) + 1.0 if math.isfinite((end - start) * fps) else math.inf
+    check_budget(n * float(bytes_per_frame), f"{what}: {n:.4g} frames at {fps:g} fps")
+    return int(n)
