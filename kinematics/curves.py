@@ -39,6 +39,7 @@ import numpy as np
 from kinematics import tangents as _tan
 from kinematics.easing import EASINGS, _raw as _ease_raw, check_easing
 from kinematics.errors import KeyframeError, KinetoscopeError, ShapeError, check_finite, unknown_name
+from kinematics.validate import MIN_KEY_SPACING
 
 __all__ = [
     "Key",
@@ -283,6 +284,11 @@ def _check_increasing(t: np.ndarray) -> None:
         what = "duplicates" if dt[i - 1] == 0 else "comes before"
         raise KeyframeError(f"key {i}: time {t[i]} {what} key {i - 1}'s time {t[i - 1]}; "
                             "key times must be strictly increasing")
+    if np.any(dt < MIN_KEY_SPACING):
+        # keys 1e-300 s apart: slopes divide by the spacing (squared) and overflow
+        i = int(np.argmax(dt < MIN_KEY_SPACING)) + 1
+        raise KeyframeError(f"key {i}: time {t[i]!r} is only {dt[i - 1]:.3g} s after key {i - 1}'s time "
+                            f"{t[i - 1]!r}; keys must be at least {MIN_KEY_SPACING:g} s apart")
 
 
 class Channel:

@@ -31,7 +31,7 @@ from collections.abc import Callable, Mapping
 
 import numpy as np
 
-from kinematics.errors import KeyframeError, unknown_name
+from kinematics.errors import KeyframeError, check_finite, unknown_name
 
 __all__ = ["EASINGS", "EASING_PARAMS", "ease", "ease_derivative", "check_easing"]
 
@@ -264,7 +264,7 @@ def ease(name: str, u, **params) -> np.ndarray:
         Unknown easing name, with a did-you-mean and the list of valid names.
     """
     params = check_easing(name, params)
-    u = np.clip(np.asarray(u, dtype=np.float64), 0.0, 1.0)
+    u = np.clip(check_finite(u, "u"), 0.0, 1.0)
     out = _raw(name, u, params)
     # Pin the ends exactly: several closed forms (expo, elastic, sinusoidal) land at 1 +- 1 ulp.
     out = np.where(u <= 0.0, 0.0, np.where(u >= 1.0, 1.0, out))

@@ -30,6 +30,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from kinematics import validate
 from kinematics.curves import Channel
 from kinematics.easing import ease
 from kinematics.errors import KeyframeError, ShapeError, check_finite, unknown_name
@@ -41,6 +42,11 @@ __all__ = ["Path", "PARAMETRIZATIONS", "FRAME_MODES"]
 PARAMETRIZATIONS: tuple[str, ...] = ("uniform", "chord", "centripetal")
 #: Orientation methods of :meth:`Path.frames`.
 FRAME_MODES: tuple[str, ...] = ("frenet", "look_ahead")
+
+#: Smallest extent (metres) of a path's points: closer points have no usable tangent.
+MIN_EXTENT = 1e-9
+#: Most pieces of the arc-length table (bounds its time and memory whatever the points).
+MAX_PIECES = 1_000_000
 
 _GL_X, _GL_W = np.polynomial.legendre.leggauss(5)
 
@@ -82,12 +88,14 @@ class Path:
     def __init__(self, points, interpolation: str = "catmull_rom", parametrization: str = "uniform",
                  closed: bool = False, tension=0.0, continuity=0.0, bias=0.0, handle_type="auto",
                  tol: float = 1e-10):
-        pts = np.asarray(points, dtype=np.float64)
-        if pts.ndim != 2 or pts.shape[1] != 3:
-            raise ShapeError(f"points: shape {pts.shape} is not (N, 3)")
-        pts = check_finite(pts, "points")
+        pts = validate.points(points, "points", ndim=2, max_abs=validate.MAX_COORDINATE)
         if pts.shape[0] < 2:
             raise KeyframeError(f"a Path needs at least 2 points, got {pts.shape[0]}")
+        extent = float(np.max(np.ptp(pts, axis=0)))
+        if extent < MIN_EXTENT:
+            # all points (numerically) coincide: no length, no tangent, no frames
+            raise KeyframeError(f"points: all {pts.shape[0]} points lie within {extent:.3g} m of each other; "
+                                f"a Path needs points at least {MIN_EXTENT:g} m apart")
         if parametrization not in PARAMETRIZATIONS:
             raise unknown_name("parametrization", parametrization, PARAMETRIZATIONS)
         if interpolation == "constant":
@@ -180,7 +188,13 @@ class Path:
             done_a += [a[ok], m[ok]]
             done_b += [m[ok], b[ok]]
             done_len += [left[ok], right[ok]]
-            if np.all(ok):
+            if np.all(ok) or (~ok).sum() * 2 > MAX_PIECES:
+                # converged, or the refinement would grow without bound (rounding that never
+                # settles): keep what there is, bounded in time and memory
+                if not np.all(ok):
+                    done_a.append(a[~ok])
+                    done_b.append(b[~ok])
+                    done_len.append(whole[~ok])
                 break
             a, b = np.concatenate([a[~ok], m[~ok]]), np.concatenate([m[~ok], b[~ok]])
         else:

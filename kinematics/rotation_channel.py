@@ -160,7 +160,12 @@ class RotationChannel:
         qp = _align_rows(qp, q)
         qn = _align_rows(qn, q)
         a = _double(qp, q) + qn
-        a /= np.linalg.norm(a, axis=1, keepdims=True)
+        na = np.linalg.norm(a, axis=1, keepdims=True)
+        # The bisector vanishes when the reflected previous key is opposite the next one: the
+        # neighbours are the same rotation a half turn away (identity -> 180 deg -> identity).
+        # The Catmull-Rom tangent there is zero, i.e. the handle is the key itself.
+        flat = na[:, 0] < 1e-9
+        a = np.where(flat[:, None], q, a / np.where(flat, 1.0, na[:, 0])[:, None])
         self._out = rot.slerp(q, a, np.full(len(q), 1.0 / 3.0), shortest=False)
         inh = _double(self._out, q)
         self._in = inh / np.linalg.norm(inh, axis=1, keepdims=True)

@@ -198,14 +198,21 @@ def quat_normalize(q) -> np.ndarray:
     Raises
     ------
     ShapeError
-        If a quaternion is (numerically) zero: it names no rotation.
+        If a quaternion is zero: it names no rotation. Any other finite quaternion, however large
+        or small, normalises (the largest component is divided out first).
     """
     q = _quat(q)
-    n = np.linalg.norm(q, axis=-1)
-    if np.any(n < 1e-12):
-        idx = tuple(int(i) for i in np.argwhere(n < 1e-12)[0]) if n.ndim else ()
+    # Divide by the largest component first: |q|^2 of (1e200, 0, 0, 0) overflows and of
+    # (1e-200, 0, 0, 0) underflows, but the scaled quaternion's norm lies in [1, 2].
+    big = np.max(np.abs(q), axis=-1)
+    zero = big == 0.0
+    scaled = q / np.where(zero, 1.0, big)[..., None]
+    n = np.linalg.norm(scaled, axis=-1)
+    # "zero" relative to the quaternion's own scale (a quaternion of 1e-300s still points somewhere)
+    if np.any(zero):
+        idx = tuple(int(i) for i in np.argwhere(zero)[0]) if n.ndim else ()
         raise ShapeError(f"q: zero quaternion at index {idx} cannot be normalised; it names no rotation")
-    return q / n[..., None]
+    return scaled / n[..., None]
 
 
 def quat_canonical(q) -> np.ndarray:
@@ -764,35 +771,43 @@ def slerp(q0, q1, u, shortest: bool = True) -> np.ndarray:
     Returns
     -------
     ndarray, shape (..., 4)
-        Unit quaternions. When the two rotations are closer than 1e-8 rad the result is the
-        normalised linear interpolation (the limit of slerp), avoiding 0/0.
+        Unit quaternions, computed as ``cos(u t) q0 + sin(u t) e`` (``e`` the unit tangent at
+        ``q0`` toward ``q1``), which is well conditioned for every angle: equal keys give
+        ``q0``, and with ``shortest=False`` nearly opposite keys turn smoothly the long way
+        round; exactly opposite keys (``q1 = -q0``, a full turn) turn about ``q0``'s local x axis.
     """
     q0 = _unit_quat(q0, "q0")
     q1 = _unit_quat(q1, "q1")
     u = _interp_param(u)
     _broadcast("slerp", q0=q0.shape[:-1], q1=q1.shape[:-1], u=u.shape)
+    d = np.einsum("...i,...i->...", q0, q1)
     if shortest:
         # Flip q1 into q0's hemisphere with a (..., 1) sign: cheaper than a where on (..., 4).
-        d = np.einsum("...i,...i->...", q0, q1)
-        q1 = q1 * np.where(d < 0.0, -1.0, 1.0)[..., None]
-    # Angle between the 4-vectors from chord lengths: accurate near 0 (arccos(d) is not).
-    t = 2.0 * np.arctan2(_norm(q1 - q0), _norm(q1 + q0))
-    s = np.sin(t)
-    small = s < _SMALL_ANGLE
-    any_small = bool(np.any(small))
-    if any_small:
-        s_safe = np.where(small, 1.0, s)
-        c0 = np.where(small, 1.0 - u, np.sin((1.0 - u) * t) / s_safe)
-        c1 = np.where(small, u, np.sin(u * t) / s_safe)
-    else:
-        c0 = np.sin((1.0 - u) * t) / s
-        c1 = np.sin(u * t) / s
-    out = q0 * c0[..., None]
-    out = out + q1 * c1[..., None]  # not in place: q0 may broadcast to a smaller shape
-    if any_small:
-        # The small-angle branch is a lerp: normalise (the sine formula is unit to rounding).
-        out /= _norm(out, keepdims=True)
-    return out
+        sign = np.where(d < 0.0, -1.0, 1.0)
+        q1 = q1 * sign[..., None]
+        d = d * sign
+    # q1 = cos(t) q0 + sin(t) e with e the unit tangent at q0 toward q1; then
+    # slerp = cos(u t) q0 + sin(u t) e. Unlike sin((1-u)t)/sin(t), this stays well conditioned
+    # as t -> pi (nearly opposite keys with shortest=False: no 0/0, no snap through zero).
+    perp = q1 - d[..., None] * q0
+    sn = _norm(perp)
+    # atan2 of sine and cosine: accurate near 0 and near pi (arccos(d) is not).
+    t = np.arctan2(sn, d)
+    tiny = sn < 1e-12
+    if np.any(tiny):
+        # No direction to go: q1 = q0 (nothing to turn) or q1 = -q0 exactly (a full turn, any
+        # great circle will do). Take a fixed tangent, q0 (0, 1, 0, 0): a turn about q0's local x
+        # axis (deterministic, so the same keys always give the same in-betweens).
+        fixed = np.stack([-q0[..., 1], q0[..., 0], q0[..., 3], -q0[..., 2]], axis=-1)
+        fixed = np.broadcast_to(fixed, np.broadcast_shapes(fixed.shape, perp.shape))
+        e = np.where(tiny[..., None], fixed, perp / np.where(tiny, 1.0, sn)[..., None])
+        ut = u * t
+        out = q0 * np.cos(ut)[..., None]
+        return out + e * np.sin(ut)[..., None]
+    ut = u * t
+    out = q0 * np.cos(ut)[..., None]
+    # e = perp / sn folded into one (..., 1) factor; not in place: q0 may broadcast smaller
+    return out + perp * (np.sin(ut) / sn)[..., None]
 
 
 def nlerp(q0, q1, u, shortest: bool = True) -> np.ndarray:

@@ -52,6 +52,7 @@ __all__ = [
     "MEMORY_BUDGET_BYTES",
     "MEMORY_BUDGET_ENV",
     "MIN_KEY_SPACING",
+    "MAX_COORDINATE",
     "memory_budget",
     "check_budget",
     "real_array",
@@ -76,6 +77,10 @@ MEMORY_BUDGET_BYTES = 2 * 1024**3
 
 #: Environment variable that overrides :data:`MEMORY_BUDGET_BYTES`.
 MEMORY_BUDGET_ENV = "KINETOSCOPE_MEMORY_BUDGET"
+
+#: Largest coordinate magnitude (metres) accepted for points of paths and targets: a million
+#: kilometres. Squares of larger numbers (1e200) overflow float64 in norms and arc lengths.
+MAX_COORDINATE = 1e9
 
 #: Closest two key times may be (seconds). Closer keys make slopes overflow (a cubic's
 #: coefficients divide by the spacing squared) and no animation needs them.
@@ -221,13 +226,13 @@ def _range(arr: np.ndarray, name: str, lo, hi, what: str = "value") -> None:
     if lo is not None and arr.size and np.any(arr < lo):
         i = tuple(int(k) for k in np.argwhere(arr < lo)[0]) if arr.ndim else ()
         raise LimitError(f"{name}: {what} {arr[i] if arr.ndim else float(arr):.6g}"
-                         f"{' at index ' + str(i) if i else ''} is below {lo:.6g}; valid: [{lo:.6g}, "
-                         f"{'inf' if hi is None else format(hi, '.6g')}]")
+                         f"{' at index ' + str(i) if i else ''} is below {lo:.6g}; valid: "
+                         + (f"at least {lo:.6g}" if hi is None else f"[{lo:.6g}, {hi:.6g}]"))
     if hi is not None and arr.size and np.any(arr > hi):
         i = tuple(int(k) for k in np.argwhere(arr > hi)[0]) if arr.ndim else ()
         raise LimitError(f"{name}: {what} {arr[i] if arr.ndim else float(arr):.6g}"
-                         f"{' at index ' + str(i) if i else ''} is above {hi:.6g}; valid: ["
-                         f"{'-inf' if lo is None else format(lo, '.6g')}, {hi:.6g}]")
+                         f"{' at index ' + str(i) if i else ''} is above {hi:.6g}; valid: "
+                         + (f"at most {hi:.6g}" if lo is None else f"[{lo:.6g}, {hi:.6g}]"))
 
 
 def poses(value, n_dofs: int, name: str = "poses") -> tuple[np.ndarray, bool]:
