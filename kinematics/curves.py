@@ -431,7 +431,7 @@ class Channel:
         self._keys = None
         self.extrapolation = _parse_extrapolation(extrapolation)
         times = check_finite(times, "times").ravel()
-        values = np.asarray(values, dtype=np.float64)
+        values = check_finite(values, "values")
         n = times.shape[0]
         if n == 0:
             raise KeyframeError("a Channel needs at least one key, got none")
@@ -1413,10 +1413,13 @@ class ChannelStack:
             over channels.
         """
         _check_name("layout", layout, STACK_LAYOUTS, "ChannelStack.from_arrays")
-        times = np.asarray(times, dtype=np.float64)
-        values = np.asarray(values, dtype=np.float64)
+        times = check_finite(times, "times")
+        values = check_finite(values, "values")
         if values.ndim != 2:
             raise ShapeError(f"values: shape {values.shape} is not (C, K)")
+        if values.shape[0] == 0 or values.shape[1] == 0:
+            raise KeyframeError(f"values: shape {values.shape} has no {'channel' if values.shape[0] == 0 else 'key'}; "
+                                "a ChannelStack needs at least one channel with at least one key")
         if times.ndim == 1:
             tr = (lambda a: None if a is None else np.asarray(a, dtype=np.float64).T)
             ch = Channel.from_arrays(times, values.T, interpolation, tr(in_slopes), tr(out_slopes),
