@@ -14,6 +14,7 @@ from collections.abc import Iterable, Mapping
 
 import numpy as np
 
+from kinematics import validate
 from kinematics.errors import LimitError, ShapeError, unknown_name
 
 from .conformation import conformation_params, resolve_conformation
@@ -48,13 +49,13 @@ def parse_settings(settings) -> dict[str, float]:
             items.append((k.strip(), v.strip()))
     out = {}
     for k, v in items:
+        if not isinstance(k, str):
+            raise ShapeError(f"setting {k!r}: the name is not a string")
         k = k[5:] if k.startswith("face.") else k
         try:
-            f = float(v)
-        except (TypeError, ValueError):
-            raise ShapeError(f"setting {k}={v!r}: the value is not a number") from None
-        if not np.isfinite(f):
-            raise ShapeError(f"setting {k}={v!r}: the value must be finite")
+            f = validate.number_text(v, f"setting {k}={v!r}")
+        except ShapeError as e:
+            raise ShapeError(f"setting {k}={v!r}: the value is not a finite number ({e})") from None
         out[k] = f
     return out
 
@@ -183,8 +184,14 @@ def deform(controls: Mapping | None = None, model=None, **kw) -> np.ndarray:
     """
     from .rig import default_model
     model = model if model is not None else default_model()
+    if controls is not None and not isinstance(controls, Mapping):
+        raise ShapeError(f"controls: {controls!r:.60} is not a mapping {{control name: value(s)}}")
     c = {**(controls or {}), **kw}
+    c = {k: validate.finite_array(v, f"face control {k!r}") for k, v in c.items()}
     frames = max([np.size(v) for v in c.values()] + [1])
+    n_vertices = len(model.mesh.vertices)
+    # the deformation holds a few (F, V, 3) arrays at once
+    validate.check_budget(4 * 24.0 * frames * n_vertices, f"face.deform: {frames} frames x {n_vertices} vertices")
     p = resolve_controls(model, c, frames=frames)
     return model.deform(p[0] if all(np.ndim(v) == 0 for v in c.values()) else p)
 

@@ -31,7 +31,7 @@ from functools import lru_cache
 
 import numpy as np
 
-from kinematics.errors import LimitError, check_finite, unknown_name
+from kinematics.errors import LimitError, ShapeError, check_finite, unknown_name
 
 from ._data import face_csv
 from .emotions import EMOTIONS, REGIONS, blend_emotions
@@ -107,12 +107,20 @@ def resolve_controls(model, controls: Mapping[str, object], frames: int | None =
     ShapeError
         Non-finite values or mismatched frame counts.
     """
-    if not (0.0 <= speech_damping <= 1.0):
-        raise LimitError(f"speech_damping = {speech_damping:g} is outside [0, 1]")
+    from kinematics import validate
+
+    speech_damping = validate.number(speech_damping, "speech_damping", lo=0.0, hi=1.0)
+    if frames is not None:
+        frames = validate.count(frames, "frames", lo=1)
+    if not isinstance(controls, Mapping):
+        raise ShapeError(f"controls: {controls!r:.60} is not a mapping {{control name: value(s)}}")
     vals: dict[str, np.ndarray] = {}
     for k, v in controls.items():
+        if not isinstance(k, str):
+            raise unknown_name("face control", k, control_names(model))
         vals[split_control(k)] = check_finite(v, f"face control {k!r}")
     F = frames if frames is not None else max([v.size for v in vals.values()] + [1])
+    validate.check_budget(8.0 * F * model.n_params * 8, f"face controls: {F} frames x {model.n_params} parameters")
     for k, v in vals.items():
         if v.size not in (1, F):
             from kinematics.errors import ShapeError

@@ -125,7 +125,7 @@ def site_table(height: float = 1.75) -> dict[str, tuple[str, np.ndarray]]:
 def build_factors(build: str) -> dict:
     """The factors of a build (``builds.yaml``): ``{"mass": {group: f}, "density": f, "width": {group: f}}``."""
     builds = tables()["builds"]
-    if build not in builds:
+    if not isinstance(build, str) or build not in builds:
         raise unknown_name("build", build, list(builds))
     spec = builds[build] or {}
     return {"mass": dict(spec.get("mass") or {}), "density": float(spec.get("density", 1.0)),

@@ -117,9 +117,11 @@ def set_dofs(skeleton, pose, values: Mapping[str, float], degrees: bool = True) 
     degrees : bool
     """
     skel = _skeleton(skeleton)
-    q = np.array(pose, dtype=np.float64)
+    q = check_finite(pose, "pose").copy()
     if q.shape[-1:] != (skel.n_dofs,):
         raise ShapeError(f"pose: shape {q.shape} does not end in {skel.n_dofs} DOFs")
+    if not isinstance(values, Mapping):
+        raise ShapeError(f"values: {values!r:.60} is not a mapping {{'joint.dof': value}}")
     for name, v in values.items():
         i = skel.dof_index(name)
         v = float(check_finite(v, f"value of {name!r}"))
@@ -173,7 +175,7 @@ def blend(poses: Sequence, weights: Sequence[float] | float | None = None) -> np
     multi-DOF ones when the poses are not far apart. For whole-joint quaternion interpolation use
     :mod:`kinematics.clip`.
     """
-    arr = check_finite(np.asarray(poses, dtype=np.float64), "poses")
+    arr = check_finite(poses, "poses")
     if arr.ndim != 2 or arr.shape[0] < 1:
         raise ShapeError(f"poses: shape {arr.shape} is not (n, D)")
     if weights is None:
@@ -207,7 +209,7 @@ def ground(skeleton, pose, sites: Sequence[str] = FOOT_SITES) -> np.ndarray:
     ndarray, like ``pose``
     """
     skel = _skeleton(skeleton)
-    q = np.array(pose, dtype=np.float64)
+    q = check_finite(pose, "pose").copy()
     z = skel.site_positions(q, list(sites))[..., 2]  # (S,) or (F, S)
     q[..., skel.dof_index("pelvis.tz")] -= z.min(axis=-1)
     return q

@@ -125,6 +125,8 @@ def _targets(effector, target, orientation):
         if target is not None:
             raise SolverError("reach: give targets in the effector mapping or as target=, not both")
         return {k: (v, None) for k, v in effector.items()}
+    if not isinstance(effector, str):
+        raise unknown_name("effector", effector, EFFECTOR_CHAINS, where="reach")
     return {effector: (target, orientation)}
 
 

@@ -31,6 +31,7 @@ from collections.abc import Callable, Mapping
 
 import numpy as np
 
+from kinematics import validate
 from kinematics.errors import KeyframeError, check_finite, unknown_name
 
 __all__ = ["EASINGS", "EASING_PARAMS", "ease", "ease_derivative", "check_easing"]
@@ -209,17 +210,16 @@ def check_easing(name: str, params: Mapping[str, float] | None = None, where: st
         A parameter out of its range (``0 < k1 < k2 < 1``, ``0 < t1 <= t2 < 1``, ``period > 0``)
         or non-finite.
     """
-    if name not in _FUNCS:
+    if not isinstance(name, str) or name not in _FUNCS:
         raise unknown_name("easing", name, EASINGS, where)
     params = dict(params or {})
     allowed = EASING_PARAMS[name]
     for key, value in params.items():
         if key not in allowed:
             raise unknown_name(f"parameter of easing {name!r}", key, allowed or ["(none)"], where)
-        if not np.isfinite(float(value)):
-            raise KeyframeError(f"{where + ': ' if where else ''}easing {name!r} parameter "
-                                f"{key}={value!r} is not finite")
-        params[key] = float(value)
+        with validate.as_error(KeyframeError):
+            params[key] = validate.number(value, f"{where + ': ' if where else ''}easing {name!r} parameter {key}",
+                                          lo=-1e6, hi=1e6)
     prefix = f"{where}: " if where else ""
     if name == "sinusoidal":
         k1, k2 = params.get("k1", 0.25), params.get("k2", 0.75)

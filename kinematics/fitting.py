@@ -49,7 +49,9 @@ def frame_times(start: float, end: float, fps: float) -> np.ndarray:
 
 def _range(channel, start, end):
     t = channel.times
-    return (float(t[0]) if start is None else float(start), float(t[-1]) if end is None else float(end))
+    with validate.as_error(KeyframeError):
+        return (float(t[0]) if start is None else validate.number(start, "start"),
+                float(t[-1]) if end is None else validate.number(end, "end"))
 
 
 def resample(channel, fps: float, start: float | None = None, end: float | None = None):

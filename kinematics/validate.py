@@ -68,6 +68,7 @@ __all__ = [
     "finite_output",
     "as_error",
     "frame_count",
+    "number_text",
 ]
 
 #: Default size budget (bytes) of one call's largest allocation: 2 GiB. Override it for the whole
@@ -436,3 +437,24 @@ def frame_count(start: float, end: float, fps, what: str, bytes_per_frame: float
     n = math.floor((end - start) * fps + 1e-9) + 1.0 if math.isfinite((end - start) * fps) else math.inf
     check_budget(n * float(bytes_per_frame), f"{what}: {n:.4g} frames at {fps:g} fps")
     return int(n)
+
+
+_NUMBER_TEXT = None
+
+
+def number_text(text, name: str) -> float:
+    """A number written as text (a file, the command line): ASCII digits only, no control
+    characters, finite. Python's ``float`` also reads ``"١٢"`` (Arabic-Indic digits), ``"1_0"`` and
+    ``" 1\\n"``; a setting typed that way is a mistake, not a number."""
+    global _NUMBER_TEXT
+    import re
+
+    if _NUMBER_TEXT is None:
+        _NUMBER_TEXT = re.compile(r"[+-]?(?:[0-9]+(?:\.[0-9]*)?|\.[0-9]+)(?:[eE][+-]?[0-9]+)?", re.ASCII)
+    if isinstance(text, numbers.Real) and not isinstance(text, (bool, np.bool_)):
+        return number(text, name)
+    if not isinstance(text, str):
+        raise ShapeError(f"{name}: {_kind_of(text)} ({_show(text)}) is not a number")
+    if not _NUMBER_TEXT.fullmatch(text.strip(" ")):
+        raise ShapeError(f"{name}: {text!r} is not a number (write it with ASCII digits, e.g. 0.5 or -1e-3)")
+    return number(float(text), name)

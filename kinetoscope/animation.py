@@ -13,7 +13,7 @@ from typing import Any
 
 import numpy as np
 
-__all__ = ["RigidPart", "DeformTrack", "Prop", "CameraPath", "Aids", "Animation"]
+__all__ = ["RigidPart", "DeformTrack", "Prop", "CameraPath", "Aids", "Animation", "LazyFrames", "lazy_if_long"]
 
 
 @dataclass
@@ -162,6 +162,8 @@ class Animation:
     lights : list of dict
         ``type`` (headlight | camera | scene), ``position``, ``color``, ``intensity``; empty:
         pyvista's default light kit.
+    first_frame : int
+        The scene frame number of frame 0 (``--frames A:B`` evaluates from A).
     """
 
     times: np.ndarray
@@ -178,6 +180,7 @@ class Animation:
     poses: np.ndarray | None = None
     extra: dict = field(default_factory=dict)
     lights: list = field(default_factory=list)
+    first_frame: int = 0
 
     @property
     def n_frames(self) -> int:
@@ -206,3 +209,79 @@ class Animation:
                          aids, self.floor, self.background, self.label,
                          None if self.poses is None else self.poses[idx], self.extra,
                          self.lights)
+
+
+class LazyFrames:
+    """A per-frame array ``(F, ...)`` computed a chunk of frames at a time, on access.
+
+    A long render's skin or face would otherwise hold every frame's vertices at once (a 10-minute
+    scene at 24 fps: 14,400 x 13,000 vertices x 3 = 4.5 GB); the renderer reads one frame at a
+    time, so only the current chunk is kept and memory stays flat whatever the scene's length.
+
+    Parameters
+    ----------
+    n : int
+        Number of frames F.
+    compute : callable (start, stop) -> ndarray, shape (stop - start, ...)
+        Evaluates frames ``start .. stop - 1``.
+    chunk : int
+        Frames evaluated per call.
+    """
+
+    def __init__(self, n: int, compute, chunk: int = 32):
+        self.n = int(n)
+        self._compute = compute
+        self.chunk = max(1, int(chunk))
+        self._cache: dict[int, np.ndarray] = {}
+
+    def _block(self, b: int) -> np.ndarray:
+        got = self._cache.get(b)
+        if got is None:
+            lo = b * self.chunk
+            got = np.asarray(self._compute(lo, min(lo + self.chunk, self.n)))
+            if len(self._cache) >= 2:  # the current chunk and the one before (ghosts, normals)
+                self._cache.pop(next(iter(self._cache)))
+            self._cache[b] = got
+        return got
+
+    @property
+    def shape(self) -> tuple:
+        return (self.n,) + self._block(0).shape[1:]
+
+    @property
+    def ndim(self) -> int:
+        return len(self.shape)
+
+    @property
+    def dtype(self):
+        return self._block(0).dtype
+
+    def __len__(self) -> int:
+        return self.n
+
+    def __getitem__(self, index):
+        if isinstance(index, (int, np.integer)):
+            i = int(index)
+            if i < 0:
+                i += self.n
+            if not 0 <= i < self.n:
+                raise IndexError(f"frame {index} out of range 0..{self.n - 1}")
+            return self._block(i // self.chunk)[i % self.chunk]
+        # a slice or an index array: those frames only, stacked
+        idx = np.arange(self.n)[index]
+        if idx.ndim == 0:
+            return self[int(idx)]
+        if idx.size == 0:
+            return np.zeros((0,) + self.shape[1:], dtype=self.dtype)
+        return np.stack([self[int(i)] for i in idx])
+
+    def __array__(self, dtype=None, copy=None):
+        out = self[np.arange(self.n)]
+        return out if dtype is None else out.astype(dtype)
+
+
+def lazy_if_long(n: int, compute, threshold: int = 64, chunk: int = 32):
+    """``compute(0, n)`` for a short animation; a :class:`LazyFrames` beyond ``threshold`` frames."""
+    if n <= threshold:
+        return np.asarray(compute(0, n))
+    return LazyFrames(n, compute, chunk)

@@ -340,33 +340,49 @@ def main(argv: Sequence[str] | None = None) -> int:
     Returns
     -------
     int
-        0 on success, 2 on bad input, 1 on an internal error.
+        0 on success, 2 on bad input, 1 on an internal error, 128 + n when stopped by signal n
+        (SIGINT 130, SIGTERM 143, SIGHUP 129: one line on stderr, temporaries removed).
     """
     parser = build_parser()
     try:
         args = parser.parse_args(argv)
     except SystemExit as exc:  # --help / --version (0) or an argument error (2, already printed)
         return int(exc.code or 0)
+    from . import signals  # SIGTERM / SIGHUP stop a command as SIGINT does (issue 22)
     try:
-        return _COMMANDS[args.command](args)
-    except KinetoscopeError as exc:
+        with signals.handling():
+            status = _COMMANDS[args.command](args)
+            signals.check()  # a signal a library's callback swallowed still stops the command
+            return status
+    except KeyboardInterrupt as exc:
+        signum = getattr(exc, "signum", None) or signals.pending() or signals.signal.SIGINT
+        sys.stderr.write(f"kinetoscope {args.command}: interrupted ({signals.describe(signum)})\n")
+        return signals.exit_status(signum)
+    except Exception as exc:  # noqa: BLE001 - an error raised while unwinding from a signal
+        if signals.pending() is None:
+            return _report(args, exc)
+        signum = signals.pending()
+        sys.stderr.write(f"kinetoscope {args.command}: interrupted ({signals.describe(signum)})\n")
+        return signals.exit_status(signum)
+
+
+def _report(args, exc: Exception) -> int:
+    """The exit status and the one line on stderr for an exception that ended a command."""
+    if isinstance(exc, KinetoscopeError):
         sys.stderr.write(f"kinetoscope {args.command}: error: {_one_line(exc)}\n")
         return EXIT_BAD_INPUT
-    except (FileNotFoundError, IsADirectoryError, NotADirectoryError, FileExistsError,
-            PermissionError) as exc:
+    if isinstance(exc, (FileNotFoundError, IsADirectoryError, NotADirectoryError, FileExistsError,
+                        PermissionError)):
         # a path given on the command line that cannot be read or written here
         sys.stderr.write(f"kinetoscope {args.command}: error: {exc.strerror}: "
                          f"{exc.filename!r}\n")
         return EXIT_BAD_INPUT
-    except KeyboardInterrupt:
-        sys.stderr.write(f"kinetoscope {args.command}: interrupted\n")
-        return 130
-    except Exception as exc:  # noqa: BLE001 - the CLI's last line of defence
-        if os.environ.get("KINETOSCOPE_DEBUG"):
-            traceback.print_exc()
-        sys.stderr.write(f"kinetoscope {args.command}: internal error: {type(exc).__name__}: "
-                         f"{_one_line(exc)} (set KINETOSCOPE_DEBUG=1 for the traceback)\n")
-        return EXIT_INTERNAL
+    # the CLI's last line of defence
+    if os.environ.get("KINETOSCOPE_DEBUG"):
+        traceback.print_exception(exc)
+    sys.stderr.write(f"kinetoscope {args.command}: internal error: {type(exc).__name__}: "
+                     f"{_one_line(exc)} (set KINETOSCOPE_DEBUG=1 for the traceback)\n")
+    return EXIT_INTERNAL
 
 
 def _one_line(exc: BaseException) -> str:

@@ -37,6 +37,7 @@ import numpy as np
 from kinematics.errors import KinetoscopeError
 
 from .animation import Animation
+from . import signals
 from kinematics.files import atomic_path, check_writable, make_folder
 
 __all__ = ["Renderer", "RenderResult", "write_animation", "render_scene", "output_kind", "check_output",
@@ -388,7 +389,7 @@ class Renderer:
                     actor.SetVisibility(bool(a.aids.contact_on[i, c]))
                     actor.user_matrix = cm[c]
             if vp.time_text is not None:
-                vp.time_text.SetText(2, f"t = {a.times[i]:5.2f} s   frame {i}")  # 2: upper left
+                vp.time_text.SetText(2, f"t = {a.times[i]:5.2f} s   frame {i + a.first_frame}")  # 2: upper left
             if a.camera is not None:
                 cam = vp.renderer.camera
                 cam.position = a.camera.position[i]
@@ -406,6 +407,7 @@ class Renderer:
     def frames(self, indices: Sequence[int] | None = None) -> Iterator[np.ndarray]:
         """Yield rendered images for ``indices`` (default: every frame)."""
         for i in (range(self.n_frames) if indices is None else indices):
+            signals.check()  # a signal swallowed inside a VTK callback still stops the render
             self.set_frame(int(i))
             yield self.image()
 
@@ -484,14 +486,12 @@ def write_animation(animations: Animation | Sequence[Animation], path: str | os.
     -------
     RenderResult
     """
+    from .scene import frame_range
+
     anims = [animations] if isinstance(animations, Animation) else list(animations)
     n = anims[0].n_frames
-    lo, hi = frames if frames is not None else (None, None)
-    lo = 0 if lo is None else lo
-    hi = n if hi is None else min(hi, n)
-    if lo >= n:
-        raise KinetoscopeError(f"--frames: start {lo} is past the last frame ({n - 1})")
-    indices = list(range(lo, hi))
+    lo, hi = frame_range(n, frames)
+    indices = range(lo, hi)  # a range, not a list: nothing per frame is held
     kind = output_kind(path, len(indices) if still is None else 1)
     if kind == "png" and still is not None:
         indices = [int(np.clip(still, 0, n - 1))]
@@ -511,19 +511,23 @@ def write_animation(animations: Animation | Sequence[Animation], path: str | os.
                 iio.imwrite(tmp, img, extension=".png")
         elif kind == "frames":
             import imageio.v3 as iio
+            first = anims[0].first_frame  # file names keep the scene's frame numbers
             for done, (i, img) in enumerate(zip(indices, ren.frames(indices)), 1):
-                with atomic_path(folder / f"frame_{i:05d}.png") as tmp:
+                with atomic_path(folder / f"frame_{i + first:05d}.png") as tmp:
                     iio.imwrite(tmp, img, extension=".png")
                 bar.update(done)
             out = folder
         elif kind == "gif":
-            import imageio.v3 as iio
-            imgs = []
-            for done, img in enumerate(ren.frames(indices), 1):
-                imgs.append(img)
-                bar.update(done)
+            import imageio.v2 as iio2
+            # frame by frame into the file (np.stack of every frame grew with the scene's length)
             with atomic_path(out) as tmp:
-                iio.imwrite(tmp, np.stack(imgs), extension=".gif", duration=1000.0 / fps, loop=0)
+                writer = iio2.get_writer(tmp, format="GIF", mode="I", duration=1000.0 / fps, loop=0)
+                try:
+                    for done, img in enumerate(ren.frames(indices), 1):
+                        writer.append_data(img)
+                        bar.update(done)
+                finally:
+                    writer.close()
         else:
             import imageio.v2 as iio2
             with atomic_path(out) as tmp:
@@ -550,9 +554,18 @@ def render_scene(scene, path: str | os.PathLike, fps: float | None = None, size=
     A scene whose dynamics mode is ``compare`` renders keyframed and physics side by side.
     """
     check_output(path)  # a bad output name or place before the scene is evaluated, not after
-    anims = scene.animations(fps=fps, representation=representation)
+    from .scene import frame_range
+
+    # Evaluate only the frames that will be drawn: --frames A:B, or the one still of a .png
+    # (a 10-minute scene at 240 fps used to be evaluated whole for --frames 0:10).
+    n = len(scene.times(fps))
+    lo, hi = frame_range(n, frames)
+    if output_kind(path, hi - lo if still is None else 1) == "png":
+        lo = int(np.clip(still, 0, n - 1)) if still is not None else lo
+        hi = lo + 1
+    anims = scene.animations(fps=fps, representation=representation, frames=(lo, hi))
     size = size or scene.size
     if len(anims) > 1 and size == scene.size:
         size = (size[0] * len(anims), size[1])
-    return write_animation(anims, path, fps=fps or scene.fps, size=size, frames=frames,
-                           progress=progress, still=still)
+    return write_animation(anims, path, fps=fps or scene.fps, size=size, progress=progress,
+                           still=0 if still is not None else None)

@@ -36,7 +36,7 @@ from kinematics.errors import KinetoscopeError, SceneError, unknown_name
 
 from . import camera as cameras
 from . import parts
-from .animation import Aids, Animation, DeformTrack
+from .animation import Aids, Animation, DeformTrack, LazyFrames
 from .props import build_prop, prop_point
 from .scene_schema import FAR, SCENE_SCHEMA, Located, _short, load_located, validate
 
@@ -507,7 +507,7 @@ class Scene:
         deform = []
         rigid = []
         if rep == "surface":
-            faces, pts = parts.skin_track(fig, poses, f["color"])
+            faces, pts = _streamed_skin(fig, poses, f["color"])
             deform.append(DeformTrack("skin", faces, pts, f["color"]))
         else:
             rigid = parts.rigid_parts(fig, rep, f["color"], f["joint_color"])
@@ -515,7 +515,7 @@ class Scene:
         if with_face and self.spec["face"]["enabled"]:
             from .face_track import face_track
             try:
-                track = face_track(self, times, poses, world)
+                track = _streamed_face(self, times, poses, world)
             except KinetoscopeError:
                 raise
             except Exception as exc:  # noqa: BLE001 - non-strict: a broken part is left out
@@ -534,7 +534,8 @@ class Scene:
                          tuple(self.spec["background"]), label, poses, extra,
                          [dict(light) for light in self.spec["lights"]])
 
-    def animations(self, fps: float | None = None, representation: str | None = None) -> list[Animation]:
+    def animations(self, fps: float | None = None, representation: str | None = None,
+                   frames: tuple | None = None) -> list[Animation]:
         """Evaluate the scene: one animation, or two (keyframed, physics) in ``compare`` mode.
 
         Parameters
@@ -543,12 +544,21 @@ class Scene:
             Sample rate (default: the scene's).
         representation : {"stick", "volume", "surface"}, optional
             Overrides ``figure.representation``.
+        frames : (int, int), optional
+            Evaluate only frames ``A .. B - 1`` of the scene (``--frames A:B``); the animation's
+            ``first_frame`` is then A. Physics is still simulated from t = 0 (its state at A
+            depends on what came before); trails and a ``follow`` camera start at A.
         """
         times = self.times(fps)
-        poses, ik = self.poses(times)
+        lo, hi = frame_range(len(times), frames)
+        first = lo
         mode = self.spec["dynamics"]["mode"]
+        if mode != "off":
+            lo = 0  # physics runs from the start; the frames before A are dropped after it
+        times = times[lo:hi]
+        poses, ik = self.poses(times)
         if mode == "off":
-            return [self.animation_from_poses(times, poses, ik, representation)]
+            return [_first_frame(self.animation_from_poses(times, poses, ik, representation), first)]
         try:
             from .physics import simulate_poses
             sim = simulate_poses(self, times, poses, mode="track" if mode == "compare" else mode)
@@ -560,11 +570,19 @@ class Scene:
                     raise parts.MissingPartError(f"dynamics: {exc}") from None
                 raise
             self.missing.append(f"physics skipped: {type(exc).__name__}: {exc}")
-            return [self.animation_from_poses(times, poses, ik, representation)]
+            sim = None
+        keep = slice(first, None)  # the frames asked for, once the simulation has run through
+        times, poses = times[keep], poses[keep]
+        ik = {k: (v[keep] if isinstance(v, np.ndarray) and v.ndim and len(v) == hi - lo else v)
+              for k, v in ik.items()}
+        if sim is None:
+            return [_first_frame(self.animation_from_poses(times, poses, ik, representation), first)]
+        sim_poses = sim.poses[keep]
         if mode == "compare":
-            return [self.animation_from_poses(times, poses, ik, representation, "keyframed"),
-                    self.animation_from_poses(times, sim.poses, None, representation, "physics")]
-        return [self.animation_from_poses(times, sim.poses, None, representation, mode)]
+            return [_first_frame(self.animation_from_poses(times, poses, ik, representation, "keyframed"), first),
+                    _first_frame(self.animation_from_poses(times, sim_poses, None, representation, "physics"),
+                                 first)]
+        return [_first_frame(self.animation_from_poses(times, sim_poses, None, representation, mode), first)]
 
     def summary(self) -> dict:
         """What ``kinetoscope validate --json`` prints."""
@@ -585,3 +603,68 @@ def _is_vec3(v) -> bool:
 def path_text(path: tuple) -> str:
     from .scene_schema import path_str
     return path_str(path)
+
+
+# -- evaluation of only what is asked, and streaming (issue 22) --------------------------------
+
+
+def frame_range(n: int, frames: tuple | None) -> tuple[int, int]:
+    """``(A, B)`` of ``--frames A:B`` resolved against ``n`` frames (None ends are the ends).
+
+    Raises
+    ------
+    KinetoscopeError
+        A start past the last frame, or a range that selects no frame.
+    """
+    lo, hi = frames if frames is not None else (None, None)
+    lo = 0 if lo is None else int(lo)
+    hi = n if hi is None else min(int(hi), n)
+    if lo >= n:
+        raise KinetoscopeError(f"--frames: start {lo} is past the last frame ({n - 1})")
+    if hi <= lo:
+        raise KinetoscopeError(f"--frames: {lo}:{hi} selects no frame; need A < B")
+    return lo, hi
+
+
+def _first_frame(anim: Animation, first: int) -> Animation:
+    anim.first_frame = int(first)
+    return anim
+
+
+def _streamed_skin(fig, poses: np.ndarray, color):
+    """The skin's triangles and per-frame vertices; beyond a few dozen frames the vertices are
+    deformed a chunk at a time as the renderer reaches them (flat memory for long scenes)."""
+    n = len(poses)
+    if n <= _EAGER_FRAMES:
+        return parts.skin_track(fig, poses, color)
+    faces, _ = parts.skin_track(fig, poses[:1], color)
+    return faces, LazyFrames(n, lambda a, b: parts.skin_track(fig, poses[a:b], color)[1], _CHUNK)
+
+
+def _streamed_face(scene, times, poses, world):
+    """:func:`face_track`, evaluated a chunk of frames at a time for long scenes (the face's
+    controls, blinks and gaze are functions of time, so a chunk equals that part of the whole)."""
+    from .face_track import face_track
+
+    n = len(times)
+    if n <= _EAGER_FRAMES:
+        return face_track(scene, times, poses, world)
+    cache: dict = {}
+
+    def chunk(a, b):
+        if (a, b) not in cache:
+            if len(cache) >= 2:
+                cache.pop(next(iter(cache)))
+            cache[(a, b)] = face_track(scene, times[a:b], poses[a:b], world[a:b])
+        return cache[(a, b)]
+
+    first = chunk(0, min(_CHUNK, n))
+    track = DeformTrack(first.name, first.faces, LazyFrames(n, lambda a, b: chunk(a, b).points, _CHUNK),
+                        first.color)
+    track.params = LazyFrames(n, lambda a, b: chunk(a, b).params, _CHUNK)
+    return track
+
+
+#: Animations up to this many frames are evaluated at once; longer ones stream (see LazyFrames).
+_EAGER_FRAMES = 64
+_CHUNK = 32
