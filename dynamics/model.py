@@ -781,6 +781,7 @@ def build_model(figure, **options) -> FigureModel:
     FigureModel
         ``.model``, ``.data``, ``.to_qpos(poses)``, ``.from_qpos(qpos)``, ``.xml(path)``.
     """
+    from .bounds import check_options; check_options(options)  # noqa: E702 - documented ranges (dynamics.bounds)
     if hasattr(figure, "skeleton") and hasattr(figure, "segments"):
         return FigureModel(figure.skeleton, figure, **options)
     if hasattr(figure, "dofs") and hasattr(figure, "joints"):

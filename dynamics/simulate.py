@@ -393,6 +393,7 @@ def track(fm, reference, *, fps=None, times=None, duration=None, feedforward: bo
     SimulationResult
         ``mode="track"``; ``root_wrench`` for the assisted root; ``fell_at`` for a free root.
     """
+    from .bounds import check_track; check_track(reference, fps, times, duration)  # noqa: E702 - issue 22
     roots = ("assisted", "free")
     if root not in roots:
         raise unknown_name("root mode", root, roots, "track(root=...)")

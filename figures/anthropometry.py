@@ -91,7 +91,10 @@ def _mirror_point(p) -> np.ndarray:
 
 
 def _check_body(height: float, mass: float) -> tuple[float, float]:
-    h, m = float(height), float(mass)
+    from kinematics import validate
+
+    with validate.as_error(LimitError):
+        h, m = validate.number(height, "height"), validate.number(mass, "mass")
     if not np.isfinite(h) or not 0.3 <= h <= 3.0:
         raise LimitError(f"height {height!r} m outside the supported range [0.3, 3.0] m")
     if not np.isfinite(m) or not 1.0 <= m <= 500.0:

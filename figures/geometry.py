@@ -271,7 +271,8 @@ def stick_lines(figure, poses=None, end_sites: bool = True):
     skel = figure.skeleton
     if poses is None:
         poses = np.asarray(skel.defaults, dtype=float)
-    poses = np.asarray(poses, dtype=float)
+    poses, _ = skel._poses(poses)  # real, finite, (F, D) or (D,): the skeleton's one pose check
+    poses = poses[0] if _ else poses
     single = poses.ndim == 1
     world = np.asarray(skel.fk(np.atleast_2d(poses)), dtype=float)  # (F, J, 4, 4)
     parents = np.asarray(skel.parents)

@@ -296,7 +296,7 @@ def ease_derivative(name: str, u, order: int = 1, **params) -> np.ndarray:
         ``d^order ease / du^order``.
     """
     params = check_easing(name, params)
-    u = np.clip(np.asarray(u, dtype=np.float64), 0.0, 1.0)
+    u = np.clip(check_finite(u, "u"), 0.0, 1.0)
     if order == 1:
         h = 1e-6
         out = (_raw(name, u + h, params) - _raw(name, u - h, params)) / (2.0 * h)

@@ -25,6 +25,7 @@ array([[0.55, 0.  , 0.  ]])
 
 from __future__ import annotations
 
+import warnings
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import NamedTuple
@@ -36,11 +37,15 @@ from .errors import (LimitError, ShapeError, SkeletonError, UnknownNameError, ch
 from .fk import FKPlan, SmallPlan, compile_plan
 from . import validate
 
-__all__ = ["Dof", "Joint", "Site", "Skeleton", "LimitViolation", "UnknownParentError"]
+__all__ = ["Dof", "Joint", "Site", "Skeleton", "LimitViolation", "LimitWarning", "UnknownParentError"]
 
 _KINDS = ("rotation", "translation")
 # The mirror reflection: y -> -y (the figure's left/right swap in the Z-up, X-forward frame).
 _MIRROR = np.diag([1.0, -1.0, 1.0])
+
+
+class LimitWarning(UserWarning):
+    """A pose value lies outside its DOF's range of motion (see :meth:`Skeleton.pose`)."""
 
 
 class UnknownParentError(SkeletonError, UnknownNameError):
@@ -409,7 +414,8 @@ class Skeleton:
         per_frame = 8.0 * (self.n_joints * 16 * 2 + per_frame_extra)
         validate.check_budget(per_frame * n_frames, f"{what}: {n_frames} poses x {self.n_joints} joints")
 
-    def pose(self, values: Mapping[str, float] | None = None, degrees: bool = False) -> np.ndarray:
+    def pose(self, values: Mapping[str, float] | None = None, degrees: bool = False,
+             limits: str = "warn") -> np.ndarray:
         """A pose vector from DOF values by name, starting from :attr:`defaults`.
 
         Parameters
@@ -418,11 +424,17 @@ class Skeleton:
             ``{"left_elbow.flexion": 45, ...}``.
         degrees : bool
             Rotation values are in degrees (translations always in metres).
+        limits : {"warn", "raise", "clip", "ignore"}
+            What a value outside its DOF's range of motion does: a :class:`LimitWarning` naming
+            the DOF, the value and the range (default; the pose keeps the value, as an animator
+            may mean it), a :class:`~kinematics.errors.LimitError`, clipping into the range (with
+            the warning), or nothing.
 
         Returns
         -------
         ndarray, shape (D,)
         """
+        validate.choice(limits, "limits", ("warn", "raise", "clip", "ignore"), "limits mode")
         if values is not None and not isinstance(values, Mapping):
             raise ShapeError(f"pose: values must be a mapping {{'joint.dof': value}} or None, not "
                              f"{type(values).__name__} ({values!r:.60})")
@@ -433,12 +445,18 @@ class Skeleton:
             i = self.dof_index(name)
             v = validate.number(v, f"pose value {name!r}")
             q[i] = np.deg2rad(v) if degrees and not self.dof_is_translation[i] else v
-            if not self.lower[i] <= q[i] <= self.upper[i]:
+            if limits != "ignore" and not self.lower[i] <= q[i] <= self.upper[i]:
                 unit = "deg" if degrees and not self.dof_is_translation[i] else (
                     "m" if self.dof_is_translation[i] else "rad")
                 conv = np.rad2deg if unit == "deg" else (lambda x: x)
-                raise LimitError(f"pose value {name!r} = {v:.6g} {unit} is outside its range of motion "
-                                 f"[{conv(self.lower[i]):.6g}, {conv(self.upper[i]):.6g}] {unit}")
+                msg = (f"pose value {name!r} = {v:.6g} {unit} is outside its range of motion "
+                       f"[{conv(self.lower[i]):.6g}, {conv(self.upper[i]):.6g}] {unit}")
+                if limits == "raise":
+                    raise LimitError(msg)
+                if limits == "clip":
+                    q[i] = np.clip(q[i], self.lower[i], self.upper[i])
+                    msg += "; clipped to the range"
+                warnings.warn(LimitWarning(msg), stacklevel=3)
         return q
 
     def pose_to_dict(self, pose, degrees: bool = False) -> dict[str, float]:
@@ -596,8 +614,10 @@ class Skeleton:
         if isinstance(names, str):
             names = [names]
         out = []
+        if not isinstance(names, Sequence) or isinstance(names, bytes):
+            raise unknown_name("site", names, self.site_names)
         for n in names:
-            if n not in self.sites:
+            if not isinstance(n, str) or n not in self.sites:
                 raise unknown_name("site", n, self.site_names)
             out.append(self.sites[n])
         return out

@@ -336,8 +336,9 @@ def test_skeleton(fig, data):
     outcome(sk.jacobian, p, data.draw(maybe(st.sampled_from(["left_elbow", "left_elbw"]))))
     name = data.draw(maybe(st.sampled_from(["left_elbow.flexion", "pelvis.tz", "left_elbw.flexion"])))
     value = data.draw(maybe(FLOATS))
-    outcome(sk.pose, {name: value} if isinstance(name, str) else name)
-    outcome(fig.pose, data.draw(maybe(st.just({name: value}), st.sampled_from(["t_pose", "nope"]), st.just(4))))
+    mapping = {name: value} if isinstance(name, (str, int, float)) else name
+    outcome(sk.pose, mapping)
+    outcome(fig.pose, data.draw(maybe(st.just(mapping), st.sampled_from(["t_pose", "nope"]), st.just(4))))
 
 
 # ------------------------------------------------------------------------------------ IK and reach

@@ -1,0 +1,108 @@
+"""The documented physical ranges of the MuJoCo mode's options, checked before anything compiles.
+
+A friction of 10 let a standing figure sink 0.55 m into the floor, 0 or -1 launched it 7 m, a
+servo frequency of 1e300 overflowed while the gains were computed: values outside what the
+contact and servo models are built for are refused with the option's name, the value and the
+range, before MuJoCo sees them (:class:`~kinematics.errors.LimitError`).
+
+=========================  ==================  =====================================================
+option                     range               why
+=========================  ==================  =====================================================
+``timestep``               [1e-5, 0.02] s      the servos' stability bound needs small steps; finer
+                                               than 10 µs only costs time
+``servo_frequency``        (0, 1e4] Hz         PD servo bandwidth; ``check_gains`` judges stability
+``servo_damping_ratio``    [0, 100]
+``passive_damping_ratio``  [0, 100]
+``armature``               [0, 100] kg m²
+``friction``               [0.2, 2]            sliding friction of body on floor (MuJoCo's soft
+                                               contacts let a figure sink or bounce outside it)
+``gravity``                |g| <= 100 m/s²     finite components
+``gains``                  kp, kv in [0, 1e12] per DOF; stability is ``check_gains``' job
+=========================  ==================  =====================================================
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+
+import numpy as np
+
+from kinematics import validate
+from kinematics.errors import LimitError, ShapeError
+
+__all__ = ["BOUNDS", "check_options", "check_track"]
+
+#: option -> (low, high, unit); low is exclusive where the range says "(".
+BOUNDS: dict[str, tuple[float, float, str]] = {
+    "timestep": (1e-5, 0.02, "s"),
+    "servo_frequency": (0.0, 1e4, "Hz"),
+    "servo_damping_ratio": (0.0, 100.0, ""),
+    "passive_damping_ratio": (0.0, 100.0, ""),
+    "armature": (0.0, 100.0, "kg m^2"),
+    "friction": (0.2, 2.0, ""),
+}
+_OPEN_LOW = {"servo_frequency"}
+MAX_GRAVITY = 100.0
+MAX_GAIN = 1e12
+#: Highest frame rate of a reference motion (frames per second).
+MAX_FPS = 10_000.0
+
+
+def check_options(options: Mapping) -> None:
+    """Refuse :func:`dynamics.model.build_model` options outside :data:`BOUNDS`.
+
+    Raises
+    ------
+    LimitError
+        Naming the option, the value and the documented range.
+    ShapeError
+        A value that is not a real number (strings, complex, NaN...).
+    """
+    for name, (lo, hi, unit) in BOUNDS.items():
+        if name not in options:
+            continue
+        v = options[name]
+        u = f" {unit}" if unit else ""
+        x = validate.number(v, name)
+        if (x <= lo if name in _OPEN_LOW else x < lo) or x > hi:
+            bracket = "(" if name in _OPEN_LOW else "["
+            raise LimitError(f"{name}: {x:g}{u} is outside the documented range {bracket}{lo:g}, {hi:g}]{u}"
+                             + ("; outside it MuJoCo's soft contacts let a body sink or bounce" if name == "friction"
+                                else ""))
+    if "gravity" in options:
+        g = validate.finite_array(options["gravity"], "gravity")
+        if g.shape != (3,):
+            raise ShapeError(f"gravity: shape {g.shape} is not (3,) m/s^2")
+        if np.linalg.norm(g) > MAX_GRAVITY:
+            raise LimitError(f"gravity: |g| = {np.linalg.norm(g):g} m/s^2 is above {MAX_GRAVITY:g} m/s^2")
+    gains = options.get("gains")
+    if gains is not None:
+        if not isinstance(gains, Mapping):
+            raise ShapeError(f"gains: {gains!r:.60} is not a mapping {{dof: (kp, kv)}}")
+        for dof, pair in gains.items():
+            kk = validate.finite_array(pair, f"gains[{dof!r}]")
+            if kk.shape != (2,):
+                raise ShapeError(f"gains[{dof!r}]: shape {kk.shape} is not (kp, kv)")
+            if np.any(kk < 0) or np.any(kk > MAX_GAIN):
+                raise LimitError(f"gains[{dof!r}]: {kk.tolist()} outside [0, {MAX_GAIN:g}] for kp and kv")
+
+
+def check_track(reference, fps=None, times=None, duration=None) -> None:
+    """Refuse a :func:`dynamics.simulate.track` reference with no frames and bad timing arguments.
+
+    Raises
+    ------
+    ShapeError, LimitError
+    """
+    if fps is not None:
+        validate.positive(fps, "fps", hi=MAX_FPS)
+    if duration is not None:
+        validate.positive(duration, "duration", hi=1e6)
+    if times is not None:
+        t = validate.times(times, "times", increasing=True, min_spacing=1.0 / MAX_FPS)
+        if t.size == 0:
+            raise ShapeError("times: no frame times given")
+    if isinstance(reference, (np.ndarray, list, tuple)):
+        arr = validate.finite_array(reference, "reference")
+        if arr.ndim != 2 or arr.shape[0] == 0:
+            raise ShapeError(f"reference: shape {arr.shape} has no frames; give poses (F, D) with F >= 1")
