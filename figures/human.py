@@ -109,10 +109,12 @@ class Figure:
 
     def effector_positions(self, poses, names=None) -> np.ndarray:
         """World positions of effectors (all, or ``names``), shape (F, E, 3) or (E, 3)."""
+        if names is not None and not isinstance(names, (str, list, tuple)):
+            raise unknown_name("effector", names, list(self.effectors))
         names = list(self.effectors) if names is None else ([names] if isinstance(names, str) else list(names))
         sites = []
         for n in names:
-            if n not in self.effectors:
+            if not isinstance(n, str) or n not in self.effectors:
                 raise unknown_name("effector", n, list(self.effectors))
             sites.append(self.effectors[n])
         return self.skeleton.site_positions(poses, sites)

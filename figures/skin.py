@@ -39,6 +39,7 @@ import scipy.sparse as sp
 import trimesh
 from skimage.measure import marching_cubes
 
+from kinematics import validate
 from kinematics.errors import ShapeError, check_shape, unknown_name
 from kinematics.rotations import quat_from_matrix
 
@@ -185,6 +186,7 @@ class Skin:
                              f"(F, {len(self.joint_names)}, 4, 4) or ({len(self.joint_names)}, 4, 4)")
         rel = self._relative(t[:, self._used])  # (F, K, 4, 4), exact identity at the bind pose
         f = len(rel)
+        validate.check_budget(24.0 * f * self.n_vertices, f"Skin.deform: {f} frames x {self.n_vertices} vertices")
         out = np.empty((f, self.n_vertices, 3))
         step = max(1, int(chunk if chunk is not None else (64 if method == "lbs" else 16)))
         for a in range(0, f, step):  # blocks of frames, each fully vectorised

@@ -791,9 +791,15 @@ def slerp(q0, q1, u, shortest: bool = True) -> np.ndarray:
     # as t -> pi (nearly opposite keys with shortest=False: no 0/0, no snap through zero).
     perp = q1 - d[..., None] * q0
     sn = _norm(perp)
+    if np.any(sn < 1e-6):
+        # Nearly (anti)parallel keys: perp is small and its rounding along q0 is not; a second
+        # Gram-Schmidt pass keeps the tangent perpendicular to q0 (and the result unit).
+        perp = perp - np.einsum("...i,...i->...", perp, q0)[..., None] * q0
+        sn = _norm(perp)
     # atan2 of sine and cosine: accurate near 0 and near pi (arccos(d) is not).
     t = np.arctan2(sn, d)
-    tiny = sn < 1e-12
+    # below a few ulps perp is rounding alone and names no direction
+    tiny = sn < 4e-16
     if np.any(tiny):
         # No direction to go: q1 = q0 (nothing to turn) or q1 = -q0 exactly (a full turn, any
         # great circle will do). Take a fixed tangent, q0 (0, 1, 0, 0): a turn about q0's local x
