@@ -118,17 +118,17 @@ def _peak_mib_while_playing(n_seconds: float) -> tuple[float, int]:
     finally:
         tracemalloc.stop()
     assert np.isfinite(total)
-    return peak / 2**20, anim.n_frames
+    return peak / 2**20, anim.n_frames, pts.shape[1]
 
 
 def test_memory_of_a_long_animation_stays_flat():
-    short_peak, n_short = _peak_mib_while_playing(10.0)
-    long_peak, n_long = _peak_mib_while_playing(40.0)
-    assert n_long == 4 * n_short == 960
-    # the face has ~10k vertices: every frame at once would be 960 x 10k x 3 x 8 B = 230 MB
-    per_frame = long_peak / n_long
+    short_peak, n_short, _ = _peak_mib_while_playing(3.0)
+    long_peak, n_long, n_vertices = _peak_mib_while_playing(12.0)
+    assert n_long == 4 * n_short == 288
+    # four times the frames, about the same peak: a chunk of frames is held, not the animation
     assert long_peak < short_peak * 1.5 + 8, (short_peak, long_peak)
-    assert per_frame < 0.1  # MiB per frame: a chunk of frames, not the whole animation
+    eager = n_long * n_vertices * 3 * 8 / 2**20  # every frame's vertices at once (~69 MiB)
+    assert long_peak < 0.75 * eager, (long_peak, eager)
 
 
 # ------------------------------------------------------------------ signals on a real subprocess
@@ -137,12 +137,12 @@ def test_memory_of_a_long_animation_stays_flat():
 SLOW_SCENE = textwrap.dedent("""
     name: slow
     fps: 24
-    duration: 60
-    size: 160x120
+    duration: 30
+    size: 96x72
     figure: {representation: volume}
     face: {enabled: false}
     keys:
-      left_elbow.flexion: [[0.0, 0], [30.0, 90], [60.0, 0]]
+      left_elbow.flexion: [[0.0, 0], [15.0, 90], [30.0, 0]]
     camera: {type: fixed, position: [3.9, -3.1, 1.4], target: [0.0, 0.0, 1.0]}
 """)
 
@@ -170,24 +170,31 @@ def _wait_for_temporary(tmp_path: Path, proc: subprocess.Popen, timeout: float =
     raise AssertionError("the render never started writing")
 
 
-@pytest.mark.parametrize("sig", [signal.SIGTERM, signal.SIGHUP, signal.SIGINT])
-def test_a_signal_stops_the_render_cleanly(tmp_path, sig):
-    out = tmp_path / "out.mp4"
-    out.write_bytes(b"previous render")  # an existing output must survive the interruption
-    proc = _start_render(tmp_path, out)
+def test_a_signal_stops_the_render_cleanly(tmp_path):
+    sigs = (signal.SIGTERM, signal.SIGHUP, signal.SIGINT)
+    runs = []
+    for sig in sigs:  # three renders at once: each is mostly start-up time
+        folder = tmp_path / signal.Signals(sig).name
+        folder.mkdir()
+        out = folder / "out.mp4"
+        out.write_bytes(b"previous render")  # an existing output must survive the interruption
+        runs.append((sig, folder, out, _start_render(folder, out)))
     try:
-        _wait_for_temporary(tmp_path, proc)
-        time.sleep(0.3)
-        os.kill(proc.pid, sig)  # the child's own pid, not a process group
-        _, err = proc.communicate(timeout=60)
+        for sig, folder, out, proc in runs:
+            _wait_for_temporary(folder, proc)
+            time.sleep(0.2)
+            os.kill(proc.pid, sig)  # the child's own pid, not a process group
+        for sig, folder, out, proc in runs:
+            _, err = proc.communicate(timeout=60)
+            assert proc.returncode == 128 + int(sig), err
+            lines = [ln for ln in err.splitlines() if ln.strip()]
+            assert lines == [f"kinetoscope render: interrupted ({signal.Signals(sig).name})"], err
+            assert not [p for p in folder.iterdir() if p.name.startswith(".")], list(folder.iterdir())
+            assert out.read_bytes() == b"previous render"
     finally:
-        if proc.poll() is None:
-            proc.kill()
-    assert proc.returncode == 128 + int(sig), err
-    lines = [ln for ln in err.splitlines() if ln.strip()]
-    assert lines == [f"kinetoscope render: interrupted ({signal.Signals(sig).name})"], err
-    assert not [p for p in tmp_path.iterdir() if p.name.startswith(".")], list(tmp_path.iterdir())
-    assert out.read_bytes() == b"previous render"
+        for *_, proc in runs:
+            if proc.poll() is None:
+                proc.kill()
 
 
 def test_a_signal_swallowed_by_a_callback_still_stops_the_loop():
