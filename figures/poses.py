@@ -178,6 +178,8 @@ def blend(poses: Sequence, weights: Sequence[float] | float | None = None) -> np
     arr = check_finite(poses, "poses")
     if arr.ndim != 2 or arr.shape[0] < 1:
         raise ShapeError(f"poses: shape {arr.shape} is not (n, D)")
+    if weights is not None:
+        weights = check_finite(weights, "weights")  # real and finite, before its shape is read
     if weights is None:
         w = np.full(arr.shape[0], 1.0 / arr.shape[0])
     elif np.ndim(weights) == 0:

@@ -88,7 +88,19 @@ def junk():
 def arrays(shape, elements=FLOATS):
     """Arrays of exactly ``shape`` (a tuple) with possibly extreme elements."""
     n = int(np.prod(shape)) if shape else 1
-    return st.lists(elements, min_size=n, max_size=n).map(lambda v: np.array(v, dtype=float).reshape(shape))
+    if n <= 12:
+        return st.lists(elements, min_size=n, max_size=n).map(lambda v: np.array(v, dtype=float).reshape(shape))
+
+    # long arrays (poses): a mild base with a few drawn entries planted in it; drawing every one of
+    # 59 x 2 numbers costs hypothesis more time than the calls under test
+    def plant(args):
+        scale, edits = args
+        out = np.linspace(-scale, scale, n)
+        for i, v in edits:
+            out[i % n] = v
+        return out.reshape(shape)
+
+    return st.tuples(st.floats(0, 0.5), st.lists(st.tuples(st.integers(0, n - 1), elements), max_size=4)).map(plant)
 
 
 def maybe(valid, *others):
