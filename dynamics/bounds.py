@@ -103,6 +103,7 @@ def check_track(reference, fps=None, times=None, duration=None) -> None:
         if t.size == 0:
             raise ShapeError("times: no frame times given")
     if isinstance(reference, (np.ndarray, list, tuple)):
-        arr = validate.finite_array(reference, "reference")
+        # real numbers and at least one frame; NaN is reported by sample_reference, per frame
+        arr = validate.real_array(reference, "reference")
         if arr.ndim != 2 or arr.shape[0] == 0:
             raise ShapeError(f"reference: shape {arr.shape} has no frames; give poses (F, D) with F >= 1")
