@@ -30,7 +30,7 @@ import numpy as np
 from kinematics import validate
 from kinematics.errors import LimitError, ShapeError
 
-__all__ = ["BOUNDS", "check_options", "check_track"]
+__all__ = ["BOUNDS", "START_PENETRATION", "check_options", "check_track", "check_start_pose", "floor_penetration"]
 
 #: option -> (low, high, unit); low is exclusive where the range says "(".
 BOUNDS: dict[str, tuple[float, float, str]] = {
@@ -107,3 +107,76 @@ def check_track(reference, fps=None, times=None, duration=None) -> None:
         arr = validate.real_array(reference, "reference")
         if arr.ndim != 2 or arr.shape[0] == 0:
             raise ShapeError(f"reference: shape {arr.shape} has no frames; give poses (F, D) with F >= 1")
+
+
+#: Penetration of the floor (metres) a starting pose may have before :func:`check_start_pose` acts:
+#: MuJoCo's soft contacts rest a standing figure a fraction of a millimetre inside.
+START_PENETRATION = 0.005
+
+
+def floor_penetration(fm, pose) -> tuple[float, str]:
+    """Deepest penetration of the floor by any body in ``pose`` (metres, >= 0) and that body.
+
+    Parameters
+    ----------
+    fm : dynamics.model.FigureModel
+    pose : array_like, shape (D,)
+    """
+    import mujoco
+
+    q = validate.finite_array(pose, "pose")
+    if q.shape != (len(fm.dofs),):
+        raise ShapeError(f"pose: shape {q.shape} is not ({len(fm.dofs)},)")
+    model, data = fm.model, mujoco.MjData(fm.model)  # a scratch state: fm.data is left alone
+    data.qpos[:] = fm.to_qpos(q)
+    mujoco.mj_forward(model, data)
+    floor = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, "floor")
+    deepest, body = 0.0, ""
+    for c in data.contact[: data.ncon]:
+        if floor in (c.geom1, c.geom2) and -c.dist > deepest:
+            other = c.geom2 if c.geom1 == floor else c.geom1
+            deepest = float(-c.dist)
+            body = mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_BODY, int(model.geom_bodyid[other])) or ""
+    return deepest, body
+
+
+def check_start_pose(fm, pose, policy: str = "refuse", tolerance: float = START_PENETRATION):
+    """A starting pose inside the floor is refused, or lifted out of it with a warning.
+
+    A pose with ``pelvis.tz = -1`` started the solver pushing the bodies out of the floor at once
+    and launched the figure 14.9 m up. Call this before a run.
+
+    Parameters
+    ----------
+    fm : dynamics.model.FigureModel
+    pose : array_like, shape (D,)
+    policy : {"refuse", "lift"}
+        ``refuse``: :class:`~kinematics.errors.SimulationError` naming the body and the depth.
+        ``lift``: raise the root (``pelvis.tz``) by the depth and warn.
+    tolerance : float
+        Metres of penetration accepted as resting contact.
+
+    Returns
+    -------
+    ndarray, shape (D,)
+        The pose (lifted when asked).
+    """
+    import warnings
+
+    from kinematics.errors import SimulationError
+
+    validate.choice(policy, "policy", ("refuse", "lift"), "start-pose policy")
+    q = validate.finite_array(pose, "pose").copy()
+    depth, body = floor_penetration(fm, q)
+    if depth <= tolerance:
+        return q
+    if policy == "refuse" or "pelvis.tz" not in fm.dofs:
+        raise SimulationError(f"start pose: body {body!r} is {depth:.3g} m inside the floor (more than "
+                              f"{tolerance:g} m); raise the pose (pelvis.tz) or start with policy='lift'")
+    for _ in range(5):  # contacts change as the body rises: repeat until clear
+        q[list(fm.dofs).index("pelvis.tz")] += depth
+        depth, _ = floor_penetration(fm, q)
+        if depth <= tolerance:
+            break
+    warnings.warn(f"start pose: lifted out of the floor (body {body!r} was inside it)", stacklevel=2)
+    return q

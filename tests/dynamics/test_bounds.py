@@ -59,3 +59,29 @@ def test_track_refuses_empty_references_and_bad_timing(fm):
         check_track(np.zeros((3, 59)), fps=-30)
     with pytest.raises(ShapeError, match="times"):
         check_track(np.zeros((2, 59)), times=[0.0, 0.0])
+
+
+def test_a_start_pose_inside_the_floor_is_refused_or_lifted_never_launched(figure, fm):
+    import warnings
+
+    from dynamics.bounds import check_start_pose, floor_penetration
+    from dynamics.simulate import passive
+    from kinematics.errors import SimulationError
+
+    stand = figure.pose()
+    assert floor_penetration(fm, stand)[0] < 1e-3
+    assert np.array_equal(check_start_pose(fm, stand), stand)  # standing: untouched
+    sunk = stand.copy()
+    sunk[fm.dofs.index("pelvis.tz")] = -1.0
+    depth, body = floor_penetration(fm, sunk)
+    assert depth == pytest.approx(1.0 + stand[fm.dofs.index("pelvis.tz")], abs=0.05)
+    with pytest.raises(SimulationError, match=rf"body '{body}' is 1.9\d* m inside the floor"):
+        check_start_pose(fm, sunk)
+    with pytest.warns(UserWarning, match="lifted out of the floor"):
+        lifted = check_start_pose(fm, sunk, policy="lift")
+    assert floor_penetration(fm, lifted)[0] < 5e-3
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        res = passive(fm, lifted, duration=0.3)
+    z = res.poses[:, fm.dofs.index("pelvis.tz")]
+    assert z.max() < lifted[fm.dofs.index("pelvis.tz")] + 0.02  # falls or stands; no launch
