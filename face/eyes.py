@@ -95,7 +95,10 @@ def auto_blinks(times, seed: int = 0, interval=BLINK_INTERVAL, duration: float =
     (F,) float
         Blink closure 0..1 (both eyes).
     """
-    t = np.asarray(times, float)
+    from kinematics import validate
+
+    t = validate.times(times, "times", lo=-1e9, hi=1e9)
+    seed = validate.count(seed, "seed", lo=0)
     lo, hi = float(interval[0]), float(interval[1])
     if not (0.0 < lo <= hi):
         raise LimitError(f"blink interval {interval!r}: need 0 < min <= max seconds")

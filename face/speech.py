@@ -162,7 +162,10 @@ def viseme_weights(phonemes: list[Phoneme], times, coarticulation: float = 0.06)
     (F, 15) float
         Weights per :data:`VISEMES`, each row summing to 1 (silence before and after the speech).
     """
-    t = np.atleast_1d(np.asarray(times, float))
+    from kinematics import validate
+
+    t = np.atleast_1d(validate.times(times, "times"))
+    validate.number(coarticulation, "coarticulation", lo=0.0, hi=10.0)
     segs = _segments(phonemes)
     W = np.zeros((len(t), len(VISEMES)))
     if not segs:

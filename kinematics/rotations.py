@@ -136,6 +136,14 @@ def _norm(x: np.ndarray, keepdims: bool = False) -> np.ndarray:
     return n[..., None] if keepdims else n
 
 
+def _safe_norm(x: np.ndarray) -> np.ndarray:
+    """Norm over the last axis without overflow or underflow (the largest component divided out
+    first: |(1e200, 0, 0)|^2 overflows, |(1e-200, 0, 0)|^2 underflows)."""
+    big = np.max(np.abs(x), axis=-1)
+    safe = np.where(big > 0, big, 1.0)
+    return big * np.sqrt(np.einsum("...i,...i->...", x / safe[..., None], x / safe[..., None]))
+
+
 def _vec3(v, field: str) -> np.ndarray:
     return check_shape(v, (3,), field)
 
@@ -418,10 +426,11 @@ def quat_exp(v) -> np.ndarray:
         Unit quaternions.
     """
     v = _vec3(v, "v")
-    a = np.linalg.norm(v, axis=-1)
+    a = _safe_norm(v)
     small = a < 1e-4
     # sin(a)/a by its Taylor series near zero (error < 1e-17 for a < 1e-4).
-    sinc = np.where(small, 1.0 - a * a / 6.0 + a**4 / 120.0, np.sin(a) / np.where(small, 1.0, a))
+    with np.errstate(over="ignore", invalid="ignore"):  # the unused branch of a huge angle
+        sinc = np.where(small, 1.0 - a * a / 6.0 + a**4 / 120.0, np.sin(a) / np.where(small, 1.0, a))
     return np.concatenate([np.cos(a)[..., None], v * sinc[..., None]], axis=-1)
 
 
@@ -459,11 +468,12 @@ def quat_from_axis_angle(axis, angle) -> np.ndarray:
     """
     axis = _vec3(axis, "axis")
     angle = check_finite(angle, "angle")
-    n = np.linalg.norm(axis, axis=-1)
+    n = _safe_norm(axis)
     if np.any(n < 1e-12):
         idx = tuple(int(i) for i in np.argwhere(n < 1e-12)[0]) if n.ndim else ()
         raise ShapeError(f"axis: zero rotation axis at index {idx}; an axis must be a non-zero 3-vector")
-    axis = axis / n[..., None]
+    big = np.max(np.abs(axis), axis=-1, keepdims=True)
+    axis = (axis / big) / (n[..., None] / big)
     h = 0.5 * angle
     vec = axis * np.sin(h)[..., None]
     w = np.broadcast_to(np.cos(h), vec.shape[:-1])[..., None]
@@ -978,11 +988,13 @@ def quat_from_two_vectors(a, b) -> np.ndarray:
     """
     a = _vec3(a, "a")
     b = _vec3(b, "b")
-    na = np.linalg.norm(a, axis=-1, keepdims=True)
-    nb = np.linalg.norm(b, axis=-1, keepdims=True)
+    na = _safe_norm(a)[..., None]
+    nb = _safe_norm(b)[..., None]
     if np.any(na < 1e-12) or np.any(nb < 1e-12):
         raise ShapeError("quat_from_two_vectors: zero vector; both directions must be non-zero 3-vectors")
-    a, b = np.broadcast_arrays(a / na, b / nb)
+    ma = np.max(np.abs(a), axis=-1, keepdims=True)
+    mb = np.max(np.abs(b), axis=-1, keepdims=True)
+    a, b = np.broadcast_arrays((a / ma) / (na / ma), (b / mb) / (nb / mb))
     # Half-way quaternion: (1 + a.b, a x b) normalised; degenerate only for opposite vectors.
     w = 1.0 + np.sum(a * b, axis=-1, keepdims=True)
     v = np.cross(a, b)

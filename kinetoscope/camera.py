@@ -12,15 +12,40 @@ from __future__ import annotations
 import numpy as np
 from scipy import signal
 
-from kinematics.errors import KinetoscopeError
+from kinematics import validate
+from kinematics.errors import KinetoscopeError, ShapeError
 
 from .animation import CameraPath
 
 __all__ = ["fixed", "orbit", "follow", "look_at", "spring_damper", "frame_points"]
 
 
+_NO = object()
+
+
+def _camera_args(times=_NO, n_frames=None, up=(0, 0, 1), fov=30.0, **positive):
+    """Checked frame times (F,) or count, up vector (3,), field of view and positive scalars."""
+    out = {}
+    if times is not _NO:
+        t = validate.times(times, "camera times")
+        if t.ndim != 1 or t.size == 0:
+            raise ShapeError(f"camera times: shape {t.shape} is not (F,) with F >= 1")
+        out["times"] = t
+    if n_frames is not None:
+        out["n_frames"] = validate.count(n_frames, "camera n_frames", lo=1)
+        validate.check_budget(48.0 * out["n_frames"], f"camera: {out['n_frames']} frames")
+    u = validate.points(up, "camera up", ndim=1)
+    if not np.linalg.norm(u) > 0:
+        raise ShapeError(f"camera up: {u.tolist()} is not a non-zero vector")
+    out["up"] = u
+    out["fov"] = validate.number(fov, "camera fov", lo=1e-3, hi=179.0)
+    for k, v in positive.items():
+        out[k] = validate.number(v, f"camera {k}", lo=0.0, hi=validate.MAX_COORDINATE)
+    return out
+
+
 def _points(p, n: int, field: str) -> np.ndarray:
-    arr = np.asarray(p, dtype=float)
+    arr = validate.points(p, f"camera {field}", max_abs=validate.MAX_COORDINATE)
     if arr.shape == (3,):
         return np.broadcast_to(arr, (n, 3)).copy()
     if arr.shape != (n, 3):
@@ -30,6 +55,8 @@ def _points(p, n: int, field: str) -> np.ndarray:
 
 def fixed(n_frames: int, position, target, up=(0, 0, 1), fov: float = 30.0) -> CameraPath:
     """A camera that does not move. ``target`` may be (3,) or per frame (F, 3)."""
+    a = _camera_args(n_frames=n_frames, up=up, fov=fov)
+    n_frames, up, fov = a["n_frames"], a["up"], a["fov"]
     return CameraPath(_points(position, n_frames, "position"), _points(target, n_frames, "target"),
                       np.asarray(up, float), float(fov))
 
@@ -51,7 +78,9 @@ def orbit(times, target, radius: float = 4.0, height: float = 1.4, period: float
     start_position : array_like, shape (3,), optional
         Where the orbit starts (its azimuth is used); default: in front-left of the figure.
     """
-    t = np.asarray(times, dtype=float)
+    a = _camera_args(times, up=up, fov=fov, radius=radius, height=abs(validate.number(height, "camera height")))
+    t, up, fov, radius = a["times"], a["up"], a["fov"], a["radius"]
+    period = validate.positive(period, "camera period", hi=1e9)
     tgt = _points(target, len(t), "target")
     az0 = -0.6
     if start_position is not None:
@@ -111,9 +140,13 @@ def follow(times, target, offset=(3.2, -2.4, 0.6), stiffness: float = 20.0,
     offset : array_like, shape (3,)
         Eye position relative to the followed point.
     """
-    t = np.asarray(times, dtype=float)
+    a = _camera_args(times, up=up, fov=fov, stiffness=stiffness, damping=damping)
+    t, up, fov, stiffness, damping = a["times"], a["up"], a["fov"], a["stiffness"], a["damping"]
+    offset = validate.points(offset, "camera offset", ndim=1, max_abs=validate.MAX_COORDINATE)
     tgt = _points(target, len(t), "target")
     dt = float(np.median(np.diff(t))) if len(t) > 1 else 1.0
+    if not dt > 0:
+        raise ShapeError("camera times: need increasing frame times to follow a target")
     focal = spring_damper(tgt, dt, stiffness, damping)
     return CameraPath(focal + np.asarray(offset, float), focal, np.asarray(up, float), float(fov))
 

@@ -463,3 +463,43 @@ def test_scene_text(text):
     if not isinstance(text, str):
         text = repr(text)
     outcome(load_scene_text, text)
+
+
+@FUZZ
+@given(times=TIMES, target=VEC3, radius=maybe(st.floats(0.5, 10), FLOATS), period=maybe(st.floats(1, 20), FLOATS),
+       n=COUNT, fov=maybe(st.floats(10, 90), FLOATS))
+def test_camera_paths(times, target, radius, period, n, fov):
+    from kinetoscope import camera
+
+    for cam in (outcome(camera.orbit, times, target, radius, 1.4, period, fov=fov),
+                outcome(camera.follow, times, target),
+                outcome(camera.fixed, n, [3.0, -2.0, 1.4], target, fov=fov)):
+        if cam is not None:
+            assert np.shape(cam.position)[-1:] == (3,)
+
+
+@FUZZ
+@given(data=st.data())
+def test_clip_from_poses(fig, data):
+    from kinematics.clip import Clip
+
+    t = data.draw(TIMES)
+    p = data.draw(maybe(arrays((3, fig.skeleton.n_dofs), st.floats(-0.3, 0.3)), pose_inputs(fig.skeleton.n_dofs)))
+    clip = outcome(Clip.from_poses, fig.skeleton, t, p)
+    if clip is not None:
+        outcome(clip.sample, data.draw(maybe(st.floats(1, 60), FLOATS)))
+        outcome(clip.sample, None, data.draw(U))
+
+
+@FUZZ
+@given(times=TIMES, seed=COUNT, text=maybe(st.sampled_from(["0 0.2 AA\n0.2 0.4 M\n", "0 x AA", "", "0.2 0.1 AA"]),
+                                          WEIRD_TEXT))
+def test_face_time_functions(face_model, times, seed, text):
+    import face
+
+    outcome(face.auto_blinks, times, seed)
+    ph = outcome(face.parse_phonemes, text)
+    if ph is not None:
+        outcome(face.viseme_weights, ph, times)
+    outcome(face.gaze_angles, face_model, data_point := np.array([1.0, 0.0, 0.1]))
+    outcome(face.gaze_angles, face_model, times)
