@@ -165,6 +165,9 @@ def viseme_weights(phonemes: list[Phoneme], times, coarticulation: float = 0.06)
     from kinematics import validate
 
     t = np.atleast_1d(validate.times(times, "times"))
+    if t.ndim != 1:
+        from kinematics.errors import ShapeError
+        raise ShapeError(f"times: shape {t.shape} is not (F,)")
     validate.number(coarticulation, "coarticulation", lo=0.0, hi=10.0)
     segs = _segments(phonemes)
     W = np.zeros((len(t), len(VISEMES)))

@@ -19,7 +19,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from kinematics import ik
+from kinematics import ik, validate
 from kinematics.easing import ease as ease_fn
 from kinematics.errors import SolverError, check_finite, unknown_name
 
@@ -156,7 +156,7 @@ def reach_tasks(figure, effector, target=None, orientation=None, keep_feet=True,
         site = figure.effectors.get(name) if isinstance(name, str) else None
         if site is None:
             raise unknown_name("effector", name, list(figure.effectors), where="reach")
-        tgt = check_finite(tgt, f"reach target for {name!r}")
+        tgt = validate.points(tgt, f"reach target for {name!r}", min_count=1, max_abs=validate.MAX_COORDINATE)
         if ori is None:
             tasks.append(ik.Position(tgt, site=site, level=1, name=name))
         else:

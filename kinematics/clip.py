@@ -447,6 +447,8 @@ class Clip(Motion):
         times = check_finite(times, "times")
         if times.ndim != 1:
             raise ShapeError(f"times: shape {times.shape} is not (K,)")
+        if times.size == 0:
+            raise KeyframeError("times: no key times; a clip needs at least one pose key")
         if isinstance(poses, (Mapping, str, bytes)) or not hasattr(poses, "__len__"):
             raise ShapeError(f"poses: {poses!r:.60} is not a (K, D) array or a list of K mappings")
         if isinstance(poses, np.ndarray) or (len(poses) and not isinstance(poses[0], Mapping)):

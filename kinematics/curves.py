@@ -445,6 +445,8 @@ class Channel:
             if isinstance(names, str):
                 _check_name(kind, names, valid, "all keys")
                 return [names] * n
+            if not isinstance(names, (list, tuple)):
+                raise unknown_name(kind, names, valid, "all keys")
             names = list(names)
             if len(names) != n:
                 raise ShapeError(f"{kind}: {len(names)} names for {n} keys")

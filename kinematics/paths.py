@@ -96,7 +96,10 @@ class Path:
             # all points (numerically) coincide: no length, no tangent, no frames
             raise KeyframeError(f"points: all {pts.shape[0]} points lie within {extent:.3g} m of each other; "
                                 f"a Path needs points at least {MIN_EXTENT:g} m apart")
-        if parametrization not in PARAMETRIZATIONS:
+        if not isinstance(interpolation, str):
+            raise unknown_name("path interpolation", interpolation, ("catmull_rom", "linear", "bspline", "bezier",
+                                                                   "tcb", "cardinal", "an easing name"))
+        if not isinstance(parametrization, str) or parametrization not in PARAMETRIZATIONS:
             raise unknown_name("parametrization", parametrization, PARAMETRIZATIONS)
         if interpolation == "constant":
             raise KeyframeError("a Path cannot use 'constant' interpolation (it jumps between points and "
@@ -260,9 +263,10 @@ class Path:
             Distances, metres.
         points : ndarray, shape (n, 3)
         """
-        if int(n) < 2:
-            raise KeyframeError(f"uniform_samples needs n >= 2, got {n!r}")
-        s = np.linspace(0.0, self.length, int(n))
+        with validate.as_error(KeyframeError):
+            n = validate.count(n, "uniform_samples n", lo=2)
+        validate.check_budget(64.0 * n, f"uniform_samples: {n} samples")
+        s = np.linspace(0.0, self.length, n)
         return s, self.at_distance(s)
 
     # ------------------------------------------------------------------ speed control
@@ -313,8 +317,9 @@ class Path:
         times : ndarray, shape (n,)
         points : ndarray, shape (n, 3)
         """
-        if int(n) < 2:
-            raise KeyframeError(f"p_curve needs n >= 2, got {n!r}")
+        with validate.as_error(KeyframeError):
+            n = validate.count(n, "p_curve n", lo=2)
+        validate.check_budget(64.0 * n, f"p_curve: {n} samples")
         t = np.linspace(0.0, duration, int(n))
         return t, self.motion(t, duration, easing, distance, **ease_params)
 

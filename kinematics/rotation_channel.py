@@ -32,6 +32,7 @@ from collections.abc import Iterable
 import numpy as np
 
 from kinematics import rotations as rot
+from kinematics import validate
 from kinematics.curves import _EXTRAP_CODE, _as_key, _check_increasing, _map_times, _parse_extrapolation
 from kinematics.easing import EASINGS, _raw as _ease_raw
 from kinematics.errors import KeyframeError, ShapeError, check_finite, unknown_name
@@ -95,7 +96,7 @@ class RotationChannel:
                 raise KeyframeError(f"key {i}: time {k.time!r} is not a number") from None
             if not np.isfinite(t[i]):
                 raise KeyframeError(f"key {i}: time {t[i]} is not finite")
-            v = np.asarray(k.value, dtype=np.float64)
+            v = validate.real_array(k.value, f"key {i} value")
             if v.shape != (4,):
                 raise ShapeError(f"key {i}: rotation value shape {v.shape} is not (4,) (w, x, y, z)")
             check_finite(v, f"key {i} value")
@@ -105,6 +106,8 @@ class RotationChannel:
                 raise ShapeError(f"key {i}: {kind} quaternion {v.tolist()} (norm {norm:.6g}); a unit "
                                  "quaternion (w, x, y, z) is required (use quat_normalize first)")
             q[i] = v / norm
+            if not isinstance(k.interpolation, str):
+                raise unknown_name("rotation interpolation", k.interpolation, ROTATION_INTERPOLATIONS, f"key {i}")
             name = "slerp" if k.interpolation == "linear" else k.interpolation
             if name not in ROTATION_INTERPOLATIONS:
                 raise unknown_name("rotation interpolation", k.interpolation, ROTATION_INTERPOLATIONS, f"key {i}")

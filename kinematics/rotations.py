@@ -297,15 +297,20 @@ def quat_multiply(a, b) -> np.ndarray:
     _broadcast("quat_multiply", a=a.shape[:-1], b=b.shape[:-1])
     aw, ax, ay, az = np.moveaxis(a, -1, 0)
     bw, bx, by, bz = np.moveaxis(b, -1, 0)
-    return np.stack(
-        [
-            aw * bw - ax * bx - ay * by - az * bz,
-            aw * bx + ax * bw + ay * bz - az * by,
-            aw * by - ax * bz + ay * bw + az * bx,
-            aw * bz + ax * by - ay * bx + az * bw,
-        ],
-        axis=-1,
-    )
+    with np.errstate(over="ignore", invalid="ignore"):
+        out = np.stack(
+            [
+                aw * bw - ax * bx - ay * by - az * bz,
+                aw * bx + ax * bw + ay * bz - az * by,
+                aw * by - ax * bz + ay * bw + az * bx,
+                aw * bz + ax * by - ay * bx + az * bw,
+            ],
+            axis=-1,
+        )
+    if not np.isfinite(out).all():  # non-unit inputs whose product overflows float64
+        raise ShapeError("quat_multiply: the product overflows float64 (quaternions with components near "
+                         "1e154 or more); normalise them first")
+    return out
 
 
 def quat_conjugate(q) -> np.ndarray:

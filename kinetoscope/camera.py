@@ -27,7 +27,7 @@ def _camera_args(times=_NO, n_frames=None, up=(0, 0, 1), fov=30.0, **positive):
     """Checked frame times (F,) or count, up vector (3,), field of view and positive scalars."""
     out = {}
     if times is not _NO:
-        t = validate.times(times, "camera times")
+        t = validate.times(times, "camera times", lo=-1e9, hi=1e9)
         if t.ndim != 1 or t.size == 0:
             raise ShapeError(f"camera times: shape {t.shape} is not (F,) with F >= 1")
         out["times"] = t
