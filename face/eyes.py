@@ -97,7 +97,9 @@ def auto_blinks(times, seed: int = 0, interval=BLINK_INTERVAL, duration: float =
     """
     from kinematics import validate
 
-    t = validate.times(times, "times", lo=-1e9, hi=1e9)
+    # within a million seconds (11.6 days): the blinks are drawn one by one up to the last time,
+    # and times of 1e9 s meant half a billion of them (a hang, then gigabytes)
+    t = validate.times(times, "times", lo=-1e6, hi=1e6)
     seed = validate.count(seed, "seed", lo=0)
     lo, hi = float(interval[0]), float(interval[1])
     if not (0.0 < lo <= hi):
