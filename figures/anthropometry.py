@@ -93,7 +93,10 @@ def _mirror_point(p) -> np.ndarray:
 
 
 def check_body(height: float, mass: float) -> tuple[float, float]:
-    h, m = float(height), float(mass)
+    from kinematics import validate
+
+    with validate.as_error(LimitError):
+        h, m = validate.number(height, "height"), validate.number(mass, "mass")
     if not np.isfinite(h) or not 0.3 <= h <= 3.0:
         raise LimitError(f"height {height!r} m outside the supported range [0.3, 3.0] m")
     if not np.isfinite(m) or not 1.0 <= m <= 500.0:
@@ -127,7 +130,7 @@ def site_table(height: float = 1.75) -> dict[str, tuple[str, np.ndarray]]:
 def build_factors(build: str) -> dict:
     """The factors of a build (``builds.yaml``): ``{"mass": {group: f}, "density": f, "width": {group: f}}``."""
     builds = tables()["builds"]
-    if build not in builds:
+    if not isinstance(build, str) or build not in builds:
         raise unknown_name("build", build, list(builds))
     spec = builds[build] or {}
     return {"mass": dict(spec.get("mass") or {}), "density": float(spec.get("density", 1.0)),

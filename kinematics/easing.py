@@ -31,7 +31,8 @@ from collections.abc import Callable, Mapping
 
 import numpy as np
 
-from kinematics.errors import KeyframeError, unknown_name
+from kinematics import validate
+from kinematics.errors import KeyframeError, check_finite, unknown_name
 
 __all__ = ["EASINGS", "EASING_PARAMS", "ease", "ease_derivative", "ease_unchecked", "check_easing"]
 
@@ -209,17 +210,16 @@ def check_easing(name: str, params: Mapping[str, float] | None = None, where: st
         A parameter out of its range (``0 < k1 < k2 < 1``, ``0 < t1 <= t2 < 1``, ``period > 0``)
         or non-finite.
     """
-    if name not in _FUNCS:
+    if not isinstance(name, str) or name not in _FUNCS:
         raise unknown_name("easing", name, EASINGS, where)
     params = dict(params or {})
     allowed = EASING_PARAMS[name]
     for key, value in params.items():
         if key not in allowed:
             raise unknown_name(f"parameter of easing {name!r}", key, allowed or ["(none)"], where)
-        if not np.isfinite(float(value)):
-            raise KeyframeError(f"{where + ': ' if where else ''}easing {name!r} parameter "
-                                f"{key}={value!r} is not finite")
-        params[key] = float(value)
+        with validate.as_error(KeyframeError):
+            params[key] = validate.number(value, f"{where + ': ' if where else ''}easing {name!r} parameter {key}",
+                                          lo=-1e6, hi=1e6)
     prefix = f"{where}: " if where else ""
     if name == "sinusoidal":
         k1, k2 = params.get("k1", 0.25), params.get("k2", 0.75)
@@ -265,7 +265,7 @@ def ease(name: str, u, **params) -> np.ndarray:
         Unknown easing name, with a did-you-mean and the list of valid names.
     """
     params = check_easing(name, params)
-    u = np.clip(np.asarray(u, dtype=np.float64), 0.0, 1.0)
+    u = np.clip(check_finite(u, "u"), 0.0, 1.0)
     out = ease_unchecked(name, u, params)
     # Pin the ends exactly: several closed forms (expo, elastic, sinusoidal) land at 1 +- 1 ulp.
     out = np.where(u <= 0.0, 0.0, np.where(u >= 1.0, 1.0, out))
@@ -297,7 +297,7 @@ def ease_derivative(name: str, u, order: int = 1, **params) -> np.ndarray:
         ``d^order ease / du^order``.
     """
     params = check_easing(name, params)
-    u = np.clip(np.asarray(u, dtype=np.float64), 0.0, 1.0)
+    u = np.clip(check_finite(u, "u"), 0.0, 1.0)
     if order == 1:
         h = 1e-6
         out = (ease_unchecked(name, u + h, params) - ease_unchecked(name, u - h, params)) / (2.0 * h)

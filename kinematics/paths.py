@@ -30,6 +30,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from kinematics import validate
 from kinematics.curves import Channel
 from kinematics.easing import ease
 from kinematics.errors import KeyframeError, ShapeError, check_finite, unknown_name
@@ -41,6 +42,11 @@ __all__ = ["Path", "PARAMETRIZATIONS", "FRAME_MODES"]
 PARAMETRIZATIONS: tuple[str, ...] = ("uniform", "chord", "centripetal")
 #: Orientation methods of :meth:`Path.frames`.
 FRAME_MODES: tuple[str, ...] = ("frenet", "look_ahead")
+
+#: Smallest extent (metres) of a path's points: closer points have no usable tangent.
+MIN_EXTENT = 1e-9
+#: Most pieces of the arc-length table (bounds its time and memory whatever the points).
+MAX_PIECES = 1_000_000
 
 _GL_X, _GL_W = np.polynomial.legendre.leggauss(5)
 
@@ -82,13 +88,18 @@ class Path:
     def __init__(self, points, interpolation: str = "catmull_rom", parametrization: str = "uniform",
                  closed: bool = False, tension=0.0, continuity=0.0, bias=0.0, handle_type="auto",
                  tol: float = 1e-10):
-        pts = np.asarray(points, dtype=np.float64)
-        if pts.ndim != 2 or pts.shape[1] != 3:
-            raise ShapeError(f"points: shape {pts.shape} is not (N, 3)")
-        pts = check_finite(pts, "points")
+        pts = validate.points(points, "points", ndim=2, max_abs=validate.MAX_COORDINATE)
         if pts.shape[0] < 2:
             raise KeyframeError(f"a Path needs at least 2 points, got {pts.shape[0]}")
-        if parametrization not in PARAMETRIZATIONS:
+        extent = float(np.max(np.ptp(pts, axis=0)))
+        if extent < MIN_EXTENT:
+            # all points (numerically) coincide: no length, no tangent, no frames
+            raise KeyframeError(f"points: all {pts.shape[0]} points lie within {extent:.3g} m of each other; "
+                                f"a Path needs points at least {MIN_EXTENT:g} m apart")
+        if not isinstance(interpolation, str):
+            raise unknown_name("path interpolation", interpolation, ("catmull_rom", "linear", "bspline", "bezier",
+                                                                   "tcb", "cardinal", "an easing name"))
+        if not isinstance(parametrization, str) or parametrization not in PARAMETRIZATIONS:
             raise unknown_name("parametrization", parametrization, PARAMETRIZATIONS)
         if interpolation == "constant":
             raise KeyframeError("a Path cannot use 'constant' interpolation (it jumps between points and "
@@ -180,7 +191,13 @@ class Path:
             done_a += [a[ok], m[ok]]
             done_b += [m[ok], b[ok]]
             done_len += [left[ok], right[ok]]
-            if np.all(ok):
+            if np.all(ok) or (~ok).sum() * 2 > MAX_PIECES:
+                # converged, or the refinement would grow without bound (rounding that never
+                # settles): keep what there is, bounded in time and memory
+                if not np.all(ok):
+                    done_a.append(a[~ok])
+                    done_b.append(b[~ok])
+                    done_len.append(whole[~ok])
                 break
             a, b = np.concatenate([a[~ok], m[~ok]]), np.concatenate([m[~ok], b[~ok]])
         else:
@@ -246,9 +263,10 @@ class Path:
             Distances, metres.
         points : ndarray, shape (n, 3)
         """
-        if int(n) < 2:
-            raise KeyframeError(f"uniform_samples needs n >= 2, got {n!r}")
-        s = np.linspace(0.0, self.length, int(n))
+        with validate.as_error(KeyframeError):
+            n = validate.count(n, "uniform_samples n", lo=2)
+        validate.check_budget(64.0 * n, f"uniform_samples: {n} samples")
+        s = np.linspace(0.0, self.length, n)
         return s, self.at_distance(s)
 
     # ------------------------------------------------------------------ speed control
@@ -299,8 +317,9 @@ class Path:
         times : ndarray, shape (n,)
         points : ndarray, shape (n, 3)
         """
-        if int(n) < 2:
-            raise KeyframeError(f"p_curve needs n >= 2, got {n!r}")
+        with validate.as_error(KeyframeError):
+            n = validate.count(n, "p_curve n", lo=2)
+        validate.check_budget(64.0 * n, f"p_curve: {n} samples")
         t = np.linspace(0.0, duration, int(n))
         return t, self.motion(t, duration, easing, distance, **ease_params)
 

@@ -18,8 +18,10 @@ from __future__ import annotations
 
 import numpy as np
 
+from .. import validate
 from ..errors import SolverError, unknown_name
 from . import analytic, ccd, fabrik
+from .checks import check_arguments, into_limits
 from .iterate import DEFAULT_ITERATIONS, Problem, attempt
 from .limits import STRATEGY, random_in_limits
 from .priority import OPERATORS
@@ -115,7 +117,7 @@ def solve(skeleton, tasks, pose=None, method: str = DEFAULT_METHOD, dofs=None,
         Unknown method (the message lists the valid ones), no tasks, options the method does
         not use (named, with the ones it does).
     """
-    if method not in METHODS:
+    if not isinstance(method, str) or method not in METHODS:
         raise unknown_name("IK method", method, METHODS, where="solve")
     named = {"dofs": dofs, "max_iterations": max_iterations, "restarts": restarts, "seed": seed,
              "damping": damping, "collision": collision, "start": start}
@@ -126,10 +128,13 @@ def solve(skeleton, tasks, pose=None, method: str = DEFAULT_METHOD, dofs=None,
         what = "unknown option(s)" if unused - known else "option(s) it does not use:"
         raise SolverError(f"solve: method {method!r} got {what} {', '.join(sorted(unused))}; "
                           f"it takes: {', '.join(sorted(METHOD_OPTIONS[method]))}")
+    with validate.as_error(SolverError):
+        check_arguments(skeleton, pose, dofs, max_iterations, 4 if restarts is None else restarts,
+                        seed, 1e-3 if damping is None else damping, options)
     if method in ("ccd", "fabrik", "two_bone"):
         fn = {"ccd": ccd.solve_ccd, "fabrik": fabrik.solve_fabrik, "two_bone": analytic.solve_two_bone}[method]
         passed = {k: v for k, v in named.items() if v is not None}
-        return fn(skeleton, tasks, pose=pose, **passed, **options)
+        return into_limits(skeleton, fn(skeleton, tasks, pose=pose, **passed, **options))
     restarts = 4 if restarts is None else restarts
     seed = 0 if seed is None else seed
     damping = 1e-3 if damping is None else damping
@@ -144,8 +149,8 @@ def solve(skeleton, tasks, pose=None, method: str = DEFAULT_METHOD, dofs=None,
     if start not in STARTS:
         raise unknown_name("IK start", start, STARTS, where="solve")
     iters = int(max_iterations or DEFAULT_ITERATIONS[method])
-    return _jacobian_solve(model, tasks, pose0, F, method, iters, int(restarts), seed,
-                           float(damping), mu, collision, start=start, skeleton=skeleton)
+    return into_limits(skeleton, _jacobian_solve(model, tasks, pose0, F, method, iters, int(restarts), seed,
+                                                 float(damping), mu, collision, start=start, skeleton=skeleton))
 
 
 #: Starts of a Jacobian solve (see :func:`solve`).
