@@ -31,7 +31,8 @@ from functools import lru_cache
 
 import numpy as np
 
-from kinematics.errors import LimitError, ShapeError, check_finite, unknown_name
+from kinematics.errors import LimitError, ShapeError, unknown_name
+from kinematics.validate import check_finite
 from kinematics.frozen import freeze
 
 from ._data import face_csv

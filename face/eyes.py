@@ -8,7 +8,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from kinematics.errors import LimitError, check_shape
+from kinematics.errors import LimitError
+from kinematics.validate import check_shape
 
 __all__ = ["gaze_angles", "blink_curve", "auto_blinks", "BLINK_INTERVAL"]
 

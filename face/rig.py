@@ -28,7 +28,8 @@ from functools import lru_cache
 import numpy as np
 import scipy.sparse as sp
 
-from kinematics.errors import LimitError, ShapeError, check_finite, unknown_name
+from kinematics.errors import LimitError, ShapeError, unknown_name
+from kinematics.validate import check_finite
 from kinematics.frozen import freeze_attributes
 
 from ._data import face_yaml

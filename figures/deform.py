@@ -11,7 +11,8 @@ from __future__ import annotations
 import numpy as np
 import trimesh
 
-from kinematics.errors import ShapeError, check_finite, check_shape, unknown_name
+from kinematics.errors import ShapeError, unknown_name
+from kinematics.validate import check_finite, check_shape
 
 __all__ = ["squash_stretch_matrix", "squash_stretch", "segment_squash_matrix"]
 

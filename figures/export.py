@@ -17,7 +17,8 @@ from pathlib import Path
 import numpy as np
 import trimesh
 
-from kinematics.errors import ShapeError, check_shape, unknown_name
+from kinematics.errors import ShapeError, unknown_name
+from kinematics.validate import check_shape
 from kinematics.files import atomic_path
 
 from . import geometry

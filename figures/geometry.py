@@ -30,7 +30,8 @@ from typing import Mapping
 import numpy as np
 import trimesh
 
-from kinematics.errors import ShapeError, check_shape, unknown_name
+from kinematics.errors import ShapeError, unknown_name
+from kinematics.validate import check_shape
 
 __all__ = [
     "SegmentMesh",

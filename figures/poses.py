@@ -25,7 +25,8 @@ from functools import lru_cache
 import numpy as np
 
 from kinematics.data import data_dir, load_yaml
-from kinematics.errors import DataFileError, LimitError, ShapeError, check_finite, unknown_name
+from kinematics.errors import DataFileError, LimitError, ShapeError, unknown_name
+from kinematics.validate import check_finite
 from kinematics.frozen import freeze
 from kinematics.skeleton import Skeleton
 

@@ -21,7 +21,8 @@ import numpy as np
 
 from kinematics import ik, validate
 from kinematics.easing import ease as ease_fn
-from kinematics.errors import SolverError, check_finite, unknown_name
+from kinematics.errors import SolverError, unknown_name
+from kinematics.validate import check_finite
 
 from .human import CHAINS as HUMAN_CHAINS
 

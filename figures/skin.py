@@ -40,7 +40,8 @@ import trimesh
 from skimage.measure import marching_cubes
 
 from kinematics import validate
-from kinematics.errors import ShapeError, check_shape, unknown_name
+from kinematics.errors import ShapeError, unknown_name
+from kinematics.validate import check_shape
 from kinematics.kernels import skinning_module
 from kinematics.rotations import quat_from_matrix
 
@@ -187,6 +188,8 @@ class Skin:
         frame by frame, vertex by vertex over a vertex's four influences; it releases the GIL.
         """
         rel, single = self._check_world(world_transforms, method)
+        validate.check_budget(24.0 * len(rel) * self.n_vertices,  # the (F, V, 3) float64 result
+                              f"Skin.deform: {len(rel)} frames x {self.n_vertices} vertices")
         K = skinning_module()
         out = np.empty((len(rel), self.n_vertices, 3))
         if method == "lbs":

@@ -27,7 +27,8 @@ from pathlib import Path
 import numpy as np
 
 from kinematics import ik
-from kinematics.errors import DataFileError, ShapeError, check_finite, unknown_name
+from kinematics.errors import DataFileError, ShapeError, unknown_name
+from kinematics.validate import check_finite
 
 from . import human
 

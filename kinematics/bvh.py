@@ -46,7 +46,8 @@ from pathlib import Path
 
 import numpy as np
 
-from .errors import DataFileError, ShapeError, SkeletonError, check_finite
+from .errors import DataFileError, ShapeError, SkeletonError
+from .validate import check_finite
 from .files import atomic_path
 from .rotations import euler_from_quat, matrix_from_quat, quat_from_axis_angle, quat_from_matrix
 from .skeleton import Dof, Joint, Site, Skeleton

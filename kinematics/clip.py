@@ -43,7 +43,8 @@ import numpy as np
 
 from .curves import Channel, ChannelStack
 from .easing import check_easing, ease
-from .errors import KeyframeError, KinetoscopeError, ShapeError, SkeletonError, check_finite, unknown_name
+from .errors import KeyframeError, KinetoscopeError, ShapeError, SkeletonError, unknown_name
+from .validate import check_finite
 from .rotations import euler_from_quat, quat_continuous, quat_from_euler, slerp, squad, squad_control_points
 
 __all__ = [

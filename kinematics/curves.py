@@ -38,7 +38,8 @@ import numpy as np
 
 from kinematics import tangents as _tan
 from kinematics.easing import EASINGS, ease_unchecked as _ease_raw, check_easing
-from kinematics.errors import KeyframeError, KinetoscopeError, ShapeError, check_finite, unknown_name
+from kinematics.errors import KeyframeError, KinetoscopeError, ShapeError, unknown_name
+from kinematics.validate import check_finite
 from kinematics.validate import MIN_KEY_SPACING
 
 __all__ = [

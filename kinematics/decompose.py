@@ -29,7 +29,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .errors import ShapeError, SkeletonError, check_finite
+from .errors import ShapeError, SkeletonError
+from .validate import check_finite
 from .rotations import (euler_from_quat, matrix_from_quat, quat_from_matrix,
                         quat_multiply, quat_conjugate, quat_rotate, rotvec_from_quat)
 

@@ -32,7 +32,8 @@ from collections.abc import Callable, Mapping
 import numpy as np
 
 from kinematics import validate
-from kinematics.errors import KeyframeError, check_finite, unknown_name
+from kinematics.errors import KeyframeError, unknown_name
+from kinematics.validate import check_finite
 
 __all__ = ["EASINGS", "EASING_PARAMS", "ease", "ease_derivative", "ease_unchecked", "check_easing"]
 

@@ -11,7 +11,6 @@ from __future__ import annotations
 import difflib
 from collections.abc import Iterable
 
-import numpy as np
 
 __all__ = [
     "KinetoscopeError",
@@ -29,8 +28,6 @@ __all__ = [
     "DrawingFileError",
     "MemoryBudgetError",
     "unknown_name",
-    "check_finite",
-    "check_shape",
 ]
 
 
@@ -119,41 +116,3 @@ def unknown_name(kind: str, name: object, valid: Iterable[str], where: str = "")
     return UnknownNameError(f"{prefix}unknown {kind} {name!r}{hint}; valid: {listing}")
 
 
-def check_finite(values, field: str) -> np.ndarray:
-    """Return ``values`` as a float64 array, raising :class:`ShapeError` if any entry is NaN or infinite.
-
-    Parameters
-    ----------
-    values : array_like
-        Numbers to check.
-    field : str
-        Name used in the message ("times", "key 3 value", ...).
-
-    Strings, complex numbers, booleans, objects and ragged lists are refused too
-    (:func:`kinematics.validate.finite_array`).
-    """
-    from .validate import finite_array  # validate builds on this module's classes
-
-    return finite_array(values, field)
-
-
-def check_shape(values, trailing: tuple[int, ...], field: str) -> np.ndarray:
-    """Return ``values`` as float64, raising :class:`ShapeError` unless its trailing shape matches.
-
-    Parameters
-    ----------
-    values : array_like
-        The array.
-    trailing : tuple of int
-        Required trailing dimensions, e.g. ``(4,)`` for quaternions or ``(4, 4)`` for transforms.
-    field : str
-        Name used in the message.
-    """
-    from .validate import real_array
-
-    arr = real_array(values, field)
-    n = len(trailing)
-    if arr.ndim < n or tuple(arr.shape[arr.ndim - n:]) != tuple(trailing):
-        want = "(..., " + ", ".join(str(t) for t in trailing) + ")"
-        raise ShapeError(f"{field}: shape {arr.shape} is not {want}")
-    return check_finite(arr, field)

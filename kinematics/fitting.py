@@ -23,7 +23,8 @@ import numpy as np
 
 from kinematics.curves import Channel, Key
 from kinematics import validate
-from kinematics.errors import KeyframeError, ShapeError, check_finite
+from kinematics.errors import KeyframeError, ShapeError
+from kinematics.validate import check_finite
 
 __all__ = ["frame_times", "resample", "bake", "fit_keys"]
 

@@ -33,7 +33,8 @@ import numpy as np
 from kinematics import validate
 from kinematics.curves import Channel
 from kinematics.easing import ease
-from kinematics.errors import KeyframeError, ShapeError, check_finite, unknown_name
+from kinematics.errors import KeyframeError, ShapeError, unknown_name
+from kinematics.validate import check_finite
 
 __all__ = ["Path", "PARAMETRIZATIONS", "FRAME_MODES"]
 

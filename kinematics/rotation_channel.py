@@ -36,7 +36,8 @@ from kinematics import rotations as rot
 from kinematics import validate
 from kinematics.curves import EXTRAPOLATION_CODES, as_key, check_increasing, map_times, parse_extrapolation
 from kinematics.easing import EASINGS, ease_unchecked as _ease_raw
-from kinematics.errors import KeyframeError, ShapeError, check_finite, unknown_name
+from kinematics.errors import KeyframeError, ShapeError, unknown_name
+from kinematics.validate import check_finite
 
 __all__ = ["RotationChannel", "ROTATION_INTERPOLATIONS"]
 

@@ -34,7 +34,8 @@ import warnings
 import numpy as np
 from scipy.spatial.transform import Rotation
 
-from .errors import ShapeError, check_finite, check_shape, unknown_name
+from .errors import ShapeError, unknown_name
+from .validate import check_finite, check_shape
 
 __all__ = [
     "UNIT_TOLERANCE",

@@ -32,8 +32,8 @@ from typing import NamedTuple
 
 import numpy as np
 
-from .errors import (LimitError, ShapeError, SkeletonError, UnknownNameError, check_finite,
-                     unknown_name)
+from .errors import LimitError, ShapeError, SkeletonError, UnknownNameError, unknown_name
+from .validate import check_finite
 from .fk import FKPlan, SmallPlan, compile_plan, pack_plan
 from .rotations import matrix_from_quat
 from . import validate
@@ -588,7 +588,9 @@ class Skeleton:
         Only shapes are checked here; the kernels check finiteness as they read the values."""
         q = poses
         if type(q) is not np.ndarray or q.dtype is not _F64 or not q.flags.c_contiguous:
-            q = np.ascontiguousarray(q, dtype=np.float64)
+            # anything but a float64 array goes through the strict conversion (real numbers only:
+            # strings, complex, objects, mappings and ragged lists are refused by name)
+            q = np.ascontiguousarray(validate.real_array(q, "poses"), dtype=np.float64)
         shape = q.shape
         if len(shape) == 1 and shape[0] == self.n_dofs:
             return q, 1, True
@@ -608,6 +610,7 @@ class Skeleton:
         """World transforms (J, 4, 4, F), frames last, from the compiled kernel, and whether one
         (D,) pose was given."""
         q, n, single = self._flat(poses)
+        self._check_world_budget(n, "forward kinematics")  # before the (J, 4, 4, F) buffer
         K = _KFK or _kernels()
         W = np.empty((self._nj, 4, 4, n))
         st = K.fk(q, self._packed, W)

@@ -458,3 +458,39 @@ def number_text(text, name: str) -> float:
     if not _NUMBER_TEXT.fullmatch(text.strip(" ")):
         raise ShapeError(f"{name}: {text!r} is not a number (write it with ASCII digits, e.g. 0.5 or -1e-3)")
     return number(float(text), name)
+
+
+def check_finite(values, field: str) -> np.ndarray:
+    """Return ``values`` as a float64 array, raising :class:`ShapeError` if any entry is NaN or infinite.
+
+    Parameters
+    ----------
+    values : array_like
+        Numbers to check.
+    field : str
+        Name used in the message ("times", "key 3 value", ...).
+
+    Strings, complex numbers, booleans, objects and ragged lists are refused too
+    (:func:`kinematics.validate.finite_array`).
+    """
+    return finite_array(values, field)
+
+
+def check_shape(values, trailing: tuple[int, ...], field: str) -> np.ndarray:
+    """Return ``values`` as float64, raising :class:`ShapeError` unless its trailing shape matches.
+
+    Parameters
+    ----------
+    values : array_like
+        The array.
+    trailing : tuple of int
+        Required trailing dimensions, e.g. ``(4,)`` for quaternions or ``(4, 4)`` for transforms.
+    field : str
+        Name used in the message.
+    """
+    arr = real_array(values, field)
+    n = len(trailing)
+    if arr.ndim < n or tuple(arr.shape[arr.ndim - n:]) != tuple(trailing):
+        want = "(..., " + ", ".join(str(t) for t in trailing) + ")"
+        raise ShapeError(f"{field}: shape {arr.shape} is not {want}")
+    return check_finite(arr, field)

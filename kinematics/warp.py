@@ -23,7 +23,8 @@ import numpy as np
 from scipy.interpolate import CubicSpline, PchipInterpolator
 
 from .clip import Motion, crossfade
-from .errors import KeyframeError, ShapeError, check_finite
+from .errors import KeyframeError, ShapeError
+from .validate import check_finite
 
 __all__ = ["Warped", "TimeWarped", "Offset", "warp", "time_warp", "join"]
 

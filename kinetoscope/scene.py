@@ -562,15 +562,17 @@ class Scene:
         lo, hi = frame_range(len(times), frames)
         first = lo
         mode = self.spec["dynamics"]["mode"]
+        end = hi
         if mode != "off":
             lo = 0  # physics runs from the start; the frames before A are dropped after it
+            hi = max(hi, min(2, len(times)))  # and tracks at least two frames (one still: frame 0)
         times = times[lo:hi]
         poses, ik = self.poses(times)
         if mode == "off":
             return [_first_frame(self.animation_from_poses(times, poses, ik, representation), first)]
         from .physics import simulate_poses   # imports MuJoCo: only scenes with physics pay for it
         sim = simulate_poses(self, times, poses, mode="track" if mode == "compare" else mode)
-        keep = slice(first, None)  # the frames asked for, once the simulation has run through
+        keep = slice(first, end)  # the frames asked for, once the simulation has run through
         times, poses = times[keep], poses[keep]
         ik = {k: (v[keep] if isinstance(v, np.ndarray) and v.ndim and len(v) == hi - lo else v)
               for k, v in ik.items()}

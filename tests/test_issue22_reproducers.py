@@ -117,7 +117,7 @@ def test_string_angles_are_refused(fig):
 def test_a_pose_beyond_the_range_of_motion_is_reported(fig):
     sk = fig.skeleton
     with pytest.warns(LimitWarning, match=r"left_elbow.flexion' = 720 deg is outside its range of motion \[0, 145\]"):
-        fig.pose({"left_elbow.flexion": 720})
+        fig.pose({"left_elbow.flexion": 720}, degrees=True)
     with pytest.raises(LimitError, match="left_elbow.flexion"):
         sk.pose({"left_elbow.flexion": 720}, degrees=True, limits="raise")
     with pytest.warns(LimitWarning, match="clipped"):

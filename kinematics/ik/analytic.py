@@ -17,7 +17,8 @@ import weakref
 import numpy as np
 from scipy.spatial.transform import Rotation
 
-from ..errors import SolverError, check_finite, unknown_name
+from ..errors import SolverError, unknown_name
+from ..validate import check_finite
 from ..frozen import freeze
 from .reach_bound import beyond_reach
 from .model import matrix_from_wxyz

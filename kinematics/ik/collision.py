@@ -17,7 +17,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..errors import SceneError, ShapeError, check_finite, unknown_name
+from ..errors import SceneError, ShapeError, unknown_name
+from ..validate import check_finite
 
 __all__ = ["Capsule", "Sphere", "Box", "CapsuleObstacle", "Plane", "CollisionModel"]
 

@@ -10,7 +10,8 @@ import weakref
 
 import numpy as np
 
-from ..errors import SolverError, check_finite, unknown_name
+from ..errors import SolverError, unknown_name
+from ..validate import check_finite
 from .model import KinematicModel
 from .tasks import Task
 

@@ -18,7 +18,8 @@ from collections.abc import Mapping
 
 import numpy as np
 
-from ..errors import ShapeError, SolverError, check_finite, unknown_name
+from ..errors import ShapeError, SolverError, unknown_name
+from ..validate import check_finite
 from .. import validate
 from .model import KinematicModel, ModelState, matrix_from_wxyz
 

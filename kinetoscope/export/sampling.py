@@ -27,7 +27,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from kinematics.errors import KinetoscopeError, ShapeError, check_finite, unknown_name
+from kinematics.errors import KinetoscopeError, ShapeError, unknown_name
+from kinematics.validate import check_finite
 from kinematics.rotations import quat_continuous, quat_from_matrix
 
 __all__ = ["FACE_SETS", "Take", "FaceMorphs", "FaceClip", "StaticMesh", "Lens", "Shot",

@@ -7,8 +7,8 @@ import numpy as np
 import pytest
 
 from kinematics import data as kdata
-from kinematics.errors import (KinetoscopeError, ShapeError, UnknownNameError, DataFileError,
-                               check_finite, check_shape, unknown_name)
+from kinematics.errors import KinetoscopeError, ShapeError, UnknownNameError, DataFileError, unknown_name
+from kinematics.validate import check_finite, check_shape
 
 ROOT = Path(__file__).resolve().parents[2]
 
