@@ -1,5 +1,5 @@
-"""Retargeting motion onto the human: joint maps (:mod:`.maps`), the solve (:mod:`.core`) and foot
-contacts (:mod:`.contacts`).
+"""Retargeting motion onto the human: joint maps (:mod:`figures.retarget.maps`), the solve (:mod:`figures.retarget.core`) and foot
+contacts (:mod:`figures.retarget.contacts`).
 
 >>> from kinematics import bvh
 >>> from figures import retarget
