@@ -5,20 +5,15 @@ servo frequency of 1e300 overflowed while the gains were computed: values outsid
 contact and servo models are built for are refused with the option's name, the value and the
 range, before MuJoCo sees them (:class:`~kinematics.errors.LimitError`).
 
-=========================  ==================  =====================================================
-option                     range               why
-=========================  ==================  =====================================================
-``timestep``               [1e-5, 0.02] s      the servos' stability bound needs small steps; finer
-                                               than 10 µs only costs time
-``servo_frequency``        (0, 1e4] Hz         PD servo bandwidth; ``check_gains`` judges stability
-``servo_damping_ratio``    [0, 100]
-``passive_damping_ratio``  [0, 100]
-``armature``               [0, 100] kg m²
-``friction``               [0.2, 2]            sliding friction of body on floor (MuJoCo's soft
-                                               contacts let a figure sink or bounce outside it)
-``gravity``                |g| <= 100 m/s²     finite components
-``gains``                  kp, kv in [0, 1e12] per DOF; stability is ``check_gains``' job
-=========================  ==================  =====================================================
+- ``timestep``: [1e-5, 0.02] s; the servos' stability bound needs small steps, and finer than
+  10 µs only costs time.
+- ``servo_frequency``: (0, 1e4] Hz; PD servo bandwidth (``check_gains`` judges stability).
+- ``servo_damping_ratio``, ``passive_damping_ratio``: [0, 100].
+- ``armature``: [0, 100] kg m².
+- ``friction``: [0.2, 2]; sliding friction of body on floor (MuJoCo's soft contacts let a figure
+  sink or bounce outside it).
+- ``gravity``: finite components, norm at most 100 m/s².
+- ``gains``: kp and kv in [0, 1e12] per DOF; stability is ``check_gains``' job.
 """
 
 from __future__ import annotations

@@ -528,16 +528,22 @@ def write_animation(animations: Animation | Sequence[Animation], path: str | os.
                 bar.update(done)
             out = folder
         elif kind == "gif":
+            import io
+
             import imageio.v2 as iio2
-            # frame by frame into the file (np.stack of every frame grew with the scene's length)
+            # frame by frame into a compressed buffer (np.stack of every raw frame grew with the
+            # scene's length), then written by us: a full disk fails our write, not a plugin's
+            # destructor at exit
+            buf = io.BytesIO()
+            writer = iio2.get_writer(buf, format="GIF", mode="I", duration=1000.0 / fps, loop=0)
+            try:
+                for done, img in enumerate(ren.frames(indices), 1):
+                    writer.append_data(img)
+                    bar.update(done)
+            finally:
+                writer.close()
             with atomic_path(out) as tmp:
-                writer = iio2.get_writer(tmp, format="GIF", mode="I", duration=1000.0 / fps, loop=0)
-                try:
-                    for done, img in enumerate(ren.frames(indices), 1):
-                        writer.append_data(img)
-                        bar.update(done)
-                finally:
-                    writer.close()
+                tmp.write_bytes(buf.getvalue())
         else:
             import imageio.v2 as iio2
             with atomic_path(out) as tmp:
