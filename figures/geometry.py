@@ -30,7 +30,8 @@ from typing import Mapping
 import numpy as np
 import trimesh
 
-from kinematics.errors import ShapeError, check_shape, unknown_name
+from kinematics.errors import ShapeError, unknown_name
+from kinematics.validate import check_shape
 
 __all__ = [
     "SegmentMesh",
@@ -271,7 +272,8 @@ def stick_lines(figure, poses=None, end_sites: bool = True):
     skel = figure.skeleton
     if poses is None:
         poses = np.asarray(skel.defaults, dtype=float)
-    poses = np.asarray(poses, dtype=float)
+    poses, _ = skel._poses(poses)  # real, finite, (F, D) or (D,): the skeleton's one pose check
+    poses = poses[0] if _ else poses
     single = poses.ndim == 1
     world = np.asarray(skel.fk(np.atleast_2d(poses)), dtype=float)  # (F, J, 4, 4)
     parents = np.asarray(skel.parents)

@@ -25,7 +25,8 @@ from functools import lru_cache
 import numpy as np
 
 from kinematics.data import data_dir, load_yaml
-from kinematics.errors import DataFileError, LimitError, ShapeError, check_finite, unknown_name
+from kinematics.errors import DataFileError, LimitError, ShapeError, unknown_name
+from kinematics.validate import check_finite
 from kinematics.frozen import freeze
 from kinematics.skeleton import Skeleton
 
@@ -121,9 +122,11 @@ def set_dofs(skeleton, pose, values: Mapping[str, float], degrees: bool = False)
         Rotation values are degrees instead of radians.
     """
     skel = _skeleton(skeleton)
-    q = np.array(pose, dtype=np.float64)
+    q = check_finite(pose, "pose").copy()
     if q.shape[-1:] != (skel.n_dofs,):
         raise ShapeError(f"pose: shape {q.shape} does not end in {skel.n_dofs} DOFs")
+    if not isinstance(values, Mapping):
+        raise ShapeError(f"values: {values!r:.60} is not a mapping {{'joint.dof': value}}")
     for name, v in values.items():
         i = skel.dof_index(name)
         v = float(check_finite(v, f"value of {name!r}"))
@@ -178,9 +181,11 @@ def blend(poses: Sequence, weights: Sequence[float] | float | None = None) -> np
     multi-DOF ones when the poses are not far apart. For whole-joint quaternion interpolation use
     :mod:`kinematics.clip`.
     """
-    arr = check_finite(np.asarray(poses, dtype=np.float64), "poses")
+    arr = check_finite(poses, "poses")
     if arr.ndim != 2 or arr.shape[0] < 1:
         raise ShapeError(f"poses: shape {arr.shape} is not (n, D)")
+    if weights is not None:
+        weights = check_finite(weights, "weights")  # real and finite, before its shape is read
     if weights is None:
         w = np.full(arr.shape[0], 1.0 / arr.shape[0])
     elif np.ndim(weights) == 0:
@@ -212,7 +217,7 @@ def ground(skeleton, pose, sites: Sequence[str] = FOOT_SITES) -> np.ndarray:
     ndarray, like ``pose``
     """
     skel = _skeleton(skeleton)
-    q = np.array(pose, dtype=np.float64)
+    q = check_finite(pose, "pose").copy()
     z = skel.site_positions(q, list(sites))[..., 2]  # (S,) or (F, S)
     q[..., skel.dof_index("pelvis.tz")] -= z.min(axis=-1)
     return q

@@ -19,9 +19,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from kinematics import ik
+from kinematics import ik, validate
 from kinematics.easing import ease as ease_fn
-from kinematics.errors import SolverError, check_finite, unknown_name
+from kinematics.errors import SolverError, unknown_name
+from kinematics.validate import check_finite
 
 from .human import CHAINS as HUMAN_CHAINS
 
@@ -55,6 +56,12 @@ def reach_dofs(figure, effectors, keep_feet=True, spine=True, look=False) -> lis
     joints: list[str] = []
     for e in effectors:
         if e not in EFFECTOR_CHAINS:
+            if isinstance(e, str) and e in getattr(figure, "effectors", {}):
+                # an effector of the figure (the pelvis) that no limb chain ends at
+                raise SolverError(
+                    f"reach: effector {e!r} is the root of the body, not the end of a limb: no chain "
+                    f"reaches with it; move it with the root DOFs in a pose, or reach with one of "
+                    f"{', '.join(EFFECTOR_CHAINS)}")
             raise unknown_name("effector", e, list(EFFECTOR_CHAINS), where="reach")
         joints += chains[EFFECTOR_CHAINS[e]]
     if spine:
@@ -119,6 +126,8 @@ def _targets(effector, target, orientation):
         if target is not None:
             raise SolverError("reach: give targets in the effector mapping or as target=, not both")
         return {k: (v, None) for k, v in effector.items()}
+    if not isinstance(effector, str):
+        raise unknown_name("effector", effector, EFFECTOR_CHAINS, where="reach")
     return {effector: (target, orientation)}
 
 
@@ -154,10 +163,10 @@ def reach_tasks(figure, effector, target=None, orientation=None, keep_feet=True,
             poly = support_polygon(figure, pose if pose.ndim == 1 else pose[0])
             tasks.append(ik.CenterOfMass(masses, coms, poly, level=0, name="balance"))
     for name, (tgt, ori) in goals.items():
-        site = figure.effectors.get(name)
+        site = figure.effectors.get(name) if isinstance(name, str) else None
         if site is None:
             raise unknown_name("effector", name, list(figure.effectors), where="reach")
-        tgt = check_finite(tgt, f"reach target for {name!r}")
+        tgt = validate.points(tgt, f"reach target for {name!r}", min_count=1, max_abs=validate.MAX_COORDINATE)
         tol = {} if tolerance is None else {"tolerance": float(tolerance)}
         if ori is None:
             tasks.append(ik.Position(tgt, site=site, level=1, name=name, **tol))

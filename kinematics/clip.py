@@ -43,7 +43,8 @@ import numpy as np
 
 from .curves import Channel, ChannelStack
 from .easing import check_easing, ease
-from .errors import KeyframeError, KinetoscopeError, ShapeError, SkeletonError, check_finite, unknown_name
+from .errors import KeyframeError, KinetoscopeError, ShapeError, SkeletonError, unknown_name
+from .validate import check_finite
 from .rotations import euler_from_quat, quat_continuous, quat_from_euler, slerp, squad, squad_control_points
 
 __all__ = [
@@ -447,6 +448,10 @@ class Clip(Motion):
         times = check_finite(times, "times")
         if times.ndim != 1:
             raise ShapeError(f"times: shape {times.shape} is not (K,)")
+        if times.size == 0:
+            raise KeyframeError("times: no key times; a clip needs at least one pose key")
+        if isinstance(poses, (Mapping, str, bytes)) or not hasattr(poses, "__len__"):
+            raise ShapeError(f"poses: {poses!r:.60} is not a (K, D) array or a list of K mappings")
         if isinstance(poses, np.ndarray) or (len(poses) and not isinstance(poses[0], Mapping)):
             arr = check_finite(poses, "poses")
             if arr.shape != (times.shape[0], skeleton.n_dofs):

@@ -38,7 +38,9 @@ import numpy as np
 
 from kinematics import tangents as _tan
 from kinematics.easing import EASINGS, ease_unchecked as _ease_raw, check_easing
-from kinematics.errors import KeyframeError, KinetoscopeError, ShapeError, check_finite, unknown_name
+from kinematics.errors import KeyframeError, KinetoscopeError, ShapeError, unknown_name
+from kinematics.validate import check_finite
+from kinematics.validate import MIN_KEY_SPACING
 
 __all__ = [
     "Key",
@@ -282,6 +284,11 @@ def check_increasing(t: np.ndarray) -> None:
         what = "duplicates" if dt[i - 1] == 0 else "comes before"
         raise KeyframeError(f"key {i}: time {t[i]} {what} key {i - 1}'s time {t[i - 1]}; "
                             "key times must be strictly increasing")
+    if np.any(dt < MIN_KEY_SPACING):
+        # keys 1e-300 s apart: slopes divide by the spacing (squared) and overflow
+        i = int(np.argmax(dt < MIN_KEY_SPACING)) + 1
+        raise KeyframeError(f"key {i}: time {t[i]!r} is only {dt[i - 1]:.3g} s after key {i - 1}'s time "
+                            f"{t[i - 1]!r}; keys must be at least {MIN_KEY_SPACING:g} s apart")
 
 
 class Channel:
@@ -424,7 +431,7 @@ class Channel:
         self._keys = None
         self.extrapolation = parse_extrapolation(extrapolation)
         times = check_finite(times, "times").ravel()
-        values = np.asarray(values, dtype=np.float64)
+        values = check_finite(values, "values")
         n = times.shape[0]
         if n == 0:
             raise KeyframeError("a Channel needs at least one key, got none")
@@ -438,6 +445,8 @@ class Channel:
             if isinstance(names, str):
                 _check_name(kind, names, valid, "all keys")
                 return [names] * n
+            if not isinstance(names, (list, tuple)):
+                raise unknown_name(kind, names, valid, "all keys")
             names = list(names)
             if len(names) != n:
                 raise ShapeError(f"{kind}: {len(names)} names for {n} keys")
@@ -1406,10 +1415,13 @@ class ChannelStack:
             over channels.
         """
         _check_name("layout", layout, STACK_LAYOUTS, "ChannelStack.from_arrays")
-        times = np.asarray(times, dtype=np.float64)
-        values = np.asarray(values, dtype=np.float64)
+        times = check_finite(times, "times")
+        values = check_finite(values, "values")
         if values.ndim != 2:
             raise ShapeError(f"values: shape {values.shape} is not (C, K)")
+        if values.shape[0] == 0 or values.shape[1] == 0:
+            raise KeyframeError(f"values: shape {values.shape} has no {'channel' if values.shape[0] == 0 else 'key'}; "
+                                "a ChannelStack needs at least one channel with at least one key")
         if times.ndim == 1:
             tr = (lambda a: None if a is None else np.asarray(a, dtype=np.float64).T)
             ch = Channel.from_arrays(times, values.T, interpolation, tr(in_slopes), tr(out_slopes),

@@ -11,7 +11,6 @@ from __future__ import annotations
 import difflib
 from collections.abc import Iterable
 
-import numpy as np
 
 __all__ = [
     "KinetoscopeError",
@@ -27,9 +26,8 @@ __all__ = [
     "OutputError",
     "DrawingError",
     "DrawingFileError",
+    "MemoryBudgetError",
     "unknown_name",
-    "check_finite",
-    "check_shape",
 ]
 
 
@@ -86,6 +84,11 @@ class DrawingFileError(DrawingError, DataFileError):
     """A drawing file (SVG, skeleton YAML) is malformed (the message names the file and line)."""
 
 
+class MemoryBudgetError(LimitError):
+    """A call would allocate more memory than the budget (:func:`kinematics.validate.memory_budget`);
+    it is refused before allocating, and the message gives the size."""
+
+
 def unknown_name(kind: str, name: object, valid: Iterable[str], where: str = "") -> UnknownNameError:
     """Build the error for an unknown name, with a "did you mean" suggestion.
 
@@ -113,42 +116,3 @@ def unknown_name(kind: str, name: object, valid: Iterable[str], where: str = "")
     return UnknownNameError(f"{prefix}unknown {kind} {name!r}{hint}; valid: {listing}")
 
 
-def check_finite(values, field: str) -> np.ndarray:
-    """Return ``values`` as a float64 array, raising :class:`ShapeError` if any entry is NaN or infinite.
-
-    Parameters
-    ----------
-    values : array_like
-        Numbers to check.
-    field : str
-        Name used in the message ("times", "key 3 value", ...).
-    """
-    arr = np.asarray(values, dtype=np.float64)
-    if not np.all(np.isfinite(arr)):
-        bad = np.argwhere(~np.isfinite(arr))
-        first = tuple(int(i) for i in bad[0]) if arr.ndim else ()
-        raise ShapeError(
-            f"{field}: non-finite value {arr[first] if arr.ndim else arr} at index {first}; "
-            "all values must be finite numbers"
-        )
-    return arr
-
-
-def check_shape(values, trailing: tuple[int, ...], field: str) -> np.ndarray:
-    """Return ``values`` as float64, raising :class:`ShapeError` unless its trailing shape matches.
-
-    Parameters
-    ----------
-    values : array_like
-        The array.
-    trailing : tuple of int
-        Required trailing dimensions, e.g. ``(4,)`` for quaternions or ``(4, 4)`` for transforms.
-    field : str
-        Name used in the message.
-    """
-    arr = np.asarray(values, dtype=np.float64)
-    n = len(trailing)
-    if arr.ndim < n or tuple(arr.shape[arr.ndim - n:]) != tuple(trailing):
-        want = "(..., " + ", ".join(str(t) for t in trailing) + ")"
-        raise ShapeError(f"{field}: shape {arr.shape} is not {want}")
-    return check_finite(arr, field)

@@ -33,9 +33,11 @@ from collections.abc import Iterable
 import numpy as np
 
 from kinematics import rotations as rot
+from kinematics import validate
 from kinematics.curves import EXTRAPOLATION_CODES, as_key, check_increasing, map_times, parse_extrapolation
 from kinematics.easing import EASINGS, ease_unchecked as _ease_raw
-from kinematics.errors import KeyframeError, ShapeError, check_finite, unknown_name
+from kinematics.errors import KeyframeError, ShapeError, unknown_name
+from kinematics.validate import check_finite
 
 __all__ = ["RotationChannel", "ROTATION_INTERPOLATIONS"]
 
@@ -96,7 +98,7 @@ class RotationChannel:
                 raise KeyframeError(f"key {i}: time {k.time!r} is not a number") from None
             if not np.isfinite(t[i]):
                 raise KeyframeError(f"key {i}: time {t[i]} is not finite")
-            v = np.asarray(k.value, dtype=np.float64)
+            v = validate.real_array(k.value, f"key {i} value")
             if v.shape != (4,):
                 raise ShapeError(f"key {i}: rotation value shape {v.shape} is not (4,) (w, x, y, z)")
             check_finite(v, f"key {i} value")
@@ -106,6 +108,8 @@ class RotationChannel:
                 raise ShapeError(f"key {i}: {kind} quaternion {v.tolist()} (norm {norm:.6g}); a unit "
                                  "quaternion (w, x, y, z) is required (use quat_normalize first)")
             q[i] = v / norm
+            if not isinstance(k.interpolation, str):
+                raise unknown_name("rotation interpolation", k.interpolation, ROTATION_INTERPOLATIONS, f"key {i}")
             name = "slerp" if k.interpolation == "linear" else k.interpolation
             if name not in ROTATION_INTERPOLATIONS:
                 raise unknown_name("rotation interpolation", k.interpolation, ROTATION_INTERPOLATIONS, f"key {i}")
@@ -161,7 +165,12 @@ class RotationChannel:
         qp = _align_rows(qp, q)
         qn = _align_rows(qn, q)
         a = _double(qp, q) + qn
-        a /= np.linalg.norm(a, axis=1, keepdims=True)
+        na = np.linalg.norm(a, axis=1, keepdims=True)
+        # The bisector vanishes when the reflected previous key is opposite the next one: the
+        # neighbours are the same rotation a half turn away (identity -> 180 deg -> identity).
+        # The Catmull-Rom tangent there is zero, i.e. the handle is the key itself.
+        flat = na[:, 0] < 1e-9
+        a = np.where(flat[:, None], q, a / np.where(flat, 1.0, na[:, 0])[:, None])
         self._out = rot.slerp(q, a, np.full(len(q), 1.0 / 3.0), shortest=False)
         inh = _double(self._out, q)
         self._in = inh / np.linalg.norm(inh, axis=1, keepdims=True)

@@ -25,18 +25,20 @@ array([[0.55, 0.  , 0.  ]])
 
 from __future__ import annotations
 
+import warnings
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import NamedTuple
 
 import numpy as np
 
-from .errors import (LimitError, ShapeError, SkeletonError, UnknownNameError, check_finite,
-                     unknown_name)
+from .errors import LimitError, ShapeError, SkeletonError, UnknownNameError, unknown_name
+from .validate import check_finite
 from .fk import FKPlan, SmallPlan, compile_plan, pack_plan
 from .rotations import matrix_from_quat
+from . import validate
 
-__all__ = ["Dof", "Joint", "Site", "Skeleton", "LimitViolation", "UnknownParentError"]
+__all__ = ["Dof", "Joint", "Site", "Skeleton", "LimitViolation", "LimitWarning", "UnknownParentError"]
 
 _KINDS = ("rotation", "translation")
 _F64 = np.dtype(np.float64)
@@ -54,6 +56,10 @@ def _kernels():
 
 # The mirror reflection: y -> -y (the figure's left/right swap in the Z-up, X-forward frame).
 _MIRROR = np.diag([1.0, -1.0, 1.0])
+
+
+class LimitWarning(UserWarning):
+    """A pose value lies outside its DOF's range of motion (see :meth:`Skeleton.pose`)."""
 
 
 class UnknownParentError(SkeletonError, UnknownNameError):
@@ -409,15 +415,17 @@ class Skeleton:
 
     # ------------------------------------------------------------------ poses
     def _poses(self, poses, field_name: str = "poses") -> tuple[np.ndarray, bool]:
-        arr = np.asarray(poses, dtype=np.float64)
-        single = arr.ndim == 1
-        if arr.ndim not in (1, 2) or arr.shape[-1] != self.n_dofs:
-            raise ShapeError(f"{field_name}: shape {arr.shape} is not (F, {self.n_dofs}) or ({self.n_dofs},) "
-                             f"(this skeleton has {self.n_dofs} DOFs)")
-        check_finite(arr, field_name)
-        return (arr[None] if single else arr), single
+        # one checker for every entry point that takes poses (real, finite, (F, D) or (D,))
+        return validate.poses(poses, self.n_dofs, field_name)
 
-    def pose(self, values: Mapping[str, float] | None = None, degrees: bool = False) -> np.ndarray:
+    def _check_world_budget(self, n_frames: int, what: str, per_frame_extra: int = 0) -> None:
+        """Refuse, before FK allocates, a batch whose frame-last buffer exceeds the memory budget."""
+        # world transforms (J, 4, 4, F) plus, for site queries, the gathered copy and the output
+        per_frame = 8.0 * (self.n_joints * 16 * 2 + per_frame_extra)
+        validate.check_budget(per_frame * n_frames, f"{what}: {n_frames} poses x {self.n_joints} joints")
+
+    def pose(self, values: Mapping[str, float] | None = None, degrees: bool = False,
+             limits: str = "warn") -> np.ndarray:
         """A pose vector from DOF values by name, starting from :attr:`defaults`.
 
         Parameters
@@ -426,16 +434,39 @@ class Skeleton:
             ``{"left_elbow.flexion": 45, ...}``.
         degrees : bool
             Rotation values are in degrees (translations always in metres).
+        limits : {"warn", "raise", "clip", "ignore"}
+            What a value outside its DOF's range of motion does: a :class:`LimitWarning` naming
+            the DOF, the value and the range (default; the pose keeps the value, as an animator
+            may mean it), a :class:`~kinematics.errors.LimitError`, clipping into the range (with
+            the warning), or nothing.
 
         Returns
         -------
         ndarray, shape (D,)
         """
+        validate.choice(limits, "limits", ("warn", "raise", "clip", "ignore"), "limits mode")
+        if values is not None and not isinstance(values, Mapping):
+            raise ShapeError(f"pose: values must be a mapping {{'joint.dof': value}} or None, not "
+                             f"{type(values).__name__} ({values!r:.60})")
         q = self.defaults.copy()
         for name, v in (values or {}).items():
+            if not isinstance(name, str):
+                raise unknown_name("DOF", name, self.dofs, where="pose")
             i = self.dof_index(name)
-            v = float(check_finite(v, f"pose value {name!r}"))
+            v = validate.number(v, f"pose value {name!r}")
             q[i] = np.deg2rad(v) if degrees and not self.dof_is_translation[i] else v
+            if limits != "ignore" and not self.lower[i] <= q[i] <= self.upper[i]:
+                unit = "deg" if degrees and not self.dof_is_translation[i] else (
+                    "m" if self.dof_is_translation[i] else "rad")
+                conv = np.rad2deg if unit == "deg" else (lambda x: x)
+                msg = (f"pose value {name!r} = {v:.6g} {unit} is outside its range of motion "
+                       f"[{conv(self.lower[i]):.6g}, {conv(self.upper[i]):.6g}] {unit}")
+                if limits == "raise":
+                    raise LimitError(msg)
+                if limits == "clip":
+                    q[i] = np.clip(q[i], self.lower[i], self.upper[i])
+                    msg += "; clipped to the range"
+                warnings.warn(LimitWarning(msg), stacklevel=3)
         return q
 
     def pose_to_dict(self, pose, degrees: bool = False) -> dict[str, float]:
@@ -557,7 +588,9 @@ class Skeleton:
         Only shapes are checked here; the kernels check finiteness as they read the values."""
         q = poses
         if type(q) is not np.ndarray or q.dtype is not _F64 or not q.flags.c_contiguous:
-            q = np.ascontiguousarray(q, dtype=np.float64)
+            # anything but a float64 array goes through the strict conversion (real numbers only:
+            # strings, complex, objects, mappings and ragged lists are refused by name)
+            q = np.ascontiguousarray(validate.real_array(q, "poses"), dtype=np.float64)
         shape = q.shape
         if len(shape) == 1 and shape[0] == self.n_dofs:
             return q, 1, True
@@ -577,6 +610,7 @@ class Skeleton:
         """World transforms (J, 4, 4, F), frames last, from the compiled kernel, and whether one
         (D,) pose was given."""
         q, n, single = self._flat(poses)
+        self._check_world_budget(n, "forward kinematics")  # before the (J, 4, 4, F) buffer
         K = _KFK or _kernels()
         W = np.empty((self._nj, 4, 4, n))
         st = K.fk(q, self._packed, W)
@@ -588,6 +622,7 @@ class Skeleton:
         """The numpy twin of :meth:`_world` (the tests' oracle): :class:`~kinematics.fk.SmallPlan`
         up to :attr:`SMALL_BATCH` poses, :class:`~kinematics.fk.FKPlan` above."""
         q, single = self._poses(poses)
+        self._check_world_budget(q.shape[0], "forward kinematics", 3 * self.n_joints if want_axes else 0)
         if q.shape[0] <= self.SMALL_BATCH:
             return self._small.world(q, want_axes), single
         res = self._plan.world(np.ascontiguousarray(q.T), want_axes)
@@ -643,8 +678,10 @@ class Skeleton:
         if isinstance(names, str):
             names = [names]
         out = []
+        if not isinstance(names, Sequence) or isinstance(names, bytes):
+            raise unknown_name("site", names, self.site_names)
         for n in names:
-            if n not in self.sites:
+            if not isinstance(n, str) or n not in self.sites:
                 raise unknown_name("site", n, self.site_names)
             out.append(self.sites[n])
         return out

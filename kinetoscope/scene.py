@@ -41,7 +41,7 @@ from kinematics.errors import KinetoscopeError, SceneError, unknown_name
 from kinematics.ik import METHODS as IK_METHODS
 
 from . import camera as cameras
-from .animation import Aids, Animation, DeformTrack
+from .animation import Aids, Animation, DeformTrack, LazyFrames
 from .bodies import build_figure, rigid_parts, skin_track, surface_for
 from .prop_ffd import build_prop_ffd
 from .props import build_prop, prop_point
@@ -511,14 +511,17 @@ class Scene:
         deform = []
         rigid = []
         if rep == "surface":
-            faces, pts = skin_track(fig, poses, f["color"])
+            # the MakeHuman body and its face are composed whole (not streamed)
+            stream = getattr(fig, "surface", None) is None
+            faces, pts = (_streamed_skin if stream else skin_track)(fig, poses, f["color"])
             deform.append(DeformTrack("skin", faces, pts, f["color"]))
         else:
             rigid = rigid_parts(fig, rep, f["color"], f["joint_color"])
         extra = {"figure": fig}
         if with_face and self.spec["face"]["enabled"]:
             from .face_track import face_track
-            track = face_track(self, times, poses, world)
+            track = (_streamed_face if getattr(fig, "surface", None) is None else face_track)(
+                self, times, poses, world)
             if track is not None and deform and getattr(fig, "surface", None) is not None:
                 from .makehuman_face import compose  # the face carried onto the MakeHuman head
                 deform[0], track = compose(fig, deform[0], track, world, _scene_face_model(self))
@@ -535,7 +538,8 @@ class Scene:
                          tuple(self.spec["background"]), label, poses, extra,
                          [dict(light) for light in self.spec["lights"]])
 
-    def animations(self, fps: float | None = None, representation: str | None = None) -> list[Animation]:
+    def animations(self, fps: float | None = None, representation: str | None = None,
+                   frames: tuple | None = None) -> list[Animation]:
         """Evaluate the scene: one animation, or two (keyframed, physics) in ``compare`` mode.
 
         Parameters
@@ -544,6 +548,10 @@ class Scene:
             Sample rate (default: the scene's).
         representation : {"stick", "volume", "surface"}, optional
             Overrides ``figure.representation``.
+        frames : (int, int), optional
+            Evaluate only frames ``A .. B - 1`` of the scene (``--frames A:B``); the animation's
+            ``first_frame`` is then A. Physics is still simulated from t = 0 (its state at A
+            depends on what came before); trails and a ``follow`` camera start at A.
         """
         if representation in ("stick", "volume", "surface") and \
                 representation != self.spec["figure"]["representation"]:
@@ -551,16 +559,29 @@ class Scene:
             self.spec["figure"]["representation"] = representation
             self.__dict__.pop("figure", None)
         times = self.times(fps)
-        poses, ik = self.poses(times)
+        lo, hi = frame_range(len(times), frames)
+        first = lo
         mode = self.spec["dynamics"]["mode"]
+        end = hi
+        if mode != "off":
+            lo = 0  # physics runs from the start; the frames before A are dropped after it
+            hi = max(hi, min(2, len(times)))  # and tracks at least two frames (one still: frame 0)
+        times = times[lo:hi]
+        poses, ik = self.poses(times)
         if mode == "off":
-            return [self.animation_from_poses(times, poses, ik, representation)]
+            return [_first_frame(self.animation_from_poses(times, poses, ik, representation), first)]
         from .physics import simulate_poses   # imports MuJoCo: only scenes with physics pay for it
         sim = simulate_poses(self, times, poses, mode="track" if mode == "compare" else mode)
+        keep = slice(first, end)  # the frames asked for, once the simulation has run through
+        times, poses = times[keep], poses[keep]
+        ik = {k: (v[keep] if isinstance(v, np.ndarray) and v.ndim and len(v) == hi - lo else v)
+              for k, v in ik.items()}
+        sim_poses = sim.poses[keep]
         if mode == "compare":
-            return [self.animation_from_poses(times, poses, ik, representation, "keyframed"),
-                    self.animation_from_poses(times, sim.poses, None, representation, "physics")]
-        return [self.animation_from_poses(times, sim.poses, None, representation, mode)]
+            return [_first_frame(self.animation_from_poses(times, poses, ik, representation, "keyframed"), first),
+                    _first_frame(self.animation_from_poses(times, sim_poses, None, representation, "physics"),
+                                 first)]
+        return [_first_frame(self.animation_from_poses(times, sim_poses, None, representation, mode), first)]
 
     def summary(self) -> dict:
         """What ``kinetoscope validate --json`` prints."""
@@ -587,3 +608,68 @@ def _scene_face_model(scene):
     """The scene's face rig (its conformation), for fitting it onto a MakeHuman head."""
     from .face_track import scene_face
     return scene_face(scene).model
+
+
+# -- evaluation of only what is asked, and streaming (issue 22) --------------------------------
+
+
+def frame_range(n: int, frames: tuple | None) -> tuple[int, int]:
+    """``(A, B)`` of ``--frames A:B`` resolved against ``n`` frames (None ends are the ends).
+
+    Raises
+    ------
+    KinetoscopeError
+        A start past the last frame, or a range that selects no frame.
+    """
+    lo, hi = frames if frames is not None else (None, None)
+    lo = 0 if lo is None else int(lo)
+    hi = n if hi is None else min(int(hi), n)
+    if lo >= n:
+        raise KinetoscopeError(f"--frames: start {lo} is past the last frame ({n - 1})")
+    if hi <= lo:
+        raise KinetoscopeError(f"--frames: {lo}:{hi} selects no frame; need A < B")
+    return lo, hi
+
+
+def _first_frame(anim: Animation, first: int) -> Animation:
+    anim.first_frame = int(first)
+    return anim
+
+
+def _streamed_skin(fig, poses: np.ndarray, color):
+    """The skin's triangles and per-frame vertices; beyond a few dozen frames the vertices are
+    deformed a chunk at a time as the renderer reaches them (flat memory for long scenes)."""
+    n = len(poses)
+    if n <= _EAGER_FRAMES:
+        return skin_track(fig, poses, color)
+    faces, _ = skin_track(fig, poses[:1], color)
+    return faces, LazyFrames(n, lambda a, b: skin_track(fig, poses[a:b], color)[1], _CHUNK)
+
+
+def _streamed_face(scene, times, poses, world):
+    """:func:`face_track`, evaluated a chunk of frames at a time for long scenes (the face's
+    controls, blinks and gaze are functions of time, so a chunk equals that part of the whole)."""
+    from .face_track import face_track
+
+    n = len(times)
+    if n <= _EAGER_FRAMES:
+        return face_track(scene, times, poses, world)
+    cache: dict = {}
+
+    def chunk(a, b):
+        if (a, b) not in cache:
+            if len(cache) >= 2:
+                cache.pop(next(iter(cache)))
+            cache[(a, b)] = face_track(scene, times[a:b], poses[a:b], world[a:b])
+        return cache[(a, b)]
+
+    first = chunk(0, min(_CHUNK, n))
+    track = DeformTrack(first.name, first.faces, LazyFrames(n, lambda a, b: chunk(a, b).points, _CHUNK),
+                        first.color)
+    track.params = LazyFrames(n, lambda a, b: chunk(a, b).params, _CHUNK)
+    return track
+
+
+#: Animations up to this many frames are evaluated at once; longer ones stream (see LazyFrames).
+_EAGER_FRAMES = 64
+_CHUNK = 32
