@@ -180,3 +180,16 @@ def test_processes_rerun_a_dead_workers_task_and_record_one_that_always_kills(tm
     assert recs[2]["square"] == 4 and recs[2]["error"] is None   # ...and was run again
     assert recs[1]["square"] == 1 and recs[4]["square"] == 16
     assert recs[3]["square"] is None and "died 2 times" in recs[3]["error"]
+
+
+def test_parquet_table_equals_json_rows(tmp_path):
+    """With pyarrow (the test extra) the sweep also writes table.parquet; pyarrow reads it back
+    with the same columns and values as table.json, errors and all."""
+    import pyarrow.parquet as pq  # the reader, an oracle from the test extra
+    res = run(Sweep(sometimes_fails, {"x": [1, 2, 3]}, seed=3), tmp_path)
+    assert res.failed == 1
+    table = pq.read_table(tmp_path / "table.parquet")
+    doc = json.loads((tmp_path / "table.json").read_text())
+    assert table.column_names == doc["columns"]
+    assert table.to_pylist() == doc["rows"]
+    assert not list(tmp_path.glob(".*tmp*"))
