@@ -537,11 +537,7 @@ class Skeleton:
                 raise SkeletonError(f"mirror map: joint {a!r} or {b!r} is paired twice")
             pair[a], pair[b] = b, a
         self.mirror: dict[str, str] = pair
-        # world rest rotation of every joint (rest frames composed down the tree)
-        rw = np.empty_like(self._rest_mats)
-        for i in range(self.n_joints):
-            p = self.parents[i]
-            rw[i] = self._rest_mats[i] if p < 0 else rw[p] @ self._rest_mats[i]
+        rw = self.rest_world_rotations()
         perm = np.arange(self.n_dofs)
         sign = np.ones(self.n_dofs)
         ok = np.ones(self.n_dofs, dtype=bool)
@@ -565,6 +561,23 @@ class Skeleton:
                 else:
                     ok[k] = False
         self._mirror_perm, self._mirror_sign, self._mirror_ok = perm, sign, ok
+
+    def rest_world_rotations(self) -> np.ndarray:
+        """World rotation of every joint's rest frame (the rest rotations composed down the tree).
+
+        Returns
+        -------
+        ndarray, shape (J, 3, 3)
+            Rotation matrices; FK's rotations at the all-zero pose (a DOF at 0 is the identity).
+
+        Notes
+        -----
+        Evaluated by the FK engine's numpy plan (:class:`kinematics.fk.SmallPlan`), not by a walk
+        of its own. Not the compiled kernel: this runs while the skeleton is built, and loading the
+        kernels from their cache measured 1.5 s of CPU time (load average 11), against 0.5 ms for
+        the plan, a cost a process that never calls :meth:`fk` should not pay.
+        """
+        return np.ascontiguousarray(self._small.world(np.zeros((1, self.n_dofs)))[:, :3, :3, 0])
 
     def mirror_pose(self, poses) -> np.ndarray:
         """The left/right mirror image of poses (reflection y -> -y).

@@ -182,6 +182,8 @@ def fit_skeleton(template: Skeleton, centres: dict[str, np.ndarray],
         The pose (radians) whose joint centres and sites are exactly ``centres`` and ``sites``.
     """
     names = template.joint_names
+    # A walk of its own, not the FK engine (issue 21): it builds the tree (offsets in the parent's
+    # frame, bind angles) from world joint centres, so there is no skeleton to evaluate yet.
     world_r: dict[str, np.ndarray] = {}
     local_q: dict[str, dict[str, float]] = {}
     joints = []

@@ -371,6 +371,9 @@ def retarget(source, joint_map="cmu", *, figure=None, height: float = 1.75, mass
     Q[:, sk.dof_indices(["pelvis.tx", "pelvis.ty"])] = s * mid[:, :2]
     Q[:, sk.dof_index("pelvis.tz")] = s * (mid[:, 2] - floor_src)
     # ---- rotations, from the pelvis outwards
+    # A walk of its own, not the FK engine (issue 21): each joint's angles are solved from its
+    # parent's world rotation as solved so far (decomposition residuals included), so the tree
+    # is solved in order; FK of the finished pose cannot give the frames the solve needs.
     Wr = np.empty((F, sk.n_joints, 3, 3))
     residual = {}
     pel_rot = np.flatnonzero((sk.dof_joint == 0) & ~sk.dof_is_translation)
