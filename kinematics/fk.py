@@ -2,9 +2,10 @@
 
 ``Skeleton.fk`` and the Jacobians run the compiled kernels of :mod:`kinematics.kernels`, which
 read the same plan packed into one array (:func:`pack_plan`); this numpy engine is their twin
-and the tests' oracle (``Skeleton._world_numpy``). Measured in ``bench/fk.py`` (issue 19): the
-kernel is 1.9x this engine at 10,000 poses and ~75x at one pose, so the engine is not used on
-any call path any more.
+and the tests' oracle (``Skeleton._world_numpy``). It is on no call path that evaluates poses:
+the kernel is faster at every batch size (figures: ``bench/fk.py``, in ``bench/RESULTS.md``).
+The one other user is :meth:`Skeleton.rest_world_rotations`, which evaluates the all-zero pose
+with :class:`SmallPlan` while a skeleton is built, before any kernel is loaded.
 
 The tree is compiled once into a plan. Evaluation walks it once, parents first, with every
 quantity held with the frames LAST, so one numpy call works on many contiguous numbers and there
@@ -16,8 +17,9 @@ is no Python loop over frames. The buffer is stored column-major per joint:
 :meth:`FKPlan.world` returns the row-major view ``W.transpose(0, 2, 1, 3)`` (J, 4, 4, F). Column
 major makes the columns that an update touches contiguous blocks of ``3 F`` numbers.
 
-How the work is kept small (each choice measured with ``bench/fk.py`` on the 59-DOF human, 10,000
-poses, against the previous engine and the MuJoCo loop in the same process):
+How the work is kept small (each choice was measured with ``bench/fk.py``; the measurements and
+what was tried and dropped are in ``bench/RESULTS.md``, section "Issue 21: figures moved out of
+the code"):
 
 * A rotation about a signed coordinate axis (every DOF of the human) is applied as a mix of the
   two columns it changes (rotating about ``e_i`` leaves column ``i`` alone): three array
@@ -26,28 +28,20 @@ poses, against the previous engine and the MuJoCo loop in the same process):
 * The first rotation of a joint reads its parent's columns and writes its own, so a child's
   rotation is never first copied from its parent.
 * cos and sin come from one vectorised ``tan`` of the half angle, with the axis sign folded into
-  the angle. They are computed joint by joint, right before the joint, into a small scratch
-  reused by every joint, so they are still in cache when the column updates read them (one
-  table for all DOFs first measured ~12% slower overall).
-* Frames are evaluated in equal blocks of at most :attr:`FKPlan.BLOCK` (two blocks of 5,000 for
-  10,000 poses), which keeps one joint's working set near the per-core L2 cache.
+  the angle. They are computed a few joints at a time (:attr:`FKPlan.TRIG_GROUP` angles), right
+  before those joints, into a small scratch reused by every group, so they are still in cache
+  when the column updates read them.
+* Frames are evaluated in equal blocks of at most :attr:`FKPlan.BLOCK`, which keeps one joint's
+  working set near the per-core L2 cache.
 * Each update is an ``out=`` / in-place numpy call on views of the output; the only temporaries
   are the trig scratch and two small arrays reused by every joint.
 * The output is allocated with ``np.empty`` and only the constant bottom row is written besides
-  the computed 3x4 part (a zero-filled buffer costs an extra pass over its 33 MB for 10,000 poses
-  whenever the allocator hands back reused memory).
+  the computed 3x4 part (a zero-filled buffer can cost an extra pass over the whole output when
+  the allocator hands back reused memory).
 
-Tried and dropped (no gain measured here): evaluating left/right limb pairs as one strided group
-(a third fewer numpy calls, but 4-D broadcasting calls cost more each), blocks of 2-3k frames,
-batching the trig over several joints, fusing the pose transpose into the first trig pass, and
-evaluating the blocks concurrently on a thread pool (2 workers, each block writing its own slice,
-results bit-identical): on this 2-core machine, timed against serial in the same runs, it was
-0.85-1.16x serial at 10,000 poses and 0.64-0.72x at 4,096, with up to 55% more CPU time: each
-block makes ~480 numpy calls, and handing the GIL back and forth between them costs about what
-the second core saves (threads were a gain only for a few large, GIL-free calls).
-
-:class:`SmallPlan`, a 4x4 ``matmul`` layout, is used for a handful of poses, where the number of
-numpy calls dominates.
+:class:`SmallPlan`, a 4x4 ``matmul`` layout with arithmetic of its own (Rodrigues' formula per
+DOF, one product per tree level), evaluates a handful of poses for the oracle (few numpy calls)
+and checks :class:`FKPlan`'s shortcuts in the tests.
 """
 
 from __future__ import annotations
@@ -111,12 +105,11 @@ class FKPlan:
     #: most frames per evaluation block (see :meth:`world`); a batch is split into equal blocks
     #: of at most this many frames (10,000 poses: two blocks of 5,000). Smaller blocks keep one
     #: joint's working set (its and its parent's columns, the scratch) nearer the 2 MB per-core
-    #: L2 cache but pay the fixed cost of ~480 numpy calls per block more often; 5,000-frame
-    #: blocks measured 5-15% faster than one block of 10,000 and than blocks of 2-3k frames.
+    #: L2 cache but pay the fixed cost of a few hundred numpy calls per block more often (the
+    #: block sizes measured: ``bench/RESULTS.md``).
     BLOCK = 6144
-    #: most rotation angles per trig group (see ``__init__``): with groups of up to six angles the
-    #: engine measured 1-2% faster than one joint at a time (fewer numpy calls) in paired,
-    #: interleaved runs of 10,000 poses; 12 and 24 were no better, all 56 at once slower
+    #: most rotation angles per trig group (see ``__init__``): fewer numpy calls than one joint at
+    #: a time, while the group's trig stays in cache (the group sizes measured: ``bench/RESULTS.md``)
     TRIG_GROUP = 6
 
     def __init__(self, joint_ops: list[_JointOp], n_dofs: int):
@@ -134,9 +127,9 @@ class FKPlan:
         # The trig of the rotation angles is computed in groups of consecutive joints (at most
         # TRIG_GROUP angles), right before the group's first joint, into a small scratch reused
         # by every group, so it is still in cache when the column updates read it (a whole-table
-        # pass over all DOFs first measured ~12% slower: its 13 MB for 10,000 poses streams
-        # through memory twice; one joint at a time makes 8 numpy calls per joint instead of
-        # per group). Per joint: the group it starts (pose rows, half signs, size) or None.
+        # pass over all DOFs streams its table through memory twice; one joint at a time makes 8
+        # numpy calls per joint instead of per group; measured: bench/RESULTS.md). Per joint: the
+        # group it starts (pose rows, half signs, size) or None.
         self._trig_row = []  # per joint: row of its first angle in the group scratch
         group_rows: list[int] = []
         starts: list[int] = []
@@ -183,7 +176,8 @@ class FKPlan:
 
         Uses the half-angle tangent, ``t = tan(q/2)``, ``cos q = 2/(1+t^2) - 1``,
         ``sin q = t 2/(1+t^2)``: numpy's float64 ``tan`` is vectorised (SIMD) while its ``sin`` and
-        ``cos`` are not, so this is about 3x faster than calling both, at a few ulp of accuracy.
+        ``cos`` are not, so this is faster than calling both (``bench/RESULTS.md``), at a few ulp
+        of accuracy.
         Eight in-place passes over the ``k`` rows, no temporaries.
         """
         t = cos  # the tangent lives in the cos rows, which are overwritten last

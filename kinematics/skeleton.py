@@ -574,8 +574,8 @@ class Skeleton:
         -----
         Evaluated by the FK engine's numpy plan (:class:`kinematics.fk.SmallPlan`), not by a walk
         of its own. Not the compiled kernel: this runs while the skeleton is built, and loading the
-        kernels from their cache measured 1.5 s of CPU time (load average 11), against 0.5 ms for
-        the plan, a cost a process that never calls :meth:`fk` should not pay.
+        kernels costs a process that never calls :meth:`fk` far more than the plan's one call
+        (measured: ``bench/RESULTS.md``, section "Issue 21: figures moved out of the code").
         """
         return np.ascontiguousarray(self._small.world(np.zeros((1, self.n_dofs)))[:, :3, :3, 0])
 

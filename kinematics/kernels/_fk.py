@@ -17,10 +17,10 @@ share the plan and give the same numbers bit for bit (the same operations in the
   transform once. No per-loop set-up: the one-pose call is as cheap as the walk.
 * :func:`_chunk_soa`, frames innermost (batches): per chunk of :data:`CHUNK_SOA` frames, per
   joint one loop over the frames for the parent's frame and one per DOF, each vectorised over
-  contiguous frames; about twice as fast per pose at 10,000 poses.
+  contiguous frames; faster per pose on large batches (``bench/RESULTS.md``).
 
 The trig is evaluated here too, branch-free so that it vectorises (libm's ``sin``/``cos`` are
-scalar calls, ~2 µs per pose of the human): Cody-Waite reduction by pi/2 in three parts (exact
+scalar calls; their cost per pose is in ``bench/RESULTS.md``): Cody-Waite reduction by pi/2 in three parts (exact
 products for ``|k| < 2**20``), then the Taylor series of sin (to r^17) and cos (to r^16) on
 ``|r| <= pi/4``, whose truncation error (< 1e-19) is far below an ulp, and the quadrant picked
 by selects. Within 1-2 ulp of libm; angles beyond ``1e5`` rad take ``math.sin``/``math.cos``.
@@ -255,8 +255,8 @@ def _chunk_soa(q, f0, n, P, W, qt, cs, sn):
     """:func:`_chunk` for a chunk of many frames, frames innermost: the chunk's poses transposed
     (``qt`` (D, n)), the trig one row of frames per DOF, then per joint one loop over the frames
     for its parent's frame and one per DOF (a column pair mixed in place), each vectorised over
-    contiguous frames. Measured about twice as fast per pose as the frame-by-frame walk on
-    10,000 poses, and slower for a few (its ~200 short loops have set-up costs). No axes.
+    contiguous frames. Faster per pose than the frame-by-frame walk on large batches and slower
+    for a few (its ~200 short loops have set-up costs; figures in ``bench/RESULTS.md``). No axes.
     Returns 0, or ``1 + f * D + d`` for the first non-finite pose value (frame f, DOF d).
     """
     w0 = f0
