@@ -124,8 +124,8 @@ def spring_damper(goal: np.ndarray, dt: float, stiffness: float = 20.0,
     a = np.array([[0.0, 1.0], [-stiffness, -2.0 * damping * w]])
     b = np.array([[0.0], [stiffness]])
     c = np.array([[1.0, 0.0]])
-    # imported here, not at the top: scipy.signal costs ~2.5 s of CPU to import (its array-API
-    # docstring processing), paid by every `kinetoscope` command that loads scenes otherwise
+    # imported here, not at the top: scipy.signal is slow to import (its array-API docstring
+    # processing; measured in bench/RESULTS.md), paid by every `kinetoscope` command otherwise
     from scipy import signal
 
     num, den = signal.ss2tf(*signal.cont2discrete((a, b, c, np.zeros((1, 1))), dt, "zoh")[:4])
