@@ -25,9 +25,9 @@ FIGURE = re.compile(rf"""(
   | \b{_NUM}\s?(?:ms|µs|s)\sof\s(?:CPU|wall)
   | \b{_NUM}\s?(?:ms|µs)\sfor\sours
   | \b{_NUM}%\s(?:faster|slower)
-)""", re.X)
+)""", re.VERBOSE)
 #: a line that states a goal or the retime operator's speed factor quotes no measurement
-NOT_A_FIGURE = re.compile(r"\bgoals?\b|retime", re.I)
+NOT_A_FIGURE = re.compile(r"\bgoals?\b|retime", re.IGNORECASE)
 
 #: Figures in files this work item could not edit (other helpers own them this session); they
 #: are to move to bench/RESULTS.md. Nothing may be added here.
