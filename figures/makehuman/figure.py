@@ -11,6 +11,7 @@ Dempster's (``anthropometry.yaml``).
 
 from __future__ import annotations
 
+import copy
 from functools import lru_cache
 
 import numpy as np
@@ -159,7 +160,11 @@ def _figure(height: float, mass: float, build: str, sex: float, age: float, hand
 
 def build_figure(height: float = 1.75, mass: float = 70.0, build: str = "average", sex="male",
                  age: float = 25.0, hands: bool = False):
-    """A :class:`figures.human.Figure` fitted to a MakeHuman body (cached per arguments).
+    """A :class:`figures.human.Figure` fitted to a MakeHuman body (built once per arguments).
+
+    Each call returns its own copy of the cached figure's editable parts (``effectors``,
+    ``chains``, ``segments``), so a caller that edits its figure cannot change the figure every
+    later caller gets; the read-only skeleton and body are shared.
 
     Raises
     ------
@@ -172,7 +177,9 @@ def build_figure(height: float = 1.75, mass: float = 70.0, build: str = "average
 
     h, m = check_body(height, mass)
     mac = macros(sex, age, build)
-    return _figure(h, m, build, mac.sex, mac.age, bool(hands))
+    fig = _figure(h, m, build, mac.sex, mac.age, bool(hands))
+    # the skeleton and the body are read-only (frozen, read-only arrays): shared, not copied
+    return copy.deepcopy(fig, {id(fig.skeleton): fig.skeleton, id(fig.surface): fig.surface})
 
 
 def mass_report(figure) -> list[dict]:
