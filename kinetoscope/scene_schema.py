@@ -33,6 +33,7 @@ from figures.representations import REPRESENTATION_ALIASES, REPRESENTATIONS
 from kinematics.curves import EXTRAPOLATIONS
 from kinematics.errors import SceneError
 
+from .camera_presets import PRESETS
 from .located_yaml import Located, yaml11_bool
 from .schema_fields import INTERPOLATIONS, Field, ListOf, MapOf, Struct, short_repr
 
@@ -42,8 +43,8 @@ __all__ = ["validate", "SCENE_SCHEMA", "schema_markdown", "REPRESENTATIONS", "BU
 
 DYNAMICS_MODES = ("off", "passive", "track", "compare")
 CAMERA_TYPES = ("fixed", "orbit", "follow", "look_at")
-#: ``camera.preset`` names (kinetoscope.camera_presets.PRESETS)
-CAMERA_PRESETS = ("face", "full", "side")
+#: ``camera.preset`` names (owned by kinetoscope.camera_presets)
+CAMERA_PRESETS = PRESETS
 PROP_TYPES = ("box", "sphere", "cylinder", "mesh")
 IK_TASKS = ("reach", "look_at", "pin")
 LIGHT_TYPES = ("headlight", "camera", "scene")

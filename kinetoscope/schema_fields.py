@@ -11,15 +11,15 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
-from kinematics.curves import CUBIC_INTERPOLATIONS
+from kinematics.curves import INTERPOLATIONS as CURVE_INTERPOLATIONS
 from kinematics.easing import EASINGS
 
 from .located_yaml import Located, yaml11_bool
 
 __all__ = ["Field", "Struct", "ListOf", "MapOf", "short_repr", "suggest", "INTERPOLATIONS"]
 
-#: Interpolation names a key may give besides the easings (kinematics.curves' own).
-INTERPOLATIONS = ("constant", "linear") + CUBIC_INTERPOLATIONS
+#: Interpolation names a key may give besides the easings (kinematics.curves' own, in its order).
+INTERPOLATIONS = tuple(n for n in CURVE_INTERPOLATIONS if n not in EASINGS or n == "linear")
 
 
 def suggest(value: object, choices: Sequence[str]) -> str:

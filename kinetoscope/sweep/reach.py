@@ -23,6 +23,7 @@ from functools import lru_cache
 import numpy as np
 
 from figures import human, reach
+from figures.anthropometry import BUILDS  # re-exported: the builds a sweep may name
 from kinematics import validate
 from kinematics.validate import check_finite, check_shape
 
@@ -30,8 +31,6 @@ from .spec import Sweep
 
 __all__ = ["reach_task", "reach_sweep", "DEFAULT_TARGETS", "BUILDS", "BMI"]
 
-#: Builds of ``data/builds.yaml``.
-BUILDS = ("slim", "average", "muscled", "heavy")
 
 #: Default body-mass index (kg/m^2): 70 kg at 1.75 m.
 BMI = 22.9
