@@ -2,7 +2,7 @@
 
 Every mesh here is built once, in the frame of the joint that carries it, and is moved by that
 joint's world transform: a renderer sets ``actor.user_matrix = transforms[joint_index]`` each
-frame instead of rebuilding geometry (DESIGN.md, "build once, mutate"). :func:`posed` does the
+frame instead of rebuilding geometry (built once, then moved). :func:`posed` does the
 same on the CPU and returns one combined world-space mesh, for export or a still picture.
 
 Representations

@@ -8,7 +8,7 @@ Thalmann) with a 6-DOF pelvis root and a neck / head, sized from stature and bod
 >>> round(float(sum(s.mass for s in fig.segments.values())), 9)
 70.0
 
-Conventions (DESIGN.md): Z up, +X forward, +Y to the figure's left. At the rest pose (all DOFs
+Conventions (docs/design.md): Z up, +X forward, +Y to the figure's left. At the rest pose (all DOFs
 zero, ``pelvis.tz`` = pelvis height) the figure stands in the anatomical position with every joint
 frame aligned with the world axes. DOFs per joint are applied pivot, flexion, twist; positive
 flexion is anatomical flexion, positive pivot abduction, positive twist internal rotation; the

@@ -3,7 +3,7 @@
 The 27 direction symbols are 9 directions (place and the eight horizontal points of the
 compass: forward, left forward, left, ... right forward) times 3 levels (low, middle, high). A
 limb's direction is the unit vector from its proximal joint towards its extremity in a frame
-with +X the performer's front, +Y the performer's left and +Z up (DESIGN.md's frame is
+with +X the performer's front, +Y the performer's left and +Z up (docs/design.md's frame is
 Labanotation's). Place high points straight up, place low straight down; "place middle" is the
 proximal joint itself and is no direction a straight limb can take, which leaves the 26 classes
 of :data:`CLASSES`.

@@ -14,7 +14,7 @@ H = 1.75
 FIG = human.build(height=H, mass=70.0)
 SK = FIG.skeleton
 
-# the joint table of DESIGN.md, verbatim: joint -> (number, angles)
+# the joint table (Magnenat-Thalmann & Thalmann, as in data/joints.yaml), verbatim: joint -> (number, angles)
 TABLE = {
     "vertebra_1": (2, "FTP"), "vertebra_2": (3, "FTP"), "vertebra_3": (4, "FTP"), "vertebra_4": (5, "FTP"),
     "vertebra_5": (6, "FTP"), "left_clavicle": (7, "FP"), "right_clavicle": (11, "FP"),
