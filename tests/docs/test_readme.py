@@ -42,3 +42,13 @@ def test_ci_builds_the_manual_with_warnings_as_errors():
         assert tool in extra, tool
     src = (ROOT / "tests" / "docs" / "test_sphinx.py").read_text(encoding="utf-8")
     assert '"-W"' in src and "importorskip" not in src
+
+
+def test_every_command_but_the_viewer_prints_json():
+    """The README: "``--json`` prints one JSON object on stdout". ``view`` opens a window and prints
+    nothing, so it has no ``--json``."""
+    parser = cli.build_parser()
+    sub = next(a for a in parser._actions if isinstance(a, argparse._SubParsersAction))
+    without = {name for name, p in sub.choices.items()
+               if "--json" not in {o for a in p._actions for o in a.option_strings}}
+    assert without == {"view"}, without
