@@ -13,7 +13,9 @@ foot (a joint with a ``*_sole`` site and an ellipsoid segment) also gets a thin 
 its ellipsoid (``<joint>_sole``, collision only): an ellipsoid touches a plane at one point, so
 a foot on it rolls and cannot carry a moment; a sole gives four contact corners. A floor plane at
 z = 0; contacts excluded between the body pairs given (:func:`adjacent_pairs` and
-:func:`touching_pairs` find them). One ``<position>`` actuator per non-root DOF, and one contact
+:func:`touching_pairs` find them). Fixed tendons: the joint groups' limits (:mod:`dynamics.groups`)
+and the passive springs (:mod:`dynamics.passive_joints`), both inert until the passive mode
+switches them on. One ``<position>`` actuator per non-root DOF, and one contact
 sensor per body with geoms when there is a floor.
 
 Every number is written with 17 significant digits (:func:`format_numbers`), so the compiled
@@ -30,6 +32,8 @@ import numpy as np
 from kinematics.errors import LimitError, ShapeError, unknown_name
 
 from .ground import sole_boxes
+from .groups import tendon_xml
+from .passive_joints import spring_xml
 
 __all__ = ["MIN_BODY_MASS", "format_numbers", "collect_segments", "sole_joints", "body_inertial",
            "geom_xml", "sole_xml", "adjacent_pairs", "touching_pairs", "mjcf_text"]
@@ -335,6 +339,13 @@ def mjcf_text(skeleton, pose_map, *, qpos0, segments, soles, excludes, gains, ar
         for a, b in excludes:
             lines.append(f'    <exclude body1={quoteattr(a)} body2={quoteattr(b)}/>')
         lines.append('  </contact>')
+    # joint-group limits and the relaxed body's springs: inert here (limited="false", stiffness
+    # 0); dynamics.passive_joints.passive_body switches them on for the passive mode only
+    tendons = tendon_xml(sk, _f) + spring_xml(sk, _f)
+    if tendons:
+        lines.append('  <tendon>')
+        lines.extend(f'    {t}' for t in tendons)
+        lines.append('  </tendon>')
     lines.append('  <actuator>')
     for k, full in enumerate(actuated):
         kp, kv = (1.0, 0.0) if gains is None else (gains[0][k], gains[1][k])

@@ -124,8 +124,8 @@ class SimulationResult:
 
     @property
     def dt(self) -> float:
-        """Timestep, s."""
-        return float(self.fm.model.opt.timestep)
+        """Timestep, s (the recorded one: the passive mode may step finer than the model)."""
+        return float(self.times[1] - self.times[0]) if len(self.times) > 1 else float(self.fm.model.opt.timestep)
 
     def site_positions(self, names=None) -> np.ndarray:
         """World positions of skeleton sites along the run, ``(N, S, 3)``, by our FK."""

@@ -47,6 +47,7 @@ from kinematics.errors import LimitError, ShapeError, unknown_name
 
 from .bounds import check_track, start_lift
 from .inverse import actuation, inverse_from_qpos, root_wrench_world
+from .passive_joints import passive_body
 from .reference import sample_reference
 from .results import SimulationResult
 from .stepping import CHECK_EVERY, MAX_SPEED, Push
@@ -76,10 +77,26 @@ def lowest_point(model, data) -> float:
     return float(low.min())
 
 
+#: The passive figure steps at most this long, s: impacts sink about ``v * 2 h / e`` into MuJoCo's
+#: soft floor (a 2 ms step lets a 1 m drop sink 7.8 mm and the demo's fall 9.6 mm, too close to
+#: the 1 cm budget; 1 ms: 4.5 and 3.0 mm, docs/physics.md).
+PASSIVE_MAX_TIMESTEP = 0.001
 #: The passive figure's contact and joint-limit time constant, in timesteps (MuJoCo needs >= 2).
-IMPACT_TIMECONST_STEPS = 2.5
+IMPACT_TIMECONST_STEPS = 2.0
 #: ... and their impedance (solimp d0, d_width, width): stiff from the first millimetre.
 IMPACT_SOLIMP = (0.95, 0.99, 0.001, 0.5, 2.0)
+
+
+@contextmanager
+def passive_timestep(model):
+    """The model's timestep, at most :data:`PASSIVE_MAX_TIMESTEP`, for one run (restored after);
+    yields it, s."""
+    old = float(model.opt.timestep)
+    model.opt.timestep = min(old, PASSIVE_MAX_TIMESTEP)
+    try:
+        yield float(model.opt.timestep)
+    finally:
+        model.opt.timestep = old
 
 
 @contextmanager
@@ -88,12 +105,13 @@ def impact_contacts(model):
 
     MuJoCo's default contact ``solref`` (0.02 s, damping ratio 1) lets a body dropped from 1 m
     sink about 3 cm into the floor on impact, and a ragdoll's joints pass their limits by 5 deg
-    and more. With a time constant of ``IMPACT_TIMECONST_STEPS`` timesteps (5 ms at 2 ms) and
-    ``IMPACT_SOLIMP`` the impacts stay within 1 cm and the limits within 1 deg (measured:
+    and more. With a time constant of ``IMPACT_TIMECONST_STEPS`` timesteps (4 ms at 2 ms: the
+    shortest MuJoCo allows, 2 steps; 2.5 steps let a 1 m drop sink 10.1 mm with the relaxed
+    body's light damping; the passive mode also halves the step, :data:`PASSIVE_MAX_TIMESTEP`) and ``IMPACT_SOLIMP`` the impacts stay within 1 cm (measured:
     docs/physics.md). Tracking keeps MuJoCo's defaults: its inverse-dynamics feed-forward and
     the controllers were tuned on them, and a standing figure does not impact.
     """
-    sr = np.array([max(IMPACT_TIMECONST_STEPS * model.opt.timestep, 0.002), 1.0])
+    sr = np.array([max(IMPACT_TIMECONST_STEPS * model.opt.timestep, 0.001), 1.0])
     old = (model.geom_solref.copy(), model.geom_solimp.copy(), model.jnt_solref.copy(), model.jnt_solimp.copy())
     model.geom_solref[:] = sr
     model.geom_solimp[:] = IMPACT_SOLIMP
@@ -260,7 +278,12 @@ def _prepare(fm, fix_gains: bool) -> list:
 
 def passive(fm, pose=None, *, duration: float = 5.0, drop_height: float | None = None, velocity=None,
             pushes: Sequence[Push] = (), start_pose: str = "lift") -> SimulationResult:
-    """A ragdoll under gravity: servos off, joint damping and limits on, onto the floor.
+    """A ragdoll under gravity: servos off, the relaxed body's passive joints, onto the floor.
+
+    The run has (restored after): no servos; the literature's passive joint moments, one light
+    damping for every joint and the joint-group limits as soft constraints
+    (:func:`dynamics.passive_joints.passive_body`, ``data/passive_joints.yaml``); the per-DOF
+    limits, the floor and the group limits stiff (:func:`impact_contacts`).
 
     Parameters
     ----------
@@ -284,7 +307,6 @@ def passive(fm, pose=None, *, duration: float = 5.0, drop_height: float | None =
     -------
     SimulationResult
     """
-    h = fm.model.opt.timestep
     lifted = ""
     if pose is not None and drop_height is None:
         dz, lifted = start_lift(fm, pose, start_pose)
@@ -305,7 +327,8 @@ def passive(fm, pose=None, *, duration: float = 5.0, drop_height: float | None =
         if v.shape != (fm.model.nv,) or not np.all(np.isfinite(v)):
             raise ShapeError(f"velocity: shape {v.shape} is not a finite ({fm.model.nv},) qvel")
         fm.data.qvel[:] = v
-    with actuation(fm.model, False), impact_contacts(fm.model):
+    with passive_timestep(fm.model) as h, actuation(fm.model, False), impact_contacts(fm.model), \
+            passive_body(fm, np.array([max(IMPACT_TIMECONST_STEPS * h, 0.001), 1.0]), IMPACT_SOLIMP):
         res = run_steps(fm, int(round(duration / h)), pushes=pushes, mode="passive")
     res.actuator_force[:] = 0.0
     if lifted:
