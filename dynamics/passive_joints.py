@@ -141,8 +141,9 @@ def fit_springs(curve: dict, knot_step_deg: float, max_stiffness: float) -> tupl
     step = np.radians(knot_step_deg)
     springs = []
     for end, side in ((hi, 1.0), (lo, -1.0)):
-        n = max(1, int(np.ceil(abs(end - x0) / step - 1e-9)))
-        knots = x0 + side * np.linspace(0.0, abs(end - x0), n + 1)
+        dist = abs(end - x0)
+        offs = np.arange(0.0, dist - 1e-9, step)  # every step from the zero, then the range's end
+        knots = x0 + side * np.append(offs, dist)
         m = f(knots)
         m[0] = 0.0
         slope = -np.diff(m) / np.diff(knots)  # stiffness of each segment (restoring: positive)

@@ -175,7 +175,8 @@ def metrics(run: SimRun) -> dict:
     ``cheat_wrench_rms_N`` (the keyframed motion's hand-of-god force, :mod:`dynamics.wbc.cheat`),
     ``max_floor_penetration_m`` (deepest any body volume goes below the floor at any simulation
     step), ``max_rom_excess_deg`` (furthest any DOF goes past its range of motion at any step),
-    ``realtime_factor``.
+    ``realtime_factor``; ``max_group_excess_deg`` and ``rom_excess_by_group_deg`` (each joint
+    group's furthest excursion past its anatomical range, :func:`dynamics.groups.group_excess`).
     """
     sk = run.figure.skeleton
     res = run.result
@@ -211,7 +212,9 @@ def metrics(run: SimRun) -> dict:
            "max_floor_penetration_m": max(0.0, -low), "max_rom_excess_deg": rom,
            "realtime_factor": float(duration / run.wall_s) if run.wall_s > 0 else float("inf")}
     from dynamics.groups import group_excess
-    out["max_group_excess_deg"] = max(group_excess(sk, steps).values(), default=0.0)
+    by_group = group_excess(sk, steps)  # the anatomical groups (dynamics.groups), every step
+    out["max_group_excess_deg"] = max(by_group.values(), default=0.0)
+    out["rom_excess_by_group_deg"] = by_group
     ctl = getattr(res, "controller", None)
     if ctl is not None:
         q = ctl["qp_ms"]
