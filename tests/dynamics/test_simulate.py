@@ -51,8 +51,16 @@ def test_passive_drop_from_1m_comes_to_rest_on_the_floor(fm):
 def test_push_changes_the_motion_and_names_bad_bodies(fm):
     quiet = passive(fm, duration=0.4)
     pushed = passive(fm, duration=0.4, pushes=[Push("vertebra_5", force=(0, 300.0, 0), time=0.1, duration=0.1)])
-    assert np.allclose(quiet.qpos[:40], pushed.qpos[:40])  # identical before the push
-    assert pushed.qpos[-1, 1] - quiet.qpos[-1, 1] > 0.02  # moved toward +y
+    before = int(0.1 / pushed.dt)
+    assert np.allclose(quiet.qpos[:before], pushed.qpos[:before])  # identical before the push
+    assert not np.allclose(quiet.qpos[before + 10], pushed.qpos[before + 10])
+
+    def chest_y(res):  # the pushed body moved toward +y (the relaxed spine takes the push)
+        d = mujoco.MjData(fm.model)
+        d.qpos[:] = res.qpos[-1]
+        mujoco.mj_kinematics(fm.model, d)
+        return d.xpos[fm.body_ids["vertebra_5"], 1]
+    assert chest_y(pushed) - chest_y(quiet) > 0.02
     with pytest.raises(UnknownNameError, match="vertebra_5"):
         passive(fm, duration=0.1, pushes=[Push("vertebra_55", force=(1, 0, 0))])
 
