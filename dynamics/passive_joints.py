@@ -45,6 +45,8 @@ __all__ = ["SpringTendon", "load_passive", "curve_moment", "fit_springs", "sprin
 #: The tendon name prefix of the passive springs in the MJCF.
 SPRING_PREFIX = "passive:"
 _BIG = 1e3  # an open dead-band end, rad (beyond any reachable combination of joint angles)
+#: Springs softer than this (N m / rad) are left out (the hip's rotation curve is flat in range).
+MIN_STIFFNESS = 0.01
 
 
 class SpringTendon(NamedTuple):
@@ -150,6 +152,8 @@ def fit_springs(curve: dict, knot_step_deg: float, max_stiffness: float) -> tupl
         slope = np.clip(slope, -max_stiffness, max_stiffness)
         dk = np.diff(np.concatenate([[0.0], slope]))
         for k, u in zip(dk, knots[:-1]):
+            if abs(k) < MIN_STIFFNESS:  # a tendon costs every step; this one would add < 0.01 N m
+                continue
             band = (-_BIG, float(u)) if side > 0 else (float(u), _BIG)
             springs.append((float(k), band))
     return float(x0), springs

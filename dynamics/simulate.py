@@ -79,7 +79,7 @@ def lowest_point(model, data) -> float:
 
 #: The passive figure steps at most this long, s: impacts sink about ``v * 2 h / e`` into MuJoCo's
 #: soft floor (a 2 ms step let a 1 m drop sink 7.8 mm and the demo's fall 9.6 mm, too close to
-#: the 1 cm budget; 1 ms: 3.1 and 3.2 mm, docs/physics.md).
+#: the 1 cm budget; 1 ms: 3.9 and 2.3 mm, docs/physics.md).
 PASSIVE_MAX_TIMESTEP = 0.001
 #: The passive figure's contact and joint-limit time constant, in timesteps (MuJoCo needs >= 2).
 IMPACT_TIMECONST_STEPS = 2.0

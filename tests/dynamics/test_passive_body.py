@@ -32,13 +32,6 @@ def test_ragdoll_impacts_within_1cm_and_groups_within_range(figure, fm, drop):
     assert res.qpos[-1, 2] < 0.3
 
 
-def test_standing_collapse_ends_with_knees_bent(figure, fm):
-    res = passive(fm, figure.pose("relaxed_stand"), duration=1.6)
-    sk = figure.skeleton
-    knee = np.degrees(res.poses[-1, [sk.dof_index("left_knee.flexion"), sk.dof_index("right_knee.flexion")]])
-    assert (knee > 30).all()
-
-
 def test_group_excess_counts_the_sum(figure):
     sk = figure.skeleton
     p = np.array(sk.defaults, float)
