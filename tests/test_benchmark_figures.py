@@ -9,6 +9,7 @@ a CPU / wall time, a percentage faster or slower. Goals ("the goal of 1 ms/frame
 retime operator's factor are not figures.
 """
 
+import functools
 import re
 from pathlib import Path
 
@@ -48,7 +49,12 @@ def _files():
     yield ROOT / "README.md"
 
 
-def _figures():
+@functools.cache
+def _figures() -> tuple:
+    return tuple(_scan())
+
+
+def _scan():
     for path in _files():
         rel = path.relative_to(ROOT).as_posix()
         text = path.read_text(encoding="utf-8")
