@@ -8,6 +8,8 @@ NaN damping in LAPACK's "SVD did not converge").
 
 from __future__ import annotations
 
+import weakref
+
 import numpy as np
 
 from .. import validate
@@ -40,7 +42,7 @@ def check_arguments(skeleton, pose, dofs, max_iterations, restarts, seed, dampin
             items = list(dofs)
         except TypeError:
             raise SolverError(f"dofs: {dofs!r} is not a list of DOF names or indices") from None
-        names = set(skeleton.dofs)
+        names = _dof_names(skeleton)
         for d in items:
             if isinstance(d, (bool, np.bool_)):
                 raise SolverError(f"dofs: {d!r} is not a DOF name or index")
@@ -79,12 +81,45 @@ def into_limits(skeleton, result):
     """
     pose = np.asarray(result.pose, dtype=float)
     if result.dofs:
-        idx = np.array([skeleton.dof_index(d) for d in result.dofs], dtype=int)
-        lo, hi = np.asarray(skeleton.lower)[idx], np.asarray(skeleton.upper)[idx]
+        idx, lo, hi = _dof_bounds(skeleton, tuple(result.dofs))
         sub = pose[..., idx]
-        clipped = np.clip(sub, lo, hi)
-        if not np.array_equal(clipped, sub):
+        clipped = np.minimum(np.maximum(sub, lo), hi)
+        if np.count_nonzero(clipped != sub):
             pose = pose.copy()
             pose[..., idx] = clipped
             result.pose = pose
     return result
+
+
+_NAMES: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
+_BOUNDS: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
+
+
+def _dof_names(skeleton) -> frozenset:
+    """The skeleton's DOF names as a set, built once per skeleton (a solve checks its ``dofs=``
+    against it on every call)."""
+    try:
+        got = _NAMES.get(skeleton)
+        if got is None:
+            got = _NAMES[skeleton] = frozenset(skeleton.dofs)
+        return got
+    except TypeError:  # not weak-referenceable
+        return frozenset(skeleton.dofs)
+
+
+def _dof_bounds(skeleton, dofs: tuple):
+    """(indices, lower, upper) of named DOFs, remembered per skeleton and name list."""
+    try:
+        cache = _BOUNDS.setdefault(skeleton, {})
+    except TypeError:
+        cache = {}
+    got = cache.get(dofs)
+    if got is None:
+        idx = np.array([skeleton.dof_index(d) for d in dofs], dtype=int)
+        got = (idx, np.asarray(skeleton.lower, dtype=float)[idx], np.asarray(skeleton.upper, dtype=float)[idx])
+        for a in got:
+            a.setflags(write=False)
+        if len(cache) > 64:
+            cache.clear()
+        cache[dofs] = got
+    return got

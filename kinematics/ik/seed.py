@@ -18,6 +18,8 @@ the limits; ``solve(..., start="pose")`` skips it.
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from ..errors import SolverError
@@ -110,6 +112,47 @@ def _limb_frames(skeleton, model, limbs, q):
     return model.pose_from_q(q[None])[0], W
 
 
+def _packed(skeleton, model, limb, ej):
+    """The limb packed for the compiled two-bone step (``(LI, LF)``, see
+    :mod:`kinematics.kernels._ik`), once per compiled model; None where the kernel does not
+    apply (root axes not along coordinate axes, open root limits, a hinge joint whose parent is
+    not the root): the Python core then solves it."""
+    cache = model.__dict__.setdefault("_limb_packed", {})
+    key = (limb["r"], limb["m"], limb["h"], int(ej))
+    if key in cache:
+        return cache[key]
+    got = None
+    codes, lower, upper = limb["codes"], limb["lower"], limb["upper"]
+    pr, rest_r, off_r, before_r = limb["root_frame"]
+    pm, rest_m, off_m, before_m = limb["hinge_frame"]
+    h = limb["h"]
+    if (codes is not None and pm == limb["r"] and bool(np.all(np.isfinite(lower)))
+            and bool(np.all(np.isfinite(upper)))):
+        LI = [model.ext(pr) if pr >= 0 else -1, model.ext(limb["r"]), model.ext(int(ej)), h,
+              *limb["root_dofs"], *(c[0] for c in codes), len(before_r), len(before_m)]
+        LF = [v for row in rest_r for v in row] + list(off_r) + [v for row in rest_m for v in row] + list(off_m)
+        LF += [float(v) for v in limb["hinge_axis"]] + [float(skeleton.lower[h]), float(skeleton.upper[h])]
+        LF += [float(v) for v in lower] + [float(v) for v in upper] + [float(c[1]) for c in codes]
+        for d, a, is_t in tuple(before_r) + tuple(before_m):
+            LI += [int(d), int(is_t)]
+            LF += list(a)
+        got = (np.array(LI, dtype=np.int64), np.array(LF, dtype=float))
+    cache[key] = got
+    return got
+
+
+_KERNELS: list = []
+
+
+def _kernels():
+    """The compiled two-bone step, loaded on first use (``import kinematics`` stays light)."""
+    if not _KERNELS:
+        from ..kernels import ik_module
+
+        _KERNELS.append(ik_module())
+    return _KERNELS[0]
+
+
 def analytic_start(skeleton, tasks, model, q0: np.ndarray):
     """The start of a single-target solve with each qualifying limb solved analytically.
 
@@ -129,31 +172,79 @@ def analytic_start(skeleton, tasks, model, q0: np.ndarray):
         The start to iterate from (``q0`` itself when no limb moved).
     seeded : int
         How many limbs were placed analytically (0: none qualified or all already reached).
+
+    Notes
+    -----
+    Each limb is placed by the compiled step (:func:`kinematics.kernels._ik.two_bone_seed`,
+    a few microseconds against 70-360 for the scalar Python core) where it applies, by
+    :func:`.analytic.two_bone_core` otherwise; the two agree to round-off.
     """
     limbs = limb_tasks(skeleton, tasks, model)
     if not limbs:
         return q0, 0
-    pose, W = _limb_frames(skeleton, model, limbs, q0)
+    WR, WP, _, _ = model.fk_one(q0)
+    pose = model.base[0].copy()
+    pose[model.active] = q0
+    q = None
+    W = None
     seeded = 0
     for t, limb, ej in limbs:
         pos = t if t.kind == "position" else t.pos  # a frame: its position part (the polish turns the wrist)
+        point = np.asarray(pos.point, dtype=float)
         target = np.asarray(pos.target, dtype=float).reshape(3)
-        x = W[ej, :3, :3] @ pos.point + W[ej, :3, 3]
+        packed = _packed(skeleton, model, limb, ej) if isinstance(WR, np.ndarray) else None
+        if packed is not None:
+            out = np.empty(4)
+            status = _kernels().two_bone_seed(WR, WP, pose, packed[0], packed[1], point, target,
+                                              float(pos.tolerance), out)
+            if status == 2:  # THERE: already on the target, keep the given pose
+                continue
+            if status == 1:  # DONE
+                if not math.isfinite(out.sum()):
+                    continue
+                cols = _columns(model, limb)
+                if q is None:
+                    q = q0.copy()
+                q[cols] = out
+                seeded += 1
+                continue
+        # the Python core: the cases the kernel leaves to it (degenerate frames, gimbal lock)
+        if W is None:
+            W = np.zeros((len(skeleton.joints), 4, 4))
+            for _, lb, ej2 in limbs:
+                for j in (int(skeleton.parents[lb["r"]]), lb["r"], ej2):
+                    if j >= 0:
+                        e = model.ext(j)
+                        W[j, :3, :3], W[j, :3, 3] = WR[e], WP[e]
+        x = W[ej, :3, :3] @ point + W[ej, :3, 3]
         if float(np.linalg.norm(target - x)) <= pos.tolerance:
-            continue  # already there: keep the given pose
+            continue
         trial = pose.copy()
         try:
-            two_bone_core(skeleton, limb, trial, W, ej, np.asarray(pos.point, dtype=float), target)
+            two_bone_core(skeleton, limb, trial, W, ej, point, target)
         except SolverError:  # a target on the root's centre, a degenerate limb: iterate instead
             continue
         if not np.all(np.isfinite(trial)):
             continue
-        pose = trial
+        cols = _columns(model, limb)
+        if q is None:
+            q = q0.copy()
+        q[cols] = trial[[limb["h"], *limb["root_dofs"]]]
         seeded += 1
     if not seeded:
         return q0, 0
-    q = np.minimum(np.maximum(model.q_from_pose(pose[None])[0], model.lower), model.upper)
-    return q, seeded
+    return np.minimum(np.maximum(q, model.lower), model.upper), seeded
+
+
+def _columns(model, limb) -> np.ndarray:
+    """Columns of q (k,) holding the hinge's and the root's three DOFs, once per model."""
+    cache = model.__dict__.setdefault("_limb_columns", {})
+    key = (limb["h"], *limb["root_dofs"])
+    cols = cache.get(key)
+    if cols is None:
+        col = {int(d): c for c, d in enumerate(model.active)}
+        cols = cache[key] = np.array([col[d] for d in key], dtype=np.intp)
+    return cols
 
 
 def analytic_start_many(skeleton, tasks, model, q0: np.ndarray):

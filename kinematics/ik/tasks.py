@@ -102,6 +102,9 @@ def _world_cached(skeleton, pose: np.ndarray) -> np.ndarray:
 
 
 def _as_target(value, trailing, field) -> np.ndarray:
+    if (type(value) is np.ndarray and value.dtype == np.float64 and value.ndim == len(trailing)
+            and value.shape == trailing and np.isfinite(value).all()):
+        return value  # the common case (a float (3,) target), as the checks below would return it
     arr = validate.real_array(value, field)
     n = len(trailing)
     if arr.ndim < n or tuple(arr.shape[arr.ndim - n:]) != tuple(trailing) or arr.ndim > n + 1:
@@ -152,13 +155,19 @@ class Task(abc.ABC):
     inequality = False  # only acts while violated (rows are zero otherwise)
 
     def __init__(self, weight=1.0, level=0, tolerance=1e-4, name=None):
-        cls = type(self).__name__
-        with validate.as_error(SolverError):
-            self.weight = validate.positive(weight, f"{cls}.weight")
-            self.level = validate.count(level, f"{cls}.level", lo=0, hi=1000)
-            # inf is a valid tolerance: a wish that is never "unreached" (Posture)
-            self.tolerance = (float("inf") if tolerance == float("inf")
-                              else validate.positive(tolerance, f"{cls}.tolerance", allow_zero=True))
+        if (type(weight) is float and 0.0 < weight < math.inf and type(level) is int and 0 <= level <= 1000
+                and type(tolerance) is float and 0.0 <= tolerance <= math.inf):
+            # plain in-range floats and ints (every task a reach builds): what the checks below
+            # would return, without their per-call cost (a third of building a task)
+            self.weight, self.level, self.tolerance = weight, level, tolerance
+        else:
+            cls = type(self).__name__
+            with validate.as_error(SolverError):
+                self.weight = validate.positive(weight, f"{cls}.weight")
+                self.level = validate.count(level, f"{cls}.level", lo=0, hi=1000)
+                # inf is a valid tolerance: a wish that is never "unreached" (Posture)
+                self.tolerance = (float("inf") if tolerance == float("inf")
+                                  else validate.positive(tolerance, f"{cls}.tolerance", allow_zero=True))
         self.name = name
         self.joints: list[int] = []
 

@@ -1,4 +1,5 @@
-"""Compiled kernels (numba): forward kinematics, point Jacobians, linear and dual-quaternion skinning.
+"""Compiled kernels (numba): forward kinematics, point Jacobians, linear and dual-quaternion skinning,
+the IK's two-bone step.
 
 Importing this package does not import numba; :func:`fk_module` and :func:`skinning_module` do,
 the first time a kernel is needed (``import kinematics`` stays light). Each kernel is one generic
@@ -19,7 +20,7 @@ import sys
 import threading
 import time
 
-__all__ = ["fk_module", "skinning_module", "split_range", "n_threads", "NOTICE_AFTER", "compile_log"]
+__all__ = ["fk_module", "skinning_module", "ik_module", "split_range", "n_threads", "NOTICE_AFTER", "compile_log"]
 
 #: seconds a first call may take before the one-line "compiling" notice is printed
 NOTICE_AFTER = 1.0
@@ -116,6 +117,25 @@ def _warm_skin(mod) -> None:
 def skinning_module():
     """The compiled skinning module (:mod:`kinematics.kernels._skin`), compiled or loaded once."""
     return _load("_skin", _warm_skin)
+
+
+def _warm_ik(mod) -> None:
+    import numpy as np
+
+    # compile (or load) two_bone_seed for the argument types the IK passes: strided views of
+    # fk_one's (n, 4, 4) frames, C arrays for the rest
+    H = np.tile(np.eye(4), (3, 1, 1))
+    LI = np.zeros(mod._LI_HEAD, dtype=np.int64)
+    LI[1], LI[2], LI[7], LI[8], LI[9] = 1, 2, 0, 1, 2
+    LF = np.zeros(mod._LF_HEAD)
+    mod.two_bone_seed(H[:, :3, :3], H[:, :3, 3], np.zeros(4), LI, LF, np.zeros(3), np.zeros(3), 1.0,
+                      np.empty(4))
+
+
+def ik_module():
+    """The compiled IK module (:mod:`kinematics.kernels._ik`: the analytic start's two-bone
+    step), compiled or loaded once."""
+    return _load("_ik", _warm_ik)
 
 
 # -- splitting one call between threads (the kernels release the GIL) --------------------------

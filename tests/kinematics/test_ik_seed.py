@@ -322,3 +322,34 @@ def test_batched_analytic_start_with_collision_keeps_only_clear_placements(fig):
     assert r.iterations[0] == 0 and r.iterations[1] > 0
     hands = sk.site_positions(r.pose, ["right_hand"])[:, 0]
     assert np.all(np.linalg.norm(hands - targets, axis=1) < 1e-3)
+
+
+def test_compiled_two_bone_step_equals_the_python_core(fig):
+    """The compiled step of the single-target start (kinematics.kernels._ik) gives the Python
+    core's start (kinematics.ik.analytic.two_bone_core) on random arm starts and targets, both
+    arms and legs of a whole-body reach included; the kernel is really used (the limbs pack)."""
+    sk = fig.skeleton
+    rng = np.random.default_rng(5)
+    arm = sk.dof_indices([d for d in sk.dofs if d.split(".")[0] in fig.chains["right_arm"]])
+    used = 0
+    for i in range(40):
+        pose = sk.defaults.copy()
+        if i % 2:
+            pose[arm] = sk.lower[arm] + (sk.upper[arm] - sk.lower[arm]) * rng.random(arm.size)
+        hands = sk.site_positions(sk.defaults, ["left_hand", "right_hand"]) + rng.normal(0, 0.3, (2, 3))
+        goal = {"right_hand": hands[1]} if i % 3 else {"left_hand": hands[0], "right_hand": hands[1]}
+        tasks, dofs = reach.reach_tasks(fig, goal, keep_feet=i % 3 == 0, spine=i % 3 == 0, pose=pose)
+        tasks, pose0, _F, model = solvers.prepare(sk, tasks, pose, dofs)
+        q0 = np.clip(model.q_from_pose(pose0)[0], model.lower, model.upper)
+        q_kernel, n_kernel = seed.analytic_start(sk, tasks, model, q0)
+        packed = model.__dict__["_limb_packed"]
+        used += sum(v is not None for v in packed.values())
+        saved = dict(packed)
+        packed.update({k: None for k in packed})  # the Python core for every limb
+        try:
+            q_core, n_core = seed.analytic_start(sk, tasks, model, q0)
+        finally:
+            packed.update(saved)
+        assert n_kernel == n_core
+        np.testing.assert_allclose(q_kernel, q_core, rtol=0, atol=1e-12)
+    assert used >= 40
