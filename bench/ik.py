@@ -278,17 +278,64 @@ def make_mink_whole_body(fig, max_iters=100):
     return solve, error, model.nv
 
 
+#: process CPU seconds per solve, by solver name (filled by ``interleaved`` beside the wall
+#: times it returns): on a machine shared with other jobs the CPU time leaves out the waits for
+#: a core, which hit whichever solver happens to run then
+CPU: dict = {}
+
+
 def interleaved(solvers, items):
     """Time several solvers target by target, alternating, so load changes on a shared machine
-    hit them alike. ``solvers``: name -> (solve, error). Returns name -> (times (n,), errors)."""
-    out = {k: ([], []) for k in solvers}
+    hit them alike. ``solvers``: name -> (solve, error). Returns name -> (wall times (n,),
+    errors); the CPU times go to :data:`CPU`."""
+    out = {k: ([], [], []) for k in solvers}
     for it in items:
         for name, (solve, error) in solvers.items():
+            c0 = time.process_time()
             t0 = time.perf_counter()
             res = solve(it)
-            out[name][0].append(time.perf_counter() - t0)
+            t1 = time.perf_counter()
+            out[name][2].append(time.process_time() - c0)
+            out[name][0].append(t1 - t0)
             out[name][1].append(error(it, res))
-    return {k: (np.array(a), np.array(b)) for k, (a, b) in out.items()}
+    for k, (_, _, c) in out.items():
+        CPU[k] = np.array(c)
+    return {k: (np.array(a), np.array(b)) for k, (a, b, _) in out.items()}
+
+
+def loops_single_vs_batched(fig, targets):
+    """Issue 21's measurement: the single-target loop (``iterate.attempt`` -> ``single``) against
+    the batched loop (``iterate.attempt_batched``) run on one target, on the same reach problems
+    (the arm-only ``reach`` tasks) from the same analytic starts. Returns CPU ms medians, the
+    ratio and both success rates."""
+    from kinematics.ik import iterate, problem, seed
+    from kinematics.ik.priority import OPERATORS
+
+    sk = fig.skeleton
+    cases = []
+    for t in targets:
+        tasks, dofs = reach.reach_tasks(fig, {"right_hand": t}, keep_feet=False, spine=False, tolerance=1e-3)
+        tasks, pose0, F, model = problem.prepare(sk, tasks, None, dofs, ())
+        q0 = np.clip(model.q_from_pose(pose0), model.lower, model.upper)
+        qa, _ = seed.analytic_start(sk, tasks, model, q0[0])
+        cases.append((iterate.Problem(model, tasks, 1, None), qa[None].copy()))
+    times = {"single": [], "batched": []}
+    ok = {"single": [], "batched": []}
+    fns = {"single": iterate.attempt, "batched": iterate.attempt_batched}
+    rows = np.arange(1)
+    for prob, q in cases:
+        for name, fn in fns.items():
+            prob._lean = None  # the single loop's per-solve plan is rebuilt as in a solve
+            c0 = time.process_time()
+            _, info = fn(prob, OPERATORS["dls"], "dls", q, rows, 60, 1e-3, 0.5)
+            times[name].append(time.process_time() - c0)
+            ok[name].append(bool(info["reached"][0]))
+    ms = {k: 1e3 * float(np.median(v)) for k, v in times.items()}
+    return {"single_loop_cpu_median_ms": round(ms["single"], 4),
+            "batched_loop_one_target_cpu_median_ms": round(ms["batched"], 4),
+            "batched_loop_over_single_loop": round(ms["batched"] / ms["single"], 2),
+            "single_loop_success_rate": float(np.mean(ok["single"])),
+            "batched_loop_success_rate": float(np.mean(ok["batched"]))}
 
 
 def main():
@@ -308,7 +355,10 @@ def main():
     solvers = {"ours": make_ours(fig, arm), "ikpy": make_ikpy(fig, idx),
                "mink": make_mink(mujoco.MjModel.from_xml_string(arm_mjcf(fig, idx))),
                "ours_pose_start": make_ours(fig, arm, start="pose"), "reach": make_ours_reach(fig)}
+    load0 = os.getloadavg()[0]
     arm_res = interleaved(solvers, targets)
+    arm_cpu = dict(CPU)
+    loops = loops_single_vs_batched(fig, targets)
     out = {}
     if args.figure_mink:
         from dynamics.model import build_model
@@ -329,6 +379,7 @@ def main():
     wb = interleaved({"ours": make_ours_whole_body(fig), "mink": (ms, me),
                       "ours_pose_start": make_ours_whole_body(fig, start="pose"),
                       "reach": (rw_solve, lambda h, pose: (rw_err(h, pose), 0.0))}, hands)
+    wb_cpu = dict(CPU)
     t_wb, e_wb = wb["ours"]
     t_mwb, e_mwb = wb["mink"]
     t_wbp, e_wbp = wb["ours_pose_start"]
@@ -377,7 +428,14 @@ def main():
         "reach_arm_success_rate": float(np.mean(e_r < 1e-3)),
         "reach_arm_ratio_vs_mink": round(float(np.median(t_m) / np.median(t_r)), 2),
         "reach_arm_overhead_vs_solve": round(float(np.median(t_r) / np.median(t_o)), 3),
+        # the same on process CPU time (per-solve medians, same interleaved run)
+        "ours_cpu_median_ms": round(1e3 * float(np.median(arm_cpu["ours"])), 4),
+        "mink_cpu_median_ms": round(1e3 * float(np.median(arm_cpu["mink"])), 4),
+        "reach_arm_cpu_median_ms": round(1e3 * float(np.median(arm_cpu["reach"])), 4),
+        "speedup_ratio_vs_mink_cpu": round(float(np.median(arm_cpu["mink"]) / np.median(arm_cpu["ours"])), 2),
+        "reach_arm_ratio_vs_mink_cpu": round(float(np.median(arm_cpu["mink"]) / np.median(arm_cpu["reach"])), 2),
         **out,
+        **loops,
         "whole_body_dofs": nd,
         "whole_body_targets": len(hands),
         "whole_body_median_ms": round(1e3 * float(np.median(t_wb)), 4),
@@ -392,6 +450,8 @@ def main():
         "reach_whole_body_median_ms": round(1e3 * float(np.median(t_rw)), 4),
         "reach_whole_body_success_rate": float(np.mean(e_rw[:, 0] < 1e-3)),
         "reach_whole_body_ratio_vs_mink": round(float(np.median(t_mwb) / np.median(t_rw)), 2),
+        "reach_whole_body_ratio_vs_mink_cpu": round(float(np.median(wb_cpu["mink"]) / np.median(wb_cpu["reach"])), 2),
+        "whole_body_speedup_ratio_vs_mink_cpu": round(float(np.median(wb_cpu["mink"]) / np.median(wb_cpu["ours"])), 2),
         "whole_body_pose_start_median_ms": round(1e3 * float(np.median(t_wbp)), 4),
         "whole_body_pose_start_success_rate": float(np.mean(e_wbp[:, 0] < 1e-3)),
         "whole_body_pose_start_max_feet_drift_mm": round(1e3 * float(np.max(e_wbp[:, 1])), 5),
@@ -402,6 +462,8 @@ def main():
         "workspace_map_targets": int(wm.points.shape[0]),
         "workspace_map_s": round(t_wm, 3),
         "workspace_map_reachable_fraction": round(float(wm.fraction), 4),
+        "load_average_1min_start": round(load0, 2),
+        "load_average_1min_end": round(os.getloadavg()[0], 2),
     }
     print(f"right arm ({len(arm)} DOFs), {len(targets)} targets: ours {m_ours:.3f} ms "
           f"({res['ours_success_rate']:.1%}), ikpy {m_ikpy:.3f} ms ({res['ikpy_success_rate']:.1%}), "

@@ -20,7 +20,7 @@ from .single import (
     wish_state,
 )
 
-__all__ = ["Problem", "attempt", "DEFAULT_ITERATIONS", "STALL_ITERATIONS"]
+__all__ = ["Problem", "attempt", "attempt_batched", "DEFAULT_ITERATIONS", "STALL_ITERATIONS"]
 
 #: Default iterations per attempt, per method.
 DEFAULT_ITERATIONS = {"dls": 60, "sdls": 200, "pinv": 60, "transpose": 400}
@@ -122,11 +122,28 @@ class Problem:
 
 
 def attempt(prob, op, method, q, rows, iters, damping, mu, record=False):
-    """Iterate from q (n, k) for target rows (n,); returns final q and per-target info."""
+    """Iterate from q (n, k) for target rows (n,); returns final q and per-target info.
+
+    One DLS target without collision rows takes the single-target loops of :mod:`.single`,
+    everything else :func:`attempt_batched`. The batched loop runs one target too (the tests
+    hold the two to the same answers), but not as fast: measured with ``bench/ik.py``'s
+    ``single_loop_*`` figures (the 200 arm reaches, the same problems from the same analytic
+    starts, CPU time), the batched loop on one target takes 4.2x the single-target loop's time
+    (1.39 against 0.33 ms median, same success; numpy's per-call cost on (1, r, k) stacks,
+    masks instead of column selection, null-space bases instead of projections), so the two
+    stay separate (``bench/RESULTS.md``, issue 21).
+    """
     if len(q) == 1 and method == "dls" and prob.collision is None:
         if prob.positions_only:
             return attempt_positions(prob, q, iters, damping, mu)
         return attempt_one(prob, q, rows, iters, damping, mu)
+    return attempt_batched(prob, op, method, q, rows, iters, damping, mu, record)
+
+
+def attempt_batched(prob, op, method, q, rows, iters, damping, mu, record=False):
+    """The batched Jacobian loop: iterate from q (n, k) for target rows (n,), every target's
+    step in one stacked operation (:func:`.limits.bounded_step`); returns final q and
+    per-target info (the keys of :func:`.single.attempt_one`'s)."""
     model = prob.model
     n = len(q)
     q = q.copy()
