@@ -166,7 +166,11 @@ def reach_tasks(figure, effector, target=None, orientation=None, keep_feet=True,
         site = figure.effectors.get(name) if isinstance(name, str) else None
         if site is None:
             raise unknown_name("effector", name, list(figure.effectors), where="reach")
-        tgt = validate.points(tgt, f"reach target for {name!r}", min_count=1, max_abs=validate.MAX_COORDINATE)
+        if not (type(tgt) is np.ndarray and tgt.dtype == np.float64 and tgt.shape == (3,)
+                and float(np.abs(tgt).max()) <= validate.MAX_COORDINATE):  # NaN fails the test too
+            # anything but a plain in-range float (3,) array (which passes as it is) is checked
+            # in full, with the message naming the field
+            tgt = validate.points(tgt, f"reach target for {name!r}", min_count=1, max_abs=validate.MAX_COORDINATE)
         tol = {} if tolerance is None else {"tolerance": float(tolerance)}
         if ori is None:
             tasks.append(ik.Position(tgt, site=site, level=1, name=name, **tol))

@@ -421,6 +421,8 @@ def attempt_one(prob, q, rows, iters, damping, mu):
         info["score"][0] = lex
         info["reached"][0] = ok
         if ok:
+            if not wishes:  # nothing left to improve once the goals hold
+                break
             wsc, met = wish_state(wishes, res if lean else resid)
             wsc, met = float(wsc[0]), bool(met[0])
             if met:
