@@ -192,7 +192,7 @@ def _jacobian_solve(model, tasks, pose0, F, method, iters, restarts, seed, dampi
     iterations = info["iterations"]
     restarts_used = np.zeros(F, dtype=int)
     rng = ranked = pinned = None
-    for r in range(restarts):
+    for r in range(0 if info["reached"].all() else restarts):  # (no set-up when every target is reached)
         todo = np.nonzero(~info["reached"])[0]
         if todo.size == 0:
             break

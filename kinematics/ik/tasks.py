@@ -241,10 +241,31 @@ def _joint_index(skeleton, joint) -> int:
         if not 0 <= int(joint) < len(skeleton.joints):
             raise SolverError(f"joint index {joint} out of range 0..{len(skeleton.joints) - 1}")
         return int(joint)
-    names = [j.name for j in skeleton.joints]
-    if joint not in names:
-        raise unknown_name("joint", joint, names)
-    return names.index(joint)
+    joints = skeleton.joints
+    try:
+        got = _JOINT_NAMES.get(skeleton)
+    except TypeError:  # not weak-referenceable
+        got = None
+    if got is None or got[0] != len(joints):
+        index: dict = {}
+        for i, j in enumerate(joints):
+            index.setdefault(j.name, i)  # the first of a repeated name, as list.index
+        got = (len(joints), index)
+        try:
+            _JOINT_NAMES[skeleton] = got
+        except TypeError:
+            pass
+    try:
+        i = got[1].get(joint)
+    except TypeError:  # an unhashable value is no joint name
+        i = None
+    if i is None:
+        raise unknown_name("joint", joint, list(got[1]))
+    return i
+
+
+#: skeleton -> (joint count, joint name -> index): every task bound to it looks its joint up
+_JOINT_NAMES: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
 
 
 class Position(Task):
