@@ -315,7 +315,7 @@ def loops_single_vs_batched(fig, targets):
     cases = []
     for t in targets:
         tasks, dofs = reach.reach_tasks(fig, {"right_hand": t}, keep_feet=False, spine=False, tolerance=1e-3)
-        tasks, pose0, F, model = problem.prepare(sk, tasks, None, dofs, ())
+        tasks, pose0, _F, model = problem.prepare(sk, tasks, None, dofs, ())
         q0 = np.clip(model.q_from_pose(pose0), model.lower, model.upper)
         qa, _ = seed.analytic_start(sk, tasks, model, q0[0])
         cases.append((iterate.Problem(model, tasks, 1, None), qa[None].copy()))

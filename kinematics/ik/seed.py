@@ -231,7 +231,7 @@ def analytic_start(skeleton, tasks, model, q0: np.ndarray):
             q = q0.copy()
         q[cols] = trial[[limb["h"], *limb["root_dofs"]]]
         seeded += 1
-    if not seeded:
+    if not seeded or q is None:
         return q0, 0
     return np.minimum(np.maximum(q, model.lower), model.upper), seeded
 

@@ -256,12 +256,12 @@ def _joint_index(skeleton, joint) -> int:
         except TypeError:
             pass
     try:
-        i = got[1].get(joint)
+        found = got[1].get(joint)
     except TypeError:  # an unhashable value is no joint name
-        i = None
-    if i is None:
+        found = None
+    if found is None:
         raise unknown_name("joint", joint, list(got[1]))
-    return i
+    return found
 
 
 #: skeleton -> (joint count, joint name -> index): every task bound to it looks its joint up
