@@ -330,8 +330,36 @@ def loops_single_vs_batched(fig, targets):
             _, info = fn(prob, OPERATORS["dls"], "dls", q, rows, 60, 1e-3, 0.5)
             times[name].append(time.process_time() - c0)
             ok[name].append(bool(info["reached"][0]))
+    # the bare solve's problems (one Position task, one level): the lean positions loop
+    # (single.attempt_positions, what iterate.attempt takes) against the general single-target
+    # loop (single.attempt_one) on the same problems and starts
+    from kinematics.ik import single
+
+    arm = [d for d in sk.dofs if d.split(".")[0] in fig.chains["right_arm"]]
+    times.update(positions=[], general=[])
+    ok.update(positions=[], general=[])
+    for t in targets:
+        tasks, pose0, _F, model = problem.prepare(sk, ik.Position(t, site="right_hand", tolerance=1e-3),
+                                                  None, arm, ())
+        q0 = np.clip(model.q_from_pose(pose0), model.lower, model.upper)
+        qa, _ = seed.analytic_start(sk, tasks, model, q0[0])
+        prob = iterate.Problem(model, tasks, 1, None)
+        for name in ("positions", "general"):
+            prob._lean = None
+            c0 = time.process_time()
+            if name == "positions":
+                _, info = single.attempt_positions(prob, qa[None].copy(), 60, 1e-3, 0.5)
+            else:
+                _, info = single.attempt_one(prob, qa[None].copy(), rows, 60, 1e-3, 0.5)
+            times[name].append(time.process_time() - c0)
+            ok[name].append(bool(info["reached"][0]))
     ms = {k: 1e3 * float(np.median(v)) for k, v in times.items()}
-    return {"single_loop_cpu_median_ms": round(ms["single"], 4),
+    return {"positions_loop_cpu_median_ms": round(ms["positions"], 4),
+            "general_single_loop_on_positions_cpu_median_ms": round(ms["general"], 4),
+            "general_loop_over_positions_loop": round(ms["general"] / ms["positions"], 2),
+            "positions_loop_success_rate": float(np.mean(ok["positions"])),
+            "general_single_loop_success_rate": float(np.mean(ok["general"])),
+            "single_loop_cpu_median_ms": round(ms["single"], 4),
             "batched_loop_one_target_cpu_median_ms": round(ms["batched"], 4),
             "batched_loop_over_single_loop": round(ms["batched"] / ms["single"], 2),
             "single_loop_success_rate": float(np.mean(ok["single"])),
