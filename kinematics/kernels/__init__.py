@@ -9,7 +9,8 @@ writable, else in numba's per-user cache, ``NUMBA_CACHE_DIR`` to choose). A firs
 several seconds; when it takes more than :data:`NOTICE_AFTER` seconds one line says so on stderr.
 
 Every kernel keeps a plain numpy twin that the tests use as the oracle: :class:`kinematics.fk.FKPlan`
-for the kinematics, ``figures.skin``'s numpy paths for skinning.
+for the kinematics, ``figures.skin``'s numpy paths for skinning,
+:func:`kinematics.ik.analytic.two_bone_core` for the IK's two-bone step.
 """
 
 from __future__ import annotations
