@@ -13,6 +13,7 @@ from hypothesis import strategies as st
 
 from figures import human, reach
 from kinematics import ik
+from kinematics.errors import UnknownNameError
 from kinematics.ik import iterate, problem, single
 
 
@@ -122,3 +123,30 @@ def test_positions_loop_agrees_with_general_loop(fig):
             assert err == pytest.approx(reported, abs=1e-12)
             assert err <= 1e-4
         assert len(ia["history"]) == ia["iterations"][0]
+
+
+@pytest.mark.parametrize("kw", [{"weight": 0.0}, {"weight": -1.0}, {"weight": float("nan")},
+                                {"weight": float("inf")}, {"level": -1}, {"level": 1001},
+                                {"level": True}, {"tolerance": -1e-3}, {"tolerance": float("nan")}])
+def test_plain_float_task_arguments_are_still_checked(kw):
+    """The constructors' fast path for plain floats and ints takes only valid values: every
+    invalid one still gets the validators' error, naming the field."""
+    with pytest.raises(ValueError, match="Position." + next(iter(kw))):
+        ik.Position([0.1, 0.2, 0.3], site="right_hand", **kw)
+
+
+def test_plain_float_task_arguments_match_the_checked_ones(fig):
+    """The same values through the fast path (floats) and the checked path (numpy scalars)
+    give the same task and the same solve."""
+    sk = fig.skeleton
+    target = np.array([0.35, -0.3, 1.25])
+    fast = ik.Position(target, site="right_hand", weight=2.0, level=1, tolerance=1e-3)
+    slow = ik.Position(target.tolist(), site="right_hand", weight=np.float64(2.0), level=np.int64(1),
+                       tolerance=np.float64(1e-3))
+    assert (fast.weight, fast.level, fast.tolerance) == (slow.weight, slow.level, slow.tolerance)
+    assert type(slow.weight) is float and type(slow.level) is int
+    np.testing.assert_array_equal(fast.target, slow.target)
+    a, b = ik.solve(sk, fast), ik.solve(sk, slow)
+    np.testing.assert_array_equal(a.pose, b.pose)
+    with pytest.raises(UnknownNameError, match="no_such_joint"):
+        ik.solve(sk, ik.Position(target, joint="no_such_joint"))
