@@ -536,7 +536,7 @@ def attempt_positions(prob, q, iters, damping, mu):
     It stays beside :func:`attempt_one` (which runs these problems too, to the same answers:
     ``tests/kinematics/test_ik_speed_paths.py``) because the measurement did not allow merging
     them (issue 21): on the 200 arm targets of ``bench/ik.py`` from the same analytic starts,
-    ``attempt_one`` takes 1.03x this loop's CPU time (``general_loop_over_positions_loop``) and
+    ``attempt_one`` takes 1.02-1.03x this loop's CPU time (``general_loop_over_positions_loop``) and
     the whole ``ik.solve`` 1.04-1.12x in two interleaved runs at load 13 (``bench/RESULTS.md``).
     """
     model = prob.model
