@@ -27,6 +27,12 @@ Ours runs twice, interleaved with the peers: with its default analytic start (ea
 placed by the two-bone solution, then the Jacobian solve polishes; ``kinematics.ik.seed``) and
 with ``start="pose"`` (iterating from the rest pose, as mink and ikpy do); the JSON has both.
 
+Every interleaved solve is timed on wall time and on process CPU time (``*_cpu_*`` keys): on a
+shared machine the CPU time leaves out the waits for a core. Issue 21's measurements of the
+loops (``single_loop_*``, ``batched_loop_*``, ``positions_loop_*``, ``general_*``): the
+single-target loops against the batched loop on one target, and against each other, on the same
+problems from the same starts (:func:`loops_single_vs_batched`).
+
 Run: ``python bench/ik.py [--n 200] [--whole 100] [--batch 1000]``. The last stdout line is JSON.
 """
 
