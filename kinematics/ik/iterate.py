@@ -128,10 +128,10 @@ def attempt(prob, op, method, q, rows, iters, damping, mu, record=False):
     everything else :func:`attempt_batched`. The batched loop runs one target too (the tests
     hold the two to the same answers), but not as fast: measured with ``bench/ik.py``'s
     ``single_loop_*`` figures (the 200 arm reaches, the same problems from the same analytic
-    starts, CPU time), the batched loop on one target takes 4.2-4.5x the single-target loop's
-    time (1.39-1.51 against 0.31-0.35 ms median in three runs, same 100% success; numpy's per-call cost on (1, r, k) stacks,
-    masks instead of column selection, null-space bases instead of projections), so the two
-    stay separate (``bench/RESULTS.md``, issue 21).
+    starts, CPU time), the batched loop on one target takes several times the single-target
+    loop's time at the same success (numpy's per-call cost on (1, r, k) stacks, masks instead
+    of column selection, null-space bases instead of projections), so the two stay separate
+    (the figures: ``bench/RESULTS.md``, issue 21).
     """
     if len(q) == 1 and method == "dls" and prob.collision is None:
         if prob.positions_only:
