@@ -37,8 +37,9 @@ from ..results import SimulationResult
 from ..stepping import CHECK_EVERY, Push, check_block, push_events, warning_counts
 from .contacts import ContactSchedule, feet_of
 from .gains import WBCGains
+from .plan import cop_reference, dcm_plan
 from .qp import DEFAULT_SOLVER, QPSetup, Task, assemble, solve
-from .support import clip_to_polygon, convex_hull
+from .support import ShrunkPolygon, convex_hull
 
 __all__ = ["run_wbc", "reference_derivatives", "fall_check", "HANDS_AND_FEET"]
 
@@ -47,6 +48,12 @@ __all__ = ["run_wbc", "reference_derivatives", "fall_check", "HANDS_AND_FEET"]
 SETTLED_S = 0.5
 #: ... into the polygon shrunk about its centre by this factor.
 SETTLED_SHRINK = 0.5
+
+#: A stepping motion's planned centre of pressure: the keys' (their CoM smoothed by a Gaussian
+#: of this many seconds) clipped into the planted points' polygon shrunk by PLAN_SHRINK
+#: (room for the capture-point feedback); see :mod:`dynamics.wbc.plan`.
+PLAN_SMOOTH_S = 0.05
+PLAN_SHRINK = 0.8
 
 #: Bodies allowed on the floor without counting as a fall (name suffixes).
 HANDS_AND_FEET = ("_ankle", "_toe", "_wrist")
@@ -134,6 +141,18 @@ def swing_task(m, d, g, k, b, centre, p_ref, R_ref, v_ref, a_ref, jp, jr, jdp, j
     return Task(np.vstack([Jpt, jr]), np.concatenate([a_lin, a_ang]), g.w_swing)
 
 
+def held_points(stance: np.ndarray, planted: np.ndarray, roll_off: bool) -> np.ndarray:
+    """The contact points the controller loads per sample, ``(N, B, P)`` bool: the planted ones,
+    and (``roll_off`` False) every point planted since its foot's stance began."""
+    out = planted.copy()
+    if roll_off:
+        return out
+    for k in range(1, len(out)):
+        keep = stance[k] & stance[k - 1]
+        out[k, keep] |= out[k - 1, keep]
+    return out
+
+
 def fall_check(fm, qpos: np.ndarray, in_contact: np.ndarray, z0: float, times: np.ndarray):
     """The first time the figure has fallen: pelvis below half its start height, or a body other
     than the feet and hands on the floor. Returns ``(fell, fell_at_s, why)``."""
@@ -198,8 +217,9 @@ def run_wbc(fm, qref: np.ndarray, schedule: ContactSchedule, *, gains: WBCGains 
     poses = fm.from_qpos(qref)
     if com_ref is None:
         com_ref = com_positions(fm.figure, poses)
+    com_keys = np.asarray(com_ref, float)
     if g.com_filter > 0:
-        com_ref = smooth_path(np.asarray(com_ref, float), g.com_filter / h)
+        com_ref = smooth_path(com_keys, g.com_filter / h)
     cd_ref = np.gradient(com_ref, h, axis=0) if len(com_ref) > 2 else np.zeros_like(com_ref)
     cdd_ref = np.gradient(cd_ref, h, axis=0) if len(com_ref) > 2 else np.zeros_like(com_ref)
     feet = feet_of(fm.figure)
@@ -224,12 +244,31 @@ def run_wbc(fm, qref: np.ndarray, schedule: ContactSchedule, *, gains: WBCGains 
         raise LimitError("the whole-body controller needs feet with the same number of contact points")
     # the keyed world pose of each foot (its sole centre and orientation), for the swing task
     sk = fm.figure.skeleton
-    Tf = sk.fk(poses)[:, [sk.joint_index(f.joint) for f in col]]  # (N, B, 4, 4)
+    T_all = sk.fk(poses)
+    Tf = T_all[:, [sk.joint_index(f.joint) for f in col]]  # (N, B, 4, 4)
     sw_p = (Tf[..., :3, :3] @ np.stack([f.centre for f in col])[None, :, :, None])[..., 0] + Tf[..., :3, 3]
     sw_R = Tf[..., :3, :3]
     sw_v = np.gradient(sw_p, h, axis=0) if len(sw_p) > 2 else np.zeros_like(sw_p)
     sw_a = np.gradient(sw_v, h, axis=0) if len(sw_p) > 2 else np.zeros_like(sw_p)
     del Tf
+    omega0 = np.sqrt(-m.opt.gravity[2] / max(com_ref[0, 2], 0.1))
+    if g.step_plan and not schedule.stance.all():
+        # a stepping motion: the horizontal CoM follows the capture-point plan over the keyed
+        # footsteps (dynamics.wbc.plan), not the keyed path (no contact can produce that path)
+        held = held_points(schedule.stance, planted, g.roll_off)
+        kp_xy = np.empty(held.shape + (2,))
+        for i, f in enumerate(col):
+            Tj = T_all[:, [sk.joint_index(j) for j in f.point_joints]]
+            kp_xy[:, i] = ((Tj[..., :3, :3] @ f.points[None, :, :, None])[..., 0] + Tj[..., :3, 3])[..., :2]
+        # the keys' centre of pressure (their CoM lightly smoothed: sampling noise) clipped to the feet
+        ck = smooth_path(com_keys, PLAN_SMOOTH_S / h)[:, :2]
+        p_keys = ck - np.gradient(np.gradient(ck, h, axis=0), h, axis=0) / omega0 ** 2
+        p_plan = cop_reference(held, kp_xy, p_keys, shrink=PLAN_SHRINK)
+        xi_end = com_ref[-1, :2] + cd_ref[-1, :2] / omega0
+        c_p, cd_p, cdd_p, _ = dcm_plan(p_plan, xi_end, com_ref[0, :2], omega0, h)
+        com_ref = com_ref.copy()
+        com_ref[:, :2], cd_ref[:, :2], cdd_ref[:, :2] = c_p, cd_p, cdd_p
+    del T_all
     JP, JR, JDP, JDR = ({int(b): np.zeros((3, nv)) for pb in pbody for b in pb} for _ in range(4))
     act = fm._act_dofadr
     limits = strength_limits(fm.actuated_dofs, float(fm.figure.mass)) * g.torque_multiple
@@ -242,7 +281,6 @@ def run_wbc(fm, qref: np.ndarray, schedule: ContactSchedule, *, gains: WBCGains 
     wpost[fm._free_vadr + 3:fm._free_vadr + 6] = g.w_root
     kp = np.full(nv, g.posture_kp); kd = np.full(nv, g.kd("posture"))
     kp[root], kd[root] = g.root_kp, g.kd("root")
-    g_z = -m.opt.gravity[2]
 
     Jcom = np.zeros((3, nv)); H = np.zeros((3, nv))
     fm.reset()
@@ -254,7 +292,6 @@ def run_wbc(fm, qref: np.ndarray, schedule: ContactSchedule, *, gains: WBCGains 
         d.qvel[fm._free_vadr:fm._free_vadr + 3] += cd_ref[0] - Jcom @ d.qvel
         mujoco.mj_forward(m, d)
     z0 = float(d.qpos[fm._free_qadr + 2])
-    omega0 = np.sqrt(g_z / max(com_ref[0, 2], 0.1))
 
     nq, ns = m.nq, m.nsensordata
     Q = np.empty((n + 1, nq)); V = np.empty((n + 1, nv)); S = np.zeros((n + 1, ns))
@@ -361,15 +398,15 @@ def run_wbc(fm, qref: np.ndarray, schedule: ContactSchedule, *, gains: WBCGains 
                     p_ref = com_ref[k, :2] - cdd_ref[k, :2] / omega0 ** 2
                     if hull is None:  # the polygon of the held (landed) feet: changes at touch-down / lift-off
                         hull = convex_hull(pts_xy)
+                        poly_in, poly = ShrunkPolygon(hull, SETTLED_SHRINK), ShrunkPolygon(hull, 0.8)
                     # while every foot stays planted for SETTLED_S, the keys' capture point and centre
                     # of pressure must be over the feet (a lean past the toes cannot be balanced):
                     # they are clipped into the polygon; before a step they may lead the feet
                     if settled[k]:
                         # (the capture point well inside: the centre of pressure needs room to steer it)
-                        xi_ref = clip_to_polygon(xi_ref, hull, shrink=SETTLED_SHRINK)
-                        p_ref = clip_to_polygon(p_ref, hull, shrink=SETTLED_SHRINK)
-                    p_des = p_ref + (1.0 + g.com_k / omega0) * (xi - xi_ref)
-                    p_des = clip_to_polygon(p_des, hull)
+                        xi_ref = poly_in.clip(xi_ref)
+                        p_ref = poly_in.clip(p_ref)
+                    p_des = poly.clip(p_ref + (1.0 + g.com_k / omega0) * (xi - xi_ref))
                     cdd[:2] = omega0 ** 2 * (c[:2] - p_des)
                     tasks.append(Task(Jcom.copy(), cdd, g.w_com))
                 else:  # flight: only the height plan is meaningful (ballistic anyway)

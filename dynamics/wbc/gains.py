@@ -49,6 +49,9 @@ class WBCGains:
         True: a stance foot's points are let go as the keys lift them (a heel-off, a roll onto
         the toes); False: once planted, a point stays planted until its foot lifts (a flat-footed
         stance: a body behind its keys keeps the whole sole to push on).
+    step_plan : bool
+        True: when the schedule has steps, the horizontal CoM follows a capture-point plan over
+        the keyed footsteps (:mod:`dynamics.wbc.plan`) instead of the smoothed keyed path.
     w_posture, w_root, w_com, w_foot, w_swing, w_angmom : float
         Task weights.
     torque_multiple : float
@@ -73,6 +76,7 @@ class WBCGains:
     angmom_kd: float = 2.0
     step_gain: float = 1.0
     roll_off: bool = False
+    step_plan: bool = True
     w_posture: float = 1.0
     w_root: float = 10.0
     w_com: float = 300.0

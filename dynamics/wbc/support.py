@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["convex_hull", "clip_to_polygon"]
+__all__ = ["convex_hull", "clip_to_polygon", "ShrunkPolygon"]
 
 
 def convex_hull(points: np.ndarray) -> np.ndarray:
@@ -38,6 +38,46 @@ def convex_hull(points: np.ndarray) -> np.ndarray:
     return np.array(lower[:-1] + upper[:-1])
 
 
+class ShrunkPolygon:
+    """A convex hull shrunk about its centroid, ready for repeated clipping (the controller clips
+    three points a step into the same polygon).
+
+    Parameters
+    ----------
+    hull : ndarray, shape (H, 2)
+        Counter-clockwise (from :func:`convex_hull`).
+    shrink : float
+        Scale about the centroid (a margin inside the feet's edges).
+    """
+
+    def __init__(self, hull: np.ndarray, shrink: float = 0.8):
+        hull = np.asarray(hull, float)
+        self.H = hull if len(hull) == 0 else hull.mean(axis=0) + shrink * (hull - hull.mean(axis=0))
+        if len(self.H) >= 3:
+            self.a = self.H
+            self.e = np.roll(self.H, -1, axis=0) - self.H
+            self.ee = np.maximum(np.einsum("ij,ij->i", self.e, self.e), 1e-12)
+
+    def clip(self, x: np.ndarray) -> np.ndarray:
+        """``x`` (2,) if inside, else the nearest point of the polygon, ``(2,)``."""
+        H = self.H
+        if len(H) == 0:
+            return np.asarray(x, float)
+        if len(H) < 3:
+            if len(H) == 1:
+                return H[0].copy()
+            a, b = H[0], H[1]
+            t = np.clip(np.dot(x - a, b - a) / max(np.dot(b - a, b - a), 1e-12), 0, 1)
+            return a + t * (b - a)
+        a, e = self.a, self.e
+        dx = x - a
+        if np.all(e[:, 0] * dx[:, 1] - e[:, 1] * dx[:, 0] >= 0):
+            return np.asarray(x, float)
+        t = np.clip(np.einsum("ij,ij->i", dx, e) / self.ee, 0, 1)
+        proj = a + t[:, None] * e
+        return proj[np.argmin(np.einsum("ij,ij->i", proj - x, proj - x))]
+
+
 def clip_to_polygon(x: np.ndarray, hull: np.ndarray, shrink: float = 0.8) -> np.ndarray:
     """``x`` if it lies inside the hull shrunk about its centroid by ``shrink``, else the nearest
     point of that shrunk hull.
@@ -54,21 +94,4 @@ def clip_to_polygon(x: np.ndarray, hull: np.ndarray, shrink: float = 0.8) -> np.
     -------
     ndarray, shape (2,)
     """
-    if len(hull) == 0:
-        return np.asarray(x, float)
-    c = hull.mean(axis=0)
-    H = c + shrink * (hull - c)
-    if len(H) < 3:
-        if len(H) == 1:
-            return H[0].copy()
-        a, b = H[0], H[1]
-        t = np.clip(np.dot(x - a, b - a) / max(np.dot(b - a, b - a), 1e-12), 0, 1)
-        return a + t * (b - a)
-    a, b = H, np.roll(H, -1, axis=0)
-    e = b - a
-    inside = np.all(e[:, 0] * (x[1] - a[:, 1]) - e[:, 1] * (x[0] - a[:, 0]) >= 0)
-    if inside:
-        return np.asarray(x, float)
-    t = np.clip(np.einsum("ij,ij->i", x - a, e) / np.maximum(np.einsum("ij,ij->i", e, e), 1e-12), 0, 1)
-    proj = a + t[:, None] * e
-    return proj[np.argmin(np.linalg.norm(proj - x, axis=1))]
+    return ShrunkPolygon(hull, shrink).clip(np.asarray(x, float))
