@@ -28,6 +28,7 @@ from dataclasses import dataclass, field
 import mujoco
 import numpy as np
 import qpsolvers
+from threadpoolctl import threadpool_limits
 
 from kinematics.errors import LimitError
 
@@ -152,7 +153,7 @@ def cheat_report(fm, qref: np.ndarray, schedule: ContactSchedule, *, rate: float
     W = np.zeros((len(idx), 6)); pull = np.zeros(len(idx), bool); slip = np.zeros(len(idx), bool)
     nosup = np.zeros(len(idx), bool); ratio = np.zeros((len(idx), len(act)))
     mus = mu / np.sqrt(2.0)
-    with _no_contacts(m):
+    with _no_contacts(m), threadpool_limits(limits=1, user_api="blas"):  # small matrices (see controller)
         for r, k in enumerate(idx):
             d.qpos[:] = qref[k]; d.qvel[:] = vref[k]
             mujoco.mj_forward(m, d)

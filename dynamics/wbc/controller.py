@@ -28,6 +28,7 @@ from contextlib import contextmanager
 
 import mujoco
 import numpy as np
+from threadpoolctl import threadpool_limits
 
 from kinematics.errors import LimitError, SimulationError
 
@@ -91,9 +92,10 @@ def smooth_path(x: np.ndarray, sigma: float) -> np.ndarray:
 
 def skew_rows(r: np.ndarray) -> np.ndarray:
     """(K, 3) -> (K, 3, 3) cross-product matrices."""
-    z = np.zeros(len(r))
-    return np.stack([np.stack([z, -r[:, 2], r[:, 1]], -1), np.stack([r[:, 2], z, -r[:, 0]], -1),
-                     np.stack([-r[:, 1], r[:, 0], z], -1)], 1)
+    S = np.zeros((len(r), 3, 3))
+    S[:, 0, 1], S[:, 0, 2], S[:, 1, 2] = -r[:, 2], r[:, 1], -r[:, 0]
+    S[:, 1, 0], S[:, 2, 0], S[:, 2, 1] = r[:, 2], -r[:, 1], r[:, 0]
+    return S
 
 
 @contextmanager
@@ -116,6 +118,15 @@ def elliptic_cones(model):
 def cross3(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     """``a x b`` for two 3-vectors (``np.cross`` costs ~10x more on this size)."""
     return np.array([a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]])
+
+
+def cross_rows(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Row-wise ``a x b`` for ``(K, 3)`` arrays (either may be one 3-vector)."""
+    out = np.empty(np.broadcast_shapes(np.shape(a), np.shape(b)))
+    out[..., 0] = a[..., 1] * b[..., 2] - a[..., 2] * b[..., 1]
+    out[..., 1] = a[..., 2] * b[..., 0] - a[..., 0] * b[..., 2]
+    out[..., 2] = a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]
+    return out
 
 
 def skew3(r: np.ndarray) -> np.ndarray:
@@ -303,6 +314,7 @@ def run_wbc(fm, qref: np.ndarray, schedule: ContactSchedule, *, gains: WBCGains 
     events = push_events(fm, pushes, n, h)
     base = warning_counts(d)
     M = np.zeros((nv, nv)); err = np.zeros(nv)
+    kd_foot = g.kd("foot")
     hold: dict[tuple, np.ndarray] = {}  # (foot, point) -> where it landed
     hull = None
     x_prev = None
@@ -317,7 +329,9 @@ def run_wbc(fm, qref: np.ndarray, schedule: ContactSchedule, *, gains: WBCGains 
     ratio = np.zeros(len(act))
     stops = set(range(CHECK_EVERY, n + 1, CHECK_EVERY)) | {n}
     last_check = 0
-    with actuation(m, False), elliptic_cones(m):
+    # one BLAS thread: the QP's matrices are small (~80 x 140); OpenBLAS's threads on them cost
+    # three times the CPU time here (measured on 2 shared cores), for no speed
+    with actuation(m, False), elliptic_cones(m), threadpool_limits(limits=1, user_api="blas"):
         for k in range(n):
             for bid, w in events.get(k, ()):
                 d.xfrc_applied[bid] += w
@@ -358,30 +372,31 @@ def run_wbc(fm, qref: np.ndarray, schedule: ContactSchedule, *, gains: WBCGains 
                     if not g.roll_off:  # a point stays planted until its foot lifts: a flat-footed walk
                         on |= np.array([(i, j) in hold for j in range(n_pts)])
                     mask[i] = on
-                    for b in set(pbody[i][on]):  # Jacobians of the bodies carrying planted points
-                        mujoco.mj_jacBody(m, d, JP[b], JR[b], b)
-                        mujoco.mj_jacDot(m, d, JDP[b], JDR[b], d.xpos[b], b)
-                    for j in range(n_pts):
-                        if not on[j]:
-                            if hold.pop((i, j), None) is not None:
-                                hull = None
-                            continue
-                        b = pbody[i][j]
+                    for b in set(pbody[i][on]):  # per body carrying planted points, all its points at once
+                        js = [j for j in range(n_pts) if on[j] and pbody[i][j] == b]
                         jp, jr = JP[b], JR[b]
-                        r = d.xmat[b].reshape(3, 3) @ ploc[i][j]
+                        mujoco.mj_jacBody(m, d, jp, jr, b)
+                        mujoco.mj_jacDot(m, d, JDP[b], JDR[b], d.xpos[b], b)
+                        r = ploc[i][js] @ d.xmat[b].reshape(3, 3).T  # (K, 3)
                         p = d.xpos[b] + r
-                        # point Jacobian jp - [r]x jr; its drift jdp v + (jdr v) x r + w x (w x r)
-                        Jpt = jp - skew3(r) @ jr
+                        # point Jacobians jp - [r]x jr; their drift jdp v + (jdr v) x r + w x (w x r)
+                        Jpt = jp[None] - skew_rows(r) @ jr[None]  # (K, 3, nv)
                         w_b = jr @ v
-                        drift = JDP[b] @ v + cross3(JDR[b] @ v, r) + cross3(w_b, cross3(w_b, r))
-                        Jc_rows.append(Jpt)
-                        if (i, j) not in hold:
-                            hold[(i, j)] = p.copy()
-                            hull = None  # a point landed: new support polygon
-                        ph = hold[(i, j)]
-                        pts_xy.append(ph[:2])
-                        a_star = g.foot_kp * (ph - p) - g.kd("foot") * (Jpt @ v) - drift
-                        hold_b.append(a_star)
+                        drift = JDP[b] @ v + cross_rows(JDR[b] @ v, r) + cross_rows(w_b, cross_rows(w_b, r))
+                        # (Jpt v = jp v + w x r)
+                        a_star = g.foot_kp * (-p) - kd_foot * (jp @ v + cross_rows(w_b, r)) - drift
+                        for n_j, j in enumerate(js):
+                            if (i, j) not in hold:
+                                hold[(i, j)] = p[n_j].copy()
+                                hull = None  # a point landed: new support polygon
+                            ph = hold[(i, j)]
+                            pts_xy.append(ph[:2])
+                            a_star[n_j] += g.foot_kp * ph
+                        Jc_rows.append(Jpt.reshape(-1, nv))
+                        hold_b.append(a_star.ravel())
+                    for j in range(n_pts):
+                        if not on[j] and hold.pop((i, j), None) is not None:
+                            hull = None
                 Jc = np.vstack(Jc_rows) if Jc_rows else np.zeros((0, nv))
                 if Jc_rows:  # the planted points' holds: one task (one product in the assembly)
                     tasks.append(Task(Jc, np.concatenate(hold_b), g.w_foot))
@@ -408,11 +423,11 @@ def run_wbc(fm, qref: np.ndarray, schedule: ContactSchedule, *, gains: WBCGains 
                         p_ref = poly_in.clip(p_ref)
                     p_des = poly.clip(p_ref + (1.0 + g.com_k / omega0) * (xi - xi_ref))
                     cdd[:2] = omega0 ** 2 * (c[:2] - p_des)
-                    tasks.append(Task(Jcom.copy(), cdd, g.w_com))
+                    tasks.append(Task(Jcom, cdd, g.w_com))  # (consumed by this step's assembly)
                 else:  # flight: only the height plan is meaningful (ballistic anyway)
-                    tasks.append(Task(Jcom[2:].copy(), cdd[2:], g.w_com))
+                    tasks.append(Task(Jcom[2:], cdd[2:], g.w_com))
                 mujoco.mj_angmomMat(m, d, H, 1)
-                tasks.append(Task(H.copy(), -g.angmom_kd * (H @ v), g.w_angmom))
+                tasks.append(Task(H, -g.angmom_kd * (H @ v), g.w_angmom))
                 key = tuple(mask.ravel())
                 if key != prev_stance:
                     x_prev = None  # the problem's size changed

@@ -22,7 +22,7 @@ import qpsolvers
 
 from kinematics.errors import SimulationError, unknown_name
 
-__all__ = ["Task", "QPSetup", "assemble", "solve", "SOLVERS", "DEFAULT_SOLVER"]
+__all__ = ["Task", "QPSetup", "Problem", "assemble", "solve", "SOLVERS", "DEFAULT_SOLVER"]
 
 #: Backends tried by bench/control.py. The default is the fastest that converged on the
 #: controller's own problems (83 variables, 138 inequalities, 6 equalities), measured here:
@@ -104,28 +104,35 @@ def assemble(setup: QPSetup, M: np.ndarray, h: np.ndarray, Jc: np.ndarray, tasks
     nf = Jc.shape[0]
     ns = 6 if setup.slack_weight is not None else 0
     n = nv + nf + ns
-    P = np.zeros((n, n))
-    q = np.zeros(n)
-    Pq = P[:nv, :nv]
-    diag = np.arange(nv)
-    for t in tasks:
-        if t.A is None:  # identity: diagonal weights, no matrix product
-            Pq[diag, diag] += t.weight
-            q[:nv] -= t.weight * t.b
-            continue
-        WA = np.asarray(t.weight)[..., None] * t.A if np.ndim(t.weight) else t.weight * t.A
-        Pq += t.A.T @ WA
-        q[:nv] -= WA.T @ t.b
     act, root = setup.act, setup.root
     # tau = T x + h_a
     T = np.zeros((len(act), n))
     T[:, :nv] = M[act]
     T[:, nv:nv + nf] = -Jc[:, act].T
     ha = h[act]
-    P += setup.eps_tau * (T.T @ T)
+    # every weighted row (the tasks' and the torque regulariser's) in one stack: one Gram product
+    rows, rhs, sw, diag_w = [], [], [], np.zeros(nv)
+    q = np.zeros(n)
+    for t in tasks:
+        if t.A is None:  # identity: diagonal weights, no matrix product
+            diag_w += t.weight
+            q[:nv] -= t.weight * t.b
+            continue
+        rows.append(t.A)
+        rhs.append(t.b)
+        sw.append(np.broadcast_to(np.sqrt(t.weight), (len(t.b),)))
+    Z = np.zeros((sum(len(b) for b in rhs) + len(act), n))
+    r0 = 0
+    for A_t, b_t, s_t in zip(rows, rhs, sw):
+        Z[r0:r0 + len(b_t), :nv] = s_t[:, None] * A_t
+        q[:nv] -= (s_t * s_t * b_t) @ A_t
+        r0 += len(b_t)
+    se = np.sqrt(setup.eps_tau)
+    Z[r0:] = se * T
+    P = Z.T @ Z
     q += setup.eps_tau * (T.T @ ha)
-    idx = np.arange(nv)
-    P[idx, idx] += setup.eps_qdd
+    dg = np.arange(nv)
+    P[dg, dg] += diag_w + setup.eps_qdd
     idf = np.arange(nv, nv + nf)
     P[idf, idf] += setup.eps_f
     if ns:
@@ -140,7 +147,17 @@ def assemble(setup: QPSetup, M: np.ndarray, h: np.ndarray, Jc: np.ndarray, tasks
     G_f, lb = _cone_rows(nv, nf, ns, setup.mu)
     G = np.vstack([G_f, T, -T])
     hin = np.concatenate([np.zeros(len(G_f)), setup.tau_pos - ha, setup.tau_neg + ha])
-    return P, q, G, hin, A, b, lb
+    return Problem((P, q, G, hin, A, b, lb), len(G_f))
+
+
+class Problem(tuple):
+    """``(P, q, G, h, A, b, lb)`` of one QP (a tuple, for ``qpsolvers.solve_qp(*problem)``) and
+    ``n_cone``: the rows of ``G`` before it are the friction pyramids, the rest the torque limits."""
+
+    def __new__(cls, parts, n_cone: int | None = None):
+        self = super().__new__(cls, parts)
+        self.n_cone = n_cone
+        return self
 
 
 @lru_cache(maxsize=16)
@@ -160,6 +177,24 @@ def _cone_rows(nv: int, nf: int, ns: int, mu: float):
     G_f.setflags(write=False)
     lb.setflags(write=False)
     return G_f, lb
+
+
+def _bound_rows(lb: np.ndarray):
+    """``-x_i <= -lb_i`` rows for the finite lower bounds and their indices (cached per bound
+    pattern: a run has a handful)."""
+    key = lb.tobytes()
+    hit = _BOUND_ROWS.get(key)
+    if hit is None:
+        fin = np.flatnonzero(np.isfinite(lb))
+        rows = np.zeros((len(fin), len(lb)))
+        rows[np.arange(len(fin)), fin] = -1.0
+        hit = _BOUND_ROWS[key] = (rows, fin)
+        if len(_BOUND_ROWS) > 64:
+            _BOUND_ROWS.pop(next(iter(_BOUND_ROWS)))
+    return hit
+
+
+_BOUND_ROWS: dict = {}
 
 
 def solve(problem, solver: str = DEFAULT_SOLVER, initvals=None) -> np.ndarray:
@@ -186,11 +221,21 @@ def solve(problem, solver: str = DEFAULT_SOLVER, initvals=None) -> np.ndarray:
     if solver == "osqp":
         kw = dict(eps_abs=1e-6, eps_rel=1e-6, max_iter=20000, polish=True)
     if solver == "quadprog":  # no bounds in quadprog: the finite lower bounds become rows
-        fin = np.flatnonzero(np.isfinite(lb))
-        rows = np.zeros((len(fin), len(q)))
-        rows[np.arange(len(fin)), fin] = -1.0
-        G, hin, lb = np.vstack([G, rows]), np.concatenate([hin, -lb[fin]]), None
-    x = qpsolvers.solve_qp(P, q, G, hin, A, b, lb, None, solver=solver, initvals=initvals, **kw)
+        rows, fin = _bound_rows(lb)
+        nc = getattr(problem, "n_cone", None)
+        x = None
+        if nc is not None:
+            # the torque limits are seldom reached: solved without their rows first (the dual
+            # active-set method's work grows with the rows); the same optimum when the solution
+            # keeps within them, else solved again with them
+            x = qpsolvers.solve_qp(P, q, np.vstack([G[:nc], rows]), np.concatenate([hin[:nc], -lb[fin]]), A, b,
+                                   solver=solver)
+            if x is not None and np.any(G[nc:] @ x > hin[nc:] + 1e-9 * (1.0 + np.abs(hin[nc:]))):
+                x = None
+        if x is None:
+            x = qpsolvers.solve_qp(P, q, np.vstack([G, rows]), np.concatenate([hin, -lb[fin]]), A, b, solver=solver)
+    else:
+        x = qpsolvers.solve_qp(P, q, G, hin, A, b, lb, None, solver=solver, initvals=initvals, **kw)
     if x is None or not np.all(np.isfinite(x)):
         raise SimulationError(f"the whole-body controller's QP ({solver}) found no solution")
     return x
