@@ -12,7 +12,11 @@ the same model, and the QP backends on the controller's own problems.
   deviation from daqp's solution (a backend that does not converge shows here).
 
 Timings are process CPU time (the machine is shared; wall time counts other people's work);
-``REPEAT`` runs, best taken. The last stdout line is one JSON object.
+``REPEAT`` runs, best taken. The controller runs its QPs on one BLAS thread (threadpoolctl, see
+``dynamics.wbc.controller``); the backend comparison below solves each recorded QP whole (the
+torque-limit rows included), while the run's own ``qp_ms`` adds those rows only when a solution
+needs them. ``load_average`` (1 min) is printed with the figures. The last stdout line is one
+JSON object.
 
 Run: ``python bench/control.py``
 """
@@ -111,7 +115,7 @@ def main() -> None:
     e = np.degrees(res.poses - res.reference_poses)[:, fm._act_dof]
     wbc = min(wbc_cpu)
     bare = min(bare_cpu)
-    out = {"benchmark": "control", "scene": "demo.yaml", "seconds": sim_s, "timestep_s": m.opt.timestep,
+    out = {"benchmark": "control", "scene": "demo.yaml", "load_average": round(os.getloadavg()[0], 2), "seconds": sim_s, "timestep_s": m.opt.timestep,
            "control_rate_hz": res.controller["control_rate_hz"], "steps": n, "qps": int(len(qp_ms)),
            "fell": res.fell_at is not None, "rms_joint_error_deg": round(float(np.sqrt(np.mean(e ** 2))), 3),
            "wbc_cpu_s": round(wbc, 3), "bare_cpu_s": round(bare, 4),

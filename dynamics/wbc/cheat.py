@@ -34,7 +34,7 @@ from kinematics.errors import LimitError
 
 from ..inverse import root_wrench_world, strength_limits
 from .contacts import ContactSchedule, feet_of
-from .controller import reference_derivatives, skew_rows
+from .controller import reference_derivatives, skew_rows, strength_table
 
 __all__ = ["CheatReport", "cheat_report"]
 
@@ -147,7 +147,7 @@ def cheat_report(fm, qref: np.ndarray, schedule: ContactSchedule, *, rate: float
     bids = [fm.body_ids[f.joint] for f in col]
     act = fm._act_dofadr
     root = slice(fm._free_vadr, fm._free_vadr + 6)
-    lim = strength_limits(fm.actuated_dofs, float(fm.figure.mass))
+    lim = strength_limits(fm.actuated_dofs, float(fm.figure.mass), strength_table())
     lim = np.where(np.isfinite(lim), lim, np.inf)
     M = np.zeros((nv, nv)); jp = np.zeros((3, nv)); jr = np.zeros((3, nv))
     W = np.zeros((len(idx), 6)); pull = np.zeros(len(idx), bool); slip = np.zeros(len(idx), bool)

@@ -22,18 +22,21 @@ contacts produce the floor forces: the QP's ``f`` is the controller's plan, not 
 
 from __future__ import annotations
 
+import os
 import time
 from collections.abc import Sequence
 from contextlib import contextmanager
+from functools import lru_cache
 
 import mujoco
 import numpy as np
 from threadpoolctl import threadpool_limits
 
+from kinematics.data import data_path
 from kinematics.errors import LimitError, SimulationError
 
 from ..ground import com_positions
-from ..inverse import actuation, qvel_series, strength_limits
+from ..inverse import actuation, load_strength, qvel_series, strength_limits
 from ..results import SimulationResult
 from ..stepping import CHECK_EVERY, Push, check_block, push_events, warning_counts
 from .contacts import ContactSchedule, feet_of
@@ -42,7 +45,7 @@ from .plan import cop_reference, dcm_plan
 from .qp import DEFAULT_SOLVER, QPSetup, Task, assemble, solve
 from .support import ShrunkPolygon, convex_hull
 
-__all__ = ["run_wbc", "reference_derivatives", "fall_check", "HANDS_AND_FEET"]
+__all__ = ["run_wbc", "reference_derivatives", "fall_check", "held_points", "strength_table", "HANDS_AND_FEET"]
 
 #: While every foot stays in stance this long (s), the reference capture point and centre of
 #: pressure are clipped into the support polygon (see :func:`run_wbc`).
@@ -58,6 +61,18 @@ PLAN_SHRINK = 0.8
 
 #: Bodies allowed on the floor without counting as a fall (name suffixes).
 HANDS_AND_FEET = ("_ankle", "_toe", "_wrist")
+
+
+@lru_cache(maxsize=4)
+def _strength_at(path: str, mtime_ns: int) -> dict:
+    return load_strength(path)
+
+
+def strength_table() -> dict:
+    """``data/strength.yaml``, read once per version of the file (a run's set-up read it every
+    time: 0.1-0.2 s of a 2 s run's CPU)."""
+    p = data_path("strength.yaml")
+    return _strength_at(p, os.stat(p).st_mtime_ns)
 
 
 def reference_derivatives(fm, qref: np.ndarray):
@@ -282,7 +297,7 @@ def run_wbc(fm, qref: np.ndarray, schedule: ContactSchedule, *, gains: WBCGains 
     del T_all
     JP, JR, JDP, JDR = ({int(b): np.zeros((3, nv)) for pb in pbody for b in pb} for _ in range(4))
     act = fm._act_dofadr
-    limits = strength_limits(fm.actuated_dofs, float(fm.figure.mass)) * g.torque_multiple
+    limits = strength_limits(fm.actuated_dofs, float(fm.figure.mass), strength_table()) * g.torque_multiple
     limits = np.where(np.isfinite(limits), limits, 1e3)
     root = slice(fm._free_vadr, fm._free_vadr + 6)
     setup = QPSetup(root=root, act=act, tau_pos=limits[:, 1], tau_neg=limits[:, 0])
