@@ -22,25 +22,30 @@ contacts produce the floor forces: the QP's ``f`` is the controller's plan, not 
 
 from __future__ import annotations
 
+import os
 import time
 from collections.abc import Sequence
 from contextlib import contextmanager
+from functools import lru_cache
 
 import mujoco
 import numpy as np
+from threadpoolctl import threadpool_limits
 
+from kinematics.data import data_path
 from kinematics.errors import LimitError, SimulationError
 
 from ..ground import com_positions
-from ..inverse import actuation, qvel_series, strength_limits
+from ..inverse import actuation, load_strength, qvel_series, strength_limits
 from ..results import SimulationResult
 from ..stepping import CHECK_EVERY, Push, check_block, push_events, warning_counts
 from .contacts import ContactSchedule, feet_of
 from .gains import WBCGains
+from .plan import cop_reference, dcm_plan
 from .qp import DEFAULT_SOLVER, QPSetup, Task, assemble, solve
-from .support import clip_to_polygon, convex_hull
+from .support import ShrunkPolygon, convex_hull
 
-__all__ = ["run_wbc", "reference_derivatives", "fall_check", "HANDS_AND_FEET"]
+__all__ = ["run_wbc", "reference_derivatives", "fall_check", "held_points", "strength_table", "HANDS_AND_FEET"]
 
 #: While every foot stays in stance this long (s), the reference capture point and centre of
 #: pressure are clipped into the support polygon (see :func:`run_wbc`).
@@ -48,8 +53,26 @@ SETTLED_S = 0.5
 #: ... into the polygon shrunk about its centre by this factor.
 SETTLED_SHRINK = 0.5
 
+#: A stepping motion's planned centre of pressure: the keys' (their CoM smoothed by a Gaussian
+#: of this many seconds) clipped into the planted points' polygon shrunk by PLAN_SHRINK
+#: (room for the capture-point feedback); see :mod:`dynamics.wbc.plan`.
+PLAN_SMOOTH_S = 0.05
+PLAN_SHRINK = 0.8
+
 #: Bodies allowed on the floor without counting as a fall (name suffixes).
 HANDS_AND_FEET = ("_ankle", "_toe", "_wrist")
+
+
+@lru_cache(maxsize=4)
+def _strength_at(path: str, mtime_ns: int) -> dict:
+    return load_strength(path)
+
+
+def strength_table() -> dict:
+    """``data/strength.yaml``, read once per version of the file (a run's set-up read it every
+    time: 0.1-0.2 s of a 2 s run's CPU)."""
+    p = data_path("strength.yaml")
+    return _strength_at(p, os.stat(p).st_mtime_ns)
 
 
 def reference_derivatives(fm, qref: np.ndarray):
@@ -84,9 +107,10 @@ def smooth_path(x: np.ndarray, sigma: float) -> np.ndarray:
 
 def skew_rows(r: np.ndarray) -> np.ndarray:
     """(K, 3) -> (K, 3, 3) cross-product matrices."""
-    z = np.zeros(len(r))
-    return np.stack([np.stack([z, -r[:, 2], r[:, 1]], -1), np.stack([r[:, 2], z, -r[:, 0]], -1),
-                     np.stack([-r[:, 1], r[:, 0], z], -1)], 1)
+    S = np.zeros((len(r), 3, 3))
+    S[:, 0, 1], S[:, 0, 2], S[:, 1, 2] = -r[:, 2], r[:, 1], -r[:, 0]
+    S[:, 1, 0], S[:, 2, 0], S[:, 2, 1] = r[:, 2], -r[:, 1], r[:, 0]
+    return S
 
 
 @contextmanager
@@ -111,6 +135,15 @@ def cross3(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     return np.array([a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]])
 
 
+def cross_rows(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Row-wise ``a x b`` for ``(K, 3)`` arrays (either may be one 3-vector)."""
+    out = np.empty(np.broadcast_shapes(np.shape(a), np.shape(b)))
+    out[..., 0] = a[..., 1] * b[..., 2] - a[..., 2] * b[..., 1]
+    out[..., 1] = a[..., 2] * b[..., 0] - a[..., 0] * b[..., 2]
+    out[..., 2] = a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]
+    return out
+
+
 def skew3(r: np.ndarray) -> np.ndarray:
     """The (3, 3) cross-product matrix of a 3-vector: ``skew3(r) @ x == r x x``."""
     return np.array([[0.0, -r[2], r[1]], [r[2], 0.0, -r[0]], [-r[1], r[0], 0.0]])
@@ -132,6 +165,18 @@ def swing_task(m, d, g, k, b, centre, p_ref, R_ref, v_ref, a_ref, jp, jr, jdp, j
     a_lin = a_ref + kp * (p_ref - p) + kd * (v_ref - Jpt @ v) - drift
     a_ang = kp * e_rot - kd * w_b - jdr @ v
     return Task(np.vstack([Jpt, jr]), np.concatenate([a_lin, a_ang]), g.w_swing)
+
+
+def held_points(stance: np.ndarray, planted: np.ndarray, roll_off: bool) -> np.ndarray:
+    """The contact points the controller loads per sample, ``(N, B, P)`` bool: the planted ones,
+    and (``roll_off`` False) every point planted since its foot's stance began."""
+    out = planted.copy()
+    if roll_off:
+        return out
+    for k in range(1, len(out)):
+        keep = stance[k] & stance[k - 1]
+        out[k, keep] |= out[k - 1, keep]
+    return out
 
 
 def fall_check(fm, qpos: np.ndarray, in_contact: np.ndarray, z0: float, times: np.ndarray):
@@ -198,8 +243,9 @@ def run_wbc(fm, qref: np.ndarray, schedule: ContactSchedule, *, gains: WBCGains 
     poses = fm.from_qpos(qref)
     if com_ref is None:
         com_ref = com_positions(fm.figure, poses)
+    com_keys = np.asarray(com_ref, float)
     if g.com_filter > 0:
-        com_ref = smooth_path(np.asarray(com_ref, float), g.com_filter / h)
+        com_ref = smooth_path(com_keys, g.com_filter / h)
     cd_ref = np.gradient(com_ref, h, axis=0) if len(com_ref) > 2 else np.zeros_like(com_ref)
     cdd_ref = np.gradient(cd_ref, h, axis=0) if len(com_ref) > 2 else np.zeros_like(com_ref)
     feet = feet_of(fm.figure)
@@ -224,15 +270,34 @@ def run_wbc(fm, qref: np.ndarray, schedule: ContactSchedule, *, gains: WBCGains 
         raise LimitError("the whole-body controller needs feet with the same number of contact points")
     # the keyed world pose of each foot (its sole centre and orientation), for the swing task
     sk = fm.figure.skeleton
-    Tf = sk.fk(poses)[:, [sk.joint_index(f.joint) for f in col]]  # (N, B, 4, 4)
+    T_all = sk.fk(poses)
+    Tf = T_all[:, [sk.joint_index(f.joint) for f in col]]  # (N, B, 4, 4)
     sw_p = (Tf[..., :3, :3] @ np.stack([f.centre for f in col])[None, :, :, None])[..., 0] + Tf[..., :3, 3]
     sw_R = Tf[..., :3, :3]
     sw_v = np.gradient(sw_p, h, axis=0) if len(sw_p) > 2 else np.zeros_like(sw_p)
     sw_a = np.gradient(sw_v, h, axis=0) if len(sw_p) > 2 else np.zeros_like(sw_p)
     del Tf
+    omega0 = np.sqrt(-m.opt.gravity[2] / max(com_ref[0, 2], 0.1))
+    if g.step_plan and not schedule.stance.all():
+        # a stepping motion: the horizontal CoM follows the capture-point plan over the keyed
+        # footsteps (dynamics.wbc.plan), not the keyed path (no contact can produce that path)
+        held = held_points(schedule.stance, planted, g.roll_off)
+        kp_xy = np.empty(held.shape + (2,))
+        for i, f in enumerate(col):
+            Tj = T_all[:, [sk.joint_index(j) for j in f.point_joints]]
+            kp_xy[:, i] = ((Tj[..., :3, :3] @ f.points[None, :, :, None])[..., 0] + Tj[..., :3, 3])[..., :2]
+        # the keys' centre of pressure (their CoM lightly smoothed: sampling noise) clipped to the feet
+        ck = smooth_path(com_keys, PLAN_SMOOTH_S / h)[:, :2]
+        p_keys = ck - np.gradient(np.gradient(ck, h, axis=0), h, axis=0) / omega0 ** 2
+        p_plan = cop_reference(held, kp_xy, p_keys, shrink=PLAN_SHRINK)
+        xi_end = com_ref[-1, :2] + cd_ref[-1, :2] / omega0
+        c_p, cd_p, cdd_p, _ = dcm_plan(p_plan, xi_end, com_ref[0, :2], omega0, h)
+        com_ref = com_ref.copy()
+        com_ref[:, :2], cd_ref[:, :2], cdd_ref[:, :2] = c_p, cd_p, cdd_p
+    del T_all
     JP, JR, JDP, JDR = ({int(b): np.zeros((3, nv)) for pb in pbody for b in pb} for _ in range(4))
     act = fm._act_dofadr
-    limits = strength_limits(fm.actuated_dofs, float(fm.figure.mass)) * g.torque_multiple
+    limits = strength_limits(fm.actuated_dofs, float(fm.figure.mass), strength_table()) * g.torque_multiple
     limits = np.where(np.isfinite(limits), limits, 1e3)
     root = slice(fm._free_vadr, fm._free_vadr + 6)
     setup = QPSetup(root=root, act=act, tau_pos=limits[:, 1], tau_neg=limits[:, 0])
@@ -242,7 +307,6 @@ def run_wbc(fm, qref: np.ndarray, schedule: ContactSchedule, *, gains: WBCGains 
     wpost[fm._free_vadr + 3:fm._free_vadr + 6] = g.w_root
     kp = np.full(nv, g.posture_kp); kd = np.full(nv, g.kd("posture"))
     kp[root], kd[root] = g.root_kp, g.kd("root")
-    g_z = -m.opt.gravity[2]
 
     Jcom = np.zeros((3, nv)); H = np.zeros((3, nv))
     fm.reset()
@@ -254,7 +318,6 @@ def run_wbc(fm, qref: np.ndarray, schedule: ContactSchedule, *, gains: WBCGains 
         d.qvel[fm._free_vadr:fm._free_vadr + 3] += cd_ref[0] - Jcom @ d.qvel
         mujoco.mj_forward(m, d)
     z0 = float(d.qpos[fm._free_qadr + 2])
-    omega0 = np.sqrt(g_z / max(com_ref[0, 2], 0.1))
 
     nq, ns = m.nq, m.nsensordata
     Q = np.empty((n + 1, nq)); V = np.empty((n + 1, nv)); S = np.zeros((n + 1, ns))
@@ -266,6 +329,7 @@ def run_wbc(fm, qref: np.ndarray, schedule: ContactSchedule, *, gains: WBCGains 
     events = push_events(fm, pushes, n, h)
     base = warning_counts(d)
     M = np.zeros((nv, nv)); err = np.zeros(nv)
+    kd_foot = g.kd("foot")
     hold: dict[tuple, np.ndarray] = {}  # (foot, point) -> where it landed
     hull = None
     x_prev = None
@@ -280,7 +344,9 @@ def run_wbc(fm, qref: np.ndarray, schedule: ContactSchedule, *, gains: WBCGains 
     ratio = np.zeros(len(act))
     stops = set(range(CHECK_EVERY, n + 1, CHECK_EVERY)) | {n}
     last_check = 0
-    with actuation(m, False), elliptic_cones(m):
+    # one BLAS thread: the QP's matrices are small (~80 x 140); OpenBLAS's threads on them cost
+    # three times the CPU time here (measured on 2 shared cores), for no speed
+    with actuation(m, False), elliptic_cones(m), threadpool_limits(limits=1, user_api="blas"):
         for k in range(n):
             for bid, w in events.get(k, ()):
                 d.xfrc_applied[bid] += w
@@ -321,30 +387,31 @@ def run_wbc(fm, qref: np.ndarray, schedule: ContactSchedule, *, gains: WBCGains 
                     if not g.roll_off:  # a point stays planted until its foot lifts: a flat-footed walk
                         on |= np.array([(i, j) in hold for j in range(n_pts)])
                     mask[i] = on
-                    for b in set(pbody[i][on]):  # Jacobians of the bodies carrying planted points
-                        mujoco.mj_jacBody(m, d, JP[b], JR[b], b)
-                        mujoco.mj_jacDot(m, d, JDP[b], JDR[b], d.xpos[b], b)
-                    for j in range(n_pts):
-                        if not on[j]:
-                            if hold.pop((i, j), None) is not None:
-                                hull = None
-                            continue
-                        b = pbody[i][j]
+                    for b in set(pbody[i][on]):  # per body carrying planted points, all its points at once
+                        js = [j for j in range(n_pts) if on[j] and pbody[i][j] == b]
                         jp, jr = JP[b], JR[b]
-                        r = d.xmat[b].reshape(3, 3) @ ploc[i][j]
+                        mujoco.mj_jacBody(m, d, jp, jr, b)
+                        mujoco.mj_jacDot(m, d, JDP[b], JDR[b], d.xpos[b], b)
+                        r = ploc[i][js] @ d.xmat[b].reshape(3, 3).T  # (K, 3)
                         p = d.xpos[b] + r
-                        # point Jacobian jp - [r]x jr; its drift jdp v + (jdr v) x r + w x (w x r)
-                        Jpt = jp - skew3(r) @ jr
+                        # point Jacobians jp - [r]x jr; their drift jdp v + (jdr v) x r + w x (w x r)
+                        Jpt = jp[None] - skew_rows(r) @ jr[None]  # (K, 3, nv)
                         w_b = jr @ v
-                        drift = JDP[b] @ v + cross3(JDR[b] @ v, r) + cross3(w_b, cross3(w_b, r))
-                        Jc_rows.append(Jpt)
-                        if (i, j) not in hold:
-                            hold[(i, j)] = p.copy()
-                            hull = None  # a point landed: new support polygon
-                        ph = hold[(i, j)]
-                        pts_xy.append(ph[:2])
-                        a_star = g.foot_kp * (ph - p) - g.kd("foot") * (Jpt @ v) - drift
-                        hold_b.append(a_star)
+                        drift = JDP[b] @ v + cross_rows(JDR[b] @ v, r) + cross_rows(w_b, cross_rows(w_b, r))
+                        # (Jpt v = jp v + w x r)
+                        a_star = g.foot_kp * (-p) - kd_foot * (jp @ v + cross_rows(w_b, r)) - drift
+                        for n_j, j in enumerate(js):
+                            if (i, j) not in hold:
+                                hold[(i, j)] = p[n_j].copy()
+                                hull = None  # a point landed: new support polygon
+                            ph = hold[(i, j)]
+                            pts_xy.append(ph[:2])
+                            a_star[n_j] += g.foot_kp * ph
+                        Jc_rows.append(Jpt.reshape(-1, nv))
+                        hold_b.append(a_star.ravel())
+                    for j in range(n_pts):
+                        if not on[j] and hold.pop((i, j), None) is not None:
+                            hull = None
                 Jc = np.vstack(Jc_rows) if Jc_rows else np.zeros((0, nv))
                 if Jc_rows:  # the planted points' holds: one task (one product in the assembly)
                     tasks.append(Task(Jc, np.concatenate(hold_b), g.w_foot))
@@ -361,21 +428,21 @@ def run_wbc(fm, qref: np.ndarray, schedule: ContactSchedule, *, gains: WBCGains 
                     p_ref = com_ref[k, :2] - cdd_ref[k, :2] / omega0 ** 2
                     if hull is None:  # the polygon of the held (landed) feet: changes at touch-down / lift-off
                         hull = convex_hull(pts_xy)
+                        poly_in, poly = ShrunkPolygon(hull, SETTLED_SHRINK), ShrunkPolygon(hull, 0.8)
                     # while every foot stays planted for SETTLED_S, the keys' capture point and centre
                     # of pressure must be over the feet (a lean past the toes cannot be balanced):
                     # they are clipped into the polygon; before a step they may lead the feet
                     if settled[k]:
                         # (the capture point well inside: the centre of pressure needs room to steer it)
-                        xi_ref = clip_to_polygon(xi_ref, hull, shrink=SETTLED_SHRINK)
-                        p_ref = clip_to_polygon(p_ref, hull, shrink=SETTLED_SHRINK)
-                    p_des = p_ref + (1.0 + g.com_k / omega0) * (xi - xi_ref)
-                    p_des = clip_to_polygon(p_des, hull)
+                        xi_ref = poly_in.clip(xi_ref)
+                        p_ref = poly_in.clip(p_ref)
+                    p_des = poly.clip(p_ref + (1.0 + g.com_k / omega0) * (xi - xi_ref))
                     cdd[:2] = omega0 ** 2 * (c[:2] - p_des)
-                    tasks.append(Task(Jcom.copy(), cdd, g.w_com))
+                    tasks.append(Task(Jcom, cdd, g.w_com))  # (consumed by this step's assembly)
                 else:  # flight: only the height plan is meaningful (ballistic anyway)
-                    tasks.append(Task(Jcom[2:].copy(), cdd[2:], g.w_com))
+                    tasks.append(Task(Jcom[2:], cdd[2:], g.w_com))
                 mujoco.mj_angmomMat(m, d, H, 1)
-                tasks.append(Task(H.copy(), -g.angmom_kd * (H @ v), g.w_angmom))
+                tasks.append(Task(H, -g.angmom_kd * (H @ v), g.w_angmom))
                 key = tuple(mask.ravel())
                 if key != prev_stance:
                     x_prev = None  # the problem's size changed
