@@ -4,7 +4,10 @@
 * ``representations.png`` -- one pose as stick, volume and surface (skin) figures, side by side;
 * ``faces.png`` -- the face neutral, smiling, surprised, angry and mid-word ("aa"), side by side;
 * ``face_closeups.png`` -- the demo's frame 40 through the ``face`` camera preset, as stick, volume
-  and surface figures.
+  and surface figures;
+* ``face_compare.png`` -- the rig's own mesh (volume figure) above the rig carried onto the
+  MakeHuman head (surface figure) at the demo's neutral, "hello", "OW", smile and blink frames:
+  the picture the face mode was decided by (``docs/figure.md``).
 
 Each picture is rendered by the project itself (off screen) and written atomically.
 """
@@ -23,7 +26,8 @@ from .bodies import build_figure, surface_for
 from .demo import DEMO_STILL_TIME
 from .stills import face_animation, pose_animation, render_images
 
-__all__ = ["render_all", "representations_image", "faces_image", "demo_image", "closeups_image", "FACES"]
+__all__ = ["render_all", "representations_image", "faces_image", "demo_image", "closeups_image", "face_compare_image", "FACES",
+           "COMPARE_FRAMES"]
 
 #: The face panels: (label, expression, FACS string, settings).
 FACES = (("neutral", None, None, ()),
@@ -147,24 +151,52 @@ def closeups_image(path: Path, size=(360, 300)) -> Path:
     return write_png(np.concatenate(labelled, axis=1), path)
 
 
+#: The demo frames of the face comparison: (frame, caption).
+COMPARE_FRAMES = ((12, "neutral"), (40, "smile, 'AH'"), (46, "smile, 'OW'"), (55, "smile"), (63, "blink"))
+
+
+def face_compare_image(path: Path, size=(280, 250)) -> Path:
+    """The demo's face through ``camera: {preset: face}`` at :data:`COMPARE_FRAMES`: the volume
+    figure (the rig's own mesh) in the top row, the surface figure (the rig carried onto the
+    MakeHuman head) below, so that lids, brows and lips can be compared frame by frame."""
+    from kinematics.data import data_path
+
+    from .render import Renderer
+    from .scene import load_scene
+    frames = [f for f, _ in COMPARE_FRAMES]
+    rows = []
+    for rep in ("volume", "surface"):
+        scene = load_scene(data_path("scenes", "demo.yaml"))
+        scene.spec["camera"]["preset"] = "face"
+        anims = scene.animations(representation=rep, frames=(min(frames), max(frames) + 1))
+        for a in anims:
+            a.aids.time = False
+        with Renderer(anims, size=size) as ren:
+            imgs = list(ren.frames([f - min(frames) for f in frames]))
+        rows.append(np.concatenate([panel_label(i, f"{rep} {f}: {c}") for i, (f, c)
+                                    in zip(imgs, COMPARE_FRAMES)], axis=1))
+    return write_png(np.concatenate(rows, axis=0), path)
+
+
 def render_all(out_dir: str | Path = "docs/images") -> list[Path]:
     """Render every README picture into ``out_dir``; returns the paths."""
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     return [demo_image(out / "demo.png"), representations_image(out / "representations.png"),
-            faces_image(out / "faces.png"), closeups_image(out / "face_closeups.png")]
+            faces_image(out / "faces.png"), closeups_image(out / "face_closeups.png"),
+            face_compare_image(out / "face_compare.png")]
 
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(prog="python -m kinetoscope.readme_images", description=__doc__.splitlines()[0])
     ap.add_argument("--out", default="docs/images", help="output folder (default docs/images)")
-    ap.add_argument("--only", choices=("demo", "representations", "faces", "face_closeups"),
+    ap.add_argument("--only", choices=("demo", "representations", "faces", "face_closeups", "face_compare"),
                     help="one picture only")
     args = ap.parse_args(argv)
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     jobs = {"demo": demo_image, "representations": representations_image, "faces": faces_image,
-            "face_closeups": closeups_image}
+            "face_closeups": closeups_image, "face_compare": face_compare_image}
     names = [args.only] if args.only else list(jobs)
     for name in names:
         print(jobs[name](out / f"{name}.png"))

@@ -13,11 +13,11 @@ from kinetoscope.scene import load_scene
 SIZE = (480, 360)
 
 
-def _close_up(representation, face=True):
+def _close_up(representation, face=True, frame=40):
     scene = load_scene(data_path("scenes", "demo.yaml"))
     scene.spec["camera"]["preset"] = "face"
     scene.spec["face"]["enabled"] = face
-    anims = scene.animations(representation=representation, frames=(40, 41))
+    anims = scene.animations(representation=representation, frames=(frame, frame + 1))
     for a in anims:
         a.aids.time = False
     with Renderer(anims, size=SIZE) as ren:
@@ -59,3 +59,10 @@ def test_without_the_face_no_eyes_show():
     """The counter finds no eyes on the bare MakeHuman head (the test can fail)."""
     irises, _ = eye_pixels(_close_up("surface", face=False))
     assert sum(irises) < 25
+
+
+def test_the_blink_closes_the_lids_over_the_eyes_on_the_surface_figure():
+    """At the demo's keyed blink (frame 63) the rig's lids, drawn in MakeHuman's eye sockets,
+    cover the irises that show at frame 40: the lids are what one sees."""
+    irises, _ = eye_pixels(_close_up("surface", frame=63))
+    assert sum(irises) < 12, irises
