@@ -479,8 +479,9 @@ class Scene:
         if not isinstance(target, str):
             return np.broadcast_to(np.asarray(target, float), (n, 3)).copy()
         p = prop_point(self.props, target)  # a prop's centre, or its top
-        if p is not None:
-            return np.broadcast_to(p, (n, 3)).copy()
+        if p is not None:  # a carried prop's point moves with the carry (hands.carry)
+            from .scene_grasp import carry_offsets
+            return p + carry_offsets(self, target.partition(".")[0], times)
         sk = self.figure.skeleton
         if target in sk.joint_names:
             return world[:, sk.joint_index(target), :3, 3].copy()

@@ -25,7 +25,7 @@ from kinematics.rotations import matrix_from_quat, quat_from_matrix, slerp
 
 from .animation import DeformTrack
 
-__all__ = ["grasp_tasks", "object_mesh", "carried_tracks", "carried_names", "hand_base_pose",
+__all__ = ["grasp_tasks", "object_mesh", "carried_tracks", "carried_names", "carry_offsets", "hand_base_pose",
            "APPROACH_BACK", "APPROACH_UP", "grasp_plans"]
 
 #: metres: the via point of the approach, behind the palm (away from the object) and above it
@@ -187,6 +187,19 @@ def grasp_plans(scene) -> list:
 def carried_names(scene) -> set[str]:
     """Props a ``carry`` moves (drawn as moving meshes, not static props)."""
     return {c["object"] for c in scene.spec["hands"]["carry"]}
+
+
+def carry_offsets(scene, name: str, times: np.ndarray) -> np.ndarray:
+    """The planned displacement (F, 3), metres, of the prop ``name`` by the scene's carries: the
+    carry's ``offset`` ramped in over its window (smoothstep), the path the holding wrist is
+    steered along; zeros for a prop nobody carries. A target on a carried prop (a look-at, the
+    face's gaze) follows the prop with it."""
+    t = np.asarray(times, float)
+    out = np.zeros((len(t), 3))
+    for c in scene.spec["hands"]["carry"]:
+        if c["object"] == name:
+            out += _ramp(t, c["start"], c["end"])[:, None] * np.asarray(c["offset"], float)
+    return out
 
 
 def carried_tracks(scene, times: np.ndarray, world: np.ndarray) -> list[DeformTrack]:

@@ -117,7 +117,7 @@ def apply_ik(scene, times: np.ndarray, poses: np.ndarray) -> tuple[np.ndarray, d
         if task["task"] == "grasp":
             out[:, task["finger_index"]] = task["finger_values"]
     if look_left and any(t["task"] in ("reach", "grasp") for t in tasks):
-        out = _reaim(scene, tasks, times, keyed, out, look_left)
+        out = _gaze_with_contacts(scene, tasks, keyed, out, look_left, targets, active, residual, collision)
     for i, (res, _goal, _w) in look_left.items():
         left = np.hypot(res.eye_yaw, res.eye_pitch)
         residual[active[:, i], i] = left[active[:, i]]
@@ -156,22 +156,53 @@ def _method(tasks, which) -> str:
     return named[0] if named else "dls"
 
 
-def _reaim(scene, tasks, times, keyed, out, looks):
-    """After the body's IK (which moved the trunk under the head), the head and neck turn again,
-    from their keyed angles, measured in the first pass's base frame (the eyes take nearly the
-    same part: their share saturates); the spine, the hand and the feet stay."""
+def _gaze_with_contacts(scene, tasks, keyed, out, looks, targets, active, residual, collision):
+    """The second look-at pass, after the body's IK (which leaned and turned the trunk under the
+    head): the whole gaze chain (head, neck, upper spine) turns again from its keyed angles,
+    measured in the first pass's base frame, so the turn is shared with the spine's range left
+    (no head or neck on its limit while a vertebra has room); then the hands' tasks (reaches and
+    grasps, whose shoulders the spine moved) are solved again over the arms alone (clavicle to
+    wrist), so every hand contact holds. The feet are not moved by either (their pins hold).
+
+    ``residual`` (F, T) is updated for the hand tasks; returns the poses (F, D)."""
     fig = scene.figure
-    twist, flex = gaze.gaze_dofs(fig, ("head", "neck"))
-    idx = fig.skeleton.dof_indices(twist + flex)
     sk = fig.skeleton
+    twist, flex = gaze.gaze_dofs(fig)
+    idx = sk.dof_indices(twist + flex)
     base = sk.joint_names[int(sk.parents[sk.joint_index(gaze.GAZE_CHAIN[-1])])]  # the first pass's
-    for i, (res, goal, w) in looks.items():
-        start = out.copy()
-        start[:, idx] = keyed[:, idx]
-        again = gaze.look_at(fig, start, goal, w, chain=("head", "neck"), base=base)
+    for i, (_res, goal, w) in looks.items():
+        again = gaze.look_at(fig, out, goal, w, base=base)
         out = again.pose
         looks[i] = (again, goal, w)
-    return out
+    hands = [i for i, t in enumerate(tasks) if t["task"] in ("reach", "grasp")]
+    arms = set(_arm_dofs(fig, [tasks[i]["effector"] for i in hands]))
+    still = tuple(d for d in sk.dofs if d not in arms)
+    solved, res = _track(_ik_package, fig, [tasks[i] for i in hands], targets[:, hands],
+                         active[:, hands], out, collision, still)
+    residual[:, hands] = res
+    return solved
+
+
+def _arm_dofs(fig, effectors) -> list[str]:
+    """The DOFs between each effector and the spine (the joints on the effector's way to the
+    root that are not on the head's), fingers left out: for a hand, clavicle to wrist."""
+    from figures.hand_tree import finger_dofs
+    sk = fig.skeleton
+
+    def path(j):
+        out = []
+        while j >= 0:
+            out.append(j)
+            j = int(sk.parents[j])
+        return out
+
+    spine = set(path(sk.joint_index("head")))
+    names = set()
+    for e in effectors:
+        names |= {sk.joint_names[j] for j in path(sk.joint_index(sk.sites[fig.effectors[e]].joint))
+                  if j not in spine}
+    fingers = set(finger_dofs(sk))
+    return [d for d in sk.dofs if d.split(".", 1)[0] in names and d not in fingers]
 
 
 def _track(ik, fig, tasks, targets, active, poses, collision=None, frozen=()):

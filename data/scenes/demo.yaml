@@ -67,12 +67,12 @@ keys:
   face.au12: [[0.5, 0.0], {time: 1.2, value: 0.8, easing: sine_in_out}]
   face.au6:  [[0.5, 0.0], {time: 1.2, value: 0.5, easing: sine_in_out}]
   face.au45: [[2.55, 0], [2.63, 1], [2.72, 0]]
-  face.gaze_weight: [[0, 0], [2.8, 0], {time: 3.5, value: 1, easing: sine_in_out}, [4.0, 1], {time: 4.9, value: 0, easing: sine_in_out}]
+  face.gaze_weight: [[0, 0], [2.8, 0], {time: 3.5, value: 1, easing: sine_in_out}]
 
 ik:
   - {task: pin, effector: left_foot}
   - {task: pin, effector: right_foot}
-  - {task: look_at, target: cup, start: 2.8, end: 4.9, blend: 0.9}
+  - {task: look_at, target: cup, start: 2.8, blend: 0.9}
 
 # the right hand reaches the cup's side (feet planted, the reach is an IK task), its fingers close
 # until each touches the cup, and it lifts the cup 12 cm

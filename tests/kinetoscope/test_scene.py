@@ -87,7 +87,7 @@ def test_demo_face_rides_the_head_and_smiles(demo_motion):
         return ((p[lm["mouth_corner_left"]] - p[lm["upper_lip"]]) @ R[:, 2])
     assert corner_lift(int(3.0 * 8)) > corner_lift(0) + 0.001  # smiling, not speaking
     assert "head" not in [r.name for r in anim.rigid]
-    # face.gaze = cup, faded in from 2.8 s and out by 4.9 s: ahead at first, down at the cup on the approach
+    # face.gaze = cup, faded in from 2.8 s and held to the end: ahead at first, down at the cup on the approach
     model = face_api().model
     pitch = face.params[:, model.index("eye_pitch_left")]
     looking = np.argmin(np.abs(times - 3.9))  # the gaze at full weight, on the approach to the cup
