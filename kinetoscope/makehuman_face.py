@@ -158,18 +158,6 @@ def _closest_on_triangles(v, tris, pts, k: int = 6):
     return best_t, best_d, best_b
 
 
-def _front_x(points: np.ndarray, yz: np.ndarray, radius: float = 0.006) -> np.ndarray:
-    """The front-most x of ``points`` (N, 3) near each (y, z) of ``yz`` (M, 2): the surface a
-    face part lies on, seen from the front (NaN where no point is within ``radius``)."""
-    from scipy.spatial import cKDTree
-    tree = cKDTree(points[:, 1:])
-    out = np.full(len(yz), np.nan)
-    for k, near in enumerate(tree.query_ball_point(yz, radius)):  # brow vertices: a few hundred
-        if near:
-            out[k] = points[near, 0].max()
-    return out
-
-
 def _fit_axes(src: dict, dst: dict) -> tuple[np.ndarray, np.ndarray]:
     """Per-axis scale s and shift t with dst ~ s * src + t (least squares per axis)."""
     use = {0: ("eye_left", "eye_right", "nose_tip", "back", "chin"),
@@ -230,17 +218,7 @@ class FaceOnBody:
                 for p in (f"eyeball_{s}", f"upper_lid_{s}", f"lower_lid_{s}"):
                     self._part_shift[part == PARTS.index(p)] = d
         if self.mode == "transfer":  # the brows sit on MakeHuman's brow, not sunk in it
-            bv0 = (self.body.skin.vertices - self._bind_c) @ self._bind_r
-            skin = aligned[part == 0]
-            for s in ("left", "right"):
-                brow = part == PARTS.index(f"eyebrow_{s}")
-                q = aligned[brow][:, 1:]
-                dx = _front_x(bv0, q) - _front_x(skin, q)
-                # a rigid shift, bent to follow the brow by at most 3 mm (past the rig skin's
-                # silhouette the difference means nothing)
-                mid = float(np.nanmedian(dx)) if np.any(np.isfinite(dx)) else 0.0
-                dx = mid + np.clip(np.nan_to_num(dx - mid), -0.003, 0.003)
-                self._part_shift[brow, 0] = dx + _BROW_PROUD
+            self._part_shift += self._brows_on_skin(aligned, part, faces)
         # the track keeps every rig vertex (so rig vertex numbers and landmarks stay valid for
         # whoever reads it); only the drawn parts' triangles reference them
         self.parts_faces = faces[np.all(keep_v[faces], axis=1)]
@@ -257,6 +235,35 @@ class FaceOnBody:
             self._ties = self._correspond(bv, aligned, part, mesh, head_w)
 
     # -- set-up ----------------------------------------------------------------------------
+    def _brows_on_skin(self, aligned, part, faces):
+        """Shifts (N, 3), head bind frame, that lay each brow vertex on MakeHuman's skin: the
+        closest point of the MakeHuman head, out along its (interpolated) normal by the height
+        the vertex has above the rig's own skin (plus :data:`_BROW_PROUD`). A rigid shift
+        would leave the brow's flat strip floating in front of a forehead that curves back
+        toward the temples, or sunk in it: seen from the side either shows."""
+        import trimesh
+        from face.mesh import PARTS
+        out = np.zeros_like(aligned)
+        rig_skin = trimesh.Trimesh(aligned, faces[np.all(part[faces] == 0, axis=1)], process=False)
+        bv = (self.body.skin.vertices - self._bind_c) @ self._bind_r
+        head_w = np.where(self.body.skin.joints == self._head, self.body.skin.weights, 0).sum(axis=1)
+        tri = np.asarray(self.body.skin.faces)
+        head = trimesh.Trimesh(bv, tri[np.all(head_w[tri] > 0.5, axis=1)], process=False)
+        normals = head.vertex_normals
+        for s in ("left", "right"):
+            brow = part == PARTS.index(f"eyebrow_{s}")
+            q = aligned[brow]
+            on_rig, _, t_rig = trimesh.proximity.closest_point(rig_skin, q)
+            height = np.einsum("ij,ij->i", q - on_rig, rig_skin.face_normals[t_rig])
+            on_mh, _, t_mh = trimesh.proximity.closest_point(head, q)
+            corners = head.faces[t_mh]
+            bary = trimesh.triangles.points_to_barycentric(head.vertices[corners], on_mh)
+            n = np.einsum("vkc,vk->vc", normals[corners], bary)
+            n *= np.where(n[:, :1] < 0, -1.0, 1.0)  # the forehead faces forward (+X)
+            n /= np.linalg.norm(n, axis=1, keepdims=True)
+            out[brow] = on_mh + n * (np.maximum(height, 0.0) + _BROW_PROUD)[:, None] - q
+        return out
+
     def _replace_cut(self, bv, aligned, part):
         """MakeHuman triangles hidden under the rig head (above the rig's neck bottom)."""
         skin = aligned[part == 0]

@@ -87,3 +87,29 @@ def test_neutral_face_leaves_the_body_as_skinned(rigged):
     for name, value in HEAD_TURN.items():
         pose[sk.dof_index(name)] += value
     assert np.allclose(body0, fig.surface.deform(sk.fk(pose)[None])[0], atol=1e-9)
+
+
+def test_the_brows_lie_on_the_makehuman_skin(rigged):
+    """Every drawn brow vertex is outside MakeHuman's forehead (none sunk in it) and within the
+    rig brow's own thickness of it (none floating), along the forehead's normal (trimesh's
+    closest points on the posed head, the head turned): a brow that follows the forehead round
+    to the temple."""
+    import trimesh
+    from face.mesh import PARTS
+    fig, model, fob, head_r, drawn = rigged
+    body0, parts0, _ = drawn({})
+    sk = fig.skeleton
+    h = sk.joint_index("head")
+    w = np.where(fig.surface.skin.joints == h, fig.surface.skin.weights, 0).sum(axis=1)
+    tri = np.asarray(fig.surface.skin.faces)
+    head = trimesh.Trimesh(body0, tri[np.all(w[tri] > 0.5, axis=1)], process=False)
+    for side in ("left", "right"):
+        brow = model.mesh.part_mask(f"eyebrow_{side}")
+        assert np.isin(np.flatnonzero(brow), fob.parts_faces).all()   # drawn
+        q = parts0[brow]
+        on, dist, t = trimesh.proximity.closest_point(head, q)
+        n = head.face_normals[t]
+        n *= np.where((n @ head_r[:, 0]) < 0, -1.0, 1.0)[:, None]   # the forehead faces forward
+        height = np.einsum("ij,ij->i", q - on, n)
+        assert height.min() > 0.0, height.min()
+        assert dist.max() < 0.010, dist.max()
