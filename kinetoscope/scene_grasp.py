@@ -8,7 +8,11 @@ and above the object (turning to the grasp orientation on the way, the fingers o
 onto the grasp placement; in the last part of the blend the fingers close to their contacts.
 ``hands.carry: [{object: cup, start: 5.2, end: 6.2, offset: [0, 0, 0.12]}]`` then moves the
 wrist target by ``offset`` (smoothstep in time), and the object goes with the hand from
-``start`` on: its vertices are carried by the wrist's motion since then.
+``start`` on: its vertices are carried by the wrist's motion since then. A grasp with an ``end``
+lets go over the ``blend`` before it: in its first 35 % the fingers open off the object (the hand
+held still on it), then they relax back to the scene's hand shape (``hands.pose``) while the wrist
+backs off behind and above the object and returns to the keyed motion (the approach in reverse);
+a carried object stays where the hand opened.
 """
 
 from __future__ import annotations
@@ -34,6 +38,7 @@ APPROACH_UP = 0.10
 _ARRIVE = 0.8   # fraction of the blend at which the wrist reaches the grasp placement
 _VIA = 0.55     # fraction at which it passes the via point
 _TURN = 0.3     # fraction by which the wrist has turned to the grasp orientation
+_RELEASE_OPEN = 0.35  # fraction of the release (the last ``blend`` before ``end``) to open the hand
 
 
 def hand_base_pose(scene, pose: np.ndarray) -> np.ndarray:
@@ -139,12 +144,19 @@ def grasp_tasks(scene, times: np.ndarray, poses: np.ndarray) -> list[dict]:
         c = _segment(w, _ARRIVE, 1.0)[:, None]
         fingers = poses[:, fidx] + o * (opened - poses[:, fidx])
         fingers = fingers + c * (closed - fingers)
-        weight = w * (1.0 - release)
+        # the release (``end``): the fingers open off the object first, then relax back to the
+        # scene's hand shape while the wrist goes back to the keyed motion
+        r_open = _segment(release, 0.0, _RELEASE_OPEN)[:, None]
+        r_relax = _segment(release, _RELEASE_OPEN, 1.0)[:, None]
+        fingers = fingers + r_open * (opened - fingers)
+        fingers = fingers + r_relax * (poses[:, fidx] - fingers)
+        weight = w * (1.0 - _segment(release, _RELEASE_OPEN, 1.0))
         out.append({"task": "grasp", "effector": f"{side}_hand", "target": None, "offset": [0.0, 0.0, 0.0],
                     "start": g["start"], "end": None if not np.isfinite(end) else end, "blend": g["blend"],
                     "weight": 1.0, "method": None, "object": g["object"], "side": side,
                     "positions": pos, "orientations": ori, "weights": weight,
-                    "finger_index": fidx, "finger_values": fingers, "plan": res, "wrist_index": w_idx})
+                    "finger_index": fidx, "finger_values": fingers, "plan": res, "wrist_index": w_idx,
+                    "release": (release, start_pos, start_q, n)})
     for i, c in enumerate(spec["carry"]):
         task = next((t for t in out if t["object"] == c["object"] and t["side"] == c["hand"]), None)
         if task is None:
@@ -153,7 +165,25 @@ def grasp_tasks(scene, times: np.ndarray, poses: np.ndarray) -> list[dict]:
         move = _ramp(times, c["start"], c["end"])[:, None] * np.asarray(c["offset"], float)
         task["positions"] = task["positions"] + move
         task.setdefault("carry", []).append((c["start"], c["end"]))
+    for task in out:  # the release: the approach in reverse, from wherever the carries left it
+        _withdraw(task)
     return out
+
+
+def _withdraw(task: dict) -> None:
+    """After the fingers have opened (the first :data:`_RELEASE_OPEN` of the release), the
+    wrist's target backs off to a point behind the palm and above the object, then returns to
+    the keyed wrist, turning back to the keyed orientation on the way (in place, on ``task``)."""
+    release, keyed_pos, keyed_q, n = task["release"]
+    r = _segment(release, _RELEASE_OPEN, 1.0)
+    if not np.any(r > 0):
+        return
+    held = task["positions"]
+    via = held - APPROACH_BACK * n + np.array([0.0, 0.0, APPROACH_UP])
+    u1 = _segment(r, 0.0, 0.5)[:, None]
+    u2 = _segment(r, 0.5, 1.0)[:, None]
+    task["positions"] = np.where(r[:, None] <= 0.5, held + u1 * (via - held), via + u2 * (keyed_pos - via))
+    task["orientations"] = slerp(task["orientations"], keyed_q, _segment(r, 0.3, 1.0))
 
 
 def grasp_plans(scene) -> list:
@@ -209,17 +239,31 @@ def carried_tracks(scene, times: np.ndarray, world: np.ndarray) -> list[DeformTr
     out = []
     sk = scene.figure.skeleton
     plans = grasp_plans(scene)
+    first: dict = {}  # one track per carried object (several carries move it in turn)
     for c in scene.spec["hands"]["carry"]:
+        key = (c["object"], c["hand"])
+        first[key] = min(first.get(key, np.inf), c["start"])
+    for (name, hand), start in first.items():
+        c = {"object": name, "hand": hand, "start": start}
         prop = scene.props[c["object"]]
         k = next(i for i, g in enumerate(scene.spec["hands"]["grasp"])
                  if g["object"] == c["object"] and g["hand"] == c["hand"])
         w = world[:, sk.joint_index(f"{c['hand']}_wrist")]
         M = w @ np.linalg.inv(plans[k].target)
-        M[np.asarray(times) < c["start"]] = np.eye(4)
+        t = np.asarray(times, float)
+        M[t < c["start"]] = np.eye(4)
+        g = scene.spec["hands"]["grasp"][k]
+        if g["end"] is not None:  # let go: it stays where the hand opened (put it down first)
+            let_go = g["end"] - g["blend"]
+            held = t <= let_go
+            if held.any() and not held.all():
+                last = M[np.flatnonzero(held)[-1]] if let_go >= c["start"] else np.eye(4)
+                M[~held] = last
         v = np.asarray(prop.vertices, float)
         pts = np.einsum("fij,vj->fvi", M[:, :3, :3], v) + M[:, None, :3, 3]
         track = DeformTrack(prop.name, np.asarray(prop.faces), pts, prop.color)
         track.carried = True  # a prop, not a body part (exporters keep it as a prop)
+        track.motion = M      # (F, 4, 4): the rigid motion of its vertices (exporters animate it)
         out.append(track)
     return out
 

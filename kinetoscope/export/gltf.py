@@ -13,7 +13,8 @@ What is written (one buffer, one scene):
   second); ``STEP`` everywhere when asked, and for joints keyed only with stepped keys;
 * the face as a mesh on the head joint with one dense morph target per action unit / blendshape
   (names in ``mesh.extras.targetNames``);
-* props and the floor as static meshes, and the scene's camera as a glTF perspective camera.
+* props and the floor as static meshes (a prop a hand carries: its node animated with the hand),
+  and the scene's camera as a glTF perspective camera.
 
 Axes: Kinetoscope is Z-up, glTF Y-up. Everything crosses over here and only here: points by
 :func:`figures.export.to_gltf_frame` ``(x, y, z) -> (x, z, -y)``, transforms by conjugation with
@@ -227,14 +228,19 @@ def build_gltf(shot: Shot, interpolation: str = "linear", bin_uri: str | None = 
             parent.setdefault("children", []).append(face_node)
         else:
             roots.append(face_node)
+    moving = []  # (node, (F, 4, 4) Z-up motion): the props a hand carries
     for prop in shot.props:
         roots.append(_prop_node(b, prop))
+        if getattr(prop, "motion", None) is not None:
+            moving.append((roots[-1], np.asarray(prop.motion, float)))
     cam_node = None
     if shot.lens is not None:
         cam_node = _camera_node(b, shot)
         roots.append(cam_node)
     for take in shot.takes:
         _animation(b, shot, take, INTERPOLATIONS[interpolation], joint_nodes, face_node, cam_node)
+        _prop_channels(b, b.doc["animations"][-1] if b.doc.get("animations") else None, take,
+                       INTERPOLATIONS[interpolation], moving)
     b.doc["scenes"] = [{"name": shot.name, "nodes": roots}]
     b.doc["scene"] = 0
     binary = b.binary()
@@ -417,6 +423,29 @@ def _animation(b: _Builder, shot: Shot, take, mode: str, joint_nodes, face_node,
             anim["channels"].append({"sampler": s, "target": {"node": cam_node, "path": "rotation"}})
     if anim["channels"]:
         b.add("animations", anim)
+
+
+def _prop_channels(b: _Builder, anim: dict | None, take, mode: str, moving) -> None:
+    """Translation and rotation channels of the carried props' nodes (``moving``: node and its
+    (F, 4, 4) Z-up motion per frame of the take), in the take's animation (``anim``; a new one
+    when the take had no channels). Rigid motions are sampled every frame: LINEAR (STEP when
+    asked)."""
+    t = np.asarray(take.times, float)
+    moving = [(node, m) for node, m in moving if len(m) == len(t) and np.ptp(m, axis=0).max() > 1e-12]
+    if not moving:
+        return
+    if anim is None or anim.get("name") != take.name:
+        anim = {"name": take.name, "channels": [], "samplers": []}
+        b.add("animations", anim)
+    time_acc = b.accessor((t - t[0]).astype(np.float32), _FLOAT, "SCALAR", bounds=True)
+    m = "STEP" if mode == "STEP" else "LINEAR"
+    for node, motion in moving:
+        y = _yup_matrices(motion)
+        q = _unit_quats(_xyzw(quat_continuous(quat_from_matrix(y[:, :3, :3]), axis=0)))
+        s = _sampler(b, anim, time_acc, y[:, :3, 3], None, m, "VEC3")
+        anim["channels"].append({"sampler": s, "target": {"node": node, "path": "translation"}})
+        s = _sampler(b, anim, time_acc, q, None, m, "VEC4")
+        anim["channels"].append({"sampler": s, "target": {"node": node, "path": "rotation"}})
 
 
 # ------------------------------------------------------------------------------------------

@@ -144,12 +144,15 @@ class FaceClip:
 
 @dataclass
 class StaticMesh:
-    """A prop: world vertices (V, 3), triangles (T, 3), sRGB colour."""
+    """A prop: world vertices (V, 3), triangles (T, 3), sRGB colour; a prop a hand carries also
+    has ``motion`` (F, 4, 4), per frame of the first take the rigid transform (Z-up world) that
+    takes ``vertices`` to where the prop is (exporters animate its node with it)."""
 
     name: str
     vertices: np.ndarray
     faces: np.ndarray
     color: tuple = (0.7, 0.7, 0.7)
+    motion: np.ndarray | None = None
 
 
 @dataclass
@@ -398,9 +401,11 @@ def shot_from_scene(scene, fps: float | None = None, face_set: str | None = "fac
         takes[0].name = scene.spec["name"] or "take"
     props = [StaticMesh(p.name, np.asarray(p.vertices, float), np.asarray(p.faces, np.int64),
                         tuple(p.color)) for p in anims[0].props]
-    # a prop a hand carries (kinetoscope.scene_grasp) is exported where it stands at the start
+    # a prop a hand carries (kinetoscope.scene_grasp): its first frame's vertices, and its rigid
+    # motion from there (the hand's, while it holds the prop)
     props += [StaticMesh(t.name, np.asarray(t.points[0], float), np.asarray(t.faces, np.int64),
-                         tuple(t.color)) for t in anims[0].deform if getattr(t, "carried", False)]
+                         tuple(t.color), t.motion @ np.linalg.inv(t.motion[0]))
+              for t in anims[0].deform if getattr(t, "carried", False)]
     floor = anims[0].floor
     if floor.get("enabled", True):
         props.append(_floor(float(floor.get("size", 6.0)), tuple(floor.get("color", _FLOOR_COLOR))))

@@ -141,8 +141,13 @@ def _author(shot: Shot, layer_path: Path) -> None:
         _mesh(UsdGeom, Vt, stage, "/Root/Face", face.neutral, face.faces, face.colors)
     for prop in shot.props:
         UsdGeom.Scope.Define(stage, "/Root/Props")
-        _mesh(UsdGeom, Vt, stage, f"/Root/Props/{_prim_name(prop.name)}", prop.vertices, prop.faces,
-              prop.color)
+        mesh = _mesh(UsdGeom, Vt, stage, f"/Root/Props/{_prim_name(prop.name)}", prop.vertices,
+                     prop.faces, prop.color)
+        motion = getattr(prop, "motion", None)
+        if motion is not None and len(motion) == len(codes):  # a carried prop moves with the hand
+            op = mesh.AddTransformOp()
+            for f, code in enumerate(codes):
+                op.Set(Gf.Matrix4d(*np.asarray(motion[f], float).T.ravel().tolist()), code)
     if shot.lens is not None:
         _camera(stage, shot, take, codes, Gf, UsdGeom)
     stage.GetRootLayer().Save()
