@@ -380,12 +380,16 @@ def _solve_body(ik, fig, specs, targets, ref_pose, starts, method, collision=Non
     if not jacobian and (len(specs) != 1 or specs[0]["task"] != "reach"):
         raise SolverError(f"IK method {method!r} solves a single reach only; pinned feet and "
                           f"several tasks need one of {', '.join(JACOBIAN_METHODS)}")
-    for posture in ((True, False) if jacobian else (False,)):
+    # the spine inside its comfortable range first (the hips and legs take more of a lean),
+    # its whole range only when that leaves a task short
+    ranges = ((comfort_skeleton(sk), sk) if jacobian and any(s["task"] != "pin" for s in specs)
+              else (sk,))
+    for posture, solve_sk in [(p, r) for r in ranges for p in ((True, False) if jacobian else (False,))]:
         built = _build_tasks(ik, fig, specs, targets, ref_pose, posture)
         for start in starts:
             extra = {"restarts": 0, "collision": collision, "start": ik_start} if jacobian else {}
-            res = ik.solve(sk, built, pose=sk.clamp(np.asarray(start)[None])[0][0], method=method,
-                           dofs=dofs, **extra)
+            res = ik.solve(solve_sk, built, pose=solve_sk.clamp(np.asarray(start)[None])[0][0],
+                           method=method, dofs=dofs, **extra)
             pose = np.asarray(res.pose, float).reshape(-1)
             err = [float(np.asarray(res.residuals.get(built[k].name, np.inf)))
                    for k in range(len(specs))]
@@ -397,6 +401,39 @@ def _solve_body(ik, fig, specs, targets, ref_pose, starts, method, collision=Non
             if worst < _ACCEPT_M:
                 return best
     return best if best_err < 10 * _ACCEPT_M else None
+
+
+#: Part of each vertebra's range (at either end) a scene's body solve leaves unused when it can:
+#: a lean is shared with the hips instead of holding the spine on its limits.
+SPINE_COMFORT_MARGIN = 0.12
+_COMFORT: dict = {}
+
+
+def comfort_skeleton(sk):
+    """``sk`` with every vertebra's limits drawn in by :data:`SPINE_COMFORT_MARGIN` of its range at
+    each end (the same joint tree, sites and mirror; cached per skeleton)."""
+    from dataclasses import replace
+
+    from kinematics.skeleton import Skeleton
+    key = id(sk)
+    hit = _COMFORT.get(key)
+    if hit is not None and hit[0] is sk:
+        return hit[1]
+
+    def narrow(d):
+        span = d.upper - d.lower
+        if not np.isfinite(span):
+            return d
+        return replace(d, lower=d.lower + SPINE_COMFORT_MARGIN * span,
+                       upper=d.upper - SPINE_COMFORT_MARGIN * span,
+                       default=float(np.clip(d.default, d.lower + SPINE_COMFORT_MARGIN * span,
+                                             d.upper - SPINE_COMFORT_MARGIN * span)))
+
+    joints = [replace(j, dofs=tuple(narrow(d) for d in j.dofs)) if j.name.startswith("vertebra_") else j
+              for j in sk.joints]
+    out = Skeleton(joints, list(sk.sites.values()), sk.mirror)
+    _COMFORT[key] = (sk, out)
+    return out
 
 
 class ReachReport(dict):
