@@ -242,6 +242,7 @@ class FaceOnBody:
         would leave the brow's flat strip floating in front of a forehead that curves back
         toward the temples, or sunk in it: seen from the side either shows."""
         import trimesh
+
         from face.mesh import PARTS
         out = np.zeros_like(aligned)
         rig_skin = trimesh.Trimesh(aligned, faces[np.all(part[faces] == 0, axis=1)], process=False)

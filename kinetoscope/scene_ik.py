@@ -88,7 +88,6 @@ def apply_ik(scene, times: np.ndarray, poses: np.ndarray) -> tuple[np.ndarray, d
     )
     tasks = list(scene.spec["ik"]) + grasp_tasks(scene, times, poses)
     n, T = len(times), len(tasks)
-    keyed = poses
     poses, frozen, look_left = _look(scene, tasks, times, poses)
     world = sk.fk(poses)
     weights = np.zeros((n, T))
@@ -117,7 +116,7 @@ def apply_ik(scene, times: np.ndarray, poses: np.ndarray) -> tuple[np.ndarray, d
         if task["task"] == "grasp":
             out[:, task["finger_index"]] = task["finger_values"]
     if look_left and any(t["task"] in ("reach", "grasp") for t in tasks):
-        out = _gaze_with_contacts(scene, tasks, keyed, out, look_left, targets, active, residual, collision)
+        out = _gaze_with_contacts(scene, tasks, out, look_left, targets, active, residual, collision)
     for i, (res, _goal, _w) in look_left.items():
         left = np.hypot(res.eye_yaw, res.eye_pitch)
         residual[active[:, i], i] = left[active[:, i]]
@@ -156,10 +155,10 @@ def _method(tasks, which) -> str:
     return named[0] if named else "dls"
 
 
-def _gaze_with_contacts(scene, tasks, keyed, out, looks, targets, active, residual, collision):
+def _gaze_with_contacts(scene, tasks, out, looks, targets, active, residual, collision):
     """The second look-at pass, after the body's IK (which leaned and turned the trunk under the
-    head): the whole gaze chain (head, neck, upper spine) turns again from its keyed angles,
-    measured in the first pass's base frame, so the turn is shared with the spine's range left
+    head): the whole gaze chain (head, neck, upper spine) turns again from the first pass's
+    angles, by what the lean changed, measured in the first pass's base frame, so the turn is shared with the spine's range left
     (no head or neck on its limit while a vertebra has room); then the hands' tasks (reaches and
     grasps, whose shoulders the spine moved) are solved again over the arms alone (clavicle to
     wrist), so every hand contact holds. The feet are not moved by either (their pins hold).
@@ -167,8 +166,6 @@ def _gaze_with_contacts(scene, tasks, keyed, out, looks, targets, active, residu
     ``residual`` (F, T) is updated for the hand tasks; returns the poses (F, D)."""
     fig = scene.figure
     sk = fig.skeleton
-    twist, flex = gaze.gaze_dofs(fig)
-    idx = sk.dof_indices(twist + flex)
     base = sk.joint_names[int(sk.parents[sk.joint_index(gaze.GAZE_CHAIN[-1])])]  # the first pass's
     for i, (_res, goal, w) in looks.items():
         again = gaze.look_at(fig, out, goal, w, base=base)

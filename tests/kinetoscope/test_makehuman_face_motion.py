@@ -80,7 +80,7 @@ def test_expression_moves_the_surface_figures_face(rigged, controls, landmark, w
 
 def test_neutral_face_leaves_the_body_as_skinned(rigged):
     """The oracle of the comparison above: no expression, no displacement of the body."""
-    fig, model, fob, head_r, drawn = rigged
+    fig, _model, _fob, _head_r, drawn = rigged
     body0, _, _ = drawn({})
     sk = fig.skeleton
     pose = np.array(fig.surface.bind_pose, float)
@@ -95,7 +95,6 @@ def test_the_brows_lie_on_the_makehuman_skin(rigged):
     closest points on the posed head, the head turned): a brow that follows the forehead round
     to the temple."""
     import trimesh
-    from face.mesh import PARTS
     fig, model, fob, head_r, drawn = rigged
     body0, parts0, _ = drawn({})
     sk = fig.skeleton
