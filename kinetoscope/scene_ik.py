@@ -88,7 +88,6 @@ def apply_ik(scene, times: np.ndarray, poses: np.ndarray) -> tuple[np.ndarray, d
     )
     tasks = list(scene.spec["ik"]) + grasp_tasks(scene, times, poses)
     n, T = len(times), len(tasks)
-    keyed = poses
     poses, frozen, look_left = _look(scene, tasks, times, poses)
     world = sk.fk(poses)
     weights = np.zeros((n, T))
@@ -117,7 +116,7 @@ def apply_ik(scene, times: np.ndarray, poses: np.ndarray) -> tuple[np.ndarray, d
         if task["task"] == "grasp":
             out[:, task["finger_index"]] = task["finger_values"]
     if look_left and any(t["task"] in ("reach", "grasp") for t in tasks):
-        out = _reaim(scene, tasks, times, keyed, out, look_left)
+        out = _gaze_with_contacts(scene, tasks, out, look_left, targets, active, residual, collision)
     for i, (res, _goal, _w) in look_left.items():
         left = np.hypot(res.eye_yaw, res.eye_pitch)
         residual[active[:, i], i] = left[active[:, i]]
@@ -156,22 +155,51 @@ def _method(tasks, which) -> str:
     return named[0] if named else "dls"
 
 
-def _reaim(scene, tasks, times, keyed, out, looks):
-    """After the body's IK (which moved the trunk under the head), the head and neck turn again,
-    from their keyed angles, measured in the first pass's base frame (the eyes take nearly the
-    same part: their share saturates); the spine, the hand and the feet stay."""
+def _gaze_with_contacts(scene, tasks, out, looks, targets, active, residual, collision):
+    """The second look-at pass, after the body's IK (which leaned and turned the trunk under the
+    head): the whole gaze chain (head, neck, upper spine) turns again from the first pass's
+    angles, by what the lean changed, measured in the first pass's base frame, so the turn is shared with the spine's range left
+    (no head or neck on its limit while a vertebra has room); then the hands' tasks (reaches and
+    grasps, whose shoulders the spine moved) are solved again over the arms alone (clavicle to
+    wrist), so every hand contact holds. The feet are not moved by either (their pins hold).
+
+    ``residual`` (F, T) is updated for the hand tasks; returns the poses (F, D)."""
     fig = scene.figure
-    twist, flex = gaze.gaze_dofs(fig, ("head", "neck"))
-    idx = fig.skeleton.dof_indices(twist + flex)
     sk = fig.skeleton
     base = sk.joint_names[int(sk.parents[sk.joint_index(gaze.GAZE_CHAIN[-1])])]  # the first pass's
-    for i, (res, goal, w) in looks.items():
-        start = out.copy()
-        start[:, idx] = keyed[:, idx]
-        again = gaze.look_at(fig, start, goal, w, chain=("head", "neck"), base=base)
+    for i, (_res, goal, w) in looks.items():
+        again = gaze.look_at(fig, out, goal, w, base=base)
         out = again.pose
         looks[i] = (again, goal, w)
-    return out
+    hands = [i for i, t in enumerate(tasks) if t["task"] in ("reach", "grasp")]
+    arms = set(_arm_dofs(fig, [tasks[i]["effector"] for i in hands]))
+    still = tuple(d for d in sk.dofs if d not in arms)
+    solved, res = _track(_ik_package, fig, [tasks[i] for i in hands], targets[:, hands],
+                         active[:, hands], out, collision, still)
+    residual[:, hands] = res
+    return solved
+
+
+def _arm_dofs(fig, effectors) -> list[str]:
+    """The DOFs between each effector and the spine (the joints on the effector's way to the
+    root that are not on the head's), fingers left out: for a hand, clavicle to wrist."""
+    from figures.hand_tree import finger_dofs
+    sk = fig.skeleton
+
+    def path(j):
+        out = []
+        while j >= 0:
+            out.append(j)
+            j = int(sk.parents[j])
+        return out
+
+    spine = set(path(sk.joint_index("head")))
+    names = set()
+    for e in effectors:
+        names |= {sk.joint_names[j] for j in path(sk.joint_index(sk.sites[fig.effectors[e]].joint))
+                  if j not in spine}
+    fingers = set(finger_dofs(sk))
+    return [d for d in sk.dofs if d.split(".", 1)[0] in names and d not in fingers]
 
 
 def _track(ik, fig, tasks, targets, active, poses, collision=None, frozen=()):
@@ -349,12 +377,16 @@ def _solve_body(ik, fig, specs, targets, ref_pose, starts, method, collision=Non
     if not jacobian and (len(specs) != 1 or specs[0]["task"] != "reach"):
         raise SolverError(f"IK method {method!r} solves a single reach only; pinned feet and "
                           f"several tasks need one of {', '.join(JACOBIAN_METHODS)}")
-    for posture in ((True, False) if jacobian else (False,)):
+    # the spine inside its comfortable range first (the hips and legs take more of a lean),
+    # its whole range only when that leaves a task short
+    ranges = ((comfort_skeleton(sk), sk) if jacobian and any(s["task"] != "pin" for s in specs)
+              else (sk,))
+    for posture, solve_sk in [(p, r) for r in ranges for p in ((True, False) if jacobian else (False,))]:
         built = _build_tasks(ik, fig, specs, targets, ref_pose, posture)
         for start in starts:
             extra = {"restarts": 0, "collision": collision, "start": ik_start} if jacobian else {}
-            res = ik.solve(sk, built, pose=sk.clamp(np.asarray(start)[None])[0][0], method=method,
-                           dofs=dofs, **extra)
+            res = ik.solve(solve_sk, built, pose=solve_sk.clamp(np.asarray(start)[None])[0][0],
+                           method=method, dofs=dofs, **extra)
             pose = np.asarray(res.pose, float).reshape(-1)
             err = [float(np.asarray(res.residuals.get(built[k].name, np.inf)))
                    for k in range(len(specs))]
@@ -366,6 +398,39 @@ def _solve_body(ik, fig, specs, targets, ref_pose, starts, method, collision=Non
             if worst < _ACCEPT_M:
                 return best
     return best if best_err < 10 * _ACCEPT_M else None
+
+
+#: Part of each vertebra's range (at either end) a scene's body solve leaves unused when it can:
+#: a lean is shared with the hips instead of holding the spine on its limits.
+SPINE_COMFORT_MARGIN = 0.12
+_COMFORT: dict = {}
+
+
+def comfort_skeleton(sk):
+    """``sk`` with every vertebra's limits drawn in by :data:`SPINE_COMFORT_MARGIN` of its range at
+    each end (the same joint tree, sites and mirror; cached per skeleton)."""
+    from dataclasses import replace
+
+    from kinematics.skeleton import Skeleton
+    key = id(sk)
+    hit = _COMFORT.get(key)
+    if hit is not None and hit[0] is sk:
+        return hit[1]
+
+    def narrow(d):
+        span = d.upper - d.lower
+        if not np.isfinite(span):
+            return d
+        return replace(d, lower=d.lower + SPINE_COMFORT_MARGIN * span,
+                       upper=d.upper - SPINE_COMFORT_MARGIN * span,
+                       default=float(np.clip(d.default, d.lower + SPINE_COMFORT_MARGIN * span,
+                                             d.upper - SPINE_COMFORT_MARGIN * span)))
+
+    joints = [replace(j, dofs=tuple(narrow(d) for d in j.dofs)) if j.name.startswith("vertebra_") else j
+              for j in sk.joints]
+    out = Skeleton(joints, list(sk.sites.values()), sk.mirror)
+    _COMFORT[key] = (sk, out)
+    return out
 
 
 class ReachReport(dict):
