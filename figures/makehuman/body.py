@@ -168,7 +168,7 @@ def build_body(height: float | None = 1.75, sex="male", age: float = 25.0, build
     UnknownNameError
         Unknown sex or build.
     LimitError
-        Height outside 0.3-3 m or age outside 25-90 years.
+        Height outside 0.3-3 m or age outside 10-90 years.
     """
     from figures.anthropometry import check_body
 

@@ -2,11 +2,17 @@
 
 Run from the repository root::
 
-    python -m figures.makehuman.build_data SOURCE_DIR [--out data/makehuman]
+    python -m figures.makehuman.build_data SOURCE_DIR [--wheel makehuman-1.3.2-py3-none-any.whl]
+                                                  [--out data/makehuman]
 
 ``SOURCE_DIR`` holds ``base.obj``, ``default.mhskel``, ``default_weights.mhw``,
 ``targets/*.target``, ``modifiers/modeling_modifiers.json`` and ``LICENSE.ASSETS.md`` (MakeHuman's
-``makehuman/data`` files). The archive keeps only what the figure needs, in MakeHuman's own units
+``makehuman/data`` files). The gender and age shapes (MakeHuman's ``macrodetails`` targets,
+``{african,asian,caucasian}-{female,male}-{baby,child,young,old}``) and the child's universal
+targets are not among those text files: they come from the compiled ``targets.npz`` of
+MakeHuman's PyPI wheel (:mod:`figures.makehuman.wheel`; ``--wheel PATH``, or without it the
+script runs ``pip download --no-deps makehuman==1.3.2``). Every text target that is also in the
+wheel must equal it exactly (the same base mesh). The archive keeps only what the figure needs, in MakeHuman's own units
 and axes (decimetres, Y up, facing +Z; :mod:`figures.makehuman.data` converts):
 
 * the vertices of the ``body`` group, the ``joint-*`` cubes, the eye helpers and every vertex a
@@ -14,7 +20,12 @@ and axes (decimetres, Y up, facing +Z; :mod:`figures.makehuman.data` converts):
 * the body's quads (uint16), the skeleton (bones, parents, head/tail joints as vertex lists);
 * the skin weights of the body vertices (uint8 bone, uint16 vertex, float32 weight);
 * the universal (sex x age x muscle x weight) and height targets, restricted to the kept vertices,
-  as int16 thousandths of a decimetre: the files carry three decimals, so this is exact.
+  as int16 thousandths of a decimetre: the files carry three decimals, so this is exact (stored
+  axis by axis, (3, K): the deflate then sees like numbers together);
+* the gender/age targets averaged over MakeHuman's three default races (1/3 each, its default
+  ethnic mix) for female/male x child/young/old, dense over the kept vertices: the *sum* of the
+  three races' int16 thousandths (so the average, sum / 3, is exact in float64), (6, 3, N).
+  Babies are left out (their universal targets would double the archive).
 
 It also writes ``LICENSE.md`` (CC0 1.0, MakeHuman's asset licence, verbatim) and ``NOTICE``.
 """
@@ -41,13 +52,21 @@ from .readers import (
     read_obj,
     read_target,
 )
+from .wheel import WheelTargets, open_wheel
 
-__all__ = ["build", "main", "TARGET_PATTERN"]
+__all__ = ["build", "main", "TARGET_PATTERN", "RACES", "MACRO_SEXES", "MACRO_AGES", "WHEEL_UNIVERSAL"]
 
 #: The targets the figure blends (the macro targets the shipped folder carries).
 TARGET_PATTERN = re.compile(r"^(universal-(female|male)-(young|old)-(min|average|max)muscle-"
                             r"(min|average|max)weight|height-(female|male)-young-averagemuscle-"
                             r"averageweight-(min|max)height)\.target$")
+#: MakeHuman's ethnic macro variables; its default human is 1/3 of each.
+RACES = ("african", "asian", "caucasian")
+MACRO_SEXES = ("female", "male")
+MACRO_AGES = ("child", "young", "old")
+#: The universal targets taken from the wheel (the text folder has only young and old).
+WHEEL_UNIVERSAL = tuple(f"universal-{s}-child-{m}muscle-{w}weight" for s in MACRO_SEXES
+                        for m in ("min", "average", "max") for w in ("min", "average", "max"))
 _EYES = ("helper-l-eye", "helper-r-eye")
 _MACRO_GROUPS = {"macrodetails": ("Gender", "Age"), "macrodetails-universal": ("Muscle", "Weight"),
                  "macrodetails-height": ("Height",)}
@@ -61,6 +80,17 @@ project (makehumancommunity/makehuman, makehuman/data/, base mesh "hm08"):
 
   base.obj, default.mhskel, default_weights.mhw, modifiers/modeling_modifiers.json,
   targets/universal-*.target, targets/height-*.target
+
+and, from the compiled targets (makehuman/data/targets.npz) of the PyPI wheel makehuman 1.3.2
+(makehuman-1.3.2-py3-none-any.whl), the targets
+
+  macrodetails/{african,asian,caucasian}-{female,male}-{child,young,old} (averaged over the
+  three races), macrodetails/universal-{female,male}-child-*
+
+whose licence record in that archive (targets/targets.license) reads: license CC0, author
+MakeHuman Team, copyright (c) www.makehumancommunity.org 2001-2020. The wheel itself carries no
+LICENSE file; MakeHuman's LICENSE.md, section C ("The license for the bundled assets"), puts
+"Targets and modifiers" under CC0 1.0 Universal.
 
 These assets were explicitly released as CC0 1.0 Universal in September 2020 (see LICENSE.md in
 this folder, MakeHuman's LICENSE.ASSETS.md, verbatim). Copyright holders at the point of release:
@@ -83,8 +113,18 @@ def _ragged(lists) -> tuple[np.ndarray, np.ndarray]:
     return flat, offsets
 
 
-def build(source, out) -> Path:
+def _wheel_key(stem: str) -> str:
+    """The wheel's key of a macro target file name (``height-*`` live in ``macrodetails/height``)."""
+    if stem.startswith("height-"):
+        return f"targets/macrodetails/height/{stem[len('height-'):]}"
+    return f"targets/macrodetails/{stem}"
+
+
+def build(source, out, wheel=None) -> Path:
     """Read the MakeHuman files in ``source`` and write the archive, licence and notice to ``out``.
+
+    ``wheel`` is MakeHuman's wheel (a path or a :class:`~.wheel.WheelTargets`) for the gender
+    and age targets; None downloads it with pip.
 
     Returns
     -------
@@ -164,21 +204,50 @@ def build(source, out) -> Path:
     files = sorted(p for p in (src / "targets").glob("*.target") if TARGET_PATTERN.match(p.name))
     if not files:
         raise DataFileError(f"{src / 'targets'}: no universal-*/height-* targets")
+    whl = wheel if isinstance(wheel, WheelTargets) else open_wheel(wheel)
+    have = set(whl.names())
     for p in files:
         idx, d = read_target(p, n)
-        m = remap[idx] >= 0
-        milli = np.round(d[m] * 1000.0)
-        if np.any(np.abs(d[m] * 1000.0 - milli) > 1e-6) or np.any(np.abs(milli) > 32767):
+        milli = np.round(d * 1000.0)
+        if np.any(np.abs(d * 1000.0 - milli) > 1e-6) or np.any(np.abs(milli) > 32767):
             raise DataFileError(f"{p.name}: offsets need more than three decimals or exceed "
                                 "+-32.767 dm; the int16 store would not be exact")
+        key = _wheel_key(p.stem)
+        if key in have:  # the same base mesh: the text file and the compiled target agree
+            widx, wvec = whl.target(key, n)
+            o, wo = np.argsort(idx), np.argsort(widx)
+            if not (np.array_equal(idx[o], widx[wo]) and np.array_equal(milli[o], wvec[wo])):
+                raise DataFileError(f"{p.name}: differs from the wheel's {key}; the wheel is for "
+                                    "another base mesh")
+        m = remap[idx] >= 0
         tnames.append(p.stem)
         tv.append(remap[idx[m]])
-        td.append(milli.astype(np.int16))
+        td.append(milli[m].astype(np.int16))
+    for name in WHEEL_UNIVERSAL:
+        idx, vec = whl.target(_wheel_key(name), n)
+        m = remap[idx] >= 0
+        tnames.append(name)
+        tv.append(remap[idx[m]])
+        td.append(vec[m])
     flat, offs = _ragged(tv)
     arrays["target_names"] = _str_array(tnames)
     arrays["target_vertices"] = flat.astype(np.uint16)
     arrays["target_offsets"] = offs
-    arrays["target_delta_mdm"] = (np.concatenate(td) if td else np.zeros((0, 3))).astype(np.int16)
+    arrays["target_delta_mdm"] = np.ascontiguousarray(
+        (np.concatenate(td) if td else np.zeros((0, 3))).astype(np.int16).T)  # (3, K)
+    msum = np.zeros((len(MACRO_SEXES) * len(MACRO_AGES), 3, len(keep)), dtype=np.int64)
+    mnames = []
+    for k, (sx, age) in enumerate((sx, age) for sx in MACRO_SEXES for age in MACRO_AGES):
+        mnames.append(f"{sx}-{age}")
+        for race in RACES:
+            idx, vec = whl.target(f"targets/macrodetails/{race}-{sx}-{age}", n)
+            m = remap[idx] >= 0
+            msum[k][:, remap[idx[m]]] += vec[m].T
+    if np.abs(msum).max(initial=0) > 32767:
+        raise DataFileError(f"{whl.where}: a race sum of the macro targets exceeds int16")
+    arrays["macro_names"] = _str_array(mnames)
+    arrays["macro_race_sum_mdm"] = msum.astype(np.int16)
+    arrays["macro_races"] = _str_array(RACES)
     arrays["macros"] = _str_array(macros)
     arrays["licence"] = np.asarray("CC0-1.0")
 
@@ -204,9 +273,10 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(prog="python -m figures.makehuman.build_data", description=__doc__.split("\n")[0])
     ap.add_argument("source", help="folder with base.obj, default.mhskel, default_weights.mhw, targets/, modifiers/")
     ap.add_argument("--out", default="data/makehuman", help="output folder (default data/makehuman)")
+    ap.add_argument("--wheel", default=None, help="makehuman-1.3.2-py3-none-any.whl (default: pip download it)")
     args = ap.parse_args(argv)
     try:
-        path = build(args.source, args.out)
+        path = build(args.source, args.out, args.wheel)
     except DataFileError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2

@@ -53,7 +53,9 @@ class Assets:
     weight_bone, weight_vertex, weight_value : ndarray
         Sparse skin weights (bone index, body vertex, weight), as in the ``.mhw`` (not normalised).
     targets : dict of str to (ndarray (K,), ndarray (K, 3))
-        Target name -> (vertex indices, offsets in metres, engine axes).
+        Target name -> (vertex indices, offsets in metres, engine axes): the universal and height
+        targets under their file names, the gender/age ones (averaged over the three races) as
+        ``macro-<female|male>-<child|young|old>``.
     """
 
     vertices: np.ndarray
@@ -107,8 +109,13 @@ def load(path: str | None = None) -> Assets:
         tn = [str(s) for s in z["target_names"]]
         tv = _ragged(z["target_vertices"], z["target_offsets"])
         toff = z["target_offsets"]
-        td = z["target_delta_mdm"].astype(np.float64) * 1e-3  # exact thousandths of a decimetre
+        td = z["target_delta_mdm"].T.astype(np.float64) * 1e-3  # exact thousandths of a decimetre
         targets = {n: (tv[k], to_engine(td[toff[k]:toff[k + 1]])) for k, n in enumerate(tn)}
+        # gender/age: the three races' sum of thousandths, so the race average is sum / 3000 dm
+        nr = len(z["macro_races"])
+        every = np.arange(len(z["vertices"]))
+        for name, s in zip(z["macro_names"], z["macro_race_sum_mdm"]):
+            targets[f"macro-{name}"] = (every, to_engine(s.T.astype(np.float64) / (1000.0 * nr)))
         jh = z["bone_head"]
         jt = z["bone_tail"]
         return Assets(

@@ -19,13 +19,25 @@ HERE = Path(__file__).resolve().parent.parent / "data" / "makehuman"
 
 @pytest.fixture(scope="module")
 def natural():
-    """The base mesh itself: average build, no height target, scale 1."""
+    """The young average man: the base mesh plus MakeHuman's male-young shape, no height target,
+    scale 1."""
     return mh_body.build_body(None, "male", 25, "average")
+
+
+def _male_young():
+    """The race-averaged male-young offsets of the body vertices (metres, engine axes)."""
+    idx, d = data.load().targets["macro-male-young"]
+    out = np.zeros((13380, 3))
+    body = idx < 13380
+    out[idx[body]] = d[body]
+    return out
 
 
 def test_bind_pose_reproduces_the_original_mesh(natural):
     mesh = read_obj(HERE / "base.obj")
-    original = data.to_engine(mesh.vertices[:13380]) + natural.offset  # metres, Z up, facing +X
+    # metres, Z up, facing +X: the original mesh plus the one target this person has
+    original = data.to_engine(mesh.vertices[:13380]) + _male_young() + natural.offset
+    assert np.abs(_male_young()).max() > 0.005  # the man's shape does move the mesh
     for method in ("lbs", "dqs"):
         v = natural.deform_poses(natural.bind_pose, method)
         assert np.abs(v - original).max() < 1e-6
@@ -39,19 +51,27 @@ def test_bind_pose_reproduces_the_original_mesh(natural):
 def test_joint_centres_are_the_cube_means_after_any_morph():
     mesh = read_obj(HERE / "base.obj")
     cubes = mesh.joint_centres()
+    assets = data.load()
     b = mh_body.build_body(None, "male", 25, "average")
     sk = b.skeleton
     w = sk.fk(b.bind_pose)
+    idx, d = assets.targets["macro-male-young"]
+    morphed = assets.vertices.copy()
+    morphed[idx] += d
     # our elbow is MakeHuman's lowerarm01 head = the l-elbow cube; knee = l-knee cube
-    for ours, cube in (("left_elbow", "l-elbow"), ("right_knee", "r-knee"), ("left_ankle", "l-ankle")):
-        expect = data.to_engine(cubes[cube]) + b.offset
+    head = dict(zip(assets.bones, assets.bone_head))
+    for ours, cube, bone in (("left_elbow", "l-elbow", "lowerarm01.L"), ("right_knee", "r-knee", "lowerleg01.R"),
+                             ("left_ankle", "l-ankle", "foot.L")):
+        vid = assets.joints[head[bone]]
+        # the archive's cube vertices are the OBJ's cube, and the joint follows them when morphed
+        assert np.abs(assets.vertices[vid].mean(axis=0) - data.to_engine(cubes[cube])).max() < 1e-6
+        expect = morphed[vid].mean(axis=0) + b.offset
         assert np.abs(w[sk.joint_index(ours), :3, 3] - expect).max() < 1e-6
     # a tall body (the height target moves the joint cubes with the mesh) moves the skeleton too
     tall = mh_body.build_body(2.10, "male", 25, "average")
     assert tall.height_modifier > 0.3 and tall.scale == pytest.approx(1.0)
-    assets = data.load()
     idx, d = assets.targets["height-male-young-averagemuscle-averageweight-maxheight"]
-    v = assets.vertices.copy()
+    v = morphed.copy()
     v[idx] += tall.height_modifier * d
     v += tall.offset
     c = fit.joint_centres(assets, v)
@@ -199,7 +219,8 @@ def test_skinning_follows_rigid_segments(natural):
 
 
 @pytest.mark.parametrize("sex,build,age,height", [("male", "average", 25, 1.75), ("female", "heavy", 60, 1.62),
-                                                   ("male", "muscled", 90, 1.93), ("female", "slim", 30, 1.50)])
+                                                   ("male", "muscled", 90, 1.93), ("female", "slim", 30, 1.50),
+                                                   ("female", "average", 12, 1.45)])
 def test_stature_met_to_a_millimetre(sex, build, age, height):
     fig = human.build(height=height, mass=70, build=build, sex=sex, age=age)
     v = fig.surface.deform_poses(fig.surface.bind_pose)
@@ -255,20 +276,80 @@ def test_sex_and_age_blend_the_universal_targets():
     from figures.makehuman import morph
     m = morph.macros(0.25, 57.5, "heavy")
     w = morph.target_weights(m)
-    # female 0.75 x male 0.25, young 0.5 x old 0.5, weight max 1
+    # female 0.75 x male 0.25, young 0.5 x old 0.5, weight max 1; the gender/age shapes sex x age
     assert w == pytest.approx({"universal-female-young-averagemuscle-maxweight": 0.375,
                                "universal-female-old-averagemuscle-maxweight": 0.375,
                                "universal-male-young-averagemuscle-maxweight": 0.125,
-                               "universal-male-old-averagemuscle-maxweight": 0.125})
+                               "universal-male-old-averagemuscle-maxweight": 0.125,
+                               "macro-female-young": 0.375, "macro-female-old": 0.375,
+                               "macro-male-young": 0.125, "macro-male-old": 0.125})
     w = morph.target_weights(morph.Macros(1.0, 25.0, 0.75, 0.25))
     # bilinear between muscle average/max and weight min/average
     assert w == pytest.approx({"universal-male-young-averagemuscle-minweight": 0.25,
                                "universal-male-young-averagemuscle-averageweight": 0.25,
                                "universal-male-young-maxmuscle-minweight": 0.25,
-                               "universal-male-young-maxmuscle-averageweight": 0.25})
+                               "universal-male-young-maxmuscle-averageweight": 0.25,
+                               "macro-male-young": 1.0})
+    # MakeHuman's age map: 10 years is its child (slider 0.1875), 25 young, 90 old; the height
+    # targets (adult ones only) fade out towards the child
+    assert morph.age_weights(10) == {"child": 1.0, "young": 0.0, "old": 0.0}
+    assert morph.age_weights(13) == pytest.approx({"child": 0.8, "young": 0.2, "old": 0.0})
+    assert morph.age_weights(38) == pytest.approx({"child": 0.0, "young": 0.8, "old": 0.2})
+    w = morph.target_weights(morph.macros("female", 13, "slim"), height=0.5)
+    assert w == pytest.approx({"macro-female-child": 0.8, "macro-female-young": 0.2,
+                               "universal-female-child-averagemuscle-minweight": 0.8,
+                               "universal-female-young-averagemuscle-minweight": 0.2,
+                               "height-female-young-averagemuscle-averageweight-maxheight": 0.1})
+    assets = data.load()
+    assert set(w) <= set(assets.targets)
     old = mh_body.build_body(1.75, "female", 90, "heavy")
     young = mh_body.build_body(1.75, "female", 25, "heavy")
     assert np.abs(old.skin.vertices - young.skin.vertices).max() > 0.005
+
+
+@pytest.fixture(scope="module")
+def people():
+    """Female and male, 25 and 90 years, average build, all 1.70 m tall."""
+    return {(s, a): mh_body.build_body(1.70, s, a, "average") for s in ("female", "male") for a in (25, 90)}
+
+
+def test_women_and_men_differ_as_people_do(people):
+    """MakeHuman's gender shapes: at the same stature the woman has the larger hip-to-waist
+    ratio and hips, the man the broader shoulders and the larger chest."""
+    for age in (25, 90):
+        f, m = people["female", age], people["male", age]
+        tf, tm = measure.trunk_girths(f), measure.trunk_girths(m)
+        assert tf["hip"] / tf["waist"] > tm["hip"] / tm["waist"] + 0.05, (tf, tm)
+        assert measure.shoulder_breadth(m) > measure.shoulder_breadth(f) + 0.02
+        assert tm["chest"] > tf["chest"] + 0.02
+        assert abs(f.stature - m.stature) < 1e-9
+        for b in (f, m):  # the skin weights do not depend on the person
+            assert np.abs(b.skin.weights.astype(np.float32).sum(axis=1, dtype=np.float32) - 1).max() <= 1e-6
+    f, m = people["female", 25], people["male", 25]
+    assert measure.trunk_girths(f)["hip"] > measure.trunk_girths(m)["hip"]
+    # a sex between the two is between them
+    mid = mh_body.build_body(1.70, 0.5, 25, "average")
+    assert measure.shoulder_breadth(f) < measure.shoulder_breadth(mid) < measure.shoulder_breadth(m)
+
+
+def test_old_people_differ_from_young_ones(people):
+    """MakeHuman's old shapes: at the same stature the belly thickens and the limbs thin; the
+    old person's own stature (no height asked) is lower; the child's head is a larger part of it."""
+    for sex in ("female", "male"):
+        y, o = measure.girths(people[sex, 25]), measure.girths(people[sex, 90])
+        assert o["waist"] > y["waist"] + 0.02, (y, o)
+        assert o["left_upper_arm"] < y["left_upper_arm"] - 0.01
+        assert o["left_thigh"] < y["left_thigh"]
+        own = {a: mh_body.build_body(None, sex, a, "average") for a in (10, 25, 90)}
+        assert own[90].stature < own[25].stature - 0.01
+        assert own[10].stature < own[25].stature - 0.2  # MakeHuman's ten-year-old
+
+        def head_fraction(b):
+            v, dom = b.skin.vertices, b.skin.joints[:, 0]
+            head = v[dom == b.skeleton.joint_index("head")]
+            return (v[:, 2].max() - head[:, 2].min()) / b.stature
+
+        assert head_fraction(own[10]) > head_fraction(own[25]) + 0.01
 
 
 def test_bad_people_are_named():
@@ -278,8 +359,8 @@ def test_bad_people_are_named():
         human.build(build="fat", sex="male")
     with pytest.raises(UnknownNameError, match=r"unknown surface 'nurbs'.*volumes, makehuman"):
         human.build(surface="nurbs")
-    with pytest.raises(LimitError, match=r"age.*12 years outside \[25, 90\]"):
-        human.build(age=12)
+    with pytest.raises(LimitError, match=r"age.*5 years outside \[10, 90\]"):
+        human.build(age=5)
     with pytest.raises(LimitError, match=r"sex.*1\.5 outside \[0, 1\]"):
         human.build(sex=1.5)
 
@@ -297,9 +378,11 @@ def test_masses_from_the_mesh_volume():
     info = fig.mass_info
     assert 0.045 < info["volume"] < 0.09 and info["skipped"] < 0.01 and not info["missing"]
     rep = {r["segment"]: r for r in mass_report(fig)}
-    # the big limb segments land within a factor 1.6 of Dempster's fractions
+    # the big limb segments land within a factor 1.6 of Dempster's fractions; the man's upper arm
+    # within 2 (MakeHuman weights the deltoid and the armpit to the shoulder: 5.1 % against 2.8 %)
     for n in ("left_thigh", "left_shank", "left_upper_arm", "left_forearm", "head", "left_foot"):
-        assert 1 / 1.6 < rep[n]["mesh"] / rep[n]["dempster"] < 1.6, (n, rep[n])
+        f = 2.0 if n == "left_upper_arm" else 1.6
+        assert 1 / f < rep[n]["mesh"] / rep[n]["dempster"] < f, (n, rep[n])
     # inertia: symmetric, positive definite, triangle inequality (what MuJoCo checks)
     for s in segs.values():
         ev = np.linalg.eigvalsh(s.inertia)
