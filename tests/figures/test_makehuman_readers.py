@@ -113,30 +113,101 @@ def _tiny_source(root: Path) -> Path:
     return src
 
 
+def _licence_record(pairs) -> bytes:
+    """MakeHuman's licence record layout: an object array (S1 chars, uint32 lengths)."""
+    import io
+    strings = [x.encode() for kv in pairs for x in kv]
+    rec = np.empty(2, dtype=object)
+    rec[0] = np.frombuffer(b"".join(strings), dtype="S1")
+    rec[1] = np.array([len(x) for x in strings], dtype=np.uint32)
+    buf = io.BytesIO()
+    np.save(buf, rec, allow_pickle=True)
+    return buf.getvalue()
+
+
+def _tiny_wheel(root, licence="CC0", muscled=((0, 1, -2, 3), (26, 1000, 1000, 1000))):
+    """A wheel whose targets.npz has the compiled layout: uint16 .index, int16 .vector (K, 3)."""
+    import io
+    import zipfile
+    arrays = {}
+
+    def put(key, idx, vec):
+        arrays[f"targets/macrodetails/{key}.index"] = np.asarray(idx, dtype=np.uint16)
+        arrays[f"targets/macrodetails/{key}.vector"] = np.asarray(vec, dtype=np.int16).reshape(-1, 3)
+
+    for r, race in enumerate(build_data.RACES):
+        for s, sex in enumerate(build_data.MACRO_SEXES):
+            for a, age in enumerate(build_data.MACRO_AGES):
+                # vertex 1 moves by (race + 1) * 10 + sex * 100 + age thousandths along x; the
+                # dropped hair vertex 26 too
+                put(f"{race}-{sex}-{age}", [1, 26], [[(r + 1) * 10 + s * 100 + a, 0, 0], [5, 5, 5]])
+    for name in build_data.WHEEL_UNIVERSAL:
+        put(name, [2] if "minmuscle-minweight" in name else [], [[7, 8, 9]] if "minmuscle-minweight" in name else [])
+    put("universal-male-young-maxmuscle-averageweight", [m[0] for m in muscled], [m[1:] for m in muscled])
+    npz = io.BytesIO()
+    with zipfile.ZipFile(npz, "w") as z:
+        for k, v in arrays.items():
+            b = io.BytesIO()
+            np.save(b, v, allow_pickle=False)
+            z.writestr(k + ".npy", b.getvalue())
+        z.writestr("targets/targets.license.npy", _licence_record([("author", "MakeHuman Team"),
+                                                                    ("license", licence)]))
+    path = root / "makehuman-1.3.2-py3-none-any.whl"
+    with zipfile.ZipFile(path, "w") as whl:
+        whl.writestr("makehuman/data/targets.npz", npz.getvalue())
+    return path
+
+
 def test_build_data_on_a_tiny_source(tmp_path):
     src = _tiny_source(tmp_path)
-    out = build_data.build(src, tmp_path / "out")
+    out = build_data.build(src, tmp_path / "out", _tiny_wheel(tmp_path))
     assert (tmp_path / "out" / "NOTICE").read_text().count("CC0") >= 1
     assert (tmp_path / "out" / "LICENSE.md").read_text() == "CC0 1.0 Universal\n"
     z = np.load(out)
     assert int(z["n_body"]) == 4 and z["faces"].dtype == np.uint16
     # kept: body, both cubes, both eye helpers; the hair helper's vertex 26 is dropped
     assert len(z["vertices"]) == 4 + 16 + 6
-    assert list(z["target_names"]) == ["universal-male-young-maxmuscle-averageweight"]
-    # int16 thousandths of a decimetre: exact for three decimals, the dropped vertex left out
-    assert z["target_delta_mdm"].tolist() == [[1, -2, 3]]
+    names = list(z["target_names"])
+    assert names == ["universal-male-young-maxmuscle-averageweight", *build_data.WHEEL_UNIVERSAL]
+    # int16 thousandths of a decimetre: exact for three decimals, the dropped vertex left out;
+    # stored axis by axis (3, K); the children's non-empty universal targets from the wheel follow
+    assert z["target_delta_mdm"].T.tolist() == [[1, -2, 3], [7, 8, 9], [7, 8, 9]]
     assets = data.load(str(out))
     idx, d = assets.targets["universal-male-young-maxmuscle-averageweight"]
     assert idx.tolist() == [0]
     # the unit change: (dx, dy, dz) dm -> (dz, dx, dy) * 0.1 m
     assert np.allclose(d[0], [0.0003, 0.0001, -0.0002], atol=1e-15)
     assert np.allclose(assets.joint_positions()["b"], data.to_engine([10.1, 0.1, 0.1]))
+    # the gender/age shapes: the mean of the three races, exactly, dense over the kept vertices
+    for s, sex in enumerate(build_data.MACRO_SEXES):
+        for a, age in enumerate(build_data.MACRO_AGES):
+            idx, d = assets.targets[f"macro-{sex}-{age}"]
+            assert len(idx) == 26
+            mean_mdm = np.mean([(r + 1) * 10 + s * 100 + a for r in range(3)])
+            expect = np.zeros((26, 3))
+            expect[1] = data.to_engine([mean_mdm * 1e-3, 0, 0])
+            assert np.array_equal(d, expect)
+    assert "CC0" in (tmp_path / "out" / "NOTICE").read_text()
+
+
+def test_build_data_refuses_a_wheel_that_is_not_cc0_or_another_mesh(tmp_path):
+    src = _tiny_source(tmp_path)
+    (tmp_path / "a").mkdir()
+    with pytest.raises(DataFileError, match=r"licence is 'AGPL3', not CC0"):
+        build_data.build(src, tmp_path / "out", _tiny_wheel(tmp_path / "a", licence="AGPL3"))
+    (tmp_path / "b").mkdir()
+    with pytest.raises(DataFileError, match=r"universal-male-young-maxmuscle-averageweight.target: differs "
+                                            r"from the wheel's"):
+        build_data.build(src, tmp_path / "out", _tiny_wheel(tmp_path / "b", muscled=((0, 1, -2, 4),)))
+    with pytest.raises(DataFileError, match=r"cannot read the wheel"):
+        build_data.build(src, tmp_path / "out", tmp_path / "none.whl")
+    assert not (tmp_path / "out" / "makehuman.npz").exists()
 
 
 def test_build_data_cli_reports_bad_input(tmp_path, capsys):
     src = _tiny_source(tmp_path)
     (src / "targets" / "universal-male-young-maxmuscle-averageweight.target").write_text("0 .0001 0 0\n")
-    assert build_data.main([str(src), "--out", str(tmp_path / "o")]) == 2
+    assert build_data.main([str(src), "--out", str(tmp_path / "o"), "--wheel", str(_tiny_wheel(tmp_path))]) == 2
     assert "more than three decimals" in capsys.readouterr().err
     assert not (tmp_path / "o" / "makehuman.npz").exists()
 
@@ -156,3 +227,5 @@ def test_shipped_archive_matches_the_text_files():
     assert np.abs(sd[sidx < nb] - data.to_engine(d[body])).max() < 1e-12
     assert Path(data.data_path("makehuman", "NOTICE")).exists()
     assert Path(data.data_path("makehuman", "makehuman.npz")).stat().st_size < 1.5 * 2 ** 20
+    notice = Path(data.data_path("makehuman", "NOTICE")).read_text()
+    assert "makehuman-1.3.2-py3-none-any.whl" in notice and "license CC0" in notice
