@@ -352,7 +352,7 @@ def shot_from_scene(scene, fps: float | None = None, face_set: str | None = "fac
     face_set : {"facs", "arkit"} or None
         The morph-target set of the face (when the scene's face is enabled); None leaves it out.
     """
-    from figures.skin import build_skin
+    from .figure_skin import figure_skin  # the MakeHuman body's mesh when the figure has one
 
     if face_set is not None and face_set not in FACE_SETS:
         raise unknown_name("face set", face_set, FACE_SETS, where="--face")
@@ -410,7 +410,7 @@ def shot_from_scene(scene, fps: float | None = None, face_set: str | None = "fac
         w, h = scene.size
         lens = Lens(float(cam.fov), float(w) / float(h), np.asarray(cam.up, float),
                     cam.position[0].copy(), cam.focal[0].copy())
-    return Shot(scene.spec["name"] or "shot", takes, fig, build_skin(fig),
+    return Shot(scene.spec["name"] or "shot", takes, fig, figure_skin(fig),
                 tuple(scene.spec["figure"]["color"]), face, props, lens, residual)
 
 
@@ -435,7 +435,7 @@ def shot_from_clips(figure, clips: Sequence, fps: float | None = None, face_clip
         Face weights on the first take's frames (its names must be the ``face_set``'s).
     face_set : {"facs", "arkit"}
     """
-    from figures.skin import build_skin
+    from .figure_skin import figure_skin  # the MakeHuman body's mesh when the figure has one
 
     if not len(clips):
         raise EmptyClipError("no clips given; valid: at least one clip")
@@ -454,7 +454,7 @@ def shot_from_clips(figure, clips: Sequence, fps: float | None = None, face_clip
     if face_clip is not None:
         face = face_morphs(face_set, figure)
         takes[0].face_weights = _face_weights_on(face_clip, face, takes[0].times)
-    return Shot(name, takes, figure, build_skin(figure), face=face)
+    return Shot(name, takes, figure, figure_skin(figure), face=face)
 
 
 def _face_weights_on(clip: FaceClip, face: FaceMorphs, times: np.ndarray) -> np.ndarray:
