@@ -82,7 +82,8 @@ def build(height: float = 1.75, mass: float = 70.0, build: str = "average",
     sex : {"female", "male"} or float in [0, 1], optional
         MakeHuman figure only (default male).
     age : float, optional
-        Years, 25-90; MakeHuman figure only (default 25).
+        Years, 10-90 (MakeHuman's child 10, young 25, old 90, blended between); MakeHuman figure
+        only (default 25).
     surface : {"volumes", "makehuman"}, optional
         ``"makehuman"``: skeleton, segments and skin from the MakeHuman body morphed to this
         person (:mod:`figures.makehuman`). Default: ``"makehuman"`` when ``sex`` or ``age`` is

@@ -1,8 +1,9 @@
 """Render the MakeHuman figure's pictures into ``docs/images/`` (``python -m kinetoscope.makehuman_images``).
 
-* ``makehuman_builds.png`` -- slim, average, muscled, heavy; male above, female below;
-* ``makehuman_people.png`` -- male and female, 25 and 90 years (heavy build, where the shipped
-  targets differ by sex and age);
+* ``makehuman_builds.png`` -- slim, average, muscled, heavy (columns); a man and a woman of 25,
+  then of 90 years (rows), all 1.75 m;
+* ``makehuman_people.png`` -- a woman and a man at 10, 25 and 90 years, average build, each at
+  MakeHuman's own stature for that person, one camera for all (sizes compare);
 * ``makehuman_face.png`` -- face close-ups: neutral, smiling, speaking ("aa", "oo"), a blink and a
   sideways gaze, all on the MakeHuman head;
 * ``makehuman_face_modes.png`` -- the two ways of putting the face on, compared (transfer, replace);
@@ -37,25 +38,47 @@ def _figure(build="average", sex="male", age=25.0, height=1.75):
 def _panel(fig, pose=None, size=(240, 480), face=True, direction=VIEW, targets=None):
     pose = fig.skeleton.defaults.copy() if pose is None else pose
     return pose_animation(fig, pose, "surface", face=face, direction=direction,
-                          aspect=size[0] / size[1], fov=28, targets=targets,
+                          aspect=size[0] / size[1], fov=np.radians(28.0), targets=targets,
                           extra_points=None if targets is None else targets)
 
 
-def builds_image(path: Path, size=(240, 480)) -> Path:
+def _same_camera(anims, figs, size, direction=VIEW, fov=np.radians(28.0)):
+    """One fixed camera for every panel, fitted to the tallest figure: the sizes compare."""
+    tall = max(range(len(figs)), key=lambda k: figs[k].height)
+    pts = anims[tall].deform[0].points[0]
+    pos, focal = cameras.frame_points(pts, fov=fov, direction=direction, aspect=size[0] / size[1],
+                                      margin=1.08)
+    for a in anims:
+        a.camera = cameras.fixed(1, pos, focal, fov=fov)
+    return anims
+
+
+def builds_image(path: Path, size=(200, 400)) -> Path:
     rows = []
-    for sex in ("male", "female"):
-        figs = [_figure(b, sex) for b in human.BUILDS]
-        imgs = render_images([_panel(f, size=size) for f in figs], size)
-        rows.append(np.concatenate([panel_label(i, f"{sex}, {b}") for i, b in zip(imgs, human.BUILDS)], axis=1))
+    for age in (25.0, 90.0):
+        for sex in ("male", "female"):
+            figs = [_figure(b, sex, age) for b in human.BUILDS]
+            anims = _same_camera([_panel(f, size=size) for f in figs], figs, size)
+            imgs = render_images(anims, size)
+            rows.append(np.concatenate([panel_label(i, f"{sex} {age:.0f}, {b}")
+                                        for i, b in zip(imgs, human.BUILDS)], axis=1))
     return write_png(np.concatenate(rows, axis=0), path)
 
 
-def people_image(path: Path, size=(240, 480)) -> Path:
-    people = [(s, a) for s in ("male", "female") for a in (25.0, 90.0)]
-    figs = [_figure("heavy", s, a) for s, a in people]
-    imgs = render_images([_panel(f, size=size) for f in figs], size)
-    return write_png(np.concatenate([panel_label(i, f"{s}, {a:.0f} y (heavy)") for i, (s, a) in zip(imgs, people)],
-                                     axis=1), path)
+def own_stature(sex: str, age: float) -> float:
+    """MakeHuman's own stature (m) of an average-build person of that sex and age (no height
+    target, no scaling)."""
+    from figures.makehuman.body import build_body
+    return round(build_body(None, sex, age, "average").stature, 3)
+
+
+def people_image(path: Path, size=(200, 400)) -> Path:
+    people = [(s, a) for s in ("female", "male") for a in (10.0, 25.0, 90.0)]
+    figs = [_figure("average", s, a, own_stature(s, a)) for s, a in people]
+    anims = _same_camera([_panel(f, size=size) for f in figs], figs, size)
+    imgs = render_images(anims, size)
+    return write_png(np.concatenate([panel_label(i, f"{s}, {a:.0f} y, {f.height:.2f} m")
+                                     for i, (s, a), f in zip(imgs, people, figs)], axis=1), path)
 
 
 def _face_closeup(fig, settings=(), expression=None, pose=None, size=(300, 320), mode="transfer",
@@ -63,16 +86,17 @@ def _face_closeup(fig, settings=(), expression=None, pose=None, size=(300, 320),
     from face.api import face_from_settings
 
     from .makehuman_face import FaceOnBody
-    model, verts, _ = face_from_settings(expression=expression, settings=list(settings))
+    # the settings are written in degrees (the gaze panel)
+    model, verts, _ = face_from_settings(expression=expression, settings=list(settings), degrees=True)
     pose = fig.skeleton.defaults.copy() if pose is None else pose
-    anim = pose_animation(fig, pose, "surface", face=False, aspect=size[0] / size[1], fov=22)
+    anim = pose_animation(fig, pose, "surface", face=False, aspect=size[0] / size[1], fov=np.radians(22.0))
     fob = FaceOnBody(fig.surface, model, mode)
     skin, parts = fob.tracks(anim.deform[0], np.asarray(verts, float)[None], anim.world)
     anim.deform = [skin, parts]
     head = skin.points[0][fig.surface.skin.joints[:, 0] == fig.skeleton.joint_index("head")]
-    pos, focal = cameras.frame_points(head, fov=22, direction=direction, aspect=size[0] / size[1],
+    pos, focal = cameras.frame_points(head, fov=np.radians(22.0), direction=direction, aspect=size[0] / size[1],
                                       margin=1.04)
-    anim.camera = cameras.fixed(1, pos, focal, fov=22)
+    anim.camera = cameras.fixed(1, pos, focal, fov=np.radians(22.0))
     anim.floor["enabled"] = False
     return anim
 
@@ -121,12 +145,12 @@ def skinning_image(path: Path, size=(260, 260)) -> Path:
             pose = fig.pose(values, degrees=True)
             world = sk.fk(pose[None])
             pts = fig.surface.deform(world, method)
-            anim = pose_animation(fig, pose, "surface", face=False, aspect=1.0, fov=24)
+            anim = pose_animation(fig, pose, "surface", face=False, aspect=1.0, fov=np.radians(24.0))
             anim.deform = [DeformTrack("skin", np.asarray(fig.surface.faces), pts, anim.deform[0].color)]
             c = world[0, sk.joint_index(joint), :3, 3]
             near = pts[0][np.linalg.norm(pts[0] - c, axis=1) < 0.2]
-            pos, focal = cameras.frame_points(near, fov=24, direction=d, aspect=1.0, margin=1.25)
-            anim.camera = cameras.fixed(1, pos, focal, fov=24)
+            pos, focal = cameras.frame_points(near, fov=np.radians(24.0), direction=d, aspect=1.0, margin=1.25)
+            anim.camera = cameras.fixed(1, pos, focal, fov=np.radians(24.0))
             anim.floor["enabled"] = False
             anims.append(anim)
             labels.append(f"{method.upper()}: {caption}")
@@ -155,7 +179,7 @@ def walk_image(path: Path, size=(480, 480), time: float = 1.25) -> Path:
 
     from .render import Renderer
     from .scene import load_scene
-    scene = load_scene(data_path("scenes", "walk.yaml"), strict=False)
+    scene = load_scene(data_path("scenes", "walk.yaml"))
     anims = scene.animations(representation="surface")
     for a in anims:
         a.aids.time = False
