@@ -67,6 +67,25 @@ def test_blink_and_gaze_show_on_the_body():
     assert shift[1] > 0.002
 
 
+def test_visemes_open_the_mouth_of_the_body():
+    """A keyed "aa" drops the jaw of MakeHuman's own face (the transferred displacements): the
+    lower face moves down against the silent frame, the eyes and the crown stay."""
+    keyed = "  face.viseme: [[0, sil, constant], [0.25, aa, constant]]\n"
+    sc = load_scene_text(SCENE % ("", keyed))
+    fig = sc.figure
+    anim = sc.animations()[0]
+    skin = _tracks(anim)["skin"]
+    plain = fig.surface.deform(anim.world)
+    d = (skin.points - plain)[1] - (skin.points - plain)[0]  # "aa" minus silence, same pose offsets
+    head = fig.surface.skin.joints[:, 0] == fig.skeleton.joint_index("head")
+    v = plain[1]
+    eye_z = min(c[2] for c in fig.surface.eye_centres.values())
+    lower = head & (v[:, 2] < eye_z - 0.05)
+    upper = head & (v[:, 2] > eye_z + 0.04)
+    assert d[lower, 2].min() < -0.004  # the chin and lower lip drop by millimetres
+    assert np.abs(d[upper]).max() < 1e-3  # the forehead and crown do not
+
+
 def test_representation_override_switches_the_figure():
     text = SCENE.replace("representation: surface", "representation: volume") % ("", "")
     sc = load_scene_text(text)
