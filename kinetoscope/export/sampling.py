@@ -352,11 +352,11 @@ def shot_from_scene(scene, fps: float | None = None, face_set: str | None = "fac
     face_set : {"facs", "arkit"} or None
         The morph-target set of the face (when the scene's face is enabled); None leaves it out.
     """
-    from .figure_skin import figure_skin  # the MakeHuman body's mesh when the figure has one
+    from .figure_skin import body_face, figure_skin, sampling_representation  # the MakeHuman body
 
     if face_set is not None and face_set not in FACE_SETS:
         raise unknown_name("face set", face_set, FACE_SETS, where="--face")
-    anims = scene.animations(fps, representation="stick")
+    anims = scene.animations(fps, representation=sampling_representation(scene))
     fig = scene.figure
     sk = fig.skeleton
     times = _check_times(anims[0].times, f"scene {scene.spec['name'] or scene.loc.file!r}")
@@ -372,7 +372,8 @@ def shot_from_scene(scene, fps: float | None = None, face_set: str | None = "fac
     face = None
     residual = None
     if face_set is not None and scene.spec["face"]["enabled"]:
-        face = face_morphs(face_set, fig, _face_model(scene))
+        model = _face_model(scene)
+        face = body_face(face_morphs(face_set, fig, model), fig, model)  # on a MakeHuman head: as drawn
     takes = []
     for anim in anims:
         poses = np.asarray(anim.poses, float)
@@ -385,8 +386,8 @@ def shot_from_scene(scene, fps: float | None = None, face_set: str | None = "fac
         weights = None
         track = next((d for d in anim.deform if d.name == "face"), None)
         if face is not None and track is not None:
-            from kinetoscope.face_track import mount_transforms
-            inv = np.linalg.inv(mount_transforms(fig, poses))
+            # the face's own frame (face_track.mount_transforms for the rig's mount)
+            inv = np.linalg.inv(sk.fk(poses)[:, sk.joint_index(face.joint)] @ face.mount)
             local = np.einsum("fij,fvj->fvi", inv[:, :3, :3], track.points) + inv[:, None, :3, 3]
             weights, res = fit_face_weights(face, local)
             residual = res if residual is None else max(residual, res)
