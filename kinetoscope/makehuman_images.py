@@ -42,7 +42,10 @@ def _panel(fig, pose=None, size=(240, 480), face=True, direction=VIEW, targets=N
                           extra_points=None if targets is None else targets)
 
 
-def _same_camera(anims, figs, size, direction=VIEW, fov=np.radians(28.0)):
+FOV = float(np.radians(28.0))  # the whole-figure panels' vertical field of view
+
+
+def _same_camera(anims, figs, size, direction=VIEW, fov=FOV):
     """One fixed camera for every panel, fitted to the tallest figure: the sizes compare."""
     tall = max(range(len(figs)), key=lambda k: figs[k].height)
     pts = anims[tall].deform[0].points[0]

@@ -45,8 +45,8 @@ LICENCE_KEY = "targets/targets.license"
 class _ArraysOnly(pickle.Unpickler):
     """An unpickler that can rebuild numpy arrays and dtypes and nothing else."""
 
-    _ALLOWED = {("numpy._core.multiarray", "_reconstruct"), ("numpy.core.multiarray", "_reconstruct"),
-                ("numpy", "ndarray"), ("numpy", "dtype")}
+    _ALLOWED = frozenset({("numpy._core.multiarray", "_reconstruct"), ("numpy.core.multiarray", "_reconstruct"),
+                          ("numpy", "ndarray"), ("numpy", "dtype")})
 
     def find_class(self, module, name):
         if (module, name) not in self._ALLOWED:
@@ -164,7 +164,7 @@ def download(dest) -> Path:
     """
     dest = Path(dest)
     cmd = [sys.executable, "-m", "pip", "download", "--no-deps", "--only-binary", ":all:", WHEEL, "-d", str(dest)]
-    res = subprocess.run(cmd, capture_output=True, text=True, timeout=600)
+    res = subprocess.run(cmd, capture_output=True, text=True, timeout=600, check=False)
     wheels = sorted(dest.glob("makehuman-*.whl"))
     if res.returncode or not wheels:
         tail = (res.stderr or res.stdout).strip().splitlines()[-1:] or ["no output"]

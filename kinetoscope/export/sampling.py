@@ -352,7 +352,7 @@ def shot_from_scene(scene, fps: float | None = None, face_set: str | None = "fac
     face_set : {"facs", "arkit"} or None
         The morph-target set of the face (when the scene's face is enabled); None leaves it out.
     """
-    from .figure_skin import body_face, figure_skin, sampling_representation  # the MakeHuman body
+    from .figure_skin import body_face, figure_skin, sampling_representation
 
     if face_set is not None and face_set not in FACE_SETS:
         raise unknown_name("face set", face_set, FACE_SETS, where="--face")
@@ -436,7 +436,7 @@ def shot_from_clips(figure, clips: Sequence, fps: float | None = None, face_clip
         Face weights on the first take's frames (its names must be the ``face_set``'s).
     face_set : {"facs", "arkit"}
     """
-    from .figure_skin import figure_skin  # the MakeHuman body's mesh when the figure has one
+    from .figure_skin import figure_skin
 
     if not len(clips):
         raise EmptyClipError("no clips given; valid: at least one clip")

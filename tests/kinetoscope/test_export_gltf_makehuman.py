@@ -126,10 +126,10 @@ def test_surface_scene_exports_the_body_and_the_face_as_drawn(tmp_path):
     """A ``representation: surface`` scene exports the MakeHuman body (not the volume figure),
     and the face node is the rig's eyes, lids, teeth and tongue where the renderer draws them on
     MakeHuman's head (not a second face): at every key, from the file, within the morph fit."""
-    from kinetoscope.export.sampling import shot_from_scene
-    from kinetoscope.scene import load_scene_text
     from face.mesh import PARTS
     from face.rig import default_model
+    from kinetoscope.export.sampling import shot_from_scene
+    from kinetoscope.scene import load_scene_text
 
     sc = load_scene_text(SCENE)
     shot = shot_from_scene(sc, 4, "facs")
