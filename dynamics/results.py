@@ -6,7 +6,51 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-__all__ = ["SimulationResult"]
+__all__ = ["SimulationResult", "record_rows", "decimate"]
+
+
+def record_rows(n_steps: int, every: int) -> np.ndarray:
+    """The physics steps a run keeps: ``0, every, 2 every, ...`` and always the last, ``n_steps``.
+
+    Parameters
+    ----------
+    n_steps : int
+        Steps of the run.
+    every : int
+        Keep one state in ``every`` (1: all of them).
+
+    Returns
+    -------
+    ndarray of int, shape (N,)
+    """
+    rows = np.arange(0, n_steps + 1, every)
+    return rows if rows[-1] == n_steps else np.append(rows, n_steps)
+
+
+def decimate(res: "SimulationResult", every: int) -> "SimulationResult":
+    """Keep one recorded row in ``every`` (and the last) of a result recorded at every step.
+
+    For loops that record every step themselves (the whole-body controller): the stored result
+    is as small as :func:`dynamics.simulate.run_steps`' decimated one, with the same rows.
+    """
+    if every == 1:
+        return res
+    rows = record_rows(len(res.times) - 1, every)
+    per_row = ("times", "qpos", "qvel", "actuator_force", "applied", "contact_force", "in_contact",
+               "root_wrench", "reference_poses")
+    for name in per_row:
+        x = getattr(res, name)
+        if x is not None:
+            setattr(res, name, np.ascontiguousarray(x[rows]))
+    if res.controller is not None:
+        for key in ("planned_force", "torque_ratio", "com_ref"):
+            x = res.controller.get(key)
+            if isinstance(x, np.ndarray) and len(x) == len(res.step_index):
+                res.controller[key] = np.ascontiguousarray(x[rows])
+    res.step_index = res.step_index[rows]
+    res.record_every = int(every)
+    res._com = res._energy = None
+    return res
 
 
 @dataclass
@@ -50,6 +94,11 @@ class SimulationResult:
         ``schedule``, ``control_rate_hz``, ``gains`` (see :mod:`dynamics.wbc.controller`).
     cheat : CheatReport or None
         What the keyframed motion needs from outside the body (:mod:`dynamics.wbc.cheat`).
+    step_index : ndarray of int, shape (N,)
+        The physics step of each row (``0 .. n_steps``); every step unless the run was asked to
+        keep fewer (``record_every``).
+    record_every : int
+        One state kept in this many physics steps (and the last one); 1: every step.
     """
 
     mode: str
@@ -68,27 +117,26 @@ class SimulationResult:
     reference_poses: np.ndarray | None = None
     controller: dict | None = None
     cheat: object = None
+    step_index: np.ndarray | None = None
+    record_every: int = 1
     _com: np.ndarray | None = field(default=None, repr=False)
     _energy: np.ndarray | None = field(default=None, repr=False)
+
+    def __post_init__(self):
+        if self.step_index is None:  # recorded at every step
+            self.step_index = np.arange(len(self.times))
+
+    @property
+    def n_steps(self) -> int:
+        """Physics steps the run took (rows may be fewer: ``record_every``)."""
+        return int(self.step_index[-1])
 
     @property
     def energy(self) -> np.ndarray:
         """Potential and kinetic energy per row, ``(N, 2)``, J (computed on first use)."""
         if self._energy is None:
-            import mujoco
-            m = self.fm.model
-            d = mujoco.MjData(m)
-            out = np.empty((len(self.qpos), 2))
-            for k in range(len(self.qpos)):  # MuJoCo's energies are one state at a time (~7 us)
-                d.qpos[:] = self.qpos[k]
-                d.qvel[:] = self.qvel[k]
-                mujoco.mj_kinematics(m, d)
-                mujoco.mj_comPos(m, d)
-                mujoco.mj_makeM(m, d)
-                mujoco.mj_energyPos(m, d)
-                mujoco.mj_energyVel(m, d)
-                out[k] = d.energy
-            self._energy = out
+            from .stepping import energies  # MuJoCo's, one state at a time (~7 us)
+            self._energy = energies(self.fm.model, self.qpos, self.qvel)
         return self._energy
 
     @property
@@ -124,7 +172,7 @@ class SimulationResult:
 
     @property
     def dt(self) -> float:
-        """Timestep, s."""
+        """Physics timestep, s (rows are ``record_every`` steps apart)."""
         return float(self.fm.model.opt.timestep)
 
     def site_positions(self, names=None) -> np.ndarray:
@@ -137,7 +185,7 @@ class SimulationResult:
         return {
             "mode": self.mode,
             "duration_s": float(self.times[-1] - self.times[0]),
-            "steps": int(len(self.times) - 1),
+            "steps": self.n_steps,
             "timestep_s": self.dt,
             "final_kinetic_energy_J": float(ke[-1]),
             "max_kinetic_energy_J": float(ke.max()),

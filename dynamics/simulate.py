@@ -43,15 +43,16 @@ import mujoco
 import numpy as np
 from mujoco import rollout
 
+from kinematics import validate
 from kinematics.errors import LimitError, ShapeError, unknown_name
 
 from .bounds import check_track, start_lift
 from .inverse import actuation, inverse_from_qpos, root_wrench_world
 from .reference import sample_reference
-from .results import SimulationResult
-from .stepping import CHECK_EVERY, MAX_SPEED, Push
-from .stepping import check_block as _check_block
+from .results import SimulationResult, decimate, record_rows
+from .stepping import CHECK_EVERY, MAX_SPEED, EnergyLedger, Push
 from .stepping import push_events as _push_events
+from .stepping import scan_block as _scan_block
 from .stepping import warning_counts as _warning_counts
 
 __all__ = ["Push", "passive", "track", "replay", "run_steps", "lowest_point", "CHECK_EVERY", "MAX_SPEED"]
@@ -106,8 +107,13 @@ def impact_contacts(model):
 
 
 def run_steps(fm, n_steps: int, *, ctrl=None, qfrc=None, pushes: Sequence[Push] = (), support=None,
-              mode: str = "run") -> SimulationResult:
-    """Step ``fm.data`` from its current state ``n_steps`` times, recording every state.
+              mode: str = "run", record_every: int = 1, callback=None) -> SimulationResult:
+    """Step ``fm.data`` from its current state ``n_steps`` times, recording every ``record_every``-th state.
+
+    The run is stepped and checked a block of ``CHECK_EVERY`` steps at a time; only the recorded
+    rows are kept, so the result's memory is ``n_steps / record_every`` rows however long the run
+    (about 3 KB a row for the human figure), and the divergence and energy checks still see every
+    step.
 
     Parameters
     ----------
@@ -126,6 +132,14 @@ def run_steps(fm, n_steps: int, *, ctrl=None, qfrc=None, pushes: Sequence[Push] 
         total support wrench ``qfrc_root + spring - kv * v`` is recorded.
     mode : str
         Label stored in the result.
+    record_every : int
+        Keep the start state, every ``record_every``-th state and the last one
+        (:func:`dynamics.results.record_rows`; ``result.step_index`` says which). 1 keeps all.
+    callback : callable, optional
+        ``callback(step, time, qpos, qvel)`` for the start state (step 0) and after every step,
+        in order, with copies of the state (``(nq,)``, ``(nv,)``); for what the rows do not
+        keep (a running maximum, a stream to disk). Called a block at a time, after the block
+        passed the divergence checks.
 
     Returns
     -------
@@ -134,54 +148,84 @@ def run_steps(fm, n_steps: int, *, ctrl=None, qfrc=None, pushes: Sequence[Push] 
     Raises
     ------
     SimulationError
-        On NaN / Inf, velocities above ``MAX_SPEED`` or a MuJoCo warning, naming the time.
+        On NaN / Inf, velocities above ``MAX_SPEED``, a MuJoCo warning, a body through the floor
+        or energy gained beyond the work put in (:mod:`dynamics.stepping`), naming the time.
+    LimitError, ShapeError
+        ``n_steps`` or ``record_every`` below 1, ``callback`` not callable.
     """
     m, d = fm.model, fm.data
-    n = int(n_steps)
-    if n < 1:
-        raise LimitError(f"n_steps: {n_steps!r} must be at least 1 (check the duration and timestep)")
+    n = validate.count(n_steps, "n_steps", lo=1)
+    every = validate.count(record_every, "record_every", lo=1)
+    if callback is not None and not callable(callback):
+        raise ShapeError(f"callback: {callback!r:.60} is not callable (callback(step, time, qpos, qvel))")
     nq, nv, nu, ns = m.nq, m.nv, m.nu, m.nsensordata
     h = m.opt.timestep
     actuated = nu > 0 and not (m.opt.disableflags & mujoco.mjtDisableBit.mjDSBL_ACTUATION)
-    Q = np.empty((n + 1, nq)); V = np.empty((n + 1, nv)); S = np.zeros((n + 1, ns))
-    APP = np.zeros((n + 1, nv))
-    if qfrc is not None:
-        APP[:n] = qfrc
-    CTRL = np.empty((n + 1, nu))
-    CTRL[:] = d.ctrl if ctrl is None else np.vstack([ctrl, ctrl[-1:]])
+    rows = record_rows(n, every)
+    R = len(rows)
+    # the stored rows (Q, V: states; S, APP, CTRL: what acted at / during that step)
+    Q = np.empty((R, nq)); V = np.empty((R, nv)); S = np.zeros((R, ns))
+    APP = np.zeros((R, nv)); CTRL = np.empty((R, nu))
+    ctrl0 = d.ctrl.copy()
+    CTRL[:] = ctrl0 if ctrl is None else ctrl[np.minimum(rows, n - 1)]
     Q[0] = d.qpos; V[0] = d.qvel
     t0 = float(d.time)
     events = _push_events(fm, pushes, n, h)
     stops = sorted(set(range(0, n, CHECK_EVERY)) | {n})
     base = _warning_counts(d)
+    ledger = EnergyLedger(fm, d.qpos, d.qvel, events, t0)
+    if callback is not None:
+        callback(0, t0, d.qpos.copy(), d.qvel.copy())
     d.qfrc_applied[:] = 0.0
     d.xfrc_applied[:] = 0.0
+    act = (m.actuator_gainprm[:, 0], m.actuator_biasprm[:, 1], m.actuator_biasprm[:, 2], fm._act_qadr,
+           fm._act_dofadr) if actuated else None
+
+    def record(a, Qb, Vb, Sb, APPb, CTRLb, times=None):
+        """Check a block of states a .. a + L, hand it to the callback, keep the recorded rows."""
+        L = len(Qb) - 1
+        forces = APPb
+        if act is not None:  # the servos' force during each step: kp ctrl - kp q - kv qdot
+            gain, b1, b2, qa, va = act
+            forces = APPb.copy()
+            forces[:, va] += gain * CTRLb + b1 * Qb[:-1, qa] + b2 * Vb[:-1, va]
+        _scan_block(fm, Qb, Vb, t0, a, base, d, times=times, ledger=ledger, forces=forces)
+        if callback is not None:
+            for i in range(1, L + 1):
+                callback(a + i, t0 + (a + i) * h, Qb[i].copy(), Vb[i].copy())
+        j0, j1 = np.searchsorted(rows, [a, a + L])  # rows in [a, a + L)
+        jj, kk = np.arange(j0, j1), rows[j0:j1] - a
+        S[jj] = Sb[kk]; APP[jj] = APPb[kk]
+        j0, j1 = np.searchsorted(rows, [a + 1, a + L + 1])  # states in (a, a + L]
+        jj, kk = np.arange(j0, j1), rows[j0:j1] - a
+        Q[jj] = Qb[kk]; V[jj] = Vb[kk]
+
     if support is None:
-        _loop_rollout(fm, n, CTRL, APP, events, stops, Q, V, S, t0, base, ctrl is not None, qfrc is not None)
+        _loop_rollout(fm, n, ctrl, qfrc, ctrl0, events, stops, record)
     else:
-        _loop_python(fm, n, CTRL, APP, events, stops, Q, V, S, t0, base, support)
+        _loop_python(fm, n, ctrl, qfrc, ctrl0, events, stops, support, record)
     d.qfrc_applied[:] = 0.0
     d.xfrc_applied[:] = 0.0
-    d.ctrl[:] = CTRL[n]
+    d.ctrl[:] = CTRL[-1]
     mujoco.mj_forward(m, d)
-    S[n] = d.sensordata
-    AF = np.zeros((n + 1, nu))
+    S[-1] = d.sensordata
+    AF = np.zeros((R, nu))
     if actuated:  # position servos: force = kp ctrl - kp q - kv qdot, evaluated before each step
         qa, va = fm._act_qadr, fm._act_dofadr
         AF[:] = (m.actuator_gainprm[:, 0] * CTRL + m.actuator_biasprm[:, 1] * Q[:, qa]
                  + m.actuator_biasprm[:, 2] * V[:, va])
     nb = len(fm.contact_bodies)
-    sens = S[:, :4 * nb].reshape(n + 1, nb, 4)
+    sens = S[:, :4 * nb].reshape(R, nb, 4)
     W = None
     if support is not None:
         # applied part + the implicit damper's force; the last row has no step; world coordinates
         rs = slice(fm._free_vadr, fm._free_vadr + 6)
-        gen = APP[:n, rs] - support[2] * V[:n, rs]
-        W = np.concatenate([root_wrench_world(fm, Q[:n], _as_qfrc(fm, gen)), np.zeros((1, 6))])
-    return SimulationResult(mode=mode, fm=fm, times=t0 + h * np.arange(n + 1), qpos=Q, qvel=V,
+        gen = APP[:-1, rs] - support[2] * V[:-1, rs]
+        W = np.concatenate([root_wrench_world(fm, Q[:-1], _as_qfrc(fm, gen)), np.zeros((1, 6))])
+    return SimulationResult(mode=mode, fm=fm, times=t0 + h * rows, qpos=Q, qvel=V,
                             actuator_force=AF, applied=APP, contact_force=-sens[..., 1:],
                             in_contact=sens[..., 0] > 0, contact_bodies=fm.contact_bodies,
-                            root_wrench=W)
+                            root_wrench=W, step_index=rows, record_every=every)
 
 
 _STATE = int(mujoco.mjtState.mjSTATE_FULLPHYSICS)
@@ -189,43 +233,58 @@ _CONTROL = int(mujoco.mjtState.mjSTATE_CTRL | mujoco.mjtState.mjSTATE_QFRC_APPLI
                | mujoco.mjtState.mjSTATE_XFRC_APPLIED)
 
 
-def _loop_rollout(fm, n, CTRL, APP, events, stops, Q, V, S, t0, base, has_ctrl=True,
-                  has_qfrc=True) -> None:
+def _block_inputs(n, a, b, ctrl, qfrc, ctrl0, nv):
+    """Servo targets and applied forces of steps a .. b - 1 (fresh arrays)."""
+    CTRLb = np.broadcast_to(ctrl0, (b - a, len(ctrl0))).copy() if ctrl is None else np.array(ctrl[a:b], float)
+    APPb = np.zeros((b - a, nv)) if qfrc is None else np.array(qfrc[a:b], float)
+    return CTRLb, APPb
+
+
+def _loop_rollout(fm, n, ctrl, qfrc, ctrl0, events, stops, record) -> None:
     """Open-loop inputs: MuJoCo's C rollout steps and records a block at a time (no Python per
     step); the same physics, bit for bit, as calling ``mj_step`` in a loop. Only the inputs in
-    use are passed (servo targets, applied forces, pushes)."""
+    use are passed (servo targets, applied forces, pushes), a block at a time."""
     m, d = fm.model, fm.data
     nu, nv, nq, nb = m.nu, m.nv, m.nq, m.nbody
-    parts, spec = [], 0
-    if has_ctrl and nu:
-        parts.append(CTRL[:n]); spec |= int(mujoco.mjtState.mjSTATE_CTRL)
-    if has_qfrc:
-        parts.append(APP[:n]); spec |= int(mujoco.mjtState.mjSTATE_QFRC_APPLIED)
+    spec = 0
+    if ctrl is not None and nu:
+        spec |= int(mujoco.mjtState.mjSTATE_CTRL)
+    if qfrc is not None:
+        spec |= int(mujoco.mjtState.mjSTATE_QFRC_APPLIED)
     if events:
-        xfrc = np.zeros((n, nb, 6))
-        active = np.zeros((nb, 6))
-        for k in sorted(events):  # pushes switch on / off at their steps
-            for bid, w in events[k]:
-                active[bid] += w
-            xfrc[k:] = active  # held until the next event overwrites the tail
-        parts.append(xfrc.reshape(n, 6 * nb)); spec |= int(mujoco.mjtState.mjSTATE_XFRC_APPLIED)
-    control = np.concatenate(parts, axis=1) if parts else None
-    if not has_ctrl and nu:
-        d.ctrl[:] = CTRL[0]  # rollout keeps data's ctrl when it is not part of the control
+        spec |= int(mujoco.mjtState.mjSTATE_XFRC_APPLIED)
+    if ctrl is None and nu:
+        d.ctrl[:] = ctrl0  # rollout keeps data's ctrl when it is not part of the control
+    active = np.zeros((nb, 6))  # pushes switched on so far
     state0 = np.empty(mujoco.mj_stateSize(m, _STATE))
+    q_prev, v_prev = d.qpos.copy(), d.qvel.copy()
     for a, b in zip(stops[:-1], stops[1:]):
+        CTRLb, APPb = _block_inputs(n, a, b, ctrl, qfrc, ctrl0, nv)
+        parts = []
+        if ctrl is not None and nu:
+            parts.append(CTRLb)
+        if qfrc is not None:
+            parts.append(APPb)
+        if events:
+            xfrc = np.empty((b - a, nb, 6))
+            xfrc[:] = active
+            for k in sorted(k for k in events if a <= k < b):  # held until the next event
+                for bid, w in events[k]:
+                    active[bid] += w
+                xfrc[k - a:] = active
+            parts.append(xfrc.reshape(b - a, 6 * nb))
+        control = np.concatenate(parts, axis=1) if parts else None
         mujoco.mj_getState(m, d, state0, _STATE)
-        st, sens = rollout.rollout(m, d, state0, None if control is None else control[a:b],
-                                   control_spec=spec if control is not None else _CONTROL, nstep=b - a,
-                                   initial_warmstart=d.qacc_warmstart.copy())
+        st, sens = rollout.rollout(m, d, state0, control, control_spec=spec if control is not None else _CONTROL,
+                                   nstep=b - a, initial_warmstart=d.qacc_warmstart.copy())
         st, sens = st[0], sens[0]
-        Q[a + 1:b + 1] = st[:, 1:1 + nq]
-        V[a + 1:b + 1] = st[:, 1 + nq:1 + nq + nv]
-        S[a:b] = sens
-        _check_block(fm, Q, V, t0, a, b, base, d, times=st[:, 0])
+        Qb = np.vstack([q_prev, st[:, 1:1 + nq]])
+        Vb = np.vstack([v_prev, st[:, 1 + nq:1 + nq + nv]])
+        record(a, Qb, Vb, sens, APPb, CTRLb, times=st[:, 0])
+        q_prev, v_prev = Qb[-1], Vb[-1]
 
 
-def _loop_python(fm, n, CTRL, APP, events, stops, Q, V, S, t0, base, support) -> None:
+def _loop_python(fm, n, ctrl, qfrc, ctrl0, events, stops, support, record) -> None:
     """State feedback (the root support): set this step's inputs, step, copy the state out."""
     m, d = fm.model, fm.data
     qref, skp, _ = support
@@ -237,14 +296,18 @@ def _loop_python(fm, n, CTRL, APP, events, stops, Q, V, S, t0, base, support) ->
     for a, b in zip(bounds[:-1], bounds[1:]):
         for bid, w in events.get(a, ()):
             d.xfrc_applied[bid] += w
-        for i in range(a, b):
-            d_ctrl[:] = CTRL[i]
-            diff(m, err, 1.0, qpos, qref[i])
-            APP[i, rs] += skp * err[rs]
-            d_qfrc[:] = APP[i]
+        CTRLb, APPb = _block_inputs(n, a, b, ctrl, qfrc, ctrl0, m.nv)
+        L = b - a
+        Qb = np.empty((L + 1, m.nq)); Vb = np.empty((L + 1, m.nv)); Sb = np.empty((L, m.nsensordata))
+        Qb[0] = qpos; Vb[0] = qvel
+        for i in range(L):
+            d_ctrl[:] = CTRLb[i]
+            diff(m, err, 1.0, qpos, qref[a + i])
+            APPb[i, rs] += skp * err[rs]
+            d_qfrc[:] = APPb[i]
             step(m, d)
-            Q[i + 1] = qpos; V[i + 1] = qvel; S[i] = d_sens
-        _check_block(fm, Q, V, t0, a, b, base, d)
+            Qb[i + 1] = qpos; Vb[i + 1] = qvel; Sb[i] = d_sens
+        record(a, Qb, Vb, Sb, APPb, CTRLb)
 
 
 def _as_qfrc(fm, w6: np.ndarray) -> np.ndarray:
@@ -259,7 +322,8 @@ def _prepare(fm, fix_gains: bool) -> list:
 
 
 def passive(fm, pose=None, *, duration: float = 5.0, drop_height: float | None = None, velocity=None,
-            pushes: Sequence[Push] = (), start_pose: str = "lift") -> SimulationResult:
+            pushes: Sequence[Push] = (), start_pose: str = "lift", record_every: int = 1,
+            callback=None) -> SimulationResult:
     """A ragdoll under gravity: servos off, joint damping and limits on, onto the floor.
 
     Parameters
@@ -279,6 +343,11 @@ def passive(fm, pose=None, *, duration: float = 5.0, drop_height: float | None =
         A start pose inside the floor (by more than :data:`dynamics.bounds.START_PENETRATION`) is
         raised out of it with a warning in the result, or refused
         (:func:`dynamics.bounds.start_lift`). Not used with ``drop_height``.
+    record_every : int
+        Keep one state in this many steps (and the last): a long run's memory (see
+        :func:`run_steps`).
+    callback : callable, optional
+        ``callback(step, time, qpos, qvel)`` after every step (see :func:`run_steps`).
 
     Returns
     -------
@@ -306,7 +375,8 @@ def passive(fm, pose=None, *, duration: float = 5.0, drop_height: float | None =
             raise ShapeError(f"velocity: shape {v.shape} is not a finite ({fm.model.nv},) qvel")
         fm.data.qvel[:] = v
     with actuation(fm.model, False), impact_contacts(fm.model):
-        res = run_steps(fm, int(round(duration / h)), pushes=pushes, mode="passive")
+        res = run_steps(fm, int(round(duration / h)), pushes=pushes, mode="passive", record_every=record_every,
+                        callback=callback)
     res.actuator_force[:] = 0.0
     if lifted:
         res.warnings.insert(0, lifted)
@@ -316,7 +386,7 @@ def passive(fm, pose=None, *, duration: float = 5.0, drop_height: float | None =
 def track(fm, reference, *, fps=None, times=None, duration=None, feedforward: bool = True,
           root: str = "free", controller: str | None = None, pushes: Sequence[Push] = (), contacts=None,
           gains=None, solver: str | None = None, fix_gains: bool = False, start_pose: str = "lift",
-          fall_fraction: float = 0.6) -> SimulationResult:
+          fall_fraction: float = 0.6, record_every: int = 1, callback=None) -> SimulationResult:
     """Physics-driven playback of a keyframed motion.
 
     Two controllers:
@@ -360,6 +430,13 @@ def track(fm, reference, *, fps=None, times=None, duration=None, feedforward: bo
         warning in the result, or is refused (:func:`dynamics.bounds.start_lift`).
     fall_fraction : float
         The figure has fallen when its pelvis is below this fraction of the reference's height.
+    record_every : int
+        Keep one state in this many steps (and the last): a long run's memory (see
+        :func:`run_steps`). ``wbc``: the controller records every step and the result is
+        decimated at the end (the stored result is as small; the run's peak is not).
+    callback : callable, optional
+        ``pd``: ``callback(step, time, qpos, qvel)`` after every step (see :func:`run_steps`);
+        ``wbc``: called over the recorded steps once the run is done.
 
     Returns
     -------
@@ -367,6 +444,9 @@ def track(fm, reference, *, fps=None, times=None, duration=None, feedforward: bo
         ``mode="track"``; ``root_wrench`` for the assisted root; ``fell_at`` for a free root.
     """
     check_track(reference, fps, times, duration)  # issue 22
+    every = validate.count(record_every, "record_every", lo=1)
+    if callback is not None and not callable(callback):
+        raise ShapeError(f"callback: {callback!r:.60} is not callable (callback(step, time, qpos, qvel))")
     roots = ("free", "assisted")
     if root not in roots:
         raise unknown_name("root mode", root, roots, "track(root=...)")
@@ -381,8 +461,12 @@ def track(fm, reference, *, fps=None, times=None, duration=None, feedforward: bo
                              "servos' (controller='pd', root='assisted')")
         from .wbc.qp import DEFAULT_SOLVER
         from .wbc.run import track_wbc
-        return track_wbc(fm, reference, fps=fps, times=times, duration=duration, pushes=pushes,
-                         contacts=contacts, gains=gains, solver=solver or DEFAULT_SOLVER, start_pose=start_pose)
+        res = track_wbc(fm, reference, fps=fps, times=times, duration=duration, pushes=pushes,
+                        contacts=contacts, gains=gains, solver=solver or DEFAULT_SOLVER, start_pose=start_pose)
+        if callback is not None:
+            for k in range(len(res.times)):
+                callback(int(res.step_index[k]), float(res.times[k]), res.qpos[k].copy(), res.qvel[k].copy())
+        return decimate(res, every)
     warnings = _prepare(fm, fix_gains)
     t, poses = sample_reference(fm, reference, fps=fps, times=times, duration=duration)
     if len(t) < 2:
@@ -426,18 +510,19 @@ def track(fm, reference, *, fps=None, times=None, duration=None, feedforward: bo
         fm.data.qpos[:] = qref[0]
         fm.data.qvel[:] = vref[0]
         mujoco.mj_forward(m, fm.data)
-        res = run_steps(fm, n, ctrl=ctrl, qfrc=qfrc, pushes=pushes, support=support, mode="track")
+        res = run_steps(fm, n, ctrl=ctrl, qfrc=qfrc, pushes=pushes, support=support, mode="track",
+                        record_every=every, callback=callback)
     finally:
         m.dof_damping[:] = old_damping
     res.warnings.extend(warnings)
     if fm.free_root and root == "free":
-        z, zr = res.qpos[:, fm._free_qadr + 2], qref[:, fm._free_qadr + 2]
+        z, zr = res.qpos[:, fm._free_qadr + 2], qref[res.step_index, fm._free_qadr + 2]
         down = np.flatnonzero(z < fall_fraction * zr)
         if len(down):
             res.fell_at = float(res.times[down[0]])
             res.warnings.append(f"the figure fell at t = {res.fell_at:.3f} s (pelvis below "
                                 f"{fall_fraction:g} of its reference height)")
-    res.reference_poses = poses
+    res.reference_poses = poses[res.step_index]
     return res
 
 
@@ -451,7 +536,7 @@ def _root_mass_diag(fm) -> np.ndarray:
     return np.diag(M)[va:va + 6].copy()
 
 
-def replay(fm, inverse, *, pushes: Sequence[Push] = ()) -> SimulationResult:
+def replay(fm, inverse, *, pushes: Sequence[Push] = (), record_every: int = 1, callback=None) -> SimulationResult:
     """Apply an :class:`~dynamics.inverse.InverseResult`'s forces open loop (no feedback).
 
     The root rows are applied too (the "hand of god"), so with ``invdiscrete`` the run reproduces
@@ -463,6 +548,10 @@ def replay(fm, inverse, *, pushes: Sequence[Push] = ()) -> SimulationResult:
     inverse : InverseResult
     pushes : sequence of Push
         Disturbances (the replay then departs from the reference).
+    record_every : int
+        Keep one state in this many steps (and the last), see :func:`run_steps`.
+    callback : callable, optional
+        ``callback(step, time, qpos, qvel)`` after every step (see :func:`run_steps`).
 
     Returns
     -------
@@ -475,6 +564,7 @@ def replay(fm, inverse, *, pushes: Sequence[Push] = ()) -> SimulationResult:
     n = len(inverse.qfrc)
     ctrl = inverse.qpos[:n, fm._act_qadr] if inverse.actuators else None
     with actuation(fm.model, inverse.actuators, getattr(inverse, "limits", True)):
-        res = run_steps(fm, n, ctrl=ctrl, qfrc=inverse.qfrc, pushes=pushes, mode="replay")
-    res.reference_poses = inverse.poses
+        res = run_steps(fm, n, ctrl=ctrl, qfrc=inverse.qfrc, pushes=pushes, mode="replay",
+                        record_every=record_every, callback=callback)
+    res.reference_poses = inverse.poses[res.step_index]
     return res

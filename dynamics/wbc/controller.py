@@ -34,7 +34,7 @@ from kinematics.errors import LimitError, SimulationError
 from ..ground import com_positions
 from ..inverse import actuation, qvel_series, strength_limits
 from ..results import SimulationResult
-from ..stepping import CHECK_EVERY, Push, check_block, push_events, warning_counts
+from ..stepping import CHECK_EVERY, EnergyLedger, Push, check_block, push_events, warning_counts
 from .contacts import ContactSchedule, feet_of
 from .gains import WBCGains
 from .qp import DEFAULT_SOLVER, QPSetup, Task, assemble, solve
@@ -409,7 +409,9 @@ def run_wbc(fm, qref: np.ndarray, schedule: ContactSchedule, *, gains: WBCGains 
                 mujoco.mj_step(m, d)
             Q[k + 1] = d.qpos; V[k + 1] = d.qvel; S[k] = d.sensordata
             if k + 1 in stops:
-                check_block(fm, Q, V, 0.0, last_check, k + 1, base, d)
+                if last_check == 0:  # issue 22: energy gained beyond the torques' and pushes' work
+                    ledger = EnergyLedger(fm, Q[0], V[0], events)
+                check_block(fm, Q, V, 0.0, last_check, k + 1, base, d, ledger=ledger, applied=APP)
                 last_check = k + 1
                 if stop_on_fall:
                     nb = len(fm.contact_bodies)
