@@ -152,6 +152,16 @@ def _safe_norm(x: np.ndarray) -> np.ndarray:
     return big * np.sqrt(np.einsum("...i,...i->...", x / safe[..., None], x / safe[..., None]))
 
 
+def _unit_rows(x: np.ndarray) -> np.ndarray:
+    """``x / |x|`` over the last axis with the largest component divided out first, so that
+    neither ``|x|`` of (1.7e308, 1.7e308, 1.7e308) (inf) nor of (5e-324, 0, 0) (0) is formed.
+    Zero rows stay zero (callers refuse them first)."""
+    big = np.max(np.abs(x), axis=-1, keepdims=True)
+    y = x / np.where(big > 0, big, 1.0)
+    n = _norm(y, keepdims=True)
+    return y / np.where(n > 0, n, 1.0)
+
+
 def _vec3(v, field: str) -> np.ndarray:
     return check_shape(v, (3,), field)
 
@@ -362,9 +372,25 @@ def quat_rotate(q, v) -> np.ndarray:
     _broadcast("quat_rotate", q=q.shape[:-1], v=v.shape[:-1])
     w = q[..., :1]
     u = q[..., 1:]
+    if v.size and np.abs(v).max() > _ROTATE_SCALED_ABOVE:
+        # 2 (u x v) of components near 1e308 overflows (NaN / inf from finite input): rotate
+        # v / 2^e, exactly, and scale back; a rotated vector beyond float64 is refused
+        _, e = np.frexp(np.abs(v).max(axis=-1, keepdims=True))
+        vs = np.ldexp(v, -e)
+        t = 2.0 * np.cross(u, vs)
+        with np.errstate(over="ignore"):
+            out = np.ldexp(vs + w * t + np.cross(u, t), e)
+        if not np.isfinite(out).all():
+            raise ShapeError("quat_rotate: the rotated vector overflows float64 (components near 1.8e308); "
+                             "scale v down")
+        return out
     # v' = v + 2 w (u x v) + 2 u x (u x v): two cross products instead of a 3x3 matrix.
     t = 2.0 * np.cross(u, v)
     return v + w * t + np.cross(u, t)
+
+
+#: Vector components above this (2^1000) are rotated scaled (see :func:`quat_rotate`).
+_ROTATE_SCALED_ABOVE = 2.0 ** 1000
 
 
 def quat_angle(a, b=None) -> np.ndarray:
@@ -439,7 +465,11 @@ def quat_exp(v) -> np.ndarray:
         Unit quaternions.
     """
     v = _vec3(v, "v")
-    a = _safe_norm(v)
+    with np.errstate(over="ignore"):
+        a = _safe_norm(v)
+    if not np.isfinite(a).all():
+        raise ShapeError("v: the rotation angle |v| overflows float64 (components near 1e308); "
+                         "give an angle in radians of a sensible size")
     small = a < 1e-4
     # sin(a)/a by its Taylor series near zero (error < 1e-17 for a < 1e-4).
     with np.errstate(over="ignore", invalid="ignore"):  # the unused branch of a huge angle
@@ -481,12 +511,12 @@ def quat_from_axis_angle(axis, angle) -> np.ndarray:
     """
     axis = _vec3(axis, "axis")
     angle = check_finite(angle, "angle")
-    n = _safe_norm(axis)
+    with np.errstate(over="ignore"):  # only its zero test matters here
+        n = _safe_norm(axis)
     if np.any(n < 1e-12):
         idx = tuple(int(i) for i in np.argwhere(n < 1e-12)[0]) if n.ndim else ()
         raise ShapeError(f"axis: zero rotation axis at index {idx}; an axis must be a non-zero 3-vector")
-    big = np.max(np.abs(axis), axis=-1, keepdims=True)
-    axis = (axis / big) / (n[..., None] / big)
+    axis = _unit_rows(axis)  # not axis / |axis|: |axis| of components near 1e308 overflows
     h = 0.5 * angle
     vec = axis * np.sin(h)[..., None]
     w = np.broadcast_to(np.cos(h), vec.shape[:-1])[..., None]
@@ -1029,13 +1059,13 @@ def quat_from_two_vectors(a, b) -> np.ndarray:
     """
     a = _vec3(a, "a")
     b = _vec3(b, "b")
-    na = _safe_norm(a)[..., None]
-    nb = _safe_norm(b)[..., None]
+    with np.errstate(over="ignore"):
+        na = _safe_norm(a)[..., None]
+        nb = _safe_norm(b)[..., None]
     if np.any(na < 1e-12) or np.any(nb < 1e-12):
         raise ShapeError("quat_from_two_vectors: zero vector; both directions must be non-zero 3-vectors")
-    ma = np.max(np.abs(a), axis=-1, keepdims=True)
-    mb = np.max(np.abs(b), axis=-1, keepdims=True)
-    a, b = np.broadcast_arrays((a / ma) / (na / ma), (b / mb) / (nb / mb))
+    # directions with the largest component divided out first: |a| of components near 1e308 overflows
+    a, b = np.broadcast_arrays(_unit_rows(a), _unit_rows(b))
     # Half-way quaternion: (1 + a.b, a x b) normalised; degenerate only for opposite vectors.
     w = 1.0 + np.sum(a * b, axis=-1, keepdims=True)
     v = np.cross(a, b)

@@ -227,6 +227,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("-o", "--out", type=_output, help="render the simulated motion (.mp4/.gif/.png)")
     p.add_argument("--size", type=_size, help="WxH (default: the scene's)")
     p.add_argument("--json", action="store_true", help="print the simulation metrics as JSON")
+    p.add_argument("--record-every", type=_positive_int, default=1, metavar="N",
+                   help="keep one simulation state in N physics steps (default 1: all); a long run's "
+                   "memory; the metrics then see only the kept states")
 
     p = sub.add_parser("compare", help="keyframed vs physics: metrics, plots, side-by-side video",
                        description="Track the scene's keyframes with MuJoCo and write "

@@ -196,7 +196,8 @@ def simulate(args) -> Result:
     pushes = [parse_push(t) for t in getattr(args, "push", None) or []]
     scene, times, poses, _ik = _scene_motion(args.scene)
     run = simulate_poses(scene, times, poses, mode=args.mode, root=getattr(args, "root", None),
-                         controller=getattr(args, "controller", None), pushes=pushes)
+                         controller=getattr(args, "controller", None), pushes=pushes,
+                         record_every=getattr(args, "record_every", 1))
     payload = metrics(run)
     if run.mode == "track" and payload["root"] == "free" and payload["controller"] == "pd":
         payload["note"] = "PD servos cannot balance a free root; use --controller wbc"

@@ -75,7 +75,8 @@ def parse_push(text: str):
 
 
 def simulate_poses(scene, times: np.ndarray, poses: np.ndarray, mode: str = "track",
-                   root: str | None = None, controller: str | None = None, pushes=None) -> SimRun:
+                   root: str | None = None, controller: str | None = None, pushes=None,
+                   record_every: int = 1) -> SimRun:
     """Simulate a scene's motion.
 
     Parameters
@@ -95,6 +96,9 @@ def simulate_poses(scene, times: np.ndarray, poses: np.ndarray, mode: str = "tra
         feed-forward; default the scene's ``dynamics.controller`` (``wbc``).
     pushes : sequence of dynamics.simulate.Push, optional
         Added to the scene's ``dynamics.pushes``.
+    record_every : int
+        Keep one simulation state in this many physics steps (and the last); the frames are
+        resampled from the kept states (see :func:`dynamics.simulate.run_steps`).
 
     Returns
     -------
@@ -133,10 +137,11 @@ def simulate_poses(scene, times: np.ndarray, poses: np.ndarray, mode: str = "tra
     cheat = None
     try:
         if mode == "passive":
-            res = simulate.passive(fm, poses[0], duration=max(duration, step * 2), pushes=all_pushes)
+            res = simulate.passive(fm, poses[0], duration=max(duration, step * 2), pushes=all_pushes,
+                                   record_every=record_every)
         else:
             res = simulate.track(fm, poses, fps=fps, root=root, controller=controller, pushes=all_pushes,
-                                 contacts=contacts or None)
+                                 contacts=contacts or None, record_every=record_every)
     except KinetoscopeError as e:
         if "pushes[" in str(e) or "contacts[" in str(e):
             raise SceneError(f"{scene.loc.file}: dynamics.{e}") from None
@@ -174,7 +179,8 @@ def metrics(run: SimRun) -> dict:
     times), ``support_force_rms_N`` (the assisted root's support force; 0 when free),
     ``cheat_wrench_rms_N`` (the keyframed motion's hand-of-god force, :mod:`dynamics.wbc.cheat`),
     ``max_floor_penetration_m`` (deepest any body volume goes below the floor at any simulation
-    step), ``max_rom_excess_deg`` (furthest any DOF goes past its range of motion at any step),
+    step), ``max_rom_excess_deg`` (furthest any DOF goes past its range of motion at any step;
+    with ``record_every`` > 1 both see the kept steps only),
     ``realtime_factor``.
     """
     sk = run.figure.skeleton

@@ -19,7 +19,7 @@ import warnings
 
 import numpy as np
 import pytest
-from hypothesis import HealthCheck, Phase, given, settings
+from hypothesis import HealthCheck, Phase, example, given, settings
 from hypothesis import strategies as st
 
 from kinematics.errors import KinetoscopeError
@@ -197,18 +197,50 @@ def test_rotation_conversions(q):
 
 @FUZZ
 @given(a=QUAT, b=QUAT, v=VEC3)
+# found by the long profile (issue 22): quat_rotate of a 1e308 vector gave [nan, -inf, nan]
+@example(a=np.array([0.0, 0.0, 0.0, 1.0]), b=None, v=np.array([0.0, 1e308, 0.0]))
+@example(a=np.array([0.0, 0.0, 0.0, 1.0]), b=None, v=np.array([1.7e308, -1.7e308, 1.7e308]))
 def test_rotation_products(a, b, v):
     from kinematics import rotations as R
 
     outcome(R.quat_multiply, a, b)
     r = outcome(R.quat_rotate, a, v)
-    if r is not None and np.ndim(a) == 1 and np.ndim(v) == 1 and np.max(np.abs(v)) < 1e100:
-        assert np.isclose(np.linalg.norm(r), np.linalg.norm(v), rtol=1e-9, atol=1e-9)
+    if r is not None and np.ndim(a) == 1 and np.ndim(v) == 1 and np.shape(v) == (3,):
+        big = max(float(np.max(np.abs(v))), 1e-300)  # lengths compared scaled: |1e308 v| overflows
+        assert np.isclose(np.linalg.norm(r / big), np.linalg.norm(v / big), rtol=1e-9, atol=1e-9)
     outcome(R.quat_angle, a, b)
     outcome(R.quat_from_two_vectors, v, v)
     outcome(R.quat_from_axis_angle, v, 0.3)
     outcome(R.quat_exp, v)
     outcome(R.quat_from_euler, v, "ZYX")
+
+
+def test_long_profile_findings_huge_vectors_rotate_correctly_or_are_refused():
+    """Found by ``KINETOSCOPE_FUZZ=long`` (issue 22): components near 1e308 overflowed inside
+    ``quat_rotate`` (NaN), ``quat_from_axis_angle`` (axis lost: the identity came back),
+    ``quat_from_two_vectors`` (v onto -v gave the identity) and ``quat_exp`` (NaN). scipy on the
+    scaled-down vectors is the oracle."""
+    from scipy.spatial.transform import Rotation
+
+    from kinematics import rotations as R
+    from kinematics.errors import ShapeError
+
+    q = R.quat_from_axis_angle([0.3, -0.2, 0.9], 1.1)
+    rot = Rotation.from_quat(np.r_[q[1:], q[0]])
+    v = np.array([1e308, -3e307, 5e307])
+    assert np.allclose(R.quat_rotate(q, v) / 1e308, rot.apply(v / 1e308), rtol=1e-12, atol=1e-15)
+    assert np.array_equal(R.quat_rotate([0.0, 0.0, 0.0, 1.0], [0.0, 1e308, 0.0]), [0.0, -1e308, 0.0])
+    with pytest.raises(ShapeError, match="overflows"):  # 45 deg about z: a component of 2.4e308
+        R.quat_rotate(R.quat_from_axis_angle([0.0, 0.0, 1.0], np.pi / 4), [1.7e308, 1.7e308, 0.0])
+    huge = np.array([1.7e308, -1.7e308, 1.7e308])
+    assert np.allclose(R.quat_from_axis_angle(huge, 0.3), R.quat_from_axis_angle([1.0, -1.0, 1.0], 0.3),
+                       rtol=0, atol=1e-15)
+    turn = R.quat_from_two_vectors(huge, -huge)
+    unit = huge / 1.7e308 / np.sqrt(3.0)
+    assert np.allclose(R.quat_rotate(turn, unit), -unit, atol=1e-12)
+    assert np.allclose(R.quat_from_two_vectors(huge, huge), [1.0, 0.0, 0.0, 0.0])
+    with pytest.raises(ShapeError, match="overflows"):
+        R.quat_exp(huge)
 
 
 @FUZZ

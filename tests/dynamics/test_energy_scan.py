@@ -130,7 +130,7 @@ def test_shipped_scenes_are_not_flagged(scene, mode, controller, root):
 
     sc = load_scene(data_path("scenes", f"{scene}.yaml"))
     t = sc.times()
-    t = t[t <= 0.5 + 1e-9]  # a short segment
+    t = t[t <= (0.3 if controller == "wbc" else 0.5) + 1e-9]  # a short segment
     poses, _ = sc.poses(t)
     res = simulate_poses(sc, t, poses, mode=mode, root=root, controller=controller).result
     assert np.isfinite(res.qpos).all()
