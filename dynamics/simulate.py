@@ -25,7 +25,12 @@ Stability: before any run every servo is checked against the explicit-stiffness 
 :class:`~kinematics.errors.SimulationError` naming the joint, or with ``fix_gains=True`` lowers
 that joint's ``kp``. During the run, every ``CHECK_EVERY`` steps the recorded states are checked
 for NaN / Inf, velocities above ``MAX_SPEED`` and MuJoCo warnings (bad qacc makes MuJoCo reset
-its state); any of them stops the run with a ``SimulationError`` naming the simulated time.
+its state), a body deeper than ``MAX_PENETRATION`` in the floor, and mechanical energy gained
+beyond the work the servos, applied forces and pushes put in (:class:`dynamics.stepping.EnergyLedger`);
+any of them stops the run with a ``SimulationError`` naming the simulated time and step.
+
+Memory. ``record_every=N`` keeps one state in N steps (and the last); the loop steps and checks a
+block at a time in one block's buffers, so a long run's memory is its kept rows.
 
 The loop. Runs whose inputs are known in advance (passive, tracking with a free root, replay)
 are stepped by MuJoCo's C ``rollout`` a block of ``CHECK_EVERY`` steps at a time, recording the

@@ -196,7 +196,7 @@ def scan_block(fm, Qb, Vb, t0, a, base, d, times=None, ledger=None, forces=None)
 
 
 #: Energy a run may gain beyond the work put in, as a fraction of (the figure's weight times one
-#: metre + the work's magnitude so far): 13.6 J for the 70 kg figure at rest. Normal runs stay
+#: metre + the work's magnitude so far): 13.7 J for the 70 kg figure at rest. Normal runs stay
 #: far inside it (measured: 0 J passive and PD, 0.007 J for the whole-body controller's 2 s wave).
 ENERGY_TOLERANCE = 0.02
 
@@ -334,10 +334,11 @@ class EnergyLedger:
         over = gain > np.array([energy_tolerance(self.model, x) for x in Wabs])
         k = int(np.flatnonzero(over)[0]) if over.any() else len(E) - 1
         step = a + k + 1
-        source = "no input (a passive run)" if Wabs[k] == 0 else f"the work put in ({W[k]:.4g} J)"
+        source = ("with no input (a passive run)" if Wabs[k] == 0
+                  else f"{gain[k]:.4g} J more than the work put in ({W[k]:.4g} J)")
         raise SimulationError(f"simulation diverged at t = {t0 + step * h:.4f} s (step {step}): the mechanical "
-                              f"energy rose {E[k] - self.start:.4g} J above its start ({self.start:.4g} J), "
-                              f"{gain[k]:.4g} J more than {source}, beyond the tolerance "
+                              f"energy rose {E[k] - self.start:.4g} J above its start ({self.start:.4g} J) "
+                              f"{source}, beyond the tolerance "
                               f"{energy_tolerance(self.model, Wabs[k]):.3g} J: the simulation creates energy; "
                               f"lower the timestep ({h:g} s) or the gains, check damping (negative?) and "
                               f"low-level hooks")

@@ -88,6 +88,33 @@ def test_physics_options_that_overflowed_are_refused(fig):
         track(fm, np.zeros((0, 59)), fps=30)
 
 
+# ------------------------------------------------------------------ physics that should be refused
+
+
+@pytest.mark.parametrize("friction", [10.0, 3.0, 1000.0, 0.0, -1.0])
+def test_frictions_that_sank_or_launched_the_figure_are_refused(fig, friction):
+    """10 sank a standing figure 0.55 m, 3 sank it 3 cm, 1000 fell through, 0 and -1 launched it 7 m;
+    inside [0.2, 2] it stands within 1 mm (tests/dynamics/test_wbc_walk_parts.py)."""
+    from dynamics.model import build_model
+
+    with pytest.raises(LimitError, match=rf"friction: {friction:g} is outside the documented range \[0.2, 2\]"):
+        build_model(fig, friction=friction)
+
+
+def test_a_run_that_gains_energy_from_nowhere_is_stopped(fig):
+    """'Extend that scan ... to energy gained from nowhere': negative joint damping pumps a passive
+    figure to 500 J above its start without tripping the speed or NaN checks; the energy scan stops
+    it (more in tests/dynamics/test_energy_scan.py)."""
+    from dynamics.model import build_model
+    from dynamics.simulate import passive
+    from kinematics.errors import SimulationError
+
+    fm = build_model(fig)
+    fm.model.dof_damping[6:] = -0.5
+    with pytest.raises(SimulationError, match=r"t = 0\.\d+ s \(step \d+\): the mechanical energy rose"):
+        passive(fm, duration=0.5)
+
+
 # ------------------------------------------------------------------ accepted silently before
 
 
@@ -164,6 +191,34 @@ def test_skinning_twenty_thousand_frames_is_refused_by_the_budget(fig):
     poses = np.broadcast_to(fig.skeleton.defaults, (20_000, fig.skeleton.n_dofs))
     with pytest.raises(MemoryBudgetError, match=r"Skin.deform: 20000 frames x \d+ vertices would allocate"):
         skin.deform_poses(poses)
+
+
+def test_a_60_s_physics_run_stores_what_was_asked_not_3_kb_a_step():
+    """'A 60 s physics run keeps about 3 KB per step': the run keeps ``record_every``-th rows and its
+    peak (tracemalloc) is those rows plus one checking block. A small two-link model keeps the 60 s
+    (30,000 steps) cheap; the human figure is measured in tests/dynamics/test_record_every.py."""
+    import tracemalloc
+
+    from dynamics.model import build_model
+    from dynamics.simulate import passive
+    from kinematics.skeleton import Dof, Joint, Skeleton
+
+    sk = Skeleton([Joint("base", None, offset=(0, 0, 1.0), dofs=[Dof("yaw", axis=(0, 0, 1))]),
+                   Joint("arm", "base", offset=(0, 0, -0.3), dofs=[Dof("flexion", axis=(0, 1, 0))])])
+    fm = build_model(sk, floor=False)
+    fields = ("times", "qpos", "qvel", "actuator_force", "applied", "contact_force", "in_contact", "step_index")
+    every_step = passive(fm, duration=1.0)
+    per_row = sum(getattr(every_step, k).nbytes for k in fields) / len(every_step.times)
+    tracemalloc.start()
+    try:
+        res = passive(fm, duration=60.0, record_every=500)  # one row a second
+        _, peak = tracemalloc.get_traced_memory()
+    finally:
+        tracemalloc.stop()
+    assert res.n_steps == 30_000 and len(res.times) == 61
+    stored = sum(getattr(res, k).nbytes for k in fields)
+    assert stored == pytest.approx(61 * per_row)
+    assert peak < 30_001 * per_row / 4  # not every step, even for a moment
 
 
 def test_the_budget_is_overridable(monkeypatch, fig):
