@@ -109,7 +109,7 @@ def floor_depth(model, d) -> tuple[float, int]:
 
 
 def check_block(fm, Q, V, t0, a, b, base, d, times=None, ledger=None, applied=None) -> None:
-    """The divergence scan of steps ``a+1 .. b`` of a run recorded in full arrays.
+    """The divergence scan of steps ``a + 1`` to ``b`` of a run recorded in full arrays.
 
     ``Q[k]``, ``V[k]`` are the states after step ``k`` (row 0 the start); ``applied`` (rows per
     step, generalized forces acting during each step) feeds ``ledger``'s energy balance. See

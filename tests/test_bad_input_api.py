@@ -26,7 +26,8 @@ from kinematics.errors import KinetoscopeError
 
 LONG = os.environ.get("KINETOSCOPE_FUZZ", "") == "long"
 FUZZ = settings(
-    max_examples=400 if LONG else 25,
+    # the long profile's count can be bounded on a shared machine: KINETOSCOPE_FUZZ_EXAMPLES=150
+    max_examples=int(os.environ.get("KINETOSCOPE_FUZZ_EXAMPLES", "400")) if LONG else 25,
     deadline=10_000,  # ms per example: a call that hangs fails the test
     derandomize=not LONG,
     suppress_health_check=[HealthCheck.too_slow, HealthCheck.filter_too_much, HealthCheck.data_too_large],
