@@ -168,7 +168,13 @@ def outcome(fn, *args, **kwargs):
 @pytest.fixture(scope="module")
 def fig():
     from figures import human
+    from kinematics.kernels import fk_module, skinning_module
 
+    # compile (or load) the numba kernels before the first example: from a fresh checkout the
+    # first FK call compiles for a minute on a loaded machine, which the per-example deadline
+    # reported as a hang (the long profile, issue 22)
+    fk_module()
+    skinning_module()
     return human.build()
 
 
@@ -242,6 +248,19 @@ def test_long_profile_findings_huge_vectors_rotate_correctly_or_are_refused():
     assert np.allclose(R.quat_from_two_vectors(huge, huge), [1.0, 0.0, 0.0, 0.0])
     with pytest.raises(ShapeError, match="overflows"):
         R.quat_exp(huge)
+
+
+def test_long_profile_findings_an_empty_batch_of_ik_targets_is_refused(fig):
+    """Found by ``KINETOSCOPE_FUZZ=long`` (issue 22): ``ik.solve`` with a ``(0, 3)`` target (or a
+    ``(0, D)`` pose) raised ``IndexError``; it is refused naming the task."""
+    from kinematics import ik
+    from kinematics.errors import SolverError
+
+    sk = fig.skeleton
+    with pytest.raises(SolverError, match=r"tasks\[0\] has no targets \(a batch of 0\)"):
+        ik.solve(sk, [ik.Position(np.zeros((0, 3)), site="right_hand")], restarts=0)
+    with pytest.raises(SolverError, match=r"pose has no targets"):
+        ik.solve(sk, [ik.Position([0.4, -0.3, 1.0], site="right_hand")], pose=np.zeros((0, sk.n_dofs)))
 
 
 @FUZZ
@@ -413,6 +432,8 @@ def test_reach(fig, target, orientation, effector, opts):
        method=st.sampled_from(["dls", "ccd", "fabrik", "two_bone"]),
        pose=maybe(st.none()), opts=st.fixed_dictionaries({}, optional={
            "tolerance": maybe(FLOATS), "seed": COUNT}))
+# found by the long profile (issue 22): an empty batch of targets raised IndexError in the seeding
+@example(target=np.zeros((0, 3)), dofs=None, method="dls", pose=None, opts={})
 def test_ik_solve(fig, target, dofs, method, pose, opts):
     from kinematics import ik
 

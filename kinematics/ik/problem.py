@@ -121,6 +121,9 @@ def prepare(skeleton, tasks, pose=None, dofs=None, extra_joints=()):
             seen[n] = seen.get(n, 0) + 1
             t.name = f"{n}#{seen[n]}"
     batches = {t.batch for t in tasks} | {pose0.shape[0]}
+    if 0 in batches:  # an empty batch (target (0, 3), pose (0, D)) has nothing to solve
+        what = "pose" if pose0.shape[0] == 0 else f"tasks[{[t.batch for t in tasks].index(0)}]"
+        raise SolverError(f"solve: {what} has no targets (a batch of 0); give at least one")
     batches.discard(1)
     if len(batches) > 1:
         raise SolverError(f"solve: targets and pose disagree on the number of targets: {sorted(batches)}")
