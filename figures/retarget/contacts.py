@@ -1,13 +1,23 @@
 """Foot contacts: detected on the source, held on the figure by inverse kinematics of the legs.
 
-A foot touches the floor at its heel (the figure's ``<side>_sole`` site, under the ankle) or at
-the ball of the foot (the ``<side>_toe`` joint). On the source, a point is in contact while it is
-near its lowest height and nearly still (thresholds relative to the body height, runs shorter
-than 60 ms dropped, gaps shorter than 40 ms filled). On the figure, the pelvis is first moved up
-or down so the heels stand on the floor (their median height in contact is 0); then during each
-contact the contact point is held at one place on the floor (the mean of where the retargeted
-figure put it) by solving the leg's thigh, knee and ankle DOFs, easing in and out over a few
-frames on either side so that nothing pops. Nothing else moves, so the retarget adds no sliding.
+The held points are the ones :mod:`figures.lint` measures and the physics contacts use: each
+foot's heel (``<side>_heel``) and the tip of its toes (``<side>_toe_tip``). On the source, a
+point is in contact while it is near its lowest height and nearly still (thresholds relative to
+the body height, runs shorter than 60 ms dropped, gaps shorter than 40 ms filled); the source's
+ankle stands for the heel and its toe for the tip of the toes. On the figure, the pelvis is first
+moved up or down so the soles (the sites under the ankles) stand on the floor where the source's
+heels are down (their median height there is 0), so the ankles keep the source's height. A figure point is then held wherever the source has it in
+contact and it is near the floor, and wherever the lint would call it planted (low and slow by
+:class:`figures.lint.ContactRules`), so the two measures see the same contacts. During a contact
+the point stays at one place on the floor plan (the mean of where the retargeted figure put it;
+a point that lands while the other point of its foot is held lands where the held foot carries
+it, so heel and toe tip agree with the foot's shape) and keeps the source's height (never below
+the floor). The legs' thigh, knee and ankle DOFs are solved for it by batched IK, the held
+points first and the foot's other points and ankle, shifted with it, second; between contacts
+the shift is blended from one contact to the next so nothing pops. Where a leg cannot reach,
+the pelvis is lowered, smoothly. The lint's contacts are measured again on the result and any
+that still moves is held too (a few rounds), so by the lint's own measure the retarget adds no
+sliding; what is left is where the source itself turns or slides a foot on the floor.
 """
 
 from __future__ import annotations
@@ -16,10 +26,21 @@ import numpy as np
 
 from kinematics import ik
 
-__all__ = ["detect_contacts", "hold_feet", "contact_runs", "RAMP_SECONDS"]
+from .. import lint as lint_mod
 
-#: Time over which a hold eases in before a contact and out after it (s).
+__all__ = ["detect_contacts", "hold_feet", "contact_runs", "held_slides", "HELD_POINTS", "RAMP_SECONDS",
+           "BRIDGE_SECONDS"]
+
+#: Time (s) over which a held point's height correction fades out after (and in before) a hold.
 RAMP_SECONDS = 0.1
+
+#: Half the longest gap (s) between two holds of a foot across which the foot's correction is
+#: blended from one to the next; over longer gaps it fades out within this time of each hold.
+BRIDGE_SECONDS = 0.3
+
+#: Per side: the figure's held points (heel, tip of the toes) and the source contacts behind them.
+HELD_POINTS = {side: ((heel, f"{side}_heel"), (tip, f"{side}_ball"))
+               for side, (heel, tip) in lint_mod.FOOT_SITES.items()}
 
 
 def contact_runs(mask) -> list[tuple[int, int]]:
@@ -90,121 +111,256 @@ def _smooth(u):
     return u * u * (3.0 - 2.0 * u)
 
 
-def _figure_point(sk, Q, spec) -> np.ndarray:
-    if "site" in spec:
-        return sk.site_positions(Q, [spec["site"]])[:, 0]
-    return sk.joint_positions(Q)[:, sk.joint_index(spec["joint"])]
-
-
-def hold_feet(sk, Q: np.ndarray, contacts: dict, fps: float | None = None) -> tuple[np.ndarray, float]:
-    """Put the feet on the floor and hold them during their contacts.
+def held_slides(figure, Q: np.ndarray, fps: float, rules=None) -> dict:
+    """The lint's contacts of the foot points and how far each slides.
 
     Parameters
     ----------
-    sk : Skeleton
-        The human's skeleton.
+    figure : figures.human.Figure
+    Q : ndarray, shape (F, D)
+    fps : float
+    rules : figures.lint.ContactRules, optional
+
+    Returns
+    -------
+    dict of str to (mask (F,) bool, phases)
+        Per site (``left_heel``, ``left_toe_tip``...): the lint's contact mask and its
+        ``(first, last, slide_m)`` phases (:func:`figures.lint.phase_slides`).
+    """
+    motion = lint_mod.LintMotion(figure, Q, fps)
+    cont = lint_mod.foot_contacts(motion, rules or lint_mod.ContactRules())
+    return {n: (m, lint_mod.phase_slides(p, m)) for n, (p, m) in cont.items()}
+
+
+def hold_feet(figure, Q: np.ndarray, contacts: dict, fps: float, rounds: int = 4,
+              tolerance: float = 5e-4) -> tuple[np.ndarray, float, dict]:
+    """Put the feet on the floor and hold their heels and toe tips during contacts.
+
+    Parameters
+    ----------
+    figure : figures.human.Figure
+        The human (its skeleton's limits bound the legs' solve).
     Q : ndarray, shape (F, D)
     contacts : dict
-        From :func:`detect_contacts`.
-    fps : float, optional
-        Frame rate for the ease in / out (default: 3 frames each side).
+        From :func:`detect_contacts` (the source's contacts).
+    fps : float
+    rounds : int
+        Times the lint's contacts are measured on the result and the moving ones held too.
+    tolerance : float
+        A lint contact phase sliding more than this (m) is held in the next round.
 
     Returns
     -------
     poses : ndarray, shape (F, D)
     slide : float
-        The largest distance (m) a held point moves from its mean place during one contact.
+        The largest slide (m) of a foot point over one of the lint's contact phases of the
+        result (:func:`figures.lint.phase_slides`): what ``kinetoscope lint`` measures.
+    masks : dict of str to ndarray (F,) bool
+        The frames each point (``left_heel``, ``left_toe_tip``...) was held.
     """
-    Q = Q.copy()
+    sk = figure.skeleton
+    Q = np.array(Q, dtype=float)
     F = Q.shape[0]
-    if not contacts or F == 0:
-        return Q, 0.0
+    if F == 0:
+        return Q, 0.0, {}
     tz = sk.dof_index("pelvis.tz")
-    heel = [(c["mask"], c) for k, c in contacts.items() if k.endswith("heel") and c["mask"].any()]
-    if heel:
-        z = np.concatenate([_figure_point(sk, Q, c)[m, 2] for m, c in heel])
+    # the soles (the sites under the ankles) stand on the floor where the source's heels are
+    # down: the ankles then keep the source's height above the floor
+    soles = [(f"{side}_sole", contacts[f"{side}_heel"]["mask"]) for side in HELD_POINTS
+             if f"{side}_heel" in contacts and contacts[f"{side}_heel"]["mask"].any()]
+    if soles:
+        z = np.concatenate([sk.site_positions(Q[m], [site])[:, 0, 2] for site, m in soles])
         Q[:, tz] -= float(np.median(z))
-    ramp = max(2, int(round(RAMP_SECONDS * fps))) if fps else 3
-    rest = sk.defaults[None]
-    slide = 0.0
-    holds = {}
-    for side in ("left", "right"):
-        keys = [k for k in (f"{side}_heel", f"{side}_ball") if k in contacts]
-        if not keys:
-            continue
-        # per frame: which point is held (heel first) and how strongly
-        kind = np.full(F, -1)
-        for ki in reversed(range(len(keys))):
-            kind[contacts[keys[ki]]["mask"]] = ki
-        weight = np.zeros(F)
-        target = np.zeros((F, 3))
-        cur = [_figure_point(sk, Q, contacts[k]) for k in keys]
-        floor_z = [float(_figure_point(sk, rest, contacts[k])[0, 2]) for k in keys]
-        runs = []
-        for ki in range(len(keys)):
-            for a, b in contact_runs(kind == ki):
-                held = cur[ki][a:b].mean(axis=0)
-                held[2] = floor_z[ki] if floor_z[ki] > 0 else 0.0
-                runs.append((ki, a, b, held))
-        for ki, a, b, held in runs:
-            weight[a:b] = 1.0
-            target[a:b] = held
-        owner = kind.copy()
-        for ki, a, b, held in runs:  # ease in before and out after, where no other hold is
-            for f in list(range(max(0, a - ramp), a)) + list(range(b, min(F, b + ramp))):
-                if kind[f] >= 0:
+    rules = lint_mod.ContactRules()
+    names = [site for pts in HELD_POINTS.values() for site, _ in pts]
+    P0 = dict(zip(names, np.moveaxis(sk.site_positions(Q, names), 1, 0)))
+    masks = {}
+    lint0 = held_slides(figure, Q, fps, rules)
+    for pts in HELD_POINTS.values():
+        for site, src in pts:
+            m = lint0[site][0].copy() if site in lint0 else np.zeros(F, bool)
+            if src in contacts:  # the source's contacts where the figure's point is near the floor
+                m |= contacts[src]["mask"] & (P0[site][:, 2] < rules.height)
+            masks[site] = m
+    out = Q
+    extra = np.zeros(F)
+    for _ in range(max(1, int(rounds))):
+        out, miss = _hold(sk, Q, P0, masks, fps, extra)
+        # where a held point was still out of the legs' reach, lower the pelvis by what it missed
+        changed = bool(np.any(miss > 1e-3))
+        extra += np.where(miss > 1e-3, miss, 0.0)
+        for site, (m, phases) in held_slides(figure, out, fps, rules).items():
+            for a, b, s in phases:
+                if s > tolerance and not masks[site][a:b + 1].all():
+                    masks[site][a:b + 1] = True
+                    changed = True
+        if not changed:
+            break
+    slides = [s for _, ph in held_slides(figure, out, fps, rules).values() for *_, s in ph]
+    return out, max(slides, default=0.0), masks
+
+
+def _targets(P0: dict, heel: str, tip: str, masks: dict) -> dict:
+    """Per held point: (F, 3) target on the floor (NaN where not held)."""
+    F = masks[heel].shape[0]
+    T = {n: np.full((F, 3), np.nan) for n in (heel, tip)}
+    either = masks[heel] | masks[tip]
+    for a, b in contact_runs(either):
+        # the point whose run starts first in the episode sets the foot's place (its mean
+        # there); a point landing while the other is held lands where that foot carries it
+        done = {}
+        for f in range(a, b):
+            for n, other in ((heel, tip), (tip, heel)):
+                if not masks[n][f] or (f > a and masks[n][f - 1]):
                     continue
-                w = _smooth(1.0 - (a - f) / (ramp + 1)) if f < a else _smooth(1.0 - (f - b + 1) / (ramp + 1))
-                if w > weight[f]:
-                    weight[f] = w
-                    owner[f] = ki
-                    target[f] = cur[ki][f] + w * (held - cur[ki][f])
-        holds[side] = (keys, owner, weight, target)
-    Q = _lower_pelvis_to_reach(sk, Q, contacts, holds, fps)
-    for side, (keys, owner, weight, target) in holds.items():
+                if other in done and masks[other][f]:
+                    t = P0[n][f] + (done[other] - P0[other][f])
+                else:
+                    e = f
+                    while e < b and masks[n][e]:
+                        e += 1
+                    t = P0[n][f:e].mean(axis=0)
+                done[n] = t
+                e = f
+                while e < b and masks[n][e]:
+                    e += 1
+                T[n][f:e, :2] = t[:2]
+                # the height stays the source's (the lint measures the horizontal slide, and
+                # pinning the height would bend the legs at every heel strike), never below
+                # the floor
+                T[n][f:e, 2] = np.maximum(P0[n][f:e, 2], 0.0)
+    return T
+
+
+def _blend_gaps(O: np.ndarray, known: np.ndarray, width: int) -> np.ndarray:
+    """Fill the frames where ``known`` is False from the known values on either side.
+
+    A gap up to ``2 * width`` frames long is bridged by a smoothstep blend from the value before
+    it to the value after it; in a longer gap (and before the first / after the last known
+    frame) each side's value fades to zero within ``width`` frames, so a correction does not
+    spread over a long stretch where no foot is held.
+    """
+    hf = np.flatnonzero(known)
+    free = np.flatnonzero(~known)
+    out = O.copy()
+    if hf.size == 0:
+        return np.zeros_like(O)
+    if free.size == 0:
+        return out
+    w = max(1, int(width))
+    nxt = np.searchsorted(hf, free)
+    has_a, has_b = nxt > 0, nxt < hf.size
+    a = hf[np.clip(nxt - 1, 0, hf.size - 1)]
+    b = hf[np.clip(nxt, 0, hf.size - 1)]
+    gap = np.where(has_a & has_b, b - a, np.iinfo(np.int64).max)
+    short = gap <= 2 * w
+    u = _smooth(np.where(short, (free - a) / np.maximum(gap, 1), 0.0))[:, None]
+    bridged = (1 - u) * O[a] + u * O[b]
+    fa = np.where(has_a, 1.0 - _smooth((free - a) / w), 0.0)[:, None]
+    fb = np.where(has_b, 1.0 - _smooth((b - free) / w), 0.0)[:, None]
+    faded = fa * O[a] + fb * O[b]
+    out[free] = np.where(short[:, None], bridged, faded)
+    return out
+
+
+def _hold(sk, Q: np.ndarray, P0: dict, masks: dict, fps: float,
+          extra: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """One solve of the legs for the held points in ``masks`` (see :func:`hold_feet`).
+
+    The held points are solved exactly (the first priority level); the foot's other points and
+    the ankle follow the held point's correction (a rigid shift of the foot, the second level),
+    and between contacts that shift is blended from one contact's to the next, so the foot keeps
+    the source's orientation and nothing pops where a hold starts or ends. ``extra`` (F,) lowers
+    the pelvis further (m). Returns the poses and, per frame, how far (m) a held point stopped
+    short of its target (out of the leg's reach).
+    """
+    F = Q.shape[0]
+    targets = {side: _targets(P0, heel, tip, masks) for side, ((heel, _), (tip, _)) in HELD_POINTS.items()}
+    Q = _lower_pelvis_to_reach(sk, Q, targets, fps, extra)
+    out = Q.copy()
+    miss = np.zeros(Q.shape[0])
+    for side, ((heel, _), (tip, _)) in HELD_POINTS.items():
+        # the toe joint too: with heel and toe tip both down, the source's toes flexing changes
+        # the heel-to-tip distance, which only the toe joint can take up
         legs = [f"{side}_thigh.pivot", f"{side}_thigh.flexion", f"{side}_thigh.twist", f"{side}_knee.flexion",
-                f"{side}_ankle.flexion"]
-        for ki in range(len(keys)):
-            frames = np.flatnonzero((owner == ki) & (weight > 0))
+                f"{side}_ankle.flexion", f"{side}_toe.flexion"]
+        mh, mt = masks[heel], masks[tip]
+        if not (mh | mt).any():
+            continue
+        T = targets[side]
+        ankle = f"{side}_ankle"
+        A0 = sk.joint_positions(Q)[:, sk.joint_index(ankle)]
+        O = np.where(mh[:, None], T[heel] - P0[heel], np.where(mt[:, None], T[tip] - P0[tip], 0.0))
+        O = _blend_gaps(O, mh | mt, int(round(BRIDGE_SECONDS * fps)))
+        # the height correction (a point lifted out of the floor) fades out within RAMP_SECONDS
+        # of a hold: carried across the swing it would move the foot in and out of the lint's
+        # contact band
+        hf = np.flatnonzero(mh | mt)
+        dist = np.abs(np.arange(F)[:, None] - hf[None, :]).min(axis=1) if hf.size else np.zeros(F)
+        O[:, 2] *= 1.0 - _smooth(dist / max(1.0, RAMP_SECONDS * fps))
+        follow = {heel: P0[heel] + O, tip: P0[tip] + O}
+        for group, held in (((mh & ~mt), (heel,)), ((mt & ~mh), (tip,)), ((mh & mt), (heel, tip)),
+                            ((~mh & ~mt), ())):
+            frames = np.flatnonzero(group)
             if frames.size == 0:
                 continue
-            spec = contacts[keys[ki]]
-            task = (ik.Position(target[frames], site=spec["site"], tolerance=1e-5) if "site" in spec
-                    else ik.Position(target[frames], joint=spec["joint"], tolerance=1e-5))
-            res = ik.solve(sk, [task], pose=Q[frames], dofs=legs, start="pose", restarts=0, max_iterations=100)
-            Q[frames] = res.pose
-    for side, (keys, owner, weight, target) in holds.items():
-        for ki in range(len(keys)):
-            for a, b in contact_runs((owner == ki) & (weight >= 1.0)):
-                p = _figure_point(sk, Q[a:b], contacts[keys[ki]])
-                slide = max(slide, float(np.linalg.norm(p - p.mean(axis=0), axis=1).max()))
-    return Q, slide
+            tasks = [ik.Position(T[n][frames], site=n, tolerance=1e-5) for n in held]
+            lvl = 1 if held else 0
+            tasks += [ik.Position(follow[n][frames], site=n, tolerance=1e-5, level=lvl)
+                      for n in (heel, tip) if n not in held]
+            tasks.append(ik.Position(A0[frames] + O[frames], joint=ankle, tolerance=1e-5, level=lvl))
+            out[frames] = _solve_legs(sk, tasks, out[frames], legs)
+            # out of reach: the point stops short of its target, seen from the hip
+            hip = sk.joint_positions(out[frames])[:, sk.joint_index(f"{side}_thigh")]
+            for n in held:
+                p = sk.site_positions(out[frames], [n])[:, 0]
+                short = np.linalg.norm(T[n][frames] - hip, axis=1) - np.linalg.norm(p - hip, axis=1)
+                miss[frames] = np.maximum(miss[frames], short)
+    return out, miss
 
 
-def _lower_pelvis_to_reach(sk, Q, contacts, holds, fps) -> np.ndarray:
+def _solve_legs(sk, tasks, pose, legs) -> np.ndarray:
+    start = pose.copy()
+    # a straight knee is a singular start (bending it does not change the leg's length to
+    # first order): start the solve from a slight bend
+    for side in ("left", "right"):
+        k = sk.dof_index(f"{side}_knee.flexion")
+        if f"{side}_knee.flexion" in legs:
+            start[:, k] = np.maximum(start[:, k], min(np.radians(5.0), sk.upper[k]))
+    res = ik.solve(sk, tasks, pose=start, dofs=legs, start="pose", restarts=0, max_iterations=100)
+    return np.asarray(res.pose, float).reshape(pose.shape)
+
+
+def _lower_pelvis_to_reach(sk, Q, targets: dict, fps, extra) -> np.ndarray:
     """Lower the pelvis (smoothly) where a held foot point lies beyond the straight leg's reach."""
     from scipy.ndimage import gaussian_filter1d, maximum_filter1d
 
     F = Q.shape[0]
     rest = sk.defaults[None]
     drop = np.zeros(F)
-    for side, (keys, owner, weight, target) in holds.items():
-        hip = sk.joint_positions(Q)[:, sk.joint_index(f"{side}_thigh")]
-        for ki, key in enumerate(keys):
-            frames = np.flatnonzero((owner == ki) & (weight > 0))
+    J = sk.joint_positions(Q)
+    for side, T in targets.items():
+        hip = J[:, sk.joint_index(f"{side}_thigh")]
+        # the straight leg's reach to each point: the farthest the point gets from the hip with
+        # the knee straight and the ankle anywhere in its range, less a little so the knee
+        # keeps a bend (the heel sits behind the ankle: lined up with the shank only past the
+        # ankle's dorsiflexion limit, so thigh + shank + ankle-to-heel would overshoot)
+        knee, ank = sk.dof_index(f"{side}_knee.flexion"), sk.dof_index(f"{side}_ankle.flexion")
+        S = np.repeat(rest, 33, axis=0)
+        S[:, knee] = np.clip(0.0, sk.lower[knee], sk.upper[knee])
+        S[:, ank] = np.linspace(sk.lower[ank], sk.upper[ank], 33)
+        hip_s = sk.joint_positions(S[:1])[0, sk.joint_index(f"{side}_thigh")]
+        for n, t in T.items():
+            frames = np.flatnonzero(~np.isnan(t[:, 0]))
             if frames.size == 0:
                 continue
-            # the straight leg's reach: thigh + shank + the ankle-to-point distance (the ankle can
-            # line the foot up with the shank on push-off), less a little so the knee keeps a bend
-            ankle = sk.joint_positions(rest)[0, sk.joint_index(f"{side}_ankle")]
-            reach = 0.99 * float(np.linalg.norm(sk.joint(f"{side}_knee").offset)
-                                 + np.linalg.norm(sk.joint(f"{side}_ankle").offset)
-                                 + np.linalg.norm(_figure_point(sk, rest, contacts[key])[0] - ankle))
-            d = target[frames] - hip[frames]
+            reach = 0.99 * float(np.linalg.norm(sk.site_positions(S, [n])[:, 0] - hip_s, axis=1).max())
+            d = t[frames] - hip[frames]
             horiz2 = d[:, 0] ** 2 + d[:, 1] ** 2
             # lower the hip by dz so that |d + dz e_z| = reach (d_z < 0: the foot is below the hip)
             need = np.where(horiz2 < reach ** 2, -d[:, 2] - np.sqrt(np.maximum(reach ** 2 - horiz2, 0.0)), 0.0)
             drop[frames] = np.maximum(drop[frames], np.maximum(need, 0.0))
+    drop += extra
     if not drop.any():
         return Q
     win = max(3, int(round(0.2 * (fps or 30.0))))

@@ -80,8 +80,10 @@ class Retargeted:
         With ``root="extract"``: the pelvis translation taken out of the poses.
     report : dict
         ``rom`` (per DOF out of range: frames, min, max, lower, upper, in degrees for rotations),
-        ``rom_policy``, ``contacts`` (frames in contact per foot point), ``foot_slide_m`` (largest
-        move of a held foot point during a contact), ``direction_error_deg`` (per group, the mean
+        ``rom_policy``, ``contacts`` (frames each foot point, ``left_heel``, ``left_toe_tip``..., is
+        held), ``contact_masks`` (those frames, (F,) bool), ``source_contacts`` (frames in
+        contact per source point), ``foot_slide_m`` (the largest slide of a heel or toe tip over
+        one of :mod:`figures.lint`'s contact phases, the measure ``kinetoscope lint`` uses), ``direction_error_deg`` (per group, the mean
         angle between figure and source bone), ``decomposition_residual_deg`` (per joint, mean),
         ``scale`` (root path scale), ``reference``, ``unmapped``.
     source_points : dict of str to ndarray (F, 3)
@@ -425,13 +427,12 @@ def retarget(source, joint_map="cmu", *, figure=None, height: float = 1.75, mass
 
     dir_before = _direction_errors(sk, Q, bone_pairs)
     # ---- feet on the floor, held during contacts
-    contacts, slide = {}, 0.0
+    held, slide = {}, 0.0
     if feet:
-        contacts = src_contacts
         # with "extend" the legs may go a little past the retarget's own range to keep a foot
         # planted; the returned limits then cover what the legs did
         hold_sk = _extended(sk, Q, margin=np.radians(20.0)) if rom == "extend" else sk
-        Q, slide = hold_feet(hold_sk, Q, contacts, source.fps)
+        Q, slide, held = hold_feet(dataclasses.replace(figure, skeleton=hold_sk), Q, src_contacts, source.fps)
         if rom == "extend":
             sk = _extended(sk, Q)
             figure = dataclasses.replace(figure, skeleton=sk)
@@ -452,7 +453,8 @@ def retarget(source, joint_map="cmu", *, figure=None, height: float = 1.75, mass
         "reference": fig_ref,
         "rom_policy": rom,
         "rom": rom_report,
-        "contacts": {k: int(v["mask"].sum()) for k, v in contacts.items()},
+        "contacts": {k: int(v.sum()) for k, v in held.items()},
+        "source_contacts": {k: int(v["mask"].sum()) for k, v in src_contacts.items()},
         "foot_slide_m": float(slide),
         "direction_error_deg": dir_before,
         "direction_error_after_feet_deg": _direction_errors(sk, Q, bone_pairs) if feet else dir_before,
@@ -463,7 +465,7 @@ def retarget(source, joint_map="cmu", *, figure=None, height: float = 1.75, mass
         "frames": F,
     }
     out = Retargeted(figure, Q, float(source.fps), root_path, report, src_points)
-    out.report["contact_masks"] = {k: v["mask"] for k, v in contacts.items()}
+    out.report["contact_masks"] = held
     return out
 
 
