@@ -36,7 +36,7 @@ RAMP_SECONDS = 0.1
 
 #: Half the longest gap (s) between two holds of a foot across which the foot's correction is
 #: blended from one to the next; over longer gaps it fades out within this time of each hold.
-BRIDGE_SECONDS = 0.3
+BRIDGE_SECONDS = 0.12
 
 #: Per side: the figure's held points (heel, tip of the toes) and the source contacts behind them.
 HELD_POINTS = {side: ((heel, f"{side}_heel"), (tip, f"{side}_ball"))
