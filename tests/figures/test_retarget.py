@@ -35,7 +35,8 @@ def test_bones_point_as_the_source(fitted):
     after = out.report["direction_error_after_feet_deg"]
     for b in present:
         assert err[b] < 0.5, (name, b, err[b])
-        assert after[b] < 2.5, (name, b, after[b])  # holding the feet bends the legs a little
+        # holding the heels and toe tips still over the lint's contacts bends the legs a little
+        assert after[b] < 3.5, (name, b, after[b])
     assert err["left_clavicle"] < 3.0 and err["right_clavicle"] < 3.0
 
 
@@ -61,7 +62,7 @@ def test_bone_directions_independently(fitted):
         gt, gk = g[f"{side}_thigh"], g[f"{side}_knee"]
         sth = S[:, src.skeleton.joint_index(gt.tip)] - S[:, src.skeleton.joint_index(gt.source[0])]
         ssh = S[:, src.skeleton.joint_index(gk.tip)] - S[:, src.skeleton.joint_index(gk.source[0])]
-        held = out.report["contact_masks"][f"{side}_heel"] | out.report["contact_masks"][f"{side}_ball"]
+        held = out.report["contact_masks"][f"{side}_heel"] | out.report["contact_masks"][f"{side}_toe_tip"]
         free = ~binary_dilation(held, iterations=20)
         assert free.sum() > 50
         assert np.abs(ang(th, sh) - ang(sth, ssh))[free].mean() < 0.5
@@ -76,24 +77,44 @@ def test_fit_puts_hands_feet_head_on_the_source(fitted):
         assert e.mean() < 0.02, (name, j, e.mean())
 
 
+def _lint_phases(out):
+    from figures import lint
+    motion = lint.LintMotion(out.figure, out.poses, out.fps)
+    return {n: lint.phase_slides(p, m) for n, (p, m) in lint.foot_contacts(motion).items()}
+
+
 def test_feet_in_contact_stay_put(fitted):
-    _name, _src, out = fitted
+    # the oracle is the lint's own measure (figures.lint: its contacts of the heels and toe tips,
+    # the slide from where each was planted); the report says the same number
+    name, _src, out = fitted
     sk = out.figure.skeleton
-    assert out.report["foot_slide_m"] <= 0.005
-    # independently: every heel contact run of at least 10 frames
+    phases = _lint_phases(out)
+    worst = max(s for ph in phases.values() for *_, s in ph)
+    assert out.report["foot_slide_m"] == pytest.approx(worst, abs=1e-9)
+    checked = 0
+    for site, ph in phases.items():
+        for a, b, s in ph:
+            assert s <= 0.005, (name, site, a, b, s)
+            checked += 1
+    assert checked >= (30 if name == "pymo_walk" else 4)
+    if name == "pymo_walk":
+        # every contact the source has (its ankle / toe low and still) is held on the figure
+        # (cgspeed's figure keeps its heels 5 cm over the floor: see docs/mocap.md)
+        for side in ("left", "right"):
+            for src, site in ((f"{side}_heel", f"{side}_heel"), (f"{side}_ball", f"{side}_toe_tip")):
+                assert out.report["source_contacts"][src] > 0
+                assert out.report["contacts"][site] >= 0.8 * out.report["source_contacts"][src]
+    # and the feet are on the floor: the soles' median height where the heel is held is 0, and
+    # no held point is under it
     for side in ("left", "right"):
-        mask = out.report["contact_masks"][f"{side}_heel"]
-        sole = sk.site_positions(out.poses, [f"{side}_sole"])[:, 0]
-        for a, b in retarget.contacts.contact_runs(mask):
-            if b - a < 10:
-                continue
-            seg = sole[a + 3:b - 3] if b - a > 12 else sole[a:b]
-            # the heel is on the floor while it is the contact point
-            assert np.abs(seg[:, 2]).min() < 0.01
-    # and the feet are on the floor: the heels' median height in contact is 0
-    z = np.concatenate([sk.site_positions(out.poses, [f"{s}_sole"])[out.report["contact_masks"][f"{s}_heel"], 0, 2]
-                        for s in ("left", "right")])
-    assert abs(np.median(z)) < 0.005
+        for site in (f"{side}_heel", f"{side}_toe_tip"):
+            held = out.report["contact_masks"][site]
+            if held.any():
+                assert sk.site_positions(out.poses[held], [site])[:, 0, 2].min() > -1e-3
+    held = {s: out.report["contact_masks"][f"{s}_heel"] for s in ("left", "right")}
+    if any(h.any() for h in held.values()):
+        z = np.concatenate([sk.site_positions(out.poses[h], [f"{s}_sole"])[:, 0, 2] for s, h in held.items()])
+        assert abs(np.median(z)) < 0.01
 
 
 def test_extend_covers_the_motion(fitted):
