@@ -13,7 +13,7 @@ import pytest
 
 from dynamics.inverse import inverse_dynamics
 from dynamics.results import record_rows
-from dynamics.simulate import Push, passive, replay, run_steps, track
+from dynamics.simulate import PASSIVE_MAX_TIMESTEP, Push, passive, replay, run_steps, track
 from kinematics.errors import LimitError, ShapeError
 
 ROWS = ("times", "qpos", "qvel", "actuator_force", "applied", "contact_force", "in_contact")
@@ -41,23 +41,25 @@ def test_record_rows_keeps_the_start_every_nth_and_the_last():
     assert record_rows(3, 100).tolist() == [0, 3]
 
 
-def test_a_20_s_passive_run_stores_one_row_per_frame_in_bounded_memory(fm):
+def test_a_10_s_passive_run_stores_one_row_per_frame_in_bounded_memory(fm):
+    h = min(fm.model.opt.timestep, PASSIVE_MAX_TIMESTEP)  # the passive mode steps at most 1 ms
+    n, every = int(round(10.0 / h)), int(round(0.04 / h))  # 25 rows a second (a 25 fps output)
     short_full = passive(fm, duration=0.4)
     per_row = _stored(short_full) / len(short_full.times)  # ~2.5 KB for the human figure
     tracemalloc.start()
     try:
-        res = passive(fm, duration=20.0, record_every=20)  # 25 rows a second (a 25 fps output)
+        res = passive(fm, duration=10.0, record_every=every)
         _, peak = tracemalloc.get_traced_memory()
     finally:
         tracemalloc.stop()
-    assert res.n_steps == 10000 and len(res.times) == 501
-    assert np.allclose(np.diff(res.times), 20 * fm.model.opt.timestep)
-    assert _stored(res) == pytest.approx(501 * per_row, rel=1e-9)
-    full_bytes = 10001 * per_row  # what every step would keep: 25 MB
-    assert _stored(res) < full_bytes / 19
+    assert res.n_steps == n and len(res.times) == n // every + 1 == 251
+    assert np.allclose(np.diff(res.times), every * h)
+    assert _stored(res) == pytest.approx(251 * per_row, rel=1e-9)
+    full_bytes = (n + 1) * per_row  # what every step would keep: 25 MB
+    assert _stored(res) < full_bytes / (every - 1)
     # the run itself: the stored rows plus one block of CHECK_EVERY steps, not the 10,000 steps
     assert peak < _stored(res) + 3e6
-    assert res.summary()["steps"] == 10000
+    assert res.summary()["steps"] == n
 
 
 def test_decimated_rows_are_the_full_runs_rows_bit_for_bit(fm, fm_pd, clip):
@@ -87,12 +89,12 @@ def test_a_callback_sees_every_step_in_order_while_the_rows_keep_few(fm):
         peak["v"] = max(peak["v"], float(np.abs(qvel).max()))
 
     part = passive(fm, duration=0.5, drop_height=0.2, record_every=50, callback=on_step)
-    assert [s[0] for s in seen] == list(range(251))
+    assert [s[0] for s in seen] == list(range(len(full.times)))
     assert np.array_equal(np.array([s[1] for s in seen]), full.times)
     assert np.array_equal(np.array([s[2] for s in seen]), full.qpos)  # copies: not overwritten later
     assert np.array_equal(np.array([s[3] for s in seen]), full.qvel)
     assert peak["v"] == np.abs(full.qvel).max()  # a running maximum the rows alone would miss
-    assert len(part.times) == 6
+    assert len(part.times) == (len(full.times) - 1) // 50 + 1  # every 50th step and the last
 
 
 def test_bad_record_every_and_callback_are_refused(fm):
