@@ -112,7 +112,7 @@ def main() -> None:
                 dev = max(dev, float(np.abs(x - xr).max()))
         solvers[name] = {"qp_ms_median": round(1e3 * float(np.median(ts)), 3), "max_dev_from_daqp": dev,
                          "failed": fails}
-    e = np.degrees(res.poses - res.reference_poses)[:, fm._act_dof]
+    e = np.degrees(res.poses - res.reference_poses)[:, fm.pose_map.act_dof]
     wbc = min(wbc_cpu)
     bare = min(bare_cpu)
     out = {"benchmark": "control", "scene": "demo.yaml", "load_average": round(os.getloadavg()[0], 2), "seconds": sim_s, "timestep_s": m.opt.timestep,

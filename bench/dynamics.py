@@ -47,7 +47,7 @@ clock = time.process_time
 def _initial_drop(fm):
     fm.reset()
     mujoco.mj_kinematics(fm.model, fm.data)
-    fm.data.qpos[fm._free_qadr + 2] += 1.0 - lowest_point(fm.model, fm.data)
+    fm.data.qpos[fm.pose_map.free_qadr + 2] += 1.0 - lowest_point(fm.model, fm.data)
     mujoco.mj_forward(fm.model, fm.data)
     return fm.data.qpos.copy(), fm.data.qvel.copy()
 
@@ -122,15 +122,15 @@ def main() -> dict:
     t, poses = sample_reference(fm, wave_clip(fig, duration=6.0))
     qref = fm.to_qpos(poses)
     n = len(t) - 1
-    ctrl = qref[:n, fm._act_qadr]
+    ctrl = qref[:n, fm.pose_map.act_qadr]
     vref, _, ff, _ = inverse_from_qpos(fm, qref, actuators=True, ctrl=ctrl)
     qfrc = np.zeros((n, m.nv))
-    qfrc[:, fm._act_dofadr] = ff[:, fm._act_dofadr]
+    qfrc[:, fm.pose_map.act_dofadr] = ff[:, fm.pose_map.act_dofadr]
     rows["track_free"] = (n, *time_pair(fm, qref[0], vref[0],
                                         lambda: run_steps(fm, n, ctrl=ctrl, qfrc=qfrc, mode="track"),
                                         lambda: bare_loop(m, d, n, ctrl=ctrl, qfrc=qfrc)))
 
-    rs = slice(fm._free_vadr, fm._free_vadr + 6)
+    rs = slice(fm.pose_map.free_vadr, fm.pose_map.free_vadr + 6)
     Mdiag = _root_mass_diag(fm)
     omega = 2 * np.pi * fm.servo_frequency
     kp_s, kv_s = Mdiag * omega ** 2, 2 * Mdiag * omega

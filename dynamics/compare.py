@@ -198,7 +198,7 @@ def compare(result, inverse=None, *, contact_height: float = 0.02, top: int = 5)
     h = result.dt
     sk = fm.skeleton
     rot = ~np.asarray(sk.dof_is_translation, bool)
-    act = np.asarray(fm._act_dof)
+    act = np.asarray(fm.pose_map.act_dof)
     act_rot = act[rot[act]]
     err = np.degrees(_wrap(sim[:, act_rot] - ref[:, act_rot]))
     per_rms = _rms(err, axis=0)
@@ -289,14 +289,14 @@ def _feet_and_balance(fm, fig, result, ref, sim, eff, contact_height, rep, plots
 def _torque_energy(fm, result, inverse, rep, plots):
     h = result.dt
     tau = result.joint_torques[:-1]
-    qd = result.qvel[:-1, fm._act_dofadr]
+    qd = result.qvel[:-1, fm.pose_map.act_dofadr]
     te = {"simulated": {"peak_Nm": float(np.abs(tau).max()) if tau.size else 0.0,
                         "rms_Nm": _rms(tau) if tau.size else 0.0,
                         "work_abs_J": float(np.abs(tau * qd).sum() * h)}}
     plots["torque_norm_Nm"] = {"labels": ["simulated"], "values": np.linalg.norm(result.joint_torques, axis=1)[:, None]}
     if inverse is not None:
         ti = inverse.joint_torques
-        qi = inverse.qvel[:-1, fm._act_dofadr]
+        qi = inverse.qvel[:-1, fm.pose_map.act_dofadr]
         te["inverse_dynamics"] = {"peak_Nm": float(np.abs(ti).max()) if ti.size else 0.0,
                                   "rms_Nm": _rms(ti) if ti.size else 0.0,
                                   "work_abs_J": float(np.abs(ti * qi).sum() * h)}

@@ -103,7 +103,7 @@ def inverse_from_qpos(fm, qpos, *, timestep: float | None = None, actuators: boo
     qact = np.zeros_like(qfrc)
     d = mujoco.MjData(m)
     if ctrl is None and actuators:
-        ctrl = q[:, fm._act_qadr]
+        ctrl = q[:, fm.pose_map.act_qadr]
     old_h = m.opt.timestep
     m.opt.timestep = h
     try:
@@ -287,7 +287,7 @@ def root_wrench_world(fm, qpos: np.ndarray, qfrc: np.ndarray) -> np.ndarray | No
     """The free joint's rows of ``qfrc`` as a world force and a world torque, ``(K, 6)``."""
     if not fm.free_root:
         return None
-    va, qa = fm._free_vadr, fm._free_qadr
+    va, qa = fm.pose_map.free_vadr, fm.pose_map.free_qadr
     quat = qpos[: len(qfrc), qa + 3:qa + 7]
     R = as_scipy(quat)
     return np.concatenate([qfrc[:, va:va + 3], R.apply(qfrc[:, va + 3:va + 6])], axis=1)
@@ -323,7 +323,7 @@ def inverse_dynamics(fm, reference, *, fps=None, times=None, duration=None, actu
     qpos = fm.to_qpos(poses)
     with _self_contacts(fm, self_contacts):
         qvel, qacc, qfrc, _ = inverse_from_qpos(fm, qpos, actuators=actuators, limits=limits)
-    tau = qfrc[:, fm._act_dofadr]
+    tau = qfrc[:, fm.pose_map.act_dofadr]
     rigid = _rigid_torques(fm, qpos, qvel, qacc, actuators, limits, self_contacts)
     sim_a = tau - rigid
     return InverseResult(fm=fm, times=t, poses=poses, qpos=qpos, qvel=qvel, qfrc=qfrc, joint_torques=tau,
@@ -338,7 +338,7 @@ def _rigid_torques(fm, qpos, qvel, qacc, actuators, limits, self_contacts) -> np
     m = fm.model
     damping, armature = m.dof_damping.copy(), m.dof_armature.copy()
     d = mujoco.MjData(m)
-    out = np.zeros((len(qacc), len(fm._act_dofadr)))
+    out = np.zeros((len(qacc), len(fm.pose_map.act_dofadr)))
     try:
         m.dof_damping[:] = 0.0
         m.dof_armature[:] = 0.0
@@ -348,7 +348,7 @@ def _rigid_torques(fm, qpos, qvel, qacc, actuators, limits, self_contacts) -> np
                 d.qvel[:] = qvel[k]
                 d.qacc[:] = qacc[k]
                 mujoco.mj_inverse(m, d)
-                out[k] = d.qfrc_inverse[fm._act_dofadr]
+                out[k] = d.qfrc_inverse[fm.pose_map.act_dofadr]
     finally:
         m.dof_damping[:] = damping
         m.dof_armature[:] = armature

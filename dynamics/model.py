@@ -87,11 +87,7 @@ class FigureModel:
         self.root_name = pm.root_name
         self.free_root = pm.free_root
         self.actuated_dofs = pm.actuated_dofs
-        # the addresses other dynamics modules read (fm._act_dofadr, ...); pose_map has them public
-        self._qadr, self._vadr = pm.qadr, pm.vadr
-        self._act_dof, self._act_dofadr, self._act_qadr = pm.act_dof, pm.act_dofadr, pm.act_qadr
-        if pm.free_root:
-            self._free_qadr, self._free_vadr = pm.free_qadr, pm.free_vadr
+        # the qpos / qvel addresses live in one place, fm.pose_map (public; no private aliases)
         self._segments = collect_segments(skeleton, figure)
         self.soles = bool(soles)
         self._sole_joints = sole_joints(figure, self.soles)
@@ -266,7 +262,7 @@ class FigureModel:
         gp, bp = self.model.actuator_gainprm, self.model.actuator_biasprm
         kv = -bp[:, 2] if kv is None else kv
         report = check_servos(self.actuated_dofs, self.gains.inertia + 0.0,  # armature is already inside M
-                              self.model.dof_damping[self._act_dofadr], gp[:, 0] if kp is None else kp, kv, h,
+                              self.model.dof_damping[self.pose_map.act_dofadr], gp[:, 0] if kp is None else kp, kv, h,
                               fix=fix, safety=safety)
         if report.fixed:
             self.set_gains(report.kp, kv)

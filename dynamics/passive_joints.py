@@ -217,7 +217,7 @@ def passive_body(fm, solref=None, solimp=None):
             m.tendon_solimp_lim[gid] = solimp
         hinge = np.ones(m.nv, bool)
         if fm.free_root:
-            hinge[fm._free_vadr:fm._free_vadr + 6] = False
+            hinge[fm.pose_map.free_vadr:fm.pose_map.free_vadr + 6] = False
         m.dof_damping[hinge] = tab["damping_Nms_per_rad"]
         yield
     finally:

@@ -27,7 +27,7 @@ def record_rows(n_steps: int, every: int) -> np.ndarray:
     return rows if rows[-1] == n_steps else np.append(rows, n_steps)
 
 
-def decimate(res: "SimulationResult", every: int) -> "SimulationResult":
+def decimate(res: SimulationResult, every: int) -> SimulationResult:
     """Keep one recorded row in ``every`` (and the last) of a result recorded at every step.
 
     For loops that record every step themselves (the whole-body controller): the stored result
@@ -168,7 +168,7 @@ class SimulationResult:
     @property
     def joint_torques(self) -> np.ndarray:
         """Total torque at each actuated DOF (servo + applied), ``(N, A)``, N m."""
-        return self.actuator_force + self.applied[:, self.fm._act_dofadr]
+        return self.actuator_force + self.applied[:, self.fm.pose_map.act_dofadr]
 
     @property
     def dt(self) -> float:

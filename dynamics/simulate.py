@@ -201,8 +201,8 @@ def run_steps(fm, n_steps: int, *, ctrl=None, qfrc=None, pushes: Sequence[Push] 
         callback(0, t0, d.qpos.copy(), d.qvel.copy())
     d.qfrc_applied[:] = 0.0
     d.xfrc_applied[:] = 0.0
-    act = (m.actuator_gainprm[:, 0], m.actuator_biasprm[:, 1], m.actuator_biasprm[:, 2], fm._act_qadr,
-           fm._act_dofadr) if actuated else None
+    act = (m.actuator_gainprm[:, 0], m.actuator_biasprm[:, 1], m.actuator_biasprm[:, 2], fm.pose_map.act_qadr,
+           fm.pose_map.act_dofadr) if actuated else None
 
     def record(a, Qb, Vb, Sb, APPb, CTRLb, times=None):
         """Check a block of states a .. a + L, hand it to the callback, keep the recorded rows."""
@@ -234,7 +234,7 @@ def run_steps(fm, n_steps: int, *, ctrl=None, qfrc=None, pushes: Sequence[Push] 
     S[-1] = d.sensordata
     AF = np.zeros((R, nu))
     if actuated:  # position servos: force = kp ctrl - kp q - kv qdot, evaluated before each step
-        qa, va = fm._act_qadr, fm._act_dofadr
+        qa, va = fm.pose_map.act_qadr, fm.pose_map.act_dofadr
         AF[:] = (m.actuator_gainprm[:, 0] * CTRL + m.actuator_biasprm[:, 1] * Q[:, qa]
                  + m.actuator_biasprm[:, 2] * V[:, va])
     nb = len(fm.contact_bodies)
@@ -242,7 +242,7 @@ def run_steps(fm, n_steps: int, *, ctrl=None, qfrc=None, pushes: Sequence[Push] 
     W = None
     if support is not None:
         # applied part + the implicit damper's force; the last row has no step; world coordinates
-        rs = slice(fm._free_vadr, fm._free_vadr + 6)
+        rs = slice(fm.pose_map.free_vadr, fm.pose_map.free_vadr + 6)
         gen = APP[:-1, rs] - support[2] * V[:-1, rs]
         W = np.concatenate([root_wrench_world(fm, Q[:-1], _as_qfrc(fm, gen)), np.zeros((1, 6))])
     return SimulationResult(mode=mode, fm=fm, times=t0 + h * rows, qpos=Q, qvel=V,
@@ -311,7 +311,7 @@ def _loop_python(fm, n, ctrl, qfrc, ctrl0, events, stops, support, record) -> No
     """State feedback (the root support): set this step's inputs, step, copy the state out."""
     m, d = fm.model, fm.data
     qref, skp, _ = support
-    rs = slice(fm._free_vadr, fm._free_vadr + 6)
+    rs = slice(fm.pose_map.free_vadr, fm.pose_map.free_vadr + 6)
     err = np.zeros(m.nv)
     step, diff = mujoco.mj_step, mujoco.mj_differentiatePos
     qpos, qvel, d_ctrl, d_qfrc, d_sens = d.qpos, d.qvel, d.ctrl, d.qfrc_applied, d.sensordata
@@ -335,7 +335,7 @@ def _loop_python(fm, n, ctrl, qfrc, ctrl0, events, stops, support, record) -> No
 
 def _as_qfrc(fm, w6: np.ndarray) -> np.ndarray:
     out = np.zeros((len(w6), fm.model.nv))
-    out[:, fm._free_vadr:fm._free_vadr + 6] = w6
+    out[:, fm.pose_map.free_vadr:fm.pose_map.free_vadr + 6] = w6
     return out
 
 
@@ -394,7 +394,7 @@ def passive(fm, pose=None, *, duration: float = 5.0, drop_height: float | None =
         if not fm.free_root:
             raise LimitError("drop_height needs a free root (the figure is fixed to the world)")
         mujoco.mj_kinematics(fm.model, fm.data)
-        fm.data.qpos[fm._free_qadr + 2] += float(drop_height) - lowest_point(fm.model, fm.data)
+        fm.data.qpos[fm.pose_map.free_qadr + 2] += float(drop_height) - lowest_point(fm.model, fm.data)
         mujoco.mj_forward(fm.model, fm.data)
     if velocity is not None:
         v = np.asarray(velocity, dtype=float)
@@ -507,14 +507,14 @@ def track(fm, reference, *, fps=None, times=None, duration=None, feedforward: bo
             warnings.insert(0, lifted)
     qref = fm.to_qpos(poses)
     n = len(t) - 1
-    ctrl = qref[:n, fm._act_qadr]
+    ctrl = qref[:n, fm.pose_map.act_qadr]
     m = fm.model
     support = None
     old_damping = m.dof_damping.copy()
     if root == "assisted":
         if not fm.free_root:
             raise LimitError("root='assisted' needs a free root; this model's root is fixed")
-        rs = slice(fm._free_vadr, fm._free_vadr + 6)
+        rs = slice(fm.pose_map.free_vadr, fm.pose_map.free_vadr + 6)
         Mdiag = _root_mass_diag(fm)
         omega = 2.0 * np.pi * fm.servo_frequency
         kp_s, kv_s = Mdiag * omega ** 2, 2.0 * Mdiag * omega
@@ -530,7 +530,7 @@ def track(fm, reference, *, fps=None, times=None, duration=None, feedforward: bo
                 vref = fm.qvel_from_qpos(qref, m.opt.timestep)
         qfrc = np.zeros((n, m.nv))
         if feedforward:
-            qfrc[:, fm._act_dofadr] = ff[:, fm._act_dofadr]
+            qfrc[:, fm.pose_map.act_dofadr] = ff[:, fm.pose_map.act_dofadr]
         if support is not None:
             # with feed-forward the root residual includes the damper's kv * v_ref already
             qfrc[:, rs] = ff[:, rs] if feedforward else kv_s * vref[:n, rs]
@@ -544,7 +544,7 @@ def track(fm, reference, *, fps=None, times=None, duration=None, feedforward: bo
         m.dof_damping[:] = old_damping
     res.warnings.extend(warnings)
     if fm.free_root and root == "free":
-        z, zr = res.qpos[:, fm._free_qadr + 2], qref[res.step_index, fm._free_qadr + 2]
+        z, zr = res.qpos[:, fm.pose_map.free_qadr + 2], qref[res.step_index, fm.pose_map.free_qadr + 2]
         down = np.flatnonzero(z < fall_fraction * zr)
         if len(down):
             res.fell_at = float(res.times[down[0]])
@@ -560,7 +560,7 @@ def _root_mass_diag(fm) -> np.ndarray:
     mujoco.mj_forward(fm.model, d)
     M = np.zeros((fm.model.nv, fm.model.nv))
     mujoco.mj_fullM(fm.model, d, M)
-    va = fm._free_vadr
+    va = fm.pose_map.free_vadr
     return np.diag(M)[va:va + 6].copy()
 
 
@@ -590,7 +590,7 @@ def replay(fm, inverse, *, pushes: Sequence[Push] = (), record_every: int = 1, c
     fm.data.qvel[:] = inverse.qvel[0]
     mujoco.mj_forward(fm.model, fm.data)
     n = len(inverse.qfrc)
-    ctrl = inverse.qpos[:n, fm._act_qadr] if inverse.actuators else None
+    ctrl = inverse.qpos[:n, fm.pose_map.act_qadr] if inverse.actuators else None
     with actuation(fm.model, inverse.actuators, getattr(inverse, "limits", True)):
         res = run_steps(fm, n, ctrl=ctrl, qfrc=inverse.qfrc, pushes=pushes, mode="replay",
                         record_every=record_every, callback=callback)

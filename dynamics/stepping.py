@@ -345,11 +345,11 @@ class EnergyLedger:
 
 
 def dof_of_vadr(fm, j: int) -> str:
-    hit = np.flatnonzero(fm._vadr == j)
+    hit = np.flatnonzero(fm.pose_map.vadr == j)
     if len(hit):
         return fm.dofs[int(hit[0])]
     if fm.free_root:
-        return f"{fm.root_name} (free joint, component {j - fm._free_vadr})"
+        return f"{fm.root_name} (free joint, component {j - fm.pose_map.free_vadr})"
     return f"dof {j}"
 
 

@@ -203,7 +203,7 @@ def metrics(run: SimRun) -> dict:
         from dynamics.wbc.controller import (
             fall_check,  # the same rule as the controller's
         )
-        fell_at = fall_check(res.fm, res.qpos, res.in_contact, float(res.qpos[0, res.fm._free_qadr + 2]),
+        fell_at = fall_check(res.fm, res.qpos, res.in_contact, float(res.qpos[0, res.fm.pose_map.free_qadr + 2]),
                              res.times - res.times[0])[1]
     support = 0.0
     if getattr(res, "root_wrench", None) is not None:

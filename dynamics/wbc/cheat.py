@@ -145,8 +145,8 @@ def cheat_report(fm, qref: np.ndarray, schedule: ContactSchedule, *, rate: float
     feet = {f.name: f for f in feet_of(fm.figure)}
     col = [feet[n] for n in schedule.feet]
     bids = [fm.body_ids[f.joint] for f in col]
-    act = fm._act_dofadr
-    root = slice(fm._free_vadr, fm._free_vadr + 6)
+    act = fm.pose_map.act_dofadr
+    root = slice(fm.pose_map.free_vadr, fm.pose_map.free_vadr + 6)
     lim = strength_limits(fm.actuated_dofs, float(fm.figure.mass), strength_table())
     lim = np.where(np.isfinite(lim), lim, np.inf)
     M = np.zeros((nv, nv)); jp = np.zeros((3, nv)); jr = np.zeros((3, nv))

@@ -38,7 +38,14 @@ from kinematics.errors import LimitError, SimulationError
 from ..ground import com_positions
 from ..inverse import actuation, load_strength, qvel_series, strength_limits
 from ..results import SimulationResult
-from ..stepping import CHECK_EVERY, EnergyLedger, Push, check_block, push_events, warning_counts
+from ..stepping import (
+    CHECK_EVERY,
+    EnergyLedger,
+    Push,
+    check_block,
+    push_events,
+    warning_counts,
+)
 from .contacts import ContactSchedule, feet_of
 from .gains import WBCGains
 from .plan import cop_reference, dcm_plan
@@ -182,7 +189,7 @@ def held_points(stance: np.ndarray, planted: np.ndarray, roll_off: bool) -> np.n
 def fall_check(fm, qpos: np.ndarray, in_contact: np.ndarray, z0: float, times: np.ndarray):
     """The first time the figure has fallen: pelvis below half its start height, or a body other
     than the feet and hands on the floor. Returns ``(fell, fell_at_s, why)``."""
-    z = qpos[:, fm._free_qadr + 2]
+    z = qpos[:, fm.pose_map.free_qadr + 2]
     low = z < 0.5 * z0
     others = [k for k, b in enumerate(fm.contact_bodies) if not b.endswith(HANDS_AND_FEET)]
     touch = in_contact[:, others].any(axis=1) if others else np.zeros(len(z), bool)
@@ -296,15 +303,15 @@ def run_wbc(fm, qref: np.ndarray, schedule: ContactSchedule, *, gains: WBCGains 
         com_ref[:, :2], cd_ref[:, :2], cdd_ref[:, :2] = c_p, cd_p, cdd_p
     del T_all
     JP, JR, JDP, JDR = ({int(b): np.zeros((3, nv)) for pb in pbody for b in pb} for _ in range(4))
-    act = fm._act_dofadr
+    act = fm.pose_map.act_dofadr
     limits = strength_limits(fm.actuated_dofs, float(fm.figure.mass), strength_table()) * g.torque_multiple
     limits = np.where(np.isfinite(limits), limits, 1e3)
-    root = slice(fm._free_vadr, fm._free_vadr + 6)
+    root = slice(fm.pose_map.free_vadr, fm.pose_map.free_vadr + 6)
     setup = QPSetup(root=root, act=act, tau_pos=limits[:, 1], tau_neg=limits[:, 0])
     # posture weights and gains per velocity row
     wpost = np.full(nv, g.w_posture)
     wpost[root] = 0.0
-    wpost[fm._free_vadr + 3:fm._free_vadr + 6] = g.w_root
+    wpost[fm.pose_map.free_vadr + 3:fm.pose_map.free_vadr + 6] = g.w_root
     kp = np.full(nv, g.posture_kp); kd = np.full(nv, g.kd("posture"))
     kp[root], kd[root] = g.root_kp, g.kd("root")
 
@@ -315,9 +322,9 @@ def run_wbc(fm, qref: np.ndarray, schedule: ContactSchedule, *, gains: WBCGains 
     mujoco.mj_forward(m, d)
     if g.com_filter > 0:  # start on the smoothed path: the root moves at the CoM speed it plans for
         mujoco.mj_jacSubtreeCom(m, d, Jcom, 1)
-        d.qvel[fm._free_vadr:fm._free_vadr + 3] += cd_ref[0] - Jcom @ d.qvel
+        d.qvel[fm.pose_map.free_vadr:fm.pose_map.free_vadr + 3] += cd_ref[0] - Jcom @ d.qvel
         mujoco.mj_forward(m, d)
-    z0 = float(d.qpos[fm._free_qadr + 2])
+    z0 = float(d.qpos[fm.pose_map.free_qadr + 2])
 
     nq, ns = m.nq, m.nsensordata
     Q = np.empty((n + 1, nq)); V = np.empty((n + 1, nv)); S = np.zeros((n + 1, ns))
@@ -338,7 +345,7 @@ def run_wbc(fm, qref: np.ndarray, schedule: ContactSchedule, *, gains: WBCGains 
     d.qfrc_applied[:] = 0.0
     d.xfrc_applied[:] = 0.0
     down = False
-    zadr = fm._free_qadr + 2
+    zadr = fm.pose_map.free_qadr + 2
     other_found = np.array([4 * j for j, b in enumerate(fm.contact_bodies) if not b.endswith(HANDS_AND_FEET)], int)
     pf = np.zeros((len(col), 3))
     ratio = np.zeros(len(act))

@@ -85,7 +85,7 @@ def push_task(magnitude: float, direction: float, push_time: float, *, height: f
     res = track_wbc(fm, ref, times=[0.0, duration],
                     pushes=[Push(body, force=force, time=push_time, duration=push_duration)],
                     stop_on_fall=True)
-    xy = res.qpos[:, fm._free_qadr:fm._free_qadr + 2]
+    xy = res.qpos[:, fm.pose_map.free_qadr:fm.pose_map.free_qadr + 2]
     travel = np.linalg.norm(xy - xy[:1], axis=1)
     speed = float(np.linalg.norm(res.qvel[-1, :2]))
     fell = res.fell_at is not None

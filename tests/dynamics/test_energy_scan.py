@@ -17,8 +17,15 @@ import pytest
 
 from dynamics.inverse import actuation
 from dynamics.model import build_model
-from dynamics.simulate import (IMPACT_SOLIMP, IMPACT_TIMECONST_STEPS, Push, impact_contacts, passive,
-                               passive_timestep, run_steps, track)
+from dynamics.simulate import (
+    IMPACT_SOLIMP,
+    IMPACT_TIMECONST_STEPS,
+    Push,
+    impact_contacts,
+    passive,
+    passive_timestep,
+    track,
+)
 from dynamics.stepping import EnergyLedger, energies, energy_tolerance, push_events
 from kinematics.data import data_path
 from kinematics.errors import SimulationError
@@ -70,7 +77,7 @@ def test_energy_injected_by_a_low_level_hook_under_servos_is_caught(figure, clip
     """A control callback that kicks every velocity up 3 % a step (a faulty integrator or plugin):
     the servos' work is counted, the kick is not, and the run is stopped; without the energy scan
     the same run ends 'ok', pumped to four times the quiet run's speeds."""
-    import dynamics.stepping as stepping
+    from dynamics import stepping
 
     fm = build_model(figure, soles=False)
     quiet = track(fm, clip, duration=0.5, controller="pd", root="assisted")  # no hook: not flagged
@@ -102,7 +109,7 @@ def test_push_work_balances_the_energy_of_a_body_in_flight(figure):
     push = Push("vertebra_5", force=(200.0, 50.0, 0.0), torque=(0.0, 0.0, 20.0), time=0.02, duration=0.1)
     import contextlib
 
-    import dynamics.simulate as simulate
+    from dynamics import simulate
 
     # no passive springs or damping either: the body as built, only the push acting on it
     with pytest.MonkeyPatch.context() as mp:
@@ -129,7 +136,7 @@ def _worst_gain(res) -> float:
     v_next = res.qvel[1:]
     power = np.einsum("ij,ij->i", res.applied[:-1], v_next)
     if res.actuator_force.size:
-        power += np.einsum("ij,ij->i", res.actuator_force[:-1], v_next[:, fm._act_dofadr])
+        power += np.einsum("ij,ij->i", res.actuator_force[:-1], v_next[:, fm.pose_map.act_dofadr])
     work = np.concatenate([[0.0], np.cumsum(power * h)])
     e = res.energy.sum(axis=1)
     return float((e - e[0] - work).max())

@@ -28,7 +28,7 @@ def test_rigid_torques_equal_mj_inverse_with_damping_and_armature_zeroed(figure,
         d.qvel[:] = inv.qvel[k]
         d.qacc[:] = (inv.qvel[k + 1] - inv.qvel[k]) / h
         mujoco.mj_inverse(m0, d)
-        ref[k] = d.qfrc_inverse[fm._act_dofadr]
+        ref[k] = d.qfrc_inverse[fm.pose_map.act_dofadr]
     scale = np.abs(ref).max()
     assert np.abs(inv.rigid_torques - ref).max() <= 1e-6 * scale
     assert np.allclose(inv.joint_torques, inv.rigid_torques + inv.sim_torques)

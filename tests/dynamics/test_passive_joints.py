@@ -29,7 +29,7 @@ def _passive_force(fm, pose, dof):
     d = mujoco.MjData(fm.model)
     d.qpos[:] = fm.to_qpos(pose)
     mujoco.mj_forward(fm.model, d)
-    return d.qfrc_passive[fm._vadr[list(fm.dofs).index(dof)]]
+    return d.qfrc_passive[fm.pose_map.vadr[list(fm.dofs).index(dof)]]
 
 
 @pytest.mark.parametrize("dof, curve, sign", [("left_knee.flexion", riener_edrich_knee, 1.0),
@@ -73,7 +73,7 @@ def test_group_limit_holds_a_straight_leg_kicked_up(figure):
     p[sk.dof_index("left_thigh.flexion")] = np.radians(80.0)
     p[sk.dof_index("left_knee.flexion")] = 0.0
     v = np.zeros(fm.model.nv)
-    v[fm._vadr[sk.dof_index("left_thigh.flexion")]] = 20.0
+    v[fm.pose_map.vadr[sk.dof_index("left_thigh.flexion")]] = 20.0
     res = passive(fm, p, duration=0.4, drop_height=0.3, velocity=v)
     assert max(group_excess(sk, res.poses).values()) <= 5.0
     tid = mujoco.mj_name2id(fm.model, mujoco.mjtObj.mjOBJ_TENDON, "group:left hamstrings")

@@ -13,7 +13,14 @@ import pytest
 
 from dynamics.inverse import inverse_dynamics
 from dynamics.results import record_rows
-from dynamics.simulate import PASSIVE_MAX_TIMESTEP, Push, passive, replay, run_steps, track
+from dynamics.simulate import (
+    PASSIVE_MAX_TIMESTEP,
+    Push,
+    passive,
+    replay,
+    run_steps,
+    track,
+)
 from kinematics.errors import LimitError, ShapeError
 
 ROWS = ("times", "qpos", "qvel", "actuator_force", "applied", "contact_force", "in_contact")

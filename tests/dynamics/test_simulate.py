@@ -67,7 +67,7 @@ def test_push_changes_the_motion_and_names_bad_bodies(fm):
 
 def _rms_deg(res):
     fm = res.fm
-    e = np.degrees(res.poses - res.reference_poses)[:, fm._act_dof]
+    e = np.degrees(res.poses - res.reference_poses)[:, fm.pose_map.act_dof]
     return float(np.sqrt(np.mean(e ** 2)))
 
 
@@ -116,12 +116,12 @@ def test_absurd_gains_refused_before_the_run(figure, clip):
 def test_divergence_stops_the_run_naming_the_time(figure):
     fm = build_model(figure, gains={"left_wrist.flexion": (1e9, 0.0)})  # unchecked on purpose
     fm.reset()
-    fm.data.ctrl[:] = fm.data.qpos[fm._act_qadr] + 1.0
+    fm.data.ctrl[:] = fm.data.qpos[fm.pose_map.act_qadr] + 1.0
     with pytest.raises(SimulationError, match=r"t = \d+\.\d+ s"):
         run_steps(fm, 400, ctrl=np.tile(fm.data.ctrl, (400, 1)))
     fm2 = build_model(figure)
     v = np.zeros(fm2.model.nv)
-    v[fm2._vadr[fm2.dofs.index("left_elbow.flexion")]] = 10 * MAX_SPEED
+    v[fm2.pose_map.vadr[fm2.dofs.index("left_elbow.flexion")]] = 10 * MAX_SPEED
     with pytest.raises(SimulationError, match="diverged at t ="):
         passive(fm2, duration=0.5, velocity=v)
 

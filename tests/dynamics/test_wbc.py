@@ -36,8 +36,8 @@ def _feet_xy(res, figure):
 def test_free_root_wbc_tracks_the_wave_with_feet_planted(fm, figure, clip):
     res = track(fm, clip, duration=1.2)  # default: free root, whole-body controller
     assert res.fell_at is None and res.root_wrench is None
-    assert not np.any(res.applied[:, fm._free_vadr:fm._free_vadr + 6])  # nothing acts on the root
-    e = np.degrees(res.poses - res.reference_poses)[:, fm._act_dof]
+    assert not np.any(res.applied[:, fm.pose_map.free_vadr:fm.pose_map.free_vadr + 6])  # nothing acts on the root
+    e = np.degrees(res.poses - res.reference_poses)[:, fm.pose_map.act_dof]
     assert np.sqrt(np.mean(e ** 2)) <= 1.0
     feet = _feet_xy(res, figure)
     assert np.linalg.norm(feet - feet[:1], axis=-1).max() <= 0.01
@@ -82,7 +82,7 @@ def test_one_qp_step_obeys_the_equations_of_motion_and_the_cones(fm, figure):
         J = np.zeros((3, m.nv)); mujoco.mj_jac(m, d, J, None, p, b)
         assert np.allclose(rows[-1][3:6], J, atol=1e-12)
     Jc = np.vstack(rows)
-    act = fm._act_dofadr
+    act = fm.pose_map.act_dofadr
     setup = QPSetup(root=slice(0, 6), act=act, tau_pos=np.full(len(act), 500.0), tau_neg=np.full(len(act), 500.0))
     target = np.zeros(m.nv); target[6:] = np.random.default_rng(1).normal(0, 2, m.nv - 6)
     x = solve(assemble(setup, M, h, Jc, [Task(None, target, 1.0)]))
@@ -161,4 +161,4 @@ def test_cheat_report_zero_for_standing_weight_for_floating(fm, figure):
     assert rs.slip[1:-1].all() and rs.force_norm[1:-1].min() > 0.3 * weight
     # the slack is along the sliding direction (+y)
     assert (rs.wrench[1:-1, 1] > 0).all()
-    assert reference_derivatives(fm, qs)[1][5, fm._free_vadr + 1] == pytest.approx(15.0, rel=1e-6)
+    assert reference_derivatives(fm, qs)[1][5, fm.pose_map.free_vadr + 1] == pytest.approx(15.0, rel=1e-6)

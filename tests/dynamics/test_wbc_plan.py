@@ -33,7 +33,7 @@ def test_plan_is_a_pendulum_trajectory_of_its_centre_of_pressure():
     p = cop_reference(planted, pts, keys, shrink=0.8)
     c, cd, cdd, xi = dcm_plan(p, xi_end=keys[-1] + [1.2 / OMEGA, 0.0], c0=keys[0], omega=OMEGA, h=H)
     # an independent integration of cdd = omega^2 (c - p) from the plan's start state
-    pf = lambda s: np.array([np.interp(s, t, p[:, 0]), np.interp(s, t, p[:, 1])])  # noqa: E731
+    pf = lambda s: np.array([np.interp(s, t, p[:, 0]), np.interp(s, t, p[:, 1])])
     sol = solve_ivp(lambda s, y: np.concatenate([y[2:], OMEGA ** 2 * (y[:2] - pf(s))]), (0, t[-1]),
                     np.concatenate([c[0], cd[0]]), t_eval=t, rtol=1e-10, atol=1e-12, max_step=H)
     assert np.abs(sol.y[:2].T - c).max() < 1e-3
@@ -51,7 +51,7 @@ def test_standing_on_a_centred_cop_stays_at_rest():
     planted = np.ones((n, 2, 4), bool)
     pts = np.tile(np.array([[0, -0.1], [0, 0.1], [0.2, -0.1], [0.2, 0.1]], float), (n, 2, 1, 1))
     p = cop_reference(planted, pts, np.tile([0.1, 0.0], (n, 1)))
-    c, cd, cdd, xi = dcm_plan(p, np.array([0.1, 0.0]), np.array([0.1, 0.0]), OMEGA, H)
+    c, cd, cdd, _xi = dcm_plan(p, np.array([0.1, 0.0]), np.array([0.1, 0.0]), OMEGA, H)
     assert np.allclose(c, [0.1, 0.0]) and np.allclose(cd, 0) and np.allclose(cdd, 0)
     # a keyed CoP past the toes is brought back onto the feet
     q = cop_reference(planted, pts, np.tile([0.5, 0.0], (n, 1)), shrink=0.8)

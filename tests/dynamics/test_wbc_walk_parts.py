@@ -78,7 +78,7 @@ def test_start_pose_inside_the_floor_is_lifted_or_refused(fm, figure):
     deep[figure.skeleton.dof_index("pelvis.tz")] = -1.0  # launched 14.9 m before (issue 22)
     res = passive(fm, deep, duration=0.3)
     assert "raised" in res.warnings[0]
-    assert res.qpos[:, fm._free_qadr + 2].max() < 1.2
+    assert res.qpos[:, fm.pose_map.free_qadr + 2].max() < 1.2
 
 
 def test_divergence_scan_stops_a_body_sinking_through_the_floor(figure):
