@@ -257,6 +257,13 @@ class FaceOnBody:
             on_rig, _, t_rig = trimesh.proximity.closest_point(rig_skin, q)
             height = np.einsum("ij,ij->i", q - on_rig, rig_skin.face_normals[t_rig])
             on_mh, _, t_mh = trimesh.proximity.closest_point(head, q)
+            # the outer skin, seen from the front: where the rig's brow lies behind MakeHuman's
+            # (a morphed brow ridge), its closest skin point can be an inner fold of the lids;
+            # a ray from in front onto the head finds the forehead itself
+            front = q + np.array([0.2, 0.0, 0.0])
+            hit, ray, tri_hit = head.ray.intersects_location(front, np.tile([-1.0, 0.0, 0.0], (len(q), 1)),
+                                                              multiple_hits=False)
+            on_mh[ray], t_mh[ray] = hit, tri_hit
             corners = head.faces[t_mh]
             bary = trimesh.triangles.points_to_barycentric(head.vertices[corners], on_mh)
             n = np.einsum("vkc,vk->vc", normals[corners], bary)

@@ -33,7 +33,6 @@ NOT_A_FIGURE = re.compile(r"\bgoals?\b|retime", re.IGNORECASE)
 #: Figures in files this work item could not edit (other helpers own them this session); they
 #: are to move to bench/RESULTS.md. Nothing may be added here.
 KNOWN = {
-    ("README.md", "1.1-1.3 times real time"),
     ("kinematics/ik/analytic.py", "4x slower"),
     ("kinematics/ik/analytic.py", "320 against 72 µs"),
     ("kinematics/ik/single.py", "0.9 against 1.4 µs"),

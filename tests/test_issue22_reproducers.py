@@ -109,10 +109,15 @@ def test_a_run_that_gains_energy_from_nowhere_is_stopped(fig):
     from dynamics.simulate import passive
     from kinematics.errors import SimulationError
 
+    import dynamics.passive_joints as pj
+
     fm = build_model(fig)
-    fm.model.dof_damping[6:] = -0.5
-    with pytest.raises(SimulationError, match=r"t = 0\.\d+ s \(step \d+\): the mechanical energy rose"):
-        passive(fm, duration=0.5)
+    table = dict(pj.load_passive())
+    table["damping_Nms_per_rad"] = -0.5  # passive() sets the joints' damping from this table
+    with pytest.MonkeyPatch.context() as mp:
+        mp.setattr(pj, "load_passive", lambda path=None: table)
+        with pytest.raises(SimulationError, match=r"t = 0\.\d+ s \(step \d+\): the mechanical energy rose"):
+            passive(fm, duration=0.5)
 
 
 # ------------------------------------------------------------------ accepted silently before
@@ -211,14 +216,15 @@ def test_a_60_s_physics_run_stores_what_was_asked_not_3_kb_a_step():
     per_row = sum(getattr(every_step, k).nbytes for k in fields) / len(every_step.times)
     tracemalloc.start()
     try:
-        res = passive(fm, duration=60.0, record_every=500)  # one row a second
+        n = len(every_step.times) - 1  # steps a second (the passive mode steps at most 1 ms)
+        res = passive(fm, duration=60.0, record_every=n)  # one row a second
         _, peak = tracemalloc.get_traced_memory()
     finally:
         tracemalloc.stop()
-    assert res.n_steps == 30_000 and len(res.times) == 61
+    assert res.n_steps == 60 * n and len(res.times) == 61
     stored = sum(getattr(res, k).nbytes for k in fields)
     assert stored == pytest.approx(61 * per_row)
-    assert peak < 30_001 * per_row / 4  # not every step, even for a moment
+    assert peak < (60 * n + 1) * per_row / 4  # not every step, even for a moment
 
 
 def test_the_budget_is_overridable(monkeypatch, fig):
