@@ -105,11 +105,10 @@ def test_a_run_that_gains_energy_from_nowhere_is_stopped(fig):
     """'Extend that scan ... to energy gained from nowhere': negative joint damping pumps a passive
     figure to 500 J above its start without tripping the speed or NaN checks; the energy scan stops
     it (more in tests/dynamics/test_energy_scan.py)."""
+    import dynamics.passive_joints as pj
     from dynamics.model import build_model
     from dynamics.simulate import passive
     from kinematics.errors import SimulationError
-
-    import dynamics.passive_joints as pj
 
     fm = build_model(fig)
     table = dict(pj.load_passive())
