@@ -103,13 +103,20 @@ def _limb_frames(skeleton, model, limbs, q):
     two-bone step reads (each limb root's parent, the root, the effector's joint; the others
     stay zero), from one :meth:`KinematicModel.fk_one`."""
     WR, WP, _, _ = model.fk_one(q)
+    return model.pose_from_q(q[None])[0], _frames_from(skeleton, model, limbs, WR, WP)
+
+
+def _frames_from(skeleton, model, limbs, WR, WP):
+    """The world transforms (J, 4, 4) the two-bone step reads (each limb root's parent, the
+    root, the effector's joint; the others zero) from the model's rotations ``WR`` and
+    positions ``WP`` of one :meth:`KinematicModel.fk_one`."""
     W = np.zeros((len(skeleton.joints), 4, 4))
     for _, limb, ej in limbs:
         for j in (int(skeleton.parents[limb["r"]]), limb["r"], ej):
             if j >= 0:
                 e = model.ext(j)
                 W[j, :3, :3], W[j, :3, 3] = WR[e], WP[e]
-    return model.pose_from_q(q[None])[0], W
+    return W
 
 
 def _packed(skeleton, model, limb, ej):
@@ -210,12 +217,7 @@ def analytic_start(skeleton, tasks, model, q0: np.ndarray):
                 continue
         # the Python core: the cases the kernel leaves to it (degenerate frames, gimbal lock)
         if W is None:
-            W = np.zeros((len(skeleton.joints), 4, 4))
-            for _, lb, ej2 in limbs:
-                for j in (int(skeleton.parents[lb["r"]]), lb["r"], ej2):
-                    if j >= 0:
-                        e = model.ext(j)
-                        W[j, :3, :3], W[j, :3, 3] = WR[e], WP[e]
+            W = _frames_from(skeleton, model, limbs, WR, WP)
         x = W[ej, :3, :3] @ point + W[ej, :3, 3]
         if float(np.linalg.norm(target - x)) <= pos.tolerance:
             continue
