@@ -217,15 +217,15 @@ class FaceOnBody:
                 d = target - aligned[ball].mean(axis=0)
                 for p in (f"eyeball_{s}", f"upper_lid_{s}", f"lower_lid_{s}"):
                     self._part_shift[part == PARTS.index(p)] = d
+        # the MakeHuman side, in the head's bind frame
+        bv = (self.body.skin.vertices - self._bind_c) @ self._bind_r
+        head_w = np.where(self.body.skin.joints == self._head, self.body.skin.weights, 0).sum(axis=1)
         if self.mode == "transfer":  # the brows sit on MakeHuman's brow, not sunk in it
-            self._part_shift += self._brows_on_skin(aligned, part, faces)
+            self._part_shift += self._brows_on_skin(aligned, part, faces, bv, head_w)
         # the track keeps every rig vertex (so rig vertex numbers and landmarks stay valid for
         # whoever reads it); only the drawn parts' triangles reference them
         self.parts_faces = faces[np.all(keep_v[faces], axis=1)]
         self.parts_colors = colors
-        # the MakeHuman side
-        bv = (self.body.skin.vertices - self._bind_c) @ self._bind_r
-        head_w = np.where(self.body.skin.joints == self._head, self.body.skin.weights, 0).sum(axis=1)
         self._head_w = head_w
         if self.mode == "replace":
             self._hidden = self._replace_cut(bv, aligned, part)
@@ -235,19 +235,18 @@ class FaceOnBody:
             self._ties = self._correspond(bv, aligned, part, mesh, head_w)
 
     # -- set-up ----------------------------------------------------------------------------
-    def _brows_on_skin(self, aligned, part, faces):
+    def _brows_on_skin(self, aligned, part, faces, bv, head_w):
         """Shifts (N, 3), head bind frame, that lay each brow vertex on MakeHuman's skin: the
         closest point of the MakeHuman head, out along its (interpolated) normal by the height
         the vertex has above the rig's own skin (plus :data:`_BROW_PROUD`). A rigid shift
         would leave the brow's flat strip floating in front of a forehead that curves back
-        toward the temples, or sunk in it: seen from the side either shows."""
+        toward the temples, or sunk in it: seen from the side either shows. ``bv`` (V, 3) are
+        MakeHuman's vertices in the head's bind frame, ``head_w`` (V,) their head weights."""
         import trimesh
 
         from face.mesh import PARTS
         out = np.zeros_like(aligned)
         rig_skin = trimesh.Trimesh(aligned, faces[np.all(part[faces] == 0, axis=1)], process=False)
-        bv = (self.body.skin.vertices - self._bind_c) @ self._bind_r
-        head_w = np.where(self.body.skin.joints == self._head, self.body.skin.weights, 0).sum(axis=1)
         tri = np.asarray(self.body.skin.faces)
         head = trimesh.Trimesh(bv, tri[np.all(head_w[tri] > 0.5, axis=1)], process=False)
         normals = head.vertex_normals
