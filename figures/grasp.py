@@ -14,7 +14,9 @@
    that gives is reached by :func:`figures.reach.reach` (feet planted, looking at the object).
 4. **Closing.** On the pose the IK reached, each digit closes joint by joint (base joint first,
    as a grasping hand does): a joint turns toward flexion until the segments it moves touch the
-   object or it reaches its limit. The touch is found on a fine sweep of the joint angle and a
+   object or it has turned :data:`CLOSE_RANGE` of the way to its limit (a grip holds its joints
+   short of their end range). In a power grasp no finger ends through the thumb: if one
+   does, the thumb closes again stopping at the fingers too (else that finger stops at the thumb). The touch is found on a fine sweep of the joint angle and a
    second, finer sweep inside the bracketing step, so no segment ends inside the object (the
    segments are capsules: penetration is its radius minus the object's signed distance at the
    capsule's axis, :mod:`figures.object_sdf`).
@@ -50,7 +52,7 @@ from .hand_tree import DIGITS, digit_chain, hand_frame, hand_table, has_hands
 from .object_sdf import object_sdf, sdf_gradient
 
 __all__ = ["grasp", "GraspResult", "GRASP_KINDS", "CONTACT_TOLERANCE", "CLEARANCE", "PINCH_WIDTH",
-           "MAX_WIDTH", "hand_capsules", "hand_gaps", "grasp_frame", "close_fingers"]
+           "MAX_WIDTH", "CLOSE_RANGE", "hand_capsules", "capsules_sdf", "hand_gaps", "grasp_frame", "close_fingers"]
 
 GRASP_KINDS = ("power", "pinch", "auto")
 #: metres: a contact is within this of the surface; no segment may be deeper inside
@@ -61,6 +63,10 @@ CLEARANCE = 0.001
 PINCH_WIDTH = 0.03
 #: metres: wider objects (smallest horizontal width) do not fit in a hand
 MAX_WIDTH = 0.11
+#: a closing joint turns at most this part of the way from 0 to its flexion limit: a grip holds
+#: its joints short of their end range (a joint held at its limit is a painful pose, which
+#: motion lint reports); what the base joint leaves, the joints further out take
+CLOSE_RANGE = 0.85
 _SAMPLES = 9      # points along each capsule's axis
 _STEPS = 28       # coarse sweep of a closing joint
 _FINE = 16        # fine sweep inside the bracketing step
@@ -172,6 +178,26 @@ def _axis_points(world: np.ndarray, caps) -> tuple[np.ndarray, np.ndarray]:
     T = world[:, idx]  # (F, C, 4, 4)
     pts = np.einsum("fcij,csj->fcsi", T[..., :3, :3], local) + T[..., None, :3, 3]
     return pts, np.array([c[5] for c in caps])
+
+
+def capsules_sdf(figure, pose, caps):
+    """The signed distance (metres, negative inside) to the union of capsules ``caps`` (entries
+    of :func:`hand_capsules`) in the posed figure ``pose`` (D,): a function of points (..., 3)."""
+    world = figure.skeleton.fk(np.asarray(pose, float)[None])[0]
+    idx = np.array([c[2] for c in caps])
+    R, t = world[idx, :3, :3], world[idx, :3, 3]
+    a = np.einsum("cij,cj->ci", R, np.stack([c[3] for c in caps])) + t
+    b = np.einsum("cij,cj->ci", R, np.stack([c[4] for c in caps])) + t
+    r = np.array([c[5] for c in caps])
+    ab = b - a
+    den = np.maximum(np.einsum("ci,ci->c", ab, ab), 1e-18)
+
+    def sdf(p):
+        p = np.asarray(p, float)
+        d = p[..., None, :] - a  # (..., C, 3)
+        u = np.clip(np.einsum("...ci,ci->...c", d, ab) / den, 0.0, 1.0)
+        return (np.linalg.norm(d - u[..., None] * ab, axis=-1) - r).min(axis=-1)
+    return sdf
 
 
 def hand_gaps(figure, poses, sdf, side: str, caps=None) -> np.ndarray:
@@ -310,7 +336,7 @@ def close_fingers(figure, pose, sdf, side: str, digits=DIGITS, caps=None) -> np.
     for phase in range(3):
         idx = np.array([sk.dof_index(_closing_dofs(side, d)[phase]) for d in digits])
         start = q[idx].copy()
-        stop = sk.upper[idx].copy()
+        stop = np.maximum(CLOSE_RANGE * sk.upper[idx], start)
         # the segments a phase moves: the digit's segments from this joint on
         moving = {d: by_digit[d][phase:] for d in digits}
         lo_u = np.zeros(len(digits))
@@ -364,6 +390,38 @@ def _thumb_retry(figure, q, sdf, side, caps, stop=None):
         if hand_gaps(figure, trial, sdf, side, caps)[ks].min() <= CONTACT_TOLERANCE:
             return trial
     return q
+
+
+def _crossing(figure, q, side, caps):
+    """The fingers (names) whose capsules pass through the thumb's in pose ``q``."""
+    thumb = capsules_sdf(figure, q, [c for c in caps if c[0] == "thumb"])
+    g = hand_gaps(figure, q, thumb, side, caps)
+    return [d for d in DIGITS[1:] if g[[k for k, c in enumerate(caps) if c[0] == d]].min() < 0.0]
+
+
+def _clear_thumb(figure, q, opened, stop, sdf, side, caps):
+    """The digits close independently, each against the object alone, so a finger can end
+    through the thumb. Then the thumb closes again from ``opened``, stopping at the closed
+    fingers as well (with :func:`_thumb_retry`'s abductions); if it cannot touch the object that
+    way, the crossing fingers close again instead, stopping at the thumb."""
+    crossing = _crossing(figure, q, side, caps)
+    if not crossing:
+        return q
+    sk = figure.skeleton
+    fingers = capsules_sdf(figure, q, [c for c in caps if c[0] in DIGITS[1:]])
+    stop_f = lambda p: np.minimum(stop(p), fingers(p))  # noqa: E731
+    tdofs = [sk.dof_index(n) for n in _closing_dofs(side, "thumb")]
+    t = q.copy()
+    t[tdofs] = opened[tdofs]
+    t = _thumb_retry(figure, close_fingers(figure, t, stop_f, side, ("thumb",), caps), sdf, side, caps, stop_f)
+    ks = [k for k, c in enumerate(caps) if c[0] == "thumb"]
+    if hand_gaps(figure, t, sdf, side, caps)[ks].min() <= CONTACT_TOLERANCE and not _crossing(figure, t, side, caps):
+        return t
+    thumb = capsules_sdf(figure, q, [c for c in caps if c[0] == "thumb"])
+    idx = [sk.dof_index(n) for d in crossing for n in _closing_dofs(side, d)]
+    q = q.copy()
+    q[idx] = opened[idx]
+    return close_fingers(figure, q, lambda p: np.minimum(stop(p), thumb(p)), side, tuple(crossing), caps)
 
 
 # --------------------------------------------------------------------------------------------
@@ -465,8 +523,11 @@ def grasp(figure, obj, kind: str = "auto", side: str = "right", pose=None, keep_
                        "grasp placement (feet planted)")
         return fail
     digits = ("thumb", "index") if kind == "pinch" else DIGITS
+    opened = q.copy()
     q = close_fingers(figure, q, stop, side, digits, caps)
     q = _thumb_retry(figure, q, sdf, side, caps, stop)
+    if kind == "power":
+        q = _clear_thumb(figure, q, opened, stop, sdf, side, caps)
     if kind == "pinch":  # the other fingers curl out of the way, stopping at the object too
         q = close_fingers(figure, q, stop, side, ("middle", "ring", "little"), caps)
     g = hand_gaps(figure, q, sdf, side, caps)

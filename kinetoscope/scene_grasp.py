@@ -88,6 +88,21 @@ def _segment(w, a, b):
     return np.clip((w - a) / (b - a), 0.0, 1.0)
 
 
+def _ramp_time(a, b, level):
+    """The time at which :func:`_ramp` from ``a`` to ``b`` reaches ``level`` (0..1)."""
+    u = np.linspace(0.0, 1.0, 2001)
+    return a + (b - a) * float(np.interp(level, u * u * (3.0 - 2.0 * u), u))
+
+
+def _eased(times, a, b):
+    """0 -> 1 between times ``a`` and ``b``, eased in and out (smootherstep: speed and
+    acceleration 0 at both ends), for the fingers. A finger move timed as a linear segment of the
+    wrist task's weight starts with a jump in speed where that weight is already rising, and runs
+    its bulk in a few frames (a one-frame pop as the hand closes on the object)."""
+    u = np.clip((np.asarray(times, float) - a) / max(b - a, 1e-9), 0.0, 1.0)
+    return u * u * u * (10.0 + u * (6.0 * u - 15.0))
+
+
 def grasp_tasks(scene, times: np.ndarray, poses: np.ndarray) -> list[dict]:
     """The scene's grasps as IK task specs (dicts like ``ik[]`` entries, ``task: "grasp"``).
 
@@ -140,14 +155,18 @@ def grasp_tasks(scene, times: np.ndarray, poses: np.ndarray) -> list[dict]:
         fidx = np.array([sk.dof_index(d) for d in finger_dofs(sk, side)])
         opened = hand_poses.hand_pose(fig, "open", side=side, pose=poses)[:, fidx]
         closed = np.broadcast_to(res.pose[fidx], opened.shape)
-        o = _segment(w, 0.0, _VIA)[:, None]
-        c = _segment(w, _ARRIVE, 1.0)[:, None]
+        # in time, eased: open while travelling to the via point, close from the arrival on
+        o = _eased(times, g["start"], _ramp_time(g["start"], t_done, _VIA))[:, None]
+        c = _eased(times, _ramp_time(g["start"], t_done, _ARRIVE), t_done)[:, None]
         fingers = poses[:, fidx] + o * (opened - poses[:, fidx])
         fingers = fingers + c * (closed - fingers)
         # the release (``end``): the fingers open off the object first, then relax back to the
         # scene's hand shape while the wrist goes back to the keyed motion
-        r_open = _segment(release, 0.0, _RELEASE_OPEN)[:, None]
-        r_relax = _segment(release, _RELEASE_OPEN, 1.0)[:, None]
+        r_open = r_relax = np.zeros((len(times), 1))
+        if np.isfinite(end):
+            r_mid = _ramp_time(end - g["blend"], end, _RELEASE_OPEN)
+            r_open = _eased(times, end - g["blend"], r_mid)[:, None]
+            r_relax = _eased(times, r_mid, end)[:, None]
         fingers = fingers + r_open * (opened - fingers)
         fingers = fingers + r_relax * (poses[:, fidx] - fingers)
         weight = w * (1.0 - _segment(release, _RELEASE_OPEN, 1.0))
