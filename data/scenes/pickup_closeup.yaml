@@ -35,8 +35,10 @@ props:
   - {name: cup, type: cylinder, position: [0.42, -0.30, 0.80], radius: 0.04, height: 0.10, color: "#3f6fb5", avoid: false}
 
 keys:
-  # relaxed arms
-  left_shoulder.pivot: [[0, 8]]
+  # relaxed arms; the left arm keeps hanging as the trunk bows and leans to the cup (swung
+  # forward and out against the lean, clear of the thigh)
+  left_shoulder.pivot: [[0, 8], [3.2, 8], [3.6, 18], [3.9, 8]]
+  left_shoulder.flexion: [[0, 0], [3.0, 0], [3.6, 15], [3.85, 9], [4.3, 13], [5.3, 12.5], [6.2, 7.5]]
   left_elbow.flexion: [[0, 12]]
   # anticipation: a small dip of the whole body before the arm goes up
   left_thigh.flexion:  [[0.4, 0], [0.75, 14], [1.1, 0]]
@@ -46,14 +48,14 @@ keys:
   left_ankle.flexion:  [[0.4, 0], [0.75, 14], [1.1, 0]]
   right_ankle.flexion: [[0.4, 0], [0.75, 14], [1.1, 0]]
   pelvis.tz:           [[0.4, 0], [0.75, -0.026], [1.1, 0]]
-  # the arm: a counter-move down and back, up, wave, down
+  # the arm: a counter-move down and back (clear of the chest), up, wave, down
   right_shoulder.pivot:
     - [0.0, 8]
-    - [0.7, 2]
+    - [0.7, 7]
     - {time: 1.25, value: 85, interpolation: bezier}
     - [3.0, 85]
     - [3.5, 10]
-  right_shoulder.flexion: [[0.0, 0], [0.7, -15], [1.25, 0]]
+  right_shoulder.flexion: [[0.0, 0], [0.7, -12], [1.25, 0]]
   right_shoulder.twist:  [[0.7, 0], [1.25, -80], [3.0, -80], [3.5, 0]]
   right_elbow.flexion:
     - [0.0, 12]
