@@ -409,7 +409,7 @@ def _clear_thumb(figure, q, opened, stop, sdf, side, caps):
         return q
     sk = figure.skeleton
     fingers = capsules_sdf(figure, q, [c for c in caps if c[0] in DIGITS[1:]])
-    stop_f = lambda p: np.minimum(stop(p), fingers(p))  # noqa: E731
+    stop_f = lambda p: np.minimum(stop(p), fingers(p))
     tdofs = [sk.dof_index(n) for n in _closing_dofs(side, "thumb")]
     t = q.copy()
     t[tdofs] = opened[tdofs]
