@@ -18,6 +18,7 @@ from kinematics.rotations import (
     matrix_from_quat,
     quat_from_axis_angle,
     quat_multiply,
+    quat_normalize,
 )
 
 __all__ = ["PoseMap"]
@@ -206,7 +207,7 @@ class PoseMap:
             local = (q[:, fa:fa + 3] - self.root_offset) @ matrix_from_quat(self.root_rest)
             out[:, self.root_dofs[:3]] = np.linalg.solve(self.root_translation_axes, local.T).T
             quat = q[:, fa + 3:fa + 7]
-            quat = quat / np.linalg.norm(quat, axis=1, keepdims=True)
+            quat = quat_normalize(quat)  # MuJoCo integrates the free joint's quaternion off unit norm
             rel = quat_multiply(np.broadcast_to(self.root_rest * [1, -1, -1, -1], quat.shape), quat)
             ang = as_scipy(rel).as_euler(self.root_seq).reshape(-1, 3) * self.root_signs
             if unwrap and len(ang) > 1:

@@ -52,8 +52,6 @@ __all__ = ["RotationChannel", "ROTATION_INTERPOLATIONS"]
 ROTATION_INTERPOLATIONS: tuple[str, ...] = ("constant", "slerp", "linear", "squad", "bezier") + tuple(
     e for e in EASINGS if e != "linear")
 
-_UNIT_TOL = 1e-3
-
 
 def _mul(a, b):
     return rot.quat_multiply(a, b)
@@ -108,13 +106,7 @@ class RotationChannel:
             v = validate.real_array(k.value, f"key {i} value")
             if v.shape != (4,):
                 raise ShapeError(f"key {i}: rotation value shape {v.shape} is not (4,) (w, x, y, z)")
-            check_finite(v, f"key {i} value")
-            norm = np.linalg.norm(v)
-            if abs(norm - 1.0) > _UNIT_TOL:
-                kind = "zero" if norm < 1e-12 else "non-unit"
-                raise ShapeError(f"key {i}: {kind} quaternion {v.tolist()} (norm {norm:.6g}); a unit "
-                                 "quaternion (w, x, y, z) is required (use quat_normalize first)")
-            q[i] = v / norm
+            q[i] = rot.check_unit_quat(v, f"key {i}")
             if not isinstance(k.interpolation, str):
                 raise unknown_name("rotation interpolation", k.interpolation, ROTATION_INTERPOLATIONS, f"key {i}")
             name = "slerp" if k.interpolation == "linear" else k.interpolation

@@ -15,6 +15,8 @@ vectors, interpolation). Inputs whose norm is within :data:`UNIT_TOLERANCE` of 1
 and renormalised, so that values typed with four decimals in a scene file still work; anything
 further from unit norm raises :class:`~kinematics.errors.ShapeError` naming the offending index
 (call :func:`quat_normalize` first if you mean "the rotation this quaternion points at").
+That check is :func:`check_unit_quat`, the one unit-quaternion validator of the project (its
+``tolerance=None`` form is the lenient one: any non-zero quaternion is normalised).
 
 Examples
 --------
@@ -48,6 +50,7 @@ __all__ = [
     "GIMBAL_LOCK_TOLERANCE",
     "quat_identity",
     "quat_normalize",
+    "check_unit_quat",
     "skew",
     "quat_canonical",
     "quat_continuous",
@@ -115,27 +118,74 @@ def _quat(q, field: str = "q") -> np.ndarray:
     return check_shape(q, (4,), field)
 
 
-def _unit_quat(q, field: str = "q") -> np.ndarray:
-    """A unit quaternion (..., 4): checked within UNIT_TOLERANCE, then renormalised (to 1e-14)."""
+def check_unit_quat(q, field: str = "q", tolerance: float | None = UNIT_TOLERANCE) -> np.ndarray:
+    """The one check of unit quaternions: every function that needs a rotation calls it.
+
+    Parameters
+    ----------
+    q : array_like, shape (..., 4)
+        Quaternions (w, x, y, z), finite.
+    field : str, optional
+        Name of the argument or file field, used in the error message (``"joint 'knee'
+        rest_rotation"``, ``"key 3"``).
+    tolerance : float or None, optional
+        Strict (the default, :data:`UNIT_TOLERANCE` = 1e-3): the norm of each quaternion must lie
+        within ``tolerance`` of 1, so that values typed with four decimals pass while a quaternion
+        that is not a rotation is refused; accepted ones are renormalised (to 1e-14).
+        Lenient (``None``): any non-zero quaternion is scaled to unit norm, i.e. read as the
+        rotation it points at (the largest component divided out first, so that huge and tiny
+        ones normalise too); only a zero quaternion is refused. Skeleton rest rotations and IK
+        rotation targets use the lenient form.
+
+    Returns
+    -------
+    ndarray, shape (..., 4)
+        Unit quaternions, float64 (a new array when anything was rescaled).
+
+    Raises
+    ------
+    ShapeError
+        If the trailing shape is not (4,), a value is not finite, a quaternion is zero, or (strict)
+        its norm is further than ``tolerance`` from 1. The message names ``field``, the index of
+        the first offending quaternion, its value and its norm.
+
+    Examples
+    --------
+    >>> check_unit_quat([0.7071, 0.7071, 0.0, 0.0]).round(6)
+    array([0.707107, 0.707107, 0.      , 0.      ])
+    >>> check_unit_quat([2.0, 0.0, 0.0, 0.0], "rest", tolerance=None)
+    array([1., 0., 0., 0.])
+    """
     q = check_shape(q, (4,), field)
+    if tolerance is None:
+        big = np.max(np.abs(q), axis=-1)
+        zero = big == 0.0
+        if np.any(zero):
+            _refuse_quat(q, np.zeros(big.shape), zero, field, "any non-zero quaternion is normalised")
+        # |q|^2 of (1e200, 0, 0, 0) overflows and of (1e-200, 0, 0, 0) underflows; the quaternion
+        # scaled by its largest component has a norm in [1, 2].
+        scaled = q / big[..., None]
+        return scaled / _norm(scaled, keepdims=True)
     n = _norm(q)
     dev = np.abs(n - 1.0)
     worst = float(np.max(dev)) if dev.size else 0.0
-    if worst > UNIT_TOLERANCE:
-        bad = dev > UNIT_TOLERANCE
-        idx = tuple(int(i) for i in np.argwhere(bad)[0]) if n.ndim else ()
-        where = f" at index {idx}" if idx else ""
-        value = q[idx] if idx else q
-        kind = "zero" if n[idx] < 1e-12 else "non-unit"
-        raise ShapeError(
-            f"{field}: {kind} quaternion {np.array2string(np.asarray(value), precision=6)}{where} "
-            f"has norm {float(n[idx]):.6g}; a unit quaternion (w, x, y, z) is required "
-            f"(norm within {UNIT_TOLERANCE} of 1; use quat_normalize first)"
-        )
+    if not worst <= tolerance:
+        _refuse_quat(q, n, ~(dev <= tolerance), field,
+                     f"norm within {tolerance:g} of 1; use quat_normalize first")
     # Renormalise only when it changes something: saves a full pass over large batches.
     if worst > 1e-14:
         q = q / n[..., None]
     return q
+
+
+def _refuse_quat(q: np.ndarray, n: np.ndarray, bad: np.ndarray, field: str, valid: str):
+    """Raise the ShapeError of :func:`check_unit_quat` for the first ``bad`` quaternion."""
+    idx = tuple(int(i) for i in np.argwhere(bad)[0]) if n.ndim else ()
+    where = f" at index {idx}" if idx else ""
+    kind = "zero" if n[idx] < 1e-12 else "non-unit"
+    value = np.array2string(np.asarray(q[idx]), precision=6)
+    raise ShapeError(f"{field}: {kind} quaternion {value}{where} has norm {float(n[idx]):.6g}; "
+                     f"a unit quaternion (w, x, y, z) is required ({valid})")
 
 
 def _norm(x: np.ndarray, keepdims: bool = False) -> np.ndarray:
@@ -225,20 +275,10 @@ def quat_normalize(q) -> np.ndarray:
     ------
     ShapeError
         If a quaternion is zero: it names no rotation. Any other finite quaternion, however large
-        or small, normalises (the largest component is divided out first).
+        or small, normalises (the largest component is divided out first). The same as
+        ``check_unit_quat(q, tolerance=None)``.
     """
-    q = _quat(q)
-    # Divide by the largest component first: |q|^2 of (1e200, 0, 0, 0) overflows and of
-    # (1e-200, 0, 0, 0) underflows, but the scaled quaternion's norm lies in [1, 2].
-    big = np.max(np.abs(q), axis=-1)
-    zero = big == 0.0
-    scaled = q / np.where(zero, 1.0, big)[..., None]
-    n = np.linalg.norm(scaled, axis=-1)
-    # "zero" relative to the quaternion's own scale (a quaternion of 1e-300s still points somewhere)
-    if np.any(zero):
-        idx = tuple(int(i) for i in np.argwhere(zero)[0]) if n.ndim else ()
-        raise ShapeError(f"q: zero quaternion at index {idx} cannot be normalised; it names no rotation")
-    return scaled / n[..., None]
+    return check_unit_quat(q, "q", tolerance=None)
 
 
 def quat_canonical(q) -> np.ndarray:
@@ -367,7 +407,7 @@ def quat_rotate(q, v) -> np.ndarray:
     -------
     ndarray, shape (..., 3)
     """
-    q = _unit_quat(q)
+    q = check_unit_quat(q)
     v = _vec3(v, "v")
     _broadcast("quat_rotate", q=q.shape[:-1], v=v.shape[:-1])
     w = q[..., :1]
@@ -408,8 +448,8 @@ def quat_angle(a, b=None) -> np.ndarray:
     ndarray, shape (...)
         The shortest angle, whatever the signs of ``a`` and ``b``.
     """
-    a = _unit_quat(a, "a")
-    r = a if b is None else quat_multiply(quat_conjugate(a), _unit_quat(b, "b"))
+    a = check_unit_quat(a, "a")
+    r = a if b is None else quat_multiply(quat_conjugate(a), check_unit_quat(b, "b"))
     # atan2 of |vector| and |w| is accurate near 0 and pi, unlike arccos of a dot product.
     return 2.0 * np.arctan2(np.linalg.norm(r[..., 1:], axis=-1), np.abs(r[..., 0]))
 
@@ -436,7 +476,7 @@ def quat_log(q) -> np.ndarray:
     ndarray, shape (..., 3)
         Half rotation vectors (radians). The identity maps to zero; ``-1`` maps to ``(pi, 0, 0)``.
     """
-    q = _unit_quat(q)
+    q = check_unit_quat(q)
     v = q[..., 1:]
     s = _norm(v)
     a = np.arctan2(s, q[..., 0])
@@ -487,7 +527,7 @@ def rotvec_from_quat(q) -> np.ndarray:
 
     The quaternion is canonicalised first (``w >= 0``), so ``q`` and ``-q`` give the same vector.
     """
-    return 2.0 * quat_log(quat_canonical(_unit_quat(q)))
+    return 2.0 * quat_log(quat_canonical(check_unit_quat(q)))
 
 
 def quat_from_axis_angle(axis, angle) -> np.ndarray:
@@ -661,7 +701,7 @@ def skew(v) -> np.ndarray:
 
 def matrix_from_quat(q) -> np.ndarray:
     """Rotation matrices of unit quaternions, (..., 4) -> (..., 3, 3) (active: ``R @ v``)."""
-    q = _unit_quat(q)
+    q = check_unit_quat(q)
     w, x, y, z = np.moveaxis(q, -1, 0)
     xx, yy, zz = x * x, y * y, z * z
     xy, xz, yz = x * y, x * z, y * z
@@ -697,7 +737,7 @@ def as_scipy(q) -> Rotation:
     """
     from scipy.spatial.transform import Rotation
 
-    q = _unit_quat(q)
+    q = check_unit_quat(q)
     xyzw = to_xyzw(q)
     return Rotation.from_quat(xyzw if q.ndim == 1 else xyzw.reshape(-1, 4))
 
@@ -857,8 +897,8 @@ def slerp(q0, q1, u, shortest: bool = True) -> np.ndarray:
         ``q0``, and with ``shortest=False`` nearly opposite keys turn smoothly the long way
         round; exactly opposite keys (``q1 = -q0``, a full turn) turn about ``q0``'s local x axis.
     """
-    q0 = _unit_quat(q0, "q0")
-    q1 = _unit_quat(q1, "q1")
+    q0 = check_unit_quat(q0, "q0")
+    q1 = check_unit_quat(q1, "q1")
     u = _interp_param(u)
     _broadcast("slerp", q0=q0.shape[:-1], q1=q1.shape[:-1], u=u.shape)
     d = np.einsum("...i,...i->...", q0, q1)
@@ -899,8 +939,8 @@ def slerp(q0, q1, u, shortest: bool = True) -> np.ndarray:
 
 def nlerp(q0, q1, u, shortest: bool = True) -> np.ndarray:
     """Normalised linear interpolation (cheap, not constant speed), same shapes as :func:`slerp`."""
-    q0 = _unit_quat(q0, "q0")
-    q1 = _unit_quat(q1, "q1")
+    q0 = check_unit_quat(q0, "q0")
+    q1 = check_unit_quat(q1, "q1")
     u = _interp_param(u)
     _broadcast("nlerp", q0=q0.shape[:-1], q1=q1.shape[:-1], u=u.shape)
     u = u[..., None]
@@ -934,7 +974,7 @@ def squad_control_points(keys, closed: bool = False) -> np.ndarray:
         The control points, sign-consistent with the (aligned) keys. Use them with the aligned
         keys (``quat_continuous(keys)``) in :func:`squad`.
     """
-    q = quat_continuous(_unit_quat(keys, "keys"))
+    q = quat_continuous(check_unit_quat(keys, "keys"))
     if q.ndim < 2:
         raise ShapeError(f"keys: shape {q.shape} is not (..., N, 4)")
     if closed:
@@ -995,7 +1035,7 @@ def quat_bezier(controls, u) -> np.ndarray:
     ndarray, shape (..., 4)
         ``controls[..., 0, :]`` at ``u = 0``, ``controls[..., -1, :]`` at ``u = 1``.
     """
-    p = _unit_quat(controls, "controls")
+    p = check_unit_quat(controls, "controls")
     if p.ndim < 2 or p.shape[-2] < 2:
         raise ShapeError(f"controls: shape {p.shape} is not (..., n+1, 4) with n >= 1")
     u = _interp_param(u)[..., None]
@@ -1025,7 +1065,7 @@ def quat_bezier_control_points(keys) -> tuple[np.ndarray, np.ndarray]:
         Segment n -> n+1 is ``quat_bezier([q_n, out_handles[n], in_handles[n+1], q_{n+1}], u)``
         with ``q = quat_continuous(keys)``.
     """
-    q = quat_continuous(_unit_quat(keys, "keys"))
+    q = quat_continuous(check_unit_quat(keys, "keys"))
     if q.ndim < 2 or q.shape[-2] < 2:
         raise ShapeError(f"keys: shape {q.shape} is not (..., N, 4) with N >= 2")
 

@@ -41,7 +41,7 @@ from .errors import (
     unknown_name,
 )
 from .fk import FKPlan, SmallPlan, compile_plan, pack_plan
-from .rotations import matrix_from_quat
+from .rotations import check_unit_quat, matrix_from_quat
 from .validate import check_finite
 
 __all__ = ["Dof", "Joint", "Site", "Skeleton", "LimitViolation", "LimitWarning", "UnknownParentError"]
@@ -81,14 +81,14 @@ def _vec3(value, field_name: str) -> np.ndarray:
     return arr.copy()
 
 
-def _unit_quat(value, field_name: str) -> np.ndarray:
-    arr = np.asarray(value, dtype=np.float64)
-    if arr.shape != (4,) or not np.all(np.isfinite(arr)):
-        raise SkeletonError(f"{field_name}: {np.asarray(value).tolist()} is not a finite (w, x, y, z) quaternion")
-    n = np.linalg.norm(arr)
-    if n < 1e-12:
-        raise SkeletonError(f"{field_name}: zero quaternion {arr.tolist()}; need a unit (w, x, y, z)")
-    return arr / n
+def _rest_quat(value, field_name: str) -> np.ndarray:
+    """A rest or site rotation through the one unit-quaternion check, in its lenient form: any
+    non-zero (w, x, y, z) is read as the rotation it points at and normalised; a zero or badly
+    shaped one raises SkeletonError (the skeleton's error, as for every other field)."""
+    try:
+        return check_unit_quat(value, field_name, tolerance=None).copy()
+    except ShapeError as exc:
+        raise SkeletonError(str(exc)) from None
 
 
 def _check_name(name, what: str) -> str:
@@ -154,7 +154,9 @@ class Joint:
     offset : (3,) array_like
         Joint centre in the parent joint's frame (metres).
     rest_rotation : (4,) array_like
-        Rest orientation relative to the parent's frame, unit (w, x, y, z). Default identity.
+        Rest orientation relative to the parent's frame (w, x, y, z). Default identity. Any
+        non-zero quaternion is accepted and normalised (``check_unit_quat(q, tolerance=None)``);
+        a zero one raises :class:`~kinematics.errors.SkeletonError`.
     dofs : sequence of Dof
         Degrees of freedom in the order they are applied (intrinsic).
     """
@@ -170,7 +172,7 @@ class Joint:
         if self.parent is not None and not isinstance(self.parent, str):
             raise SkeletonError(f"joint {self.name!r}: parent {self.parent!r} must be a joint name or None")
         object.__setattr__(self, "offset", _vec3(self.offset, f"joint {self.name!r} offset"))
-        object.__setattr__(self, "rest_rotation", _unit_quat(self.rest_rotation, f"joint {self.name!r} rest_rotation"))
+        object.__setattr__(self, "rest_rotation", _rest_quat(self.rest_rotation, f"joint {self.name!r} rest_rotation"))
         dofs = tuple(self.dofs)
         for d in dofs:
             if not isinstance(d, Dof):
@@ -195,7 +197,8 @@ class Site:
     offset : (3,) array_like
         Position in the joint frame (metres).
     rotation : (4,) array_like
-        Orientation relative to the joint frame, unit (w, x, y, z). Default identity.
+        Orientation relative to the joint frame (w, x, y, z). Default identity; normalised as
+        ``Joint.rest_rotation`` is.
     """
 
     name: str
@@ -206,7 +209,7 @@ class Site:
     def __post_init__(self):
         _check_name(self.name, "site")
         object.__setattr__(self, "offset", _vec3(self.offset, f"site {self.name!r} offset"))
-        object.__setattr__(self, "rotation", _unit_quat(self.rotation, f"site {self.name!r} rotation"))
+        object.__setattr__(self, "rotation", _rest_quat(self.rotation, f"site {self.name!r} rotation"))
 
 
 class LimitViolation(NamedTuple):

@@ -270,22 +270,12 @@ def poses(value, n_dofs: int, name: str = "poses") -> tuple[np.ndarray, bool]:
     return (arr[None] if single else arr), single
 
 
-def quaternions(value, name: str = "q", unit: bool = False, tolerance: float = 1e-3) -> np.ndarray:
-    """Quaternions ``(..., 4)`` (w, x, y, z), finite; with ``unit``, norm within ``tolerance`` of 1
-    (then renormalised). A zero quaternion is refused when ``unit``: it names no rotation."""
+def quaternions(value, name: str = "q") -> np.ndarray:
+    """Quaternions ``(..., 4)`` (w, x, y, z), finite, any norm. Where a *unit* quaternion (a
+    rotation) is meant, use :func:`kinematics.rotations.check_unit_quat`, the one unit check."""
     arr = finite_array(value, name)
     if arr.ndim < 1 or arr.shape[-1] != 4:
         raise ShapeError(f"{name}: shape {arr.shape} is not (..., 4) (quaternions w, x, y, z)")
-    if unit:
-        n = np.sqrt(np.einsum("...i,...i->...", arr, arr))
-        bad = ~(np.abs(n - 1.0) <= tolerance)
-        if np.any(bad):
-            idx = tuple(int(i) for i in np.argwhere(bad)[0]) if n.ndim else ()
-            kind = "zero" if n[idx] < 1e-12 else "non-unit"
-            raise ShapeError(f"{name}: {kind} quaternion {arr[idx].tolist()}"
-                             f"{' at index ' + str(idx) if idx else ''} has norm {float(n[idx]):.6g}; a unit "
-                             f"quaternion (w, x, y, z) is required (norm within {tolerance} of 1)")
-        arr = arr / n[..., None]
     return arr
 
 

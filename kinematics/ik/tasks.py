@@ -20,6 +20,7 @@ import numpy as np
 
 from .. import validate
 from ..errors import ShapeError, SolverError, unknown_name
+from ..rotations import check_unit_quat, matrix_from_quat
 from ..validate import check_finite
 from .model import KinematicModel, ModelState, matrix_from_wxyz
 
@@ -122,16 +123,11 @@ def _rows(arr: np.ndarray, rows, n_trail: int) -> np.ndarray:
 def _rotation_target(value, field) -> np.ndarray:
     arr = validate.real_array(value, field)
     if arr.shape[-1:] == (4,):
-        arr = check_finite(arr, field)
         if arr.ndim > 2:
             raise ShapeError(f"{field}: shape {arr.shape} is not (4,) or (F, 4)")
-        # any non-zero quaternion names a rotation; scale by the largest component first so that
-        # huge or tiny ones normalise too, and refuse (near) zero ones, which name none
-        big = np.max(np.abs(arr), axis=-1, keepdims=True)
-        if np.any(big == 0) or np.any(np.linalg.norm(arr / np.where(big == 0, 1, big), axis=-1) * big[..., 0] < 1e-12):
-            raise ShapeError(f"{field}: zero quaternion {arr.tolist()} names no rotation; give a unit "
-                             "quaternion (w, x, y, z) or a 3x3 rotation matrix")
-        return matrix_from_wxyz(arr / big)
+        # any non-zero quaternion names a rotation (the lenient form of the one check); a zero
+        # one names none and is refused
+        return matrix_from_quat(check_unit_quat(arr, field, tolerance=None))
     return _as_target(arr, (3, 3), field)
 
 

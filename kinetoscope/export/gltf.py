@@ -33,7 +33,12 @@ import numpy as np
 
 from figures.export import ZUP_TO_YUP, to_gltf_frame
 from kinematics.errors import OutputError, unknown_name
-from kinematics.rotations import quat_continuous, quat_from_matrix, to_xyzw
+from kinematics.rotations import (
+    quat_continuous,
+    quat_from_matrix,
+    quat_normalize,
+    to_xyzw,
+)
 
 from .sampling import Shot, local_transforms, srgb_to_linear
 
@@ -138,10 +143,10 @@ def _unit_rows(v: np.ndarray) -> np.ndarray:
     return out.astype(np.float32)
 
 
-def _unit_quats(q: np.ndarray) -> np.ndarray:
-    """Quaternions (..., 4) normalised in float64, then cast to float32."""
-    q = np.asarray(q, np.float64)
-    return (q / np.linalg.norm(q, axis=-1, keepdims=True)).astype(np.float32)
+def _gltf_quats(q_wxyz: np.ndarray) -> np.ndarray:
+    """Quaternions (..., 4) (w, x, y, z) as glTF's unit (x, y, z, w) float32 (normalised in float64
+    first, so that the cast is the only rounding)."""
+    return _xyzw(quat_normalize(q_wxyz)).astype(np.float32)
 
 
 def _float32_weights(w: np.ndarray) -> np.ndarray:
@@ -182,7 +187,7 @@ def _trs(m: np.ndarray) -> dict:
         out["translation"] = [float(x) for x in t]
     q = quat_from_matrix(m[:3, :3] / s)
     if not np.allclose(q, (1.0, 0.0, 0.0, 0.0), atol=0.0):
-        out["rotation"] = [float(x) for x in _unit_quats(_xyzw(q))]
+        out["rotation"] = [float(x) for x in _gltf_quats(q)]
     if abs(s - 1.0) > 1e-12:
         out["scale"] = [s, s, s]
     return out
@@ -396,7 +401,7 @@ def _animation(b: _Builder, shot: Shot, take, mode: str, joint_nodes, face_node,
             dt = (tp - tm) / (2 * h)
         stepped = take.stepped if take.stepped is not None else np.zeros(len(joint_nodes), bool)
         moving = np.asarray(sk.dof_joint)[np.asarray(sk.dof_is_translation)]
-        qx = _unit_quats(_xyzw(q))
+        qx = _gltf_quats(q)
         for j, node in enumerate(joint_nodes):
             m = "STEP" if stepped[j] and mode != "STEP" else mode
             s = _sampler(b, anim, time_acc, qx[:, j], None if m != "CUBICSPLINE" else _xyzw(dq[:, j]),
@@ -416,7 +421,7 @@ def _animation(b: _Builder, shot: Shot, take, mode: str, joint_nodes, face_node,
                                               np.asarray(take.camera_focal, float), shot.lens.up))
         if np.ptp(cams, axis=0).max() > 1e-9:  # a moving camera gets its own channels
             m = "STEP" if mode == "STEP" else "LINEAR"
-            cq = _unit_quats(_xyzw(quat_continuous(quat_from_matrix(cams[:, :3, :3]), axis=0)))
+            cq = _gltf_quats(quat_continuous(quat_from_matrix(cams[:, :3, :3]), axis=0))
             s = _sampler(b, anim, time_acc, cams[:, :3, 3], None, m, "VEC3")
             anim["channels"].append({"sampler": s, "target": {"node": cam_node, "path": "translation"}})
             s = _sampler(b, anim, time_acc, cq, None, m, "VEC4")
@@ -441,7 +446,7 @@ def _prop_channels(b: _Builder, anim: dict | None, take, mode: str, moving) -> N
     m = "STEP" if mode == "STEP" else "LINEAR"
     for node, motion in moving:
         y = _yup_matrices(motion)
-        q = _unit_quats(_xyzw(quat_continuous(quat_from_matrix(y[:, :3, :3]), axis=0)))
+        q = _gltf_quats(quat_continuous(quat_from_matrix(y[:, :3, :3]), axis=0))
         s = _sampler(b, anim, time_acc, y[:, :3, 3], None, m, "VEC3")
         anim["channels"].append({"sampler": s, "target": {"node": node, "path": "translation"}})
         s = _sampler(b, anim, time_acc, q, None, m, "VEC4")
