@@ -53,6 +53,7 @@ from kinematics.errors import LimitError, ShapeError, unknown_name
 
 from .bounds import check_track, start_lift
 from .inverse import actuation, inverse_from_qpos, root_wrench_world
+from .names import CONTROLLERS, ROOT_MODES
 from .passive_joints import passive_body
 from .reference import sample_reference
 from .results import SimulationResult, decimate, record_rows
@@ -475,14 +476,12 @@ def track(fm, reference, *, fps=None, times=None, duration=None, feedforward: bo
     every = validate.count(record_every, "record_every", lo=1)
     if callback is not None and not callable(callback):
         raise ShapeError(f"callback: {callback!r:.60} is not callable (callback(step, time, qpos, qvel))")
-    roots = ("free", "assisted")
-    if root not in roots:
-        raise unknown_name("root mode", root, roots, "track(root=...)")
-    controllers = ("wbc", "pd")
+    if root not in ROOT_MODES:
+        raise unknown_name("root mode", root, ROOT_MODES, "track(root=...)")
     if controller is None:  # the free root's controller is the WBC; the assisted root is the servos'
         controller = "wbc" if root == "free" else "pd"
-    if controller not in controllers:
-        raise unknown_name("controller", controller, controllers, "track(controller=...)")
+    if controller not in CONTROLLERS:
+        raise unknown_name("controller", controller, CONTROLLERS, "track(controller=...)")
     if controller == "wbc":
         if root != "free":
             raise LimitError("track: controller='wbc' drives a free root; the assisted root is the PD "

@@ -19,6 +19,8 @@ import traceback
 from collections.abc import Sequence
 from pathlib import Path
 
+# dynamics.names is MuJoCo-free: the CLI starts without MuJoCo (tests/test_names_owned.py)
+from dynamics.names import CONTROLLERS, ROOT_MODES
 from kinematics.errors import KinetoscopeError
 
 __all__ = ["main", "build_parser", "CliUsageError"]
@@ -132,9 +134,9 @@ def _add_image_args(p: argparse.ArgumentParser, default_size: str = "640x480") -
 
 def _add_physics_args(p, pushes: bool = False) -> None:
     """simulate / compare: the root, the controller (physics issue 12) and, for simulate, pushes."""
-    p.add_argument("--root", choices=("free", "assisted"),
+    p.add_argument("--root", choices=ROOT_MODES,
                    help="track: free pelvis (default, the scene's dynamics.root) or assisted (a support spring)")
-    p.add_argument("--controller", choices=("wbc", "pd"),
+    p.add_argument("--controller", choices=CONTROLLERS,
                    help="track: wbc = whole-body QP controller (default; free root), pd = servos")
     if pushes:
         p.add_argument("--push", action="append", default=[], metavar="BODY:FX,FY,FZ@T+DUR",

@@ -14,11 +14,9 @@ import numpy as np
 
 import dynamics.model as dyn_model
 import dynamics.simulate as dyn_simulate
+from dynamics.names import CONTROLLERS, ROOT_MODES
 
 __all__ = ["SimRun", "simulate_poses", "metrics", "parse_push", "ROOT_MODES", "CONTROLLERS"]
-
-ROOT_MODES = ("free", "assisted")
-CONTROLLERS = ("wbc", "pd")
 
 
 @dataclass

@@ -28,6 +28,7 @@ from __future__ import annotations
 
 from typing import Any
 
+from dynamics.names import CONTROLLERS, ROOT_MODES
 from figures.anthropometry import BUILDS
 from figures.representations import REPRESENTATION_ALIASES, REPRESENTATIONS
 from kinematics.curves import EXTRAPOLATIONS
@@ -239,9 +240,9 @@ _DYNAMICS = Struct({
     "kd": Field("number", "tracking damping scale", default=1.0, lo=0.0),
     # physics issue 12: the free root, its controller, pushes and contact-schedule overrides
     "root": Field("choice", "track: free (nothing holds the pelvis) or assisted (a support spring)",
-                  default="free", choices=("free", "assisted")),
+                  default=ROOT_MODES[0], choices=ROOT_MODES),
     "controller": Field("choice", "track: wbc (whole-body QP controller, free root) or pd (servos)",
-                        default="wbc", choices=("wbc", "pd")),
+                        default="wbc", choices=CONTROLLERS),
     "pushes": ListOf(Struct({
         "body": Field("str", "body (joint) name, e.g. pelvis", required=True),
         "force": Field("vec3", "world force in newtons", required=True, lo=-1e5, hi=1e5),

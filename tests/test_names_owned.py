@@ -1,0 +1,83 @@
+"""Lists of valid names come from the code that owns them (issue 21, "One name for one thing").
+
+The tracking root modes and controllers belong to ``dynamics`` (``dynamics.simulate.track``
+checks them); ``dynamics.names`` holds them without importing MuJoCo, so that the scene schema,
+``kinetoscope.physics`` and the CLI take them from there and the CLI still starts without MuJoCo.
+"""
+
+import ast
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+import dynamics.names as names
+from kinetoscope import cli
+from kinetoscope.scene_schema import SCENE_SCHEMA
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def test_the_cli_and_the_names_module_do_not_load_mujoco():
+    code = ("import sys, kinetoscope.cli, dynamics.names; kinetoscope.cli.build_parser(); "
+            "import kinetoscope.scene_schema; print('mujoco' in sys.modules)")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=ROOT,
+                         timeout=120, check=True).stdout.strip()
+    assert out == "False", out
+
+
+def _choices(parser, command, option):
+    sub = next(a for a in parser._actions if a.dest == "command" or getattr(a, "choices", None)
+               and command in (a.choices or {}))
+    p = sub.choices[command]
+    return next(tuple(a.choices) for a in p._actions if option in a.option_strings)
+
+
+@pytest.mark.parametrize("command", ["simulate", "compare"])
+def test_cli_choices_are_the_owners(command):
+    parser = cli.build_parser()
+    assert _choices(parser, command, "--root") == names.ROOT_MODES
+    assert _choices(parser, command, "--controller") == names.CONTROLLERS
+
+
+def test_scene_schema_and_physics_choices_are_the_owners():
+    dyn = SCENE_SCHEMA.fields["dynamics"].fields
+    assert tuple(dyn["root"].choices) == names.ROOT_MODES
+    assert tuple(dyn["controller"].choices) == names.CONTROLLERS
+    assert dyn["root"].default in names.ROOT_MODES and dyn["controller"].default in names.CONTROLLERS
+    from kinetoscope import physics
+    assert physics.ROOT_MODES is names.ROOT_MODES and physics.CONTROLLERS is names.CONTROLLERS
+
+
+def test_track_refuses_what_the_names_module_does_not_list():
+    import numpy as np
+
+    from dynamics import simulate
+    from kinematics.errors import UnknownNameError
+
+    ref = np.zeros((2, 3))  # the names are checked before the model is looked at
+    with pytest.raises(UnknownNameError, match=r"root mode.*fixed.*free, assisted"):
+        simulate.track(None, ref, fps=30, root="fixed")
+    with pytest.raises(UnknownNameError, match=r"controller.*mpc.*wbc, pd"):
+        simulate.track(None, ref, fps=30, controller="mpc")
+
+
+def test_no_copies_of_the_names_in_the_schema_the_cli_or_physics():
+    """No tuple literal equal to an owner's list of names in these modules."""
+    owned = {names.ROOT_MODES, names.CONTROLLERS}
+    for rel in ("kinetoscope/scene_schema.py", "kinetoscope/cli.py", "kinetoscope/physics.py",
+                "kinetoscope/scene_ik.py", "dynamics/simulate.py"):
+        tree = ast.parse((ROOT / rel).read_text(encoding="utf-8"))
+        for node in ast.walk(tree):
+            if isinstance(node, ast.Tuple) and all(isinstance(e, ast.Constant) for e in node.elts):
+                assert tuple(e.value for e in node.elts) not in owned, f"{rel}:{node.lineno}: a copy"
+
+
+def test_dynamics_still_offers_its_names_lazily():
+    import dynamics
+    from dynamics import compare
+    assert callable(compare) and compare.__module__ == "dynamics.compare"
+    assert set(dynamics.__all__) <= set(dir(dynamics))
+    with pytest.raises(AttributeError, match="no attribute 'nope'"):
+        dynamics.nope  # noqa: B018
