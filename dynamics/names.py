@@ -8,9 +8,16 @@ scene schema (``dynamics.root``, ``dynamics.controller``), ``kinetoscope.physics
 >>> from dynamics.names import CONTROLLERS, ROOT_MODES
 >>> ROOT_MODES, CONTROLLERS
 (('free', 'assisted'), ('wbc', 'pd'))
+
+(The scene's ``dynamics.mode`` adds its own ``off`` and ``compare`` to :data:`SIMULATION_MODES`.)
 """
 
-__all__ = ["ROOT_MODES", "CONTROLLERS"]
+__all__ = ["SIMULATION_MODES", "ROOT_MODES", "CONTROLLERS"]
+
+#: The package's two simulations of a figure: ``passive`` (a ragdoll from a pose,
+#: :func:`dynamics.simulate.passive`) and ``track`` (following a reference motion,
+#: :func:`dynamics.simulate.track`).
+SIMULATION_MODES: tuple[str, ...] = ("passive", "track")
 
 #: How the pelvis is held while tracking: ``free`` (nothing holds it; the figure may fall) or
 #: ``assisted`` (a 6-DOF spring-damper root support). The first is the default.

@@ -20,7 +20,7 @@ from collections.abc import Sequence
 from pathlib import Path
 
 # dynamics.names is MuJoCo-free: the CLI starts without MuJoCo (tests/test_names_owned.py)
-from dynamics.names import CONTROLLERS, ROOT_MODES
+from dynamics.names import CONTROLLERS, ROOT_MODES, SIMULATION_MODES
 from kinematics.errors import KinetoscopeError
 
 __all__ = ["main", "build_parser", "CliUsageError"]
@@ -224,7 +224,7 @@ def build_parser() -> argparse.ArgumentParser:
                        description="Simulate the scene's motion with MuJoCo: passive (a ragdoll "
                        "from the first frame) or track (PD control following the keys).")
     p.add_argument("scene", type=Path, help="scene YAML file")
-    p.add_argument("--mode", required=True, choices=("passive", "track"), help="simulation mode")
+    p.add_argument("--mode", required=True, choices=SIMULATION_MODES, help="simulation mode")
     _add_physics_args(p, pushes=True)
     p.add_argument("-o", "--out", type=_output, help="render the simulated motion (.mp4/.gif/.png)")
     p.add_argument("--size", type=_size, help="WxH (default: the scene's)")
@@ -259,7 +259,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("-n", type=int, default=12, help="in-betweens between consecutive keys (default 12)")
     p.add_argument("--law", default="constant", help="constant, accelerate, decelerate, "
                    "accelerate-decelerate (ease-in, ease-out, ease-in-out), or any easing name")
-    p.add_argument("--method", default="linear", choices=("linear", "arclength", "intrinsic"),
+    from kinematics.drawing.interpolate import METHODS as INBETWEEN_METHODS
+
+    p.add_argument("--method", default="linear", choices=INBETWEEN_METHODS,
                    help="point correspondence and interpolation (default linear)")
     p.add_argument("--skeleton", type=_existing_file, metavar="SKEL.yaml",
                    help="drive the first drawing by a skeleton (kind: quads or human)")
@@ -330,7 +332,9 @@ def build_parser() -> argparse.ArgumentParser:
                        "summary.json. A rerun into the same OUT_DIR computes only missing rows.")
     p.add_argument("spec", type=_existing_file, help="sweep spec YAML file")
     p.add_argument("-o", "--out", type=_output, required=True, help="output folder")
-    p.add_argument("--executor", choices=("serial", "processes", "dask"),
+    from kinetoscope.sweep.executors import EXECUTORS
+
+    p.add_argument("--executor", choices=EXECUTORS,
                    help="where tasks run (default: dask; the spec's executor if it names one)")
     p.add_argument("--scheduler", metavar="ADDRESS",
                    help="dask: 'local' (a LocalCluster here, the default) or a running "

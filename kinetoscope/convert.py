@@ -21,6 +21,7 @@ from types import SimpleNamespace
 import numpy as np
 
 from kinematics import bvh
+from kinematics.clip import LOOP_MODES
 from kinematics.errors import KinetoscopeError, unknown_name
 from kinematics.files import atomic_path
 
@@ -147,7 +148,7 @@ def scene_motion(spec: dict, figure, base_dir: Path):
     clip = out.clip
     loop = spec.get("loop")
     if loop:
-        if loop not in ("cycle", "cycle_offset", "mirror"):
-            raise unknown_name("loop mode", loop, ("cycle", "cycle_offset", "mirror"), where="motion.loop")
+        if loop not in LOOP_MODES:
+            raise unknown_name("loop mode", loop, LOOP_MODES, where="motion.loop")
         clip = clip.looped(loop, dofs=["pelvis.tx", "pelvis.ty"] if loop == "cycle_offset" else None)
     return clip.shifted(float(spec.get("start") or 0.0))

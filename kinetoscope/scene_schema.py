@@ -28,9 +28,10 @@ from __future__ import annotations
 
 from typing import Any
 
-from dynamics.names import CONTROLLERS, ROOT_MODES
+from dynamics.names import CONTROLLERS, ROOT_MODES, SIMULATION_MODES
 from figures.anthropometry import BUILDS
 from figures.representations import REPRESENTATION_ALIASES, REPRESENTATIONS
+from kinematics.clip import LOOP_MODES
 from kinematics.curves import EXTRAPOLATIONS
 from kinematics.errors import SceneError
 
@@ -42,7 +43,7 @@ __all__ = ["validate", "SCENE_SCHEMA", "schema_markdown", "REPRESENTATIONS", "BU
            "DYNAMICS_MODES", "CAMERA_TYPES", "PROP_TYPES", "IK_TASKS", "EXTRAPOLATIONS",
            "INTERPOLATIONS", "LIGHT_TYPES"]
 
-DYNAMICS_MODES = ("off", "passive", "track", "compare")
+DYNAMICS_MODES = ("off", *SIMULATION_MODES, "compare")  # the scene adds off and compare
 CAMERA_TYPES = ("fixed", "orbit", "follow", "look_at")
 #: ``camera.preset`` names (owned by kinetoscope.camera_presets)
 CAMERA_PRESETS = PRESETS
@@ -288,7 +289,7 @@ SCENE_SCHEMA = Struct({
                        lo=-3600.0, hi=3600.0),
         "in_place": Field("bool", "remove the root's horizontal travel", default=False),
         "rom": Field("choice", "frames outside the limits", default="clamp", choices=("clamp", "keep")),
-        "loop": Field("choice", "repeat the motion", choices=("cycle", "cycle_offset", "mirror")),
+        "loop": Field("choice", "repeat the motion", choices=LOOP_MODES),
     }, doc="a motion file played as the base motion (retargeted onto the figure; keys and IK on top)"),
     "props": ListOf(_PROP, "objects in the scene"),
     # the hands (issue 16): finger shape, grasps and carries (kinetoscope.scene_grasp)

@@ -12,7 +12,7 @@ from pathlib import Path
 
 import pytest
 
-import dynamics.names as names
+from dynamics import names
 from kinetoscope import cli
 from kinetoscope.scene_schema import SCENE_SCHEMA
 
@@ -39,12 +39,15 @@ def test_cli_choices_are_the_owners(command):
     parser = cli.build_parser()
     assert _choices(parser, command, "--root") == names.ROOT_MODES
     assert _choices(parser, command, "--controller") == names.CONTROLLERS
+    if command == "simulate":
+        assert _choices(parser, command, "--mode") == names.SIMULATION_MODES
 
 
 def test_scene_schema_and_physics_choices_are_the_owners():
     dyn = SCENE_SCHEMA.fields["dynamics"].fields
     assert tuple(dyn["root"].choices) == names.ROOT_MODES
     assert tuple(dyn["controller"].choices) == names.CONTROLLERS
+    assert tuple(dyn["mode"].choices) == ("off", *names.SIMULATION_MODES, "compare")
     assert dyn["root"].default in names.ROOT_MODES and dyn["controller"].default in names.CONTROLLERS
     from kinetoscope import physics
     assert physics.ROOT_MODES is names.ROOT_MODES and physics.CONTROLLERS is names.CONTROLLERS
@@ -65,7 +68,7 @@ def test_track_refuses_what_the_names_module_does_not_list():
 
 def test_no_copies_of_the_names_in_the_schema_the_cli_or_physics():
     """No tuple literal equal to an owner's list of names in these modules."""
-    owned = {names.ROOT_MODES, names.CONTROLLERS}
+    owned = {names.ROOT_MODES, names.CONTROLLERS, names.SIMULATION_MODES}
     for rel in ("kinetoscope/scene_schema.py", "kinetoscope/cli.py", "kinetoscope/physics.py",
                 "kinetoscope/scene_ik.py", "dynamics/simulate.py"):
         tree = ast.parse((ROOT / rel).read_text(encoding="utf-8"))
@@ -81,3 +84,22 @@ def test_dynamics_still_offers_its_names_lazily():
     assert set(dynamics.__all__) <= set(dir(dynamics))
     with pytest.raises(AttributeError, match="no attribute 'nope'"):
         dynamics.nope  # noqa: B018
+
+
+def test_other_cli_and_scene_lists_are_the_owners():
+    from figures.grasp import GRASP_KINDS
+    from figures.retarget import ROM_POLICIES
+    from kinematics.clip import LOOP_MODES
+    from kinematics.drawing.interpolate import METHODS
+    from kinetoscope.sweep.executors import EXECUTORS
+
+    parser = cli.build_parser()
+    assert _choices(parser, "inbetween", "--method") == METHODS
+    assert _choices(parser, "sweep", "--executor") == EXECUTORS
+    motion = SCENE_SCHEMA.fields["motion"].fields
+    assert tuple(motion["loop"].choices) == LOOP_MODES
+    # copies kept on purpose, checked here: figures.grasp imports trimesh (1 s) and a scene's
+    # motion block cannot widen the figure's limits (ROM policy "extend" needs the returned figure)
+    grasp = SCENE_SCHEMA.fields["hands"].fields["grasp"].item.fields["kind"]
+    assert tuple(grasp.choices) == GRASP_KINDS
+    assert set(motion["rom"].choices) == set(ROM_POLICIES) - {"extend"}
