@@ -19,7 +19,7 @@ import traceback
 from collections.abc import Sequence
 from pathlib import Path
 
-# dynamics.names is MuJoCo-free: the CLI starts without MuJoCo (tests/test_names_owned.py)
+# dynamics.names is MuJoCo-free: the CLI starts without MuJoCo (tests/kinetoscope/test_name_owners.py)
 from dynamics.names import CONTROLLERS, ROOT_MODES, SIMULATION_MODES
 from kinematics.errors import KinetoscopeError
 
