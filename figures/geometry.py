@@ -35,6 +35,7 @@ from kinematics.validate import check_shape
 
 __all__ = [
     "SegmentMesh",
+    "segment_arrays",
     "VOLUME_STYLES",
     "SEGMENT_SHAPES",
     "stick_lines",
@@ -201,8 +202,25 @@ def _positive(value, field: str) -> float:
 # figure access helpers
 # ------------------------------------------------------------------------------------------
 
-def _segment_arrays(seg):
-    """(start, end, radius, radii, shape) of one figure segment, validated."""
+def segment_arrays(seg):
+    """(start, end, radius, radii, shape) of one figure segment, validated.
+
+    Parameters
+    ----------
+    seg : figures.anthropometry.Segment
+        A segment of a figure.
+
+    Returns
+    -------
+    start, end : ndarray, shape (3,)
+        Its end points in its joint's frame (metres).
+    radius : float
+        Its radius (metres).
+    radii : ndarray, shape (3,)
+        The semi-axes of an ``ellipsoid`` segment (metres).
+    shape : str
+        One of :data:`SEGMENT_SHAPES`.
+    """
     start = check_shape(seg.start, (3,), f"segment {seg.name!r} start")
     end = check_shape(seg.end, (3,), f"segment {seg.name!r} end")
     radius = _positive(seg.radius, f"segment {seg.name!r} radius")
@@ -379,7 +397,7 @@ def volume_meshes(figure, style: str = "auto", detail: int = 3) -> dict[str, Seg
     out: dict[str, SegmentMesh] = {}
     trunk = _trunk_volumes(figure) if style == "smooth" else {}
     for name, seg in figure.segments.items():
-        start, end, radius, radii, shape = _segment_arrays(seg)
+        start, end, radius, radii, shape = segment_arrays(seg)
         kind = shape if style in ("auto", "smooth") else style
         if name in trunk:
             mesh = ellipsoid_mesh(trunk[name][0], trunk[name][1], subdivisions=detail + 1)

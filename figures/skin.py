@@ -45,7 +45,7 @@ from kinematics.kernels import skinning_module, split_range
 from kinematics.rotations import quat_from_matrix, quat_multiply
 from kinematics.validate import check_shape
 
-from .geometry import _segment_arrays, rest_transforms, segment_sdf
+from .geometry import rest_transforms, segment_arrays, segment_sdf
 
 __all__ = ["Skin", "SKIN_METHODS", "DEFAULT_BUILD_POSE", "build_skin", "clear_skin_cache", "smooth_min"]
 
@@ -339,7 +339,7 @@ def _figure_key(figure, bind: np.ndarray) -> str:
     """A digest of everything the skin depends on: rest transforms and segment geometry."""
     h = hashlib.sha1(np.ascontiguousarray(bind).tobytes())
     for name, seg in figure.segments.items():
-        start, end, radius, radii, shape = _segment_arrays(seg)
+        start, end, radius, radii, shape = segment_arrays(seg)
         h.update(f"{name}|{seg.joint}|{shape}|{radius!r}".encode())
         h.update(np.concatenate([start, end, radii]).tobytes())
     return h.hexdigest()
@@ -477,7 +477,7 @@ def _world_volumes(figure, bind: np.ndarray) -> list[_Volume]:
     skel = figure.skeleton
     out = []
     for name, seg in figure.segments.items():
-        start, end, radius, radii, shape = _segment_arrays(seg)
+        start, end, radius, radii, shape = segment_arrays(seg)
         if seg.joint not in skel.joint_names:
             raise unknown_name("joint", seg.joint, skel.joint_names, where=f"segment {name!r}")
         j = int(skel.joint_index(seg.joint))

@@ -24,9 +24,9 @@ ALLOWED = {
     "dynamics": {"kinematics", "figures"},
     "kinetoscope": {"kinematics", "figures", "face", "dynamics"},
 }
-#: Private names imported across modules that are another work item's (figures/skin.py is being
-#: reworked elsewhere); nothing may be added here.
-KNOWN_PRIVATE = {("figures.skin", "figures.geometry", "_segment_arrays")}
+#: Private names imported across modules; nothing may be added here (the last one,
+#: figures.geometry's segment_arrays, is public now).
+KNOWN_PRIVATE: set = set()
 
 
 def _modules():

@@ -55,6 +55,24 @@ _OP = 6  # per DOF op: pose index, kind, sign, axis x, y, z
 
 
 
+@njit(inline="always")
+def _sincos_reduced(x):
+    """(cos x, sin x) for ``|x| < _LIM``: x reduced by pi/2 in three parts, then the two
+    polynomials and the quadrant's swap and signs. The one copy of this arithmetic: numba inlines
+    it into each loop (IR level), so the loops stay branch-free and vectorise as when it was
+    written out in each of them."""
+    k = (x * _TWO_OVER_PI + _SHIFT) - _SHIFT
+    r = ((x - k * _P1) - k * _P2) - k * _P3
+    z = r * r
+    sr = r + r * z * (_S1 + z * (_S2 + z * (_S3 + z * (_S4 + z * (_S5 + z * (_S6 + z * (_S7 + z * _S8)))))))
+    cr = 1.0 + z * (_C1 + z * (_C2 + z * (_C3 + z * (_C4 + z * (_C5 + z * (_C6 + z * (_C7 + z * _C8)))))))
+    m = np.int64(k)
+    odd = (m & 1) == 1
+    sb = 1.0 - 2.0 * ((m >> 1) & 1)  # quadrants 2, 3: sin negated
+    cb = 1.0 - 2.0 * (((m >> 1) ^ m) & 1)  # quadrants 1, 2: cos negated
+    return (sr if odd else cr) * cb, (cr if odd else sr) * sb
+
+
 @njit(cache=True, nogil=True)
 def _sincos(x, c, s, n, big):
     """``c[:n], s[:n] = cos(x[:n]), sin(x[:n])``: branch-free (vectorised) unless ``big``."""
@@ -64,18 +82,7 @@ def _sincos(x, c, s, n, big):
             s[i] = math.sin(x[i])
         return
     for i in range(n):
-        xi = x[i]
-        k = (xi * _TWO_OVER_PI + _SHIFT) - _SHIFT
-        r = ((xi - k * _P1) - k * _P2) - k * _P3
-        z = r * r
-        sr = r + r * z * (_S1 + z * (_S2 + z * (_S3 + z * (_S4 + z * (_S5 + z * (_S6 + z * (_S7 + z * _S8)))))))
-        cr = 1.0 + z * (_C1 + z * (_C2 + z * (_C3 + z * (_C4 + z * (_C5 + z * (_C6 + z * (_C7 + z * _C8)))))))
-        m = np.int64(k)
-        odd = (m & 1) == 1
-        sb = 1.0 - 2.0 * ((m >> 1) & 1)  # quadrants 2, 3: sin negated
-        cb = 1.0 - 2.0 * (((m >> 1) ^ m) & 1)  # quadrants 1, 2: cos negated
-        s[i] = (cr if odd else sr) * sb
-        c[i] = (sr if odd else cr) * cb
+        c[i], s[i] = _sincos_reduced(x[i])
 
 
 @njit(cache=True, nogil=True)
@@ -83,17 +90,7 @@ def _sincos1(x):
     """(cos x, sin x) of one angle: the same arithmetic as :func:`_sincos`, libm beyond 1e5."""
     if not abs(x) < _LIM:
         return math.cos(x), math.sin(x)
-    k = (x * _TWO_OVER_PI + _SHIFT) - _SHIFT
-    r = ((x - k * _P1) - k * _P2) - k * _P3
-    z = r * r
-    sr = r + r * z * (_S1 + z * (_S2 + z * (_S3 + z * (_S4 + z * (_S5 + z * (_S6 + z * (_S7 + z * _S8)))))))
-    cr = 1.0 + z * (_C1 + z * (_C2 + z * (_C3 + z * (_C4 + z * (_C5 + z * (_C6 + z * (_C7 + z * _C8)))))))
-    m = np.int64(k)
-    sb = 1.0 - 2.0 * ((m >> 1) & 1)
-    cb = 1.0 - 2.0 * (((m >> 1) ^ m) & 1)
-    if m & 1:
-        return sr * cb, cr * sb
-    return cr * cb, sr * sb
+    return _sincos_reduced(x)
 
 
 @njit(cache=True, nogil=True)
@@ -236,18 +233,7 @@ def _trig_row(qt, d, sign, cs, sn, rr, n, big):
             sn[rr, i] = math.sin(x)
         return
     for i in range(n):
-        x = qt[d, i] * sign
-        k = (x * _TWO_OVER_PI + _SHIFT) - _SHIFT
-        r = ((x - k * _P1) - k * _P2) - k * _P3
-        z = r * r
-        s = r + r * z * (_S1 + z * (_S2 + z * (_S3 + z * (_S4 + z * (_S5 + z * (_S6 + z * (_S7 + z * _S8)))))))
-        c = 1.0 + z * (_C1 + z * (_C2 + z * (_C3 + z * (_C4 + z * (_C5 + z * (_C6 + z * (_C7 + z * _C8)))))))
-        m = np.int64(k)
-        odd = (m & 1) == 1
-        sb = 1.0 - 2.0 * ((m >> 1) & 1)  # quadrants 2, 3: sin negated
-        cb = 1.0 - 2.0 * (((m >> 1) ^ m) & 1)  # quadrants 1, 2: cos negated
-        sn[rr, i] = (c if odd else s) * sb
-        cs[rr, i] = (s if odd else c) * cb
+        cs[rr, i], sn[rr, i] = _sincos_reduced(qt[d, i] * sign)
 
 
 @njit(cache=True, nogil=True)
