@@ -120,11 +120,23 @@ def _existing_file(text: str) -> Path:
     return p
 
 
+def _names(owner: Sequence[str], aliases=None) -> str:
+    """``a, b or c (or alias)``: a help text's list of names, read from the code that owns it."""
+    text = f"{', '.join(owner[:-1])} or {owner[-1]}" if len(owner) > 1 else owner[0]
+    return text + "".join(f" (or {a})" for a in (aliases or ()))
+
+
+def _representations() -> str:
+    from figures.representations import REPRESENTATION_ALIASES, REPRESENTATIONS
+    return _names(REPRESENTATIONS, REPRESENTATION_ALIASES)
+
+
 def _add_figure_args(p: argparse.ArgumentParser) -> None:
+    from figures.anthropometry import BUILDS
     p.add_argument("--height", type=float, default=1.75, help="stature in metres (default 1.75)")
     p.add_argument("--mass", type=float, default=70.0, help="body mass in kg (default 70)")
-    p.add_argument("--build", default="average", help="slim, average, muscled or heavy")
-    p.add_argument("--representation", default="volume", help="stick, volume or surface (or skin)")
+    p.add_argument("--build", default="average", help=_names(BUILDS))
+    p.add_argument("--representation", default="volume", help=_representations())
 
 
 def _add_image_args(p: argparse.ArgumentParser, default_size: str = "640x480") -> None:
@@ -170,7 +182,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--size", type=_size, help="WxH (default: the scene's)")
     p.add_argument("--frames", type=_frames, help="A:B frame range (B excluded)")
     p.add_argument("--time", type=_seconds, help="seconds: the still a .png shows")
-    p.add_argument("--representation", help="override figure.representation (stick, volume or surface (or skin))")
+    p.add_argument("--representation", help=f"override figure.representation ({_representations()})")
     p.add_argument("--camera", help="camera: a preset (face, full, side) or X,Y,Z:TX,TY,TZ (eye and aim point, metres)")
     p.add_argument("--json", action="store_true", help="print {\"output\": ..., \"frames\": N}")
 

@@ -129,3 +129,18 @@ def test_other_cli_and_scene_lists_are_the_owners():
     grasp = SCENE_SCHEMA.fields["hands"].fields["grasp"].item.fields["kind"]
     assert tuple(grasp.choices) == GRASP_KINDS
     assert set(motion["rom"].choices) == set(ROM_POLICIES) - {"extend"}
+
+
+def test_the_cli_help_lists_the_owners_names():
+    from figures.representations import REPRESENTATION_ALIASES, REPRESENTATIONS
+
+    parser = cli.build_parser()
+    sub = next(a for a in parser._actions if isinstance(getattr(a, "choices", None), dict))
+
+    def helptext(command, option):
+        return next(a.help for a in sub.choices[command]._actions if option in a.option_strings)
+
+    assert helptext("pose", "--build") == ", ".join(BUILDS[:-1]) + f" or {BUILDS[-1]}"
+    for command in ("pose", "render"):
+        text = helptext(command, "--representation")
+        assert all(n in text for n in (*REPRESENTATIONS, *REPRESENTATION_ALIASES)), text
