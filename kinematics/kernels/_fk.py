@@ -93,6 +93,24 @@ def _sincos1(x):
     return _sincos_reduced(x)
 
 
+@njit(inline="always")
+def _sections(P):
+    """The plan's sizes and where its sections start (the layout of
+    :func:`kinematics.fk.pack_plan`): J joints, D DOFs, R rotation DOFs, then the offsets of the
+    parents, the per-joint op ranges, the has-rest flags, the offsets (J, 3), the rest
+    rotations (J, 3, 3) and the per-DOF ops."""
+    J = int(P[0])
+    D = int(P[1])
+    R = int(P[2])
+    o_par = _HEADER
+    o_ops = o_par + J
+    o_rf = o_ops + J + 1
+    o_off = o_rf + J
+    o_rest = o_off + 3 * J
+    o_op = o_rest + 9 * J
+    return J, D, R, o_par, o_ops, o_rf, o_off, o_rest, o_op
+
+
 @njit(cache=True, nogil=True)
 def _chunk(q, f0, n, P, W, w0, want, direct, AX, ang, cs, sn):
     """Evaluate frames ``f0 .. f0+n-1`` of the flat poses ``q`` (F * D,) into ``W[..., w0:w0+n]``,
@@ -104,15 +122,7 @@ def _chunk(q, f0, n, P, W, w0, want, direct, AX, ang, cs, sn):
     ``cs``, ``sn`` are scratch of at least ``n * R`` values for the vectorised trig pass.
     Returns 0, or ``1 + f * D + d`` for the first non-finite pose value (frame f, DOF d).
     """
-    J = int(P[0])
-    D = int(P[1])
-    R = int(P[2])
-    o_par = _HEADER
-    o_ops = o_par + J
-    o_rf = o_ops + J + 1
-    o_off = o_rf + J
-    o_rest = o_off + 3 * J
-    o_op = o_rest + 9 * J
+    J, D, R, o_par, o_ops, o_rf, o_off, o_rest, o_op = _sections(P)
     big = False
     for b in range(f0 * D, (f0 + n) * D):  # check the chunk's values
         v = q[b]
@@ -246,14 +256,7 @@ def _chunk_soa(q, f0, n, P, W, qt, cs, sn):
     Returns 0, or ``1 + f * D + d`` for the first non-finite pose value (frame f, DOF d).
     """
     w0 = f0
-    J = int(P[0])
-    D = int(P[1])
-    o_par = _HEADER
-    o_ops = o_par + J
-    o_rf = o_ops + J + 1
-    o_off = o_rf + J
-    o_rest = o_off + 3 * J
-    o_op = o_rest + 9 * J
+    J, D, _, o_par, o_ops, o_rf, o_off, o_rest, o_op = _sections(P)
     big = False
     for i in range(n):  # transpose the chunk's poses (frames last) and check them
         b = (f0 + i) * D
