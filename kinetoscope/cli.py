@@ -19,6 +19,8 @@ import traceback
 from collections.abc import Sequence
 from pathlib import Path
 
+# dynamics.names is MuJoCo-free: the CLI starts without MuJoCo (tests/kinetoscope/test_name_owners.py)
+from dynamics.names import CONTROLLERS, ROOT_MODES, SIMULATION_MODES
 from kinematics.errors import KinetoscopeError
 
 __all__ = ["main", "build_parser", "CliUsageError"]
@@ -118,11 +120,23 @@ def _existing_file(text: str) -> Path:
     return p
 
 
+def _names(owner: Sequence[str], aliases=None) -> str:
+    """``a, b or c (or alias)``: a help text's list of names, read from the code that owns it."""
+    text = f"{', '.join(owner[:-1])} or {owner[-1]}" if len(owner) > 1 else owner[0]
+    return text + "".join(f" (or {a})" for a in (aliases or ()))
+
+
+def _representations() -> str:
+    from figures.representations import REPRESENTATION_ALIASES, REPRESENTATIONS
+    return _names(REPRESENTATIONS, REPRESENTATION_ALIASES)
+
+
 def _add_figure_args(p: argparse.ArgumentParser) -> None:
+    from figures.anthropometry import BUILDS
     p.add_argument("--height", type=float, default=1.75, help="stature in metres (default 1.75)")
     p.add_argument("--mass", type=float, default=70.0, help="body mass in kg (default 70)")
-    p.add_argument("--build", default="average", help="slim, average, muscled or heavy")
-    p.add_argument("--representation", default="volume", help="stick, volume or surface (or skin)")
+    p.add_argument("--build", default="average", help=_names(BUILDS))
+    p.add_argument("--representation", default="volume", help=_representations())
 
 
 def _add_image_args(p: argparse.ArgumentParser, default_size: str = "640x480") -> None:
@@ -132,9 +146,9 @@ def _add_image_args(p: argparse.ArgumentParser, default_size: str = "640x480") -
 
 def _add_physics_args(p, pushes: bool = False) -> None:
     """simulate / compare: the root, the controller (physics issue 12) and, for simulate, pushes."""
-    p.add_argument("--root", choices=("free", "assisted"),
+    p.add_argument("--root", choices=ROOT_MODES,
                    help="track: free pelvis (default, the scene's dynamics.root) or assisted (a support spring)")
-    p.add_argument("--controller", choices=("wbc", "pd"),
+    p.add_argument("--controller", choices=CONTROLLERS,
                    help="track: wbc = whole-body QP controller (default; free root), pd = servos")
     if pushes:
         p.add_argument("--push", action="append", default=[], metavar="BODY:FX,FY,FZ@T+DUR",
@@ -168,7 +182,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--size", type=_size, help="WxH (default: the scene's)")
     p.add_argument("--frames", type=_frames, help="A:B frame range (B excluded)")
     p.add_argument("--time", type=_seconds, help="seconds: the still a .png shows")
-    p.add_argument("--representation", help="override figure.representation (stick, volume or surface (or skin))")
+    p.add_argument("--representation", help=f"override figure.representation ({_representations()})")
     p.add_argument("--camera", help="camera: a preset (face, full, side) or X,Y,Z:TX,TY,TZ (eye and aim point, metres)")
     p.add_argument("--json", action="store_true", help="print {\"output\": ..., \"frames\": N}")
 
@@ -222,7 +236,7 @@ def build_parser() -> argparse.ArgumentParser:
                        description="Simulate the scene's motion with MuJoCo: passive (a ragdoll "
                        "from the first frame) or track (PD control following the keys).")
     p.add_argument("scene", type=Path, help="scene YAML file")
-    p.add_argument("--mode", required=True, choices=("passive", "track"), help="simulation mode")
+    p.add_argument("--mode", required=True, choices=SIMULATION_MODES, help="simulation mode")
     _add_physics_args(p, pushes=True)
     p.add_argument("-o", "--out", type=_output, help="render the simulated motion (.mp4/.gif/.png)")
     p.add_argument("--size", type=_size, help="WxH (default: the scene's)")
@@ -257,7 +271,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("-n", type=int, default=12, help="in-betweens between consecutive keys (default 12)")
     p.add_argument("--law", default="constant", help="constant, accelerate, decelerate, "
                    "accelerate-decelerate (ease-in, ease-out, ease-in-out), or any easing name")
-    p.add_argument("--method", default="linear", choices=("linear", "arclength", "intrinsic"),
+    from kinematics.drawing.interpolate import METHODS as INBETWEEN_METHODS
+
+    p.add_argument("--method", default="linear", choices=INBETWEEN_METHODS,
                    help="point correspondence and interpolation (default linear)")
     p.add_argument("--skeleton", type=_existing_file, metavar="SKEL.yaml",
                    help="drive the first drawing by a skeleton (kind: quads or human)")
@@ -328,7 +344,9 @@ def build_parser() -> argparse.ArgumentParser:
                        "summary.json. A rerun into the same OUT_DIR computes only missing rows.")
     p.add_argument("spec", type=_existing_file, help="sweep spec YAML file")
     p.add_argument("-o", "--out", type=_output, required=True, help="output folder")
-    p.add_argument("--executor", choices=("serial", "processes", "dask"),
+    from kinetoscope.sweep.executors import EXECUTORS
+
+    p.add_argument("--executor", choices=EXECUTORS,
                    help="where tasks run (default: dask; the spec's executor if it names one)")
     p.add_argument("--scheduler", metavar="ADDRESS",
                    help="dask: 'local' (a LocalCluster here, the default) or a running "
