@@ -29,7 +29,7 @@ from kinematics import ik
 from .. import lint as lint_mod
 
 __all__ = ["detect_contacts", "hold_feet", "contact_runs", "held_slides", "HELD_POINTS", "RAMP_SECONDS",
-           "BRIDGE_SECONDS"]
+           "BRIDGE_SECONDS", "REACH_TOLERANCE"]
 
 #: Time (s) over which a held point's height correction fades out after (and in before) a hold.
 RAMP_SECONDS = 0.1
@@ -37,6 +37,10 @@ RAMP_SECONDS = 0.1
 #: Half the longest gap (s) between two holds of a foot across which the foot's correction is
 #: blended from one to the next; over longer gaps it fades out within this time of each hold.
 BRIDGE_SECONDS = 0.12
+
+#: A held point farther than this (m) from where it is held could not be held by the legs
+#: inside their limits: :func:`figures.retarget.retarget` reports those frames (``unheld``).
+REACH_TOLERANCE = 1e-3
 
 #: Per side: the figure's held points (heel, tip of the toes) and the source contacts behind them.
 HELD_POINTS = {side: ((heel, f"{side}_heel"), (tip, f"{side}_ball"))
@@ -133,7 +137,7 @@ def held_slides(figure, Q: np.ndarray, fps: float, rules=None) -> dict:
 
 
 def hold_feet(figure, Q: np.ndarray, contacts: dict, fps: float, rounds: int = 4,
-              tolerance: float = 5e-4) -> tuple[np.ndarray, float, dict]:
+              tolerance: float = 5e-4) -> tuple[np.ndarray, float, dict, dict]:
     """Put the feet on the floor and hold their heels and toe tips during contacts.
 
     Parameters
@@ -157,6 +161,10 @@ def hold_feet(figure, Q: np.ndarray, contacts: dict, fps: float, rounds: int = 4
         result (:func:`figures.lint.phase_slides`): what ``kinetoscope lint`` measures.
     masks : dict of str to ndarray (F,) bool
         The frames each point (``left_heel``, ``left_toe_tip``...) was held.
+    residuals : dict of str to ndarray (F,)
+        Per point and frame, how far (m) the held point is from where it is held (0 where not
+        held): more than :data:`REACH_TOLERANCE` where the legs inside their limits (and the
+        pelvis lowered) cannot hold it.
     """
     sk = figure.skeleton
     Q = np.array(Q, dtype=float)
@@ -197,7 +205,16 @@ def hold_feet(figure, Q: np.ndarray, contacts: dict, fps: float, rounds: int = 4
         if not changed:
             break
     slides = [s for _, ph in held_slides(figure, out, fps, rules).values() for *_, s in ph]
-    return out, max(slides, default=0.0), masks
+    # how far each point is from where it is held, against the final masks (a contact the last
+    # round added but could not solve again shows here too)
+    resid = {}
+    for heel, tip in ((h, t) for (h, _), (t, _) in HELD_POINTS.values()):
+        for n, T in _targets(P0, heel, tip, masks).items():
+            r, held = np.zeros(F), masks[n]
+            if held.any():
+                r[held] = np.linalg.norm(sk.site_positions(out[held], [n])[:, 0] - T[held], axis=1)
+            resid[n] = r
+    return out, max(slides, default=0.0), masks, resid
 
 
 def _targets(P0: dict, heel: str, tip: str, masks: dict) -> dict:

@@ -34,7 +34,7 @@ from kinematics.skeleton import Dof, Joint, Skeleton
 
 from .. import human
 from .. import poses as pose_lib
-from .contacts import detect_contacts, hold_feet
+from .contacts import REACH_TOLERANCE, detect_contacts, hold_feet
 from .maps import ResolvedMap, get_map, resolve
 
 __all__ = ["retarget", "Retargeted", "ROM_POLICIES", "ROOT_MODES", "REFERENCES", "FIGURE_TIPS"]
@@ -81,7 +81,9 @@ class Retargeted:
     report : dict
         ``rom`` (per DOF out of range: frames, min, max, lower, upper, in degrees for rotations),
         ``rom_policy``, ``contacts`` (frames each foot point, ``left_heel``, ``left_toe_tip``..., is
-        held), ``contact_masks`` (those frames, (F,) bool), ``source_contacts`` (frames in
+        held), ``contact_masks`` (those frames, (F,) bool), ``hold_residual_m`` (per point, (F,)
+        metres from where it is held), ``unheld`` (per point the legs could not hold inside their
+        limits: frames and largest miss), ``source_contacts`` (frames in
         contact per source point), ``foot_slide_m`` (the largest slide of a heel or toe tip over
         one of :mod:`figures.lint`'s contact phases, the measure ``kinetoscope lint`` uses), ``direction_error_deg`` (per group, the mean
         angle between figure and source bone), ``decomposition_residual_deg`` (per joint, mean),
@@ -430,12 +432,13 @@ def retarget(source, joint_map="cmu", *, figure=None, height: float = 1.75, mass
 
     dir_before = _direction_errors(sk, Q, bone_pairs)
     # ---- feet on the floor, held during contacts
-    held, slide = {}, 0.0
+    held, slide, resid = {}, 0.0, {}
     if feet:
         # with "extend" the legs may go a little past the retarget's own range to keep a foot
         # planted; the returned limits then cover what the legs did
         hold_sk = _extended(sk, Q, margin=np.radians(20.0)) if rom == "extend" else sk
-        Q, slide, held = hold_feet(dataclasses.replace(figure, skeleton=hold_sk), Q, src_contacts, source.fps)
+        Q, slide, held, resid = hold_feet(dataclasses.replace(figure, skeleton=hold_sk), Q, src_contacts,
+                                          source.fps)
         if rom == "extend":
             sk = _extended(sk, Q)
             figure = dataclasses.replace(figure, skeleton=sk)
@@ -459,6 +462,8 @@ def retarget(source, joint_map="cmu", *, figure=None, height: float = 1.75, mass
         "contacts": {k: int(v.sum()) for k, v in held.items()},
         "source_contacts": {k: int(v["mask"].sum()) for k, v in src_contacts.items()},
         "foot_slide_m": float(slide),
+        "unheld": {k: {"frames": int((r > REACH_TOLERANCE).sum()), "max_m": float(r.max(initial=0.0))}
+                   for k, r in resid.items() if (r > REACH_TOLERANCE).any()},
         "direction_error_deg": dir_before,
         "direction_error_after_feet_deg": _direction_errors(sk, Q, bone_pairs) if feet else dir_before,
         "decomposition_residual_deg": residual,
@@ -469,6 +474,7 @@ def retarget(source, joint_map="cmu", *, figure=None, height: float = 1.75, mass
     }
     out = Retargeted(figure, Q, float(source.fps), root_path, report, src_points)
     out.report["contact_masks"] = held
+    out.report["hold_residual_m"] = resid
     return out
 
 

@@ -138,6 +138,33 @@ def test_clamp_keeps_every_frame_in_limits(clamped):
     np.testing.assert_array_equal(out.figure.skeleton.lower, default.lower)
 
 
+def test_clamp_reports_the_holds_the_limits_prevent(clamped):
+    # under "clamp" the legs hold the feet inside the default limits; where a limit makes a hold
+    # impossible (pymo_walk's hip extension past -15 deg) it is reported per point and frame, not
+    # hidden: every contact phase of the lint's that slides more than 5 mm has reported frames,
+    # and wherever the report says a point is held (residual under the tolerance) FK keeps it put
+    from figures import lint
+    from figures.retarget.contacts import REACH_TOLERANCE, contact_runs
+
+    _src, out = clamped
+    sk = out.figure.skeleton
+    R, M = out.report["hold_residual_m"], out.report["contact_masks"]
+    assert set(R) == set(M)
+    for n, r in R.items():
+        assert r.shape == (out.poses.shape[0],) and np.all(r[~M[n]] == 0.0)
+        bad = r > REACH_TOLERANCE
+        assert out.report["unheld"].get(n, {"frames": 0})["frames"] == int(bad.sum())
+        for a, b in contact_runs(M[n] & ~bad):
+            if b - a > 1:
+                xy = sk.site_positions(out.poses[a:b], [n])[:, 0, :2]
+                assert np.ptp(xy, axis=0).max() < 2 * REACH_TOLERANCE + 5e-4, (n, a, b)
+    motion = lint.LintMotion(out.figure, out.poses, out.fps)
+    for n, (p, m) in lint.foot_contacts(motion).items():
+        for a, b, slide in lint.phase_slides(p, m):
+            if slide > 0.005:
+                assert R[n][a:b + 1].max() > REACH_TOLERANCE, (n, a, b, slide)
+
+
 def test_keep_leaves_the_frames_and_reports_them():
     src = bvh.read(DATA / "cgspeed_131_01.bvh")
     src.poses = src.poses[:200]
