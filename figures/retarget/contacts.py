@@ -38,6 +38,10 @@ RAMP_SECONDS = 0.1
 #: blended from one to the next; over longer gaps it fades out within this time of each hold.
 BRIDGE_SECONDS = 0.12
 
+#: The most (a fraction of the figure's height) the pelvis is lowered beyond the straight leg's
+#: reach where a held point is still out of the legs' reach.
+MAX_DROP = 0.03
+
 #: A held point farther than this (m) from where it is held could not be held by the legs
 #: inside their limits: :func:`figures.retarget.retarget` reports those frames (``unheld``).
 REACH_TOLERANCE = 1e-3
@@ -196,7 +200,9 @@ def hold_feet(figure, Q: np.ndarray, contacts: dict, fps: float, rounds: int = 4
         out, miss = _hold(sk, Q, P0, masks, fps, extra)
         # where a held point was still out of the legs' reach, lower the pelvis by what it missed
         changed = bool(np.any(miss > 1e-3))
-        extra += np.where(miss > 1e-3, miss, 0.0)
+        # (at most MAX_DROP of the height: a leg stopped by a limit, not by its length, is not
+        # helped by lowering the pelvis, which would only sink the body)
+        extra = np.minimum(extra + np.where(miss > 1e-3, miss, 0.0), MAX_DROP * figure.height)
         for site, (m, phases) in held_slides(figure, out, fps, rules).items():
             for a, b, s in phases:
                 if s > tolerance and not masks[site][a:b + 1].all():
