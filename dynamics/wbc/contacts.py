@@ -171,7 +171,7 @@ def _merge_short(flags: np.ndarray, n_min: int) -> np.ndarray:
 
 def derive_schedule(figure, times: np.ndarray, poses: np.ndarray, *, height: float = 0.02,
                     speed: float = 0.3, min_phase: float = 0.06, bridge: float = 0.25,
-                    overlap: float = 0.0) -> ContactSchedule:
+                    overlap: float = 0.0, level: float = 0.005) -> ContactSchedule:
     """Stance from the keyframes: sole near the floor and nearly still.
 
     Parameters
@@ -193,12 +193,17 @@ def derive_schedule(figure, times: np.ndarray, poses: np.ndarray, *, height: flo
         planted, on the points it had, until the other lands, s. 0 keeps the gaps.
     overlap : float
         ... and that foot stays planted this long after the landing (double support), s.
+    level : float
+        A point is planted only within this of its foot's lowest point at that sample, m: the
+        points the foot stands on. A toe whose lowest point sits 2 cm above a flat sole (the
+        default man's) is below ``height`` but not on the floor; loaded in the controller's plan,
+        its planned force never came and the toe joint's torque bent it 12-17 degrees.
 
     Returns
     -------
     ContactSchedule
     """
-    for name, v in (("height", height), ("speed", speed), ("min_phase", min_phase)):
+    for name, v in (("height", height), ("speed", speed), ("min_phase", min_phase), ("level", level)):
         if not np.isfinite(v) or v < 0:
             raise LimitError(f"contact schedule: {name} = {v!r} must be a finite number >= 0")
     sk = figure.skeleton
@@ -220,8 +225,9 @@ def derive_schedule(figure, times: np.ndarray, poses: np.ndarray, *, height: flo
             vc[0], vc[-1] = vc[1], vc[-2]
         low = (pts[..., 2] < height) & (vc < speed)
         stance[:, k] = _merge_short(low.any(axis=1), n_min)
+        on = low & (pts[..., 2] <= pts[..., 2].min(axis=1, keepdims=True) + level)
         for j in range(low.shape[1]):
-            points[:, k, j] = _merge_short(low[:, j], n_min) & stance[:, k]
+            points[:, k, j] = _merge_short(on[:, j], n_min) & stance[:, k]
         bare = stance[:, k] & ~points[:, k].any(axis=1)  # merged into stance with no point low: the sole
         points[bare, k, :4] = True
     for name, v in (("bridge", bridge), ("overlap", overlap)):
