@@ -49,6 +49,7 @@ from ..stepping import (
 from .contacts import ContactSchedule, feet_of
 from .gains import WBCGains
 from .plan import cop_reference, dcm_plan
+from .prescribed import Prescribed, finger_dofs
 from .qp import DEFAULT_SOLVER, QPSetup, Task, assemble, solve
 from .support import ShrunkPolygon, convex_hull
 
@@ -308,6 +309,9 @@ def run_wbc(fm, qref: np.ndarray, schedule: ContactSchedule, *, gains: WBCGains 
     limits = np.where(np.isfinite(limits), limits, 1e3)
     root = slice(fm.pose_map.free_vadr, fm.pose_map.free_vadr + 6)
     setup = QPSetup(root=root, act=act, tau_pos=limits[:, 1], tau_neg=limits[:, 0])
+    # the fingers' accelerations prescribed (their posture task's), the QP over the rest
+    fingers = finger_dofs(m) if g.prescribe_fingers else np.zeros(0, int)
+    pres = Prescribed(setup, nv, fingers) if len(fingers) else None
     # posture weights and gains per velocity row
     wpost = np.full(nv, g.w_posture)
     wpost[root] = 0.0
@@ -403,10 +407,11 @@ def run_wbc(fm, qref: np.ndarray, schedule: ContactSchedule, *, gains: WBCGains 
                         p = d.xpos[b] + r
                         # point Jacobians jp - [r]x jr; their drift jdp v + (jdr v) x r + w x (w x r)
                         Jpt = jp[None] - skew_rows(r) @ jr[None]  # (K, 3, nv)
-                        w_b = jr @ v
-                        drift = JDP[b] @ v + cross_rows(JDR[b] @ v, r) + cross_rows(w_b, cross_rows(w_b, r))
-                        # (Jpt v = jp v + w x r)
-                        a_star = g.foot_kp * (-p) - kd_foot * (jp @ v + cross_rows(w_b, r)) - drift
+                        # (rows of a x r for one vector a: r @ [a]x^T; Jpt v = jp v + w x r)
+                        Sw_t = skew3(jr @ v).T
+                        wr = r @ Sw_t
+                        drift = JDP[b] @ v + r @ skew3(JDR[b] @ v).T + wr @ Sw_t
+                        a_star = g.foot_kp * (-p) - kd_foot * (jp @ v + wr) - drift
                         for n_j, j in enumerate(js):
                             if (i, j) not in hold:
                                 hold[(i, j)] = p[n_j].copy()
@@ -454,7 +459,12 @@ def run_wbc(fm, qref: np.ndarray, schedule: ContactSchedule, *, gains: WBCGains 
                 if key != prev_stance:
                     x_prev = None  # the problem's size changed
                     prev_stance = key
-                prob = assemble(setup, M, hvec, Jc, tasks)
+                if pres is None:
+                    prob = assemble(setup, M, hvec, Jc, tasks)
+                else:
+                    a_fix = a_post[pres.fixed]
+                    prob = assemble(pres.setup, *pres.reduce(M, hvec, Jc, tasks, a_fix))
+                nq_x = nv if pres is None else len(pres.keep)
                 t0 = time.process_time()  # CPU time: the machine may be shared
                 try:
                     x = solve(prob, solver, initvals=x_prev)
@@ -464,7 +474,9 @@ def run_wbc(fm, qref: np.ndarray, schedule: ContactSchedule, *, gains: WBCGains 
                 qp_ms.append(1e3 * (time.process_time() - t0))
                 if x is not None:
                     x_prev = x
-                    qdd, f = x[:nv], x[nv:nv + Jc.shape[0]]
+                    qdd, f = x[:nq_x], x[nq_x:nq_x + Jc.shape[0]]
+                    if pres is not None:
+                        qdd = pres.lift(qdd, a_fix)
                     tau = M[act] @ qdd + hvec[act] - Jc[:, act].T @ f
                     tau = np.clip(tau, -setup.tau_neg, setup.tau_pos)
                     pf = np.zeros((len(col), 3))

@@ -59,6 +59,10 @@ class WBCGains:
         motion and balance need more than the isometric figure, see docs/physics.md).
     control_rate : float
         QPs per second (torques held between them), Hz.
+    prescribe_fingers : bool
+        True: the fingers' accelerations are their posture task's and the QP is solved over the
+        other DOFs (:mod:`dynamics.wbc.prescribed`; exact, and the QP 40 variables smaller);
+        False: they are QP variables like the rest.
     """
 
     posture_kp: float = 400.0
@@ -85,6 +89,7 @@ class WBCGains:
     w_angmom: float = 0.05
     torque_multiple: float = 2.0
     control_rate: float = 250.0
+    prescribe_fingers: bool = True
 
     def __post_init__(self):
         for f in fields(self):

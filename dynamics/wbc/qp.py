@@ -19,10 +19,11 @@ from functools import lru_cache
 
 import numpy as np
 import qpsolvers
+from scipy.linalg.lapack import dgesv as _gesv, dpotrf as _potrf, dpotrs as _potrs
 
 from kinematics.errors import SimulationError, unknown_name
 
-__all__ = ["Task", "QPSetup", "Problem", "assemble", "solve", "SOLVERS", "DEFAULT_SOLVER"]
+__all__ = ["Task", "QPSetup", "Problem", "assemble", "condense", "solve", "SOLVERS", "DEFAULT_SOLVER"]
 
 #: Backends tried by bench/control.py. The default is the fastest that converged on the
 #: controller's own problems (83 variables, 138 inequalities, 6 equalities), measured here:
@@ -111,22 +112,26 @@ def assemble(setup: QPSetup, M: np.ndarray, h: np.ndarray, Jc: np.ndarray, tasks
     T[:, nv:nv + nf] = -Jc[:, act].T
     ha = h[act]
     # every weighted row (the tasks' and the torque regulariser's) in one stack: one Gram product
-    rows, rhs, sw, diag_w = [], [], [], np.zeros(nv)
+    diag_w = np.zeros(nv)
     q = np.zeros(n)
-    for t in tasks:
-        if t.A is None:  # identity: diagonal weights, no matrix product
-            diag_w += t.weight
-            q[:nv] -= t.weight * t.b
-            continue
-        rows.append(t.A)
-        rhs.append(t.b)
-        sw.append(np.broadcast_to(np.sqrt(t.weight), (len(t.b),)))
-    Z = np.zeros((sum(len(b) for b in rhs) + len(act), n))
+    n_rows = sum(len(t.b) for t in tasks if t.A is not None)
+    Z = np.zeros((n_rows + len(act), n))
     r0 = 0
-    for A_t, b_t, s_t in zip(rows, rhs, sw):
-        Z[r0:r0 + len(b_t), :nv] = s_t[:, None] * A_t
-        q[:nv] -= (s_t * s_t * b_t) @ A_t
-        r0 += len(b_t)
+    for t in tasks:
+        w = t.weight
+        if t.A is None:  # identity: diagonal weights, no matrix product
+            diag_w += w
+            q[:nv] -= w * t.b
+            continue
+        r1 = r0 + len(t.b)
+        if np.ndim(w) == 0:
+            Z[r0:r1, :nv] = np.sqrt(w) * t.A
+            q[:nv] -= (w * t.b) @ t.A
+        else:
+            w = np.broadcast_to(w, t.b.shape)
+            Z[r0:r1, :nv] = np.sqrt(w)[:, None] * t.A
+            q[:nv] -= (w * t.b) @ t.A
+        r0 = r1
     se = np.sqrt(setup.eps_tau)
     Z[r0:] = se * T
     P = Z.T @ Z
@@ -147,17 +152,89 @@ def assemble(setup: QPSetup, M: np.ndarray, h: np.ndarray, Jc: np.ndarray, tasks
     G_f, lb = _cone_rows(nv, nf, ns, setup.mu)
     G = np.vstack([G_f, T, -T])
     hin = np.concatenate([np.zeros(len(G_f)), setup.tau_pos - ha, setup.tau_neg + ha])
-    return Problem((P, q, G, hin, A, b, lb), len(G_f))
+    out = Problem((P, q, G, hin, A, b, lb), len(G_f), (nv, nf, ns))
+    out.torque = (T, ha, setup.tau_pos, setup.tau_neg)
+    return out
 
 
 class Problem(tuple):
-    """``(P, q, G, h, A, b, lb)`` of one QP (a tuple, for ``qpsolvers.solve_qp(*problem)``) and
-    ``n_cone``: the rows of ``G`` before it are the friction pyramids, the rest the torque limits."""
+    """``(P, q, G, h, A, b, lb)`` of one QP (a tuple, for ``qpsolvers.solve_qp(*problem)``),
+    ``n_cone``: the rows of ``G`` before it are the friction pyramids, the rest the torque limits,
+    and ``sizes``: ``(nv, nf, ns)``, the variables' blocks ``x = [qdd, f, w]``."""
 
-    def __new__(cls, parts, n_cone: int | None = None):
+    def __new__(cls, parts, n_cone: int | None = None, sizes: tuple | None = None):
         self = super().__new__(cls, parts)
         self.n_cone = n_cone
+        self.sizes = sizes
         return self
+
+
+def condense(problem: Problem):
+    """The QP over the contact forces alone: ``qdd`` and the slack eliminated.
+
+    Without the torque-limit rows only ``f`` is constrained (the pyramids, ``f_z >= 0``); the free
+    block ``u = [qdd, w]`` then has, for each ``f``, one optimum under the root equalities,
+    affine in ``f`` (``u = u0 + U1 f``: one Cholesky factorisation of ``P_uu`` and a 6 x 6 Schur
+    complement for the equalities). Substituted, it leaves a QP of ``3 nc`` variables with the
+    same optimum as the whole problem without the torque-limit rows.
+
+    Parameters
+    ----------
+    problem : Problem
+        From :func:`assemble`.
+
+    Returns
+    -------
+    reduced : tuple
+        ``(H, g, G_f, h_f, lb_f)``: ``min 1/2 f' H f + g' f`` s.t. ``G_f f <= h_f``, ``f >= lb_f``.
+    lift : callable
+        ``lift(f)`` -> the whole ``x``.
+    """
+    P, q, G, hin, A, b, lb = problem
+    nv, nf, ns = problem.sizes
+    n = nv + nf + ns
+    F = slice(nv, nv + nf)
+    if ns:  # the free block [qdd, w] is not contiguous: gathered
+        U = np.r_[0:nv, nv + nf:n]
+        Puu, Puf, Au, qu = P[np.ix_(U, U)], P[U, F], A[:, U], q[U]
+    else:
+        U = slice(0, nv)
+        Puu, Puf, Au, qu = P[U, U], P[U, F], A[:, U], q[U]
+    Af = A[:, F]
+    c, info = _potrf(Puu, lower=False, clean=False)
+    if info != 0:
+        raise SimulationError("the whole-body controller's QP: its acceleration block is not positive definite")
+    nu = c.shape[0]
+    rhs = np.empty((nu, 1 + nf + 6))
+    rhs[:, 0], rhs[:, 1:1 + nf], rhs[:, 1 + nf:] = qu, Puf, Au.T
+    W, _ = _potrs(c, rhs, lower=False, overwrite_b=True)  # P_uu^-1 [q_u, P_uf, A_u^T]
+    AW = Au @ W
+    # the root equalities' multipliers, affine in f: S [l0, L1] = [-A_u W_q - b, A_f - A_u W_f]
+    R = np.empty((6, 1 + nf))
+    R[:, 0], R[:, 1:] = -b, Af
+    R -= AW[:, :1 + nf]
+    _, _, L, info = _gesv(AW[:, 1 + nf:], R, overwrite_a=False, overwrite_b=True)
+    if info != 0:
+        raise SimulationError("the whole-body controller's QP: its root equalities are degenerate")
+    V = W[:, :1 + nf] + W[:, 1 + nf:] @ L
+    V *= -1.0  # [u0, U1]: u = u0 + U1 f
+    # with P_uu u0 + q_u = -A_u^T l0, P_uu U1 + P_uf = -A_u^T L1 and A_u U1 = -A_f, the reduced
+    # Hessian and gradient are A_f^T L1 + P_uf^T U1 + P_ff and A_f^T l0 + P_uf^T u0 + q_f
+    HG = Af.T @ L + Puf.T @ V
+    H = HG[:, 1:] + P[F, F]
+    H = 0.5 * (H + H.T)
+    g = HG[:, 0] + q[F]
+    nc = problem.n_cone
+    reduced = (H, g, G[:nc, F], hin[:nc], lb[F])
+    u0, U1 = V[:, 0], V[:, 1:]
+
+    def lift(f: np.ndarray) -> np.ndarray:
+        x = np.empty(n)
+        x[U] = u0 + U1 @ f
+        x[F] = f
+        return x
+
+    return reduced, lift
 
 
 @lru_cache(maxsize=16)
@@ -197,17 +274,25 @@ def _bound_rows(lb: np.ndarray):
 _BOUND_ROWS: dict = {}
 
 
-def solve(problem, solver: str = DEFAULT_SOLVER, initvals=None) -> np.ndarray:
+def solve(problem, solver: str = DEFAULT_SOLVER, initvals=None, condensed: bool = True) -> np.ndarray:
     """Solve an assembled QP; raise :class:`SimulationError` if the backend fails.
+
+    The torque limits are seldom reached: the problem is first solved without their rows, over
+    the contact forces alone (:func:`condense`: the same optimum as the whole problem without
+    those rows); when its solution keeps within the limits it is the whole problem's optimum,
+    else the whole problem is solved with them.
 
     Parameters
     ----------
-    problem : tuple
-        From :func:`assemble`.
+    problem : Problem or tuple
+        From :func:`assemble` (a plain tuple is solved whole).
     solver : str
         A ``qpsolvers`` backend name.
     initvals : ndarray, optional
-        Warm start (the previous step's solution).
+        Warm start (the previous step's solution), for the backends that take one.
+    condensed : bool
+        False: the whole problem handed to the backend (the torque-limit rows in a second solve
+        only when needed, as above).
 
     Returns
     -------
@@ -217,25 +302,42 @@ def solve(problem, solver: str = DEFAULT_SOLVER, initvals=None) -> np.ndarray:
     if solver not in qpsolvers.available_solvers:
         raise unknown_name("QP solver", solver, qpsolvers.available_solvers, "controller solver")
     P, q, G, hin, A, b, lb = problem
-    kw = {}
-    if solver == "osqp":
-        kw = dict(eps_abs=1e-6, eps_rel=1e-6, max_iter=20000, polish=True)
-    if solver == "quadprog":  # no bounds in quadprog: the finite lower bounds become rows
-        rows, fin = _bound_rows(lb)
-        nc = getattr(problem, "n_cone", None)
-        x = None
-        if nc is not None:
-            # the torque limits are seldom reached: solved without their rows first (the dual
-            # active-set method's work grows with the rows); the same optimum when the solution
-            # keeps within them, else solved again with them
-            x = qpsolvers.solve_qp(P, q, np.vstack([G[:nc], rows]), np.concatenate([hin[:nc], -lb[fin]]), A, b,
-                                   solver=solver)
-            if x is not None and np.any(G[nc:] @ x > hin[nc:] + 1e-9 * (1.0 + np.abs(hin[nc:]))):
-                x = None
-        if x is None:
-            x = qpsolvers.solve_qp(P, q, np.vstack([G, rows]), np.concatenate([hin, -lb[fin]]), A, b, solver=solver)
-    else:
-        x = qpsolvers.solve_qp(P, q, G, hin, A, b, lb, None, solver=solver, initvals=initvals, **kw)
+    nc = getattr(problem, "n_cone", None)
+    x = None
+    if nc is not None:
+        if condensed and getattr(problem, "sizes", None) is not None:
+            (H, g, Gf, hf, lbf), lift = condense(problem)
+            nv, nf = problem.sizes[:2]
+            iv = None if initvals is None or len(initvals) != len(q) else initvals[nv:nv + nf]
+            f = _backend(solver, H, g, Gf, hf, None, None, lbf, iv)
+            x = None if f is None else lift(f)
+        else:
+            x = _backend(solver, P, q, G[:nc], hin[:nc], A, b, lb, initvals)
+        if x is not None and not _within_limits(problem, x):
+            x = None
+    if x is None:
+        x = _backend(solver, P, q, G, hin, A, b, lb, initvals)
     if x is None or not np.all(np.isfinite(x)):
         raise SimulationError(f"the whole-body controller's QP ({solver}) found no solution")
     return x
+
+
+def _within_limits(problem, x: np.ndarray) -> bool:
+    """Whether ``x`` keeps every torque-limit row (``-tau_neg <= tau <= tau_pos``, to 1e-9 relative)."""
+    tq = getattr(problem, "torque", None)
+    if tq is None:
+        P, q, G, hin, A, b, lb = problem
+        nc = problem.n_cone
+        return not np.any(G[nc:] @ x > hin[nc:] + 1e-9 * (1.0 + np.abs(hin[nc:])))
+    T, ha, tp, tn = tq
+    tau = T @ x + ha
+    return bool(np.all(tau <= tp + 1e-9 * (1.0 + np.abs(tp - ha))) and np.all(-tau <= tn + 1e-9 * (1.0 + np.abs(tn + ha))))
+
+
+def _backend(solver, P, q, G, hin, A, b, lb, initvals):
+    """One ``qpsolvers.solve_qp`` call (quadprog: the finite lower bounds as rows; it takes none)."""
+    if solver == "quadprog":
+        rows, fin = _bound_rows(lb)
+        return qpsolvers.solve_qp(P, q, np.vstack([G, rows]), np.concatenate([hin, -lb[fin]]), A, b, solver=solver)
+    kw = dict(eps_abs=1e-6, eps_rel=1e-6, max_iter=20000, polish=True) if solver == "osqp" else {}
+    return qpsolvers.solve_qp(P, q, G, hin, A, b, lb, None, solver=solver, initvals=initvals, **kw)
