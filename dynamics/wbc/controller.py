@@ -303,7 +303,12 @@ def run_wbc(fm, qref: np.ndarray, schedule: ContactSchedule, *, gains: WBCGains 
         com_ref = com_ref.copy()
         com_ref[:, :2], cd_ref[:, :2], cdd_ref[:, :2] = c_p, cd_p, cdd_p
     del T_all
-    JP, JR, JDP, JDR = ({int(b): np.zeros((3, nv)) for pb in pbody for b in pb} for _ in range(4))
+    # the contact points' bodies' Jacobians, one (3, nv) slab each (JP[body] is a view, for the swing task)
+    ubody = np.unique(np.concatenate(pbody))
+    pt_bi = np.searchsorted(ubody, np.stack(pbody))  # (B, P): each point's body among ubody
+    ploc_all = np.stack(ploc)  # (B, P, 3)
+    JPs, JRs, JDPs, JDRs = (np.zeros((len(ubody), 3, nv)) for _ in range(4))
+    JP, JR, JDP, JDR = ({int(b): J[u] for u, b in enumerate(ubody)} for J in (JPs, JRs, JDPs, JDRs))
     act = fm.pose_map.act_dofadr
     limits = strength_limits(fm.actuated_dofs, float(fm.figure.mass), strength_table()) * g.torque_multiple
     limits = np.where(np.isfinite(limits), limits, 1e3)
@@ -341,7 +346,9 @@ def run_wbc(fm, qref: np.ndarray, schedule: ContactSchedule, *, gains: WBCGains 
     base = warning_counts(d)
     M = np.zeros((nv, nv)); err = np.zeros(nv)
     kd_foot = g.kd("foot")
-    hold: dict[tuple, np.ndarray] = {}  # (foot, point) -> where it landed
+    hold_on = np.zeros((len(col), n_pts), bool)  # the points held ...
+    hold_pos = np.zeros((len(col), n_pts, 3))  # ... where they landed
+    fi = pj = np.zeros(0, int)
     hull = None
     x_prev = None
     prev_stance = None
@@ -378,55 +385,51 @@ def run_wbc(fm, qref: np.ndarray, schedule: ContactSchedule, *, gains: WBCGains 
                 cd = Jcom @ v
                 xi_now = c[:2] + cd[:2] / omega0
                 xi_ref_k = com_ref[k, :2] + cd_ref[k, :2] / omega0
-                tasks, Jc_rows, pts_xy, hold_b = [], [], [], []
-                mask = np.zeros((len(col), n_pts), bool)  # the points loaded in this QP
-                for i in range(len(col)):
-                    if not stance[i]:
-                        for j in range(n_pts):
-                            if hold.pop((i, j), None) is not None:
-                                hull = None
-                        if g.w_swing > 0:
-                            # where the keys put the foot relative to the capture point, from ours:
-                            # a lagging or drifting body steps where it needs to (foot placement)
-                            target = sw_p[k, i].copy()
-                            target[:2] += g.step_gain * (xi_now - xi_ref_k)
-                            tasks.append(swing_task(m, d, g, k, fbody[i], col[i].centre, target, sw_R[k, i],
-                                                    sw_v[k, i], sw_a[k, i], JP[fbody[i]], JR[fbody[i]],
-                                                    JDP[fbody[i]], JDR[fbody[i]], v))
-                        continue
-                    on = planted[k, i].copy()
-                    if not g.roll_off:  # a point stays planted until its foot lifts: a flat-footed walk
-                        on |= np.array([(i, j) in hold for j in range(n_pts)])
-                    mask[i] = on
-                    for b in set(pbody[i][on]):  # per body carrying planted points, all its points at once
-                        js = [j for j in range(n_pts) if on[j] and pbody[i][j] == b]
-                        jp, jr = JP[b], JR[b]
-                        mujoco.mj_jacBody(m, d, jp, jr, b)
-                        mujoco.mj_jacDot(m, d, JDP[b], JDR[b], d.xpos[b], b)
-                        r = ploc[i][js] @ d.xmat[b].reshape(3, 3).T  # (K, 3)
-                        p = d.xpos[b] + r
-                        # point Jacobians jp - [r]x jr; their drift jdp v + (jdr v) x r + w x (w x r)
-                        Jpt = jp[None] - skew_rows(r) @ jr[None]  # (K, 3, nv)
-                        # (rows of a x r for one vector a: r @ [a]x^T; Jpt v = jp v + w x r)
-                        Sw_t = skew3(jr @ v).T
-                        wr = r @ Sw_t
-                        drift = JDP[b] @ v + r @ skew3(JDR[b] @ v).T + wr @ Sw_t
-                        a_star = g.foot_kp * (-p) - kd_foot * (jp @ v + wr) - drift
-                        for n_j, j in enumerate(js):
-                            if (i, j) not in hold:
-                                hold[(i, j)] = p[n_j].copy()
-                                hull = None  # a point landed: new support polygon
-                            ph = hold[(i, j)]
-                            pts_xy.append(ph[:2])
-                            a_star[n_j] += g.foot_kp * ph
-                        Jc_rows.append(Jpt.reshape(-1, nv))
-                        hold_b.append(a_star.ravel())
-                    for j in range(n_pts):
-                        if not on[j] and hold.pop((i, j), None) is not None:
-                            hull = None
-                Jc = np.vstack(Jc_rows) if Jc_rows else np.zeros((0, nv))
-                if Jc_rows:  # the planted points' holds: one task (one product in the assembly)
-                    tasks.append(Task(Jc, np.concatenate(hold_b), g.w_foot))
+                tasks = []
+                for i in np.flatnonzero(~stance):
+                    if g.w_swing > 0:
+                        # where the keys put the foot relative to the capture point, from ours:
+                        # a lagging or drifting body steps where it needs to (foot placement)
+                        target = sw_p[k, i].copy()
+                        target[:2] += g.step_gain * (xi_now - xi_ref_k)
+                        tasks.append(swing_task(m, d, g, k, fbody[i], col[i].centre, target, sw_R[k, i],
+                                                sw_v[k, i], sw_a[k, i], JP[fbody[i]], JR[fbody[i]],
+                                                JDP[fbody[i]], JDR[fbody[i]], v))
+                # the points loaded in this QP: the planted ones of the stance feet (and, without
+                # roll_off, every point held since its foot's stance began: a flat-footed walk)
+                mask = planted[k] & stance[:, None]
+                if not g.roll_off:
+                    mask |= hold_on & stance[:, None]
+                if (mask != hold_on).any():  # a point landed or let go: new support polygon
+                    hull = None
+                    fi, pj = np.nonzero(mask)  # (foot, point) of each loaded point, in the rows' order
+                    bi = pt_bi[fi, pj]
+                    used = np.unique(bi)
+                    loc = ploc_all[fi, pj][:, :, None]
+                    bid = ubody[bi]
+                if len(fi):
+                    for u in used:
+                        mujoco.mj_jacBody(m, d, JPs[u], JRs[u], ubody[u])
+                        mujoco.mj_jacDot(m, d, JDPs[u], JDRs[u], d.xpos[ubody[u]], ubody[u])
+                    r = (d.xmat[bid].reshape(-1, 3, 3) @ loc)[..., 0]  # (K, 3)
+                    p = d.xpos[bid] + r
+                    # point Jacobians jp - [r]x jr; their drift jdp v + (jdr v) x r + w x (w x r)
+                    jr = JRs[bi]
+                    Jc = (JPs[bi] - skew_rows(r) @ jr).reshape(-1, nv)
+                    w_b = (jr @ v)
+                    wr = cross_rows(w_b, r)
+                    drift = (JDPs @ v)[bi] + cross_rows((JDRs @ v)[bi], r) + cross_rows(w_b, wr)
+                    new = mask & ~hold_on
+                    if new.any():  # where each point landed
+                        hold_pos[new] = p[new[fi, pj]]
+                    ph = hold_pos[fi, pj]
+                    a_star = g.foot_kp * (ph - p) - kd_foot * ((JPs @ v)[bi] + wr) - drift  # (Jpt v = jp v + w x r)
+                    pts_xy = ph[:, :2]
+                    tasks.append(Task(Jc, a_star.ravel(), g.w_foot))  # one task: one product in the assembly
+                else:
+                    Jc = np.zeros((0, nv))
+                    pts_xy = ()
+                hold_on = mask
                 # joint trajectory (root orientation included; root translation left to the CoM)
                 mujoco.mj_differentiatePos(m, err, 1.0, d.qpos, qref[k])
                 a_post = aref[k] + kp * err + kd * (vref[k] - v)
@@ -434,8 +437,7 @@ def run_wbc(fm, qref: np.ndarray, schedule: ContactSchedule, *, gains: WBCGains 
                 # centre of mass
                 cdd = np.empty(3)
                 cdd[2] = cdd_ref[k, 2] + g.com_z_kp * (com_ref[k, 2] - c[2]) + g.kd("com_z") * (cd_ref[k, 2] - cd[2])
-                if pts_xy:
-                    pts_xy = np.array(pts_xy)
+                if len(pts_xy):
                     xi, xi_ref = xi_now, xi_ref_k
                     p_ref = com_ref[k, :2] - cdd_ref[k, :2] / omega0 ** 2
                     if hull is None:  # the polygon of the held (landed) feet: changes at touch-down / lift-off
@@ -455,7 +457,7 @@ def run_wbc(fm, qref: np.ndarray, schedule: ContactSchedule, *, gains: WBCGains 
                     tasks.append(Task(Jcom[2:], cdd[2:], g.w_com))
                 mujoco.mj_angmomMat(m, d, H, 1)
                 tasks.append(Task(H, -g.angmom_kd * (H @ v), g.w_angmom))
-                key = tuple(mask.ravel())
+                key = mask.tobytes()
                 if key != prev_stance:
                     x_prev = None  # the problem's size changed
                     prev_stance = key
@@ -480,7 +482,7 @@ def run_wbc(fm, qref: np.ndarray, schedule: ContactSchedule, *, gains: WBCGains 
                     tau = M[act] @ qdd + hvec[act] - Jc[:, act].T @ f
                     tau = np.clip(tau, -setup.tau_neg, setup.tau_pos)
                     pf = np.zeros((len(col), 3))
-                    np.add.at(pf, np.nonzero(mask)[0], f.reshape(-1, 3))
+                    np.add.at(pf, fi, f.reshape(-1, 3))
                 else:
                     pf = np.zeros((len(col), 3))
                 d.qfrc_applied[:] = 0.0
