@@ -74,18 +74,21 @@ class Prescribed:
     def reduce(self, M: np.ndarray, h: np.ndarray, Jc: np.ndarray, tasks: list, a_fixed: np.ndarray):
         """The reduced problem's ``(M, h, Jc, tasks)`` (for :func:`dynamics.wbc.qp.assemble` with
         :attr:`setup`) given the prescribed accelerations ``a_fixed`` ``(K,)``, rad/s^2."""
-        k, p = self.keep, self.fixed
+        k = self.keep
+        a_pad = np.zeros(len(h))  # the prescribed accelerations in a full vector: A a_pad = A_P a_fixed
+        a_pad[self.fixed] = a_fixed
         Mk = M[k]
         M_r = Mk[:, k]
-        h_r = h[k] + Mk[:, p] @ a_fixed
+        h_r = h[k] + Mk @ a_pad
+        Jc_r = Jc[:, k]
         out = []
         for t in tasks:
             if t.A is None:
                 w = t.weight[k] if np.ndim(t.weight) else t.weight
                 out.append(Task(None, t.b[k], w))
-            else:
-                out.append(Task(t.A[:, k], t.b - t.A[:, p] @ a_fixed, t.weight))
-        return M_r, h_r, Jc[:, k], out
+            else:  # (the stance feet's task is Jc itself: gathered once)
+                out.append(Task(Jc_r if t.A is Jc else t.A[:, k], t.b - t.A @ a_pad, t.weight))
+        return M_r, h_r, Jc_r, out
 
     def lift(self, qdd_keep: np.ndarray, a_fixed: np.ndarray) -> np.ndarray:
         """The whole acceleration vector ``(nv,)`` from the reduced solution and the prescribed part."""

@@ -23,7 +23,7 @@ from scipy.linalg.lapack import dgesv as _gesv, dpotrf as _potrf, dpotrs as _pot
 
 from kinematics.errors import SimulationError, unknown_name
 
-__all__ = ["Task", "QPSetup", "Problem", "assemble", "condense", "solve", "SOLVERS", "DEFAULT_SOLVER"]
+__all__ = ["Task", "QPSetup", "Problem", "assemble", "condense", "with_torque_rows", "solve", "SOLVERS", "DEFAULT_SOLVER"]
 
 #: Backends tried by bench/control.py. The default is the fastest that converged on the
 #: controller's own problems (83 variables, 138 inequalities, 6 equalities), measured here:
@@ -150,22 +150,38 @@ def assemble(setup: QPSetup, M: np.ndarray, h: np.ndarray, Jc: np.ndarray, tasks
         A[:, nv + nf:] = -np.eye(6)
     b = -h[root]
     G_f, lb = _cone_rows(nv, nf, ns, setup.mu)
-    G = np.vstack([G_f, T, -T])
-    hin = np.concatenate([np.zeros(len(G_f)), setup.tau_pos - ha, setup.tau_neg + ha])
-    out = Problem((P, q, G, hin, A, b, lb), len(G_f), (nv, nf, ns))
+    out = Problem((P, q, G_f, np.zeros(len(G_f)), A, b, lb), len(G_f), (nv, nf, ns))
+    # the torque-limit rows T x <= tau_pos - h_a, -T x <= tau_neg + h_a: kept as T and h_a, the
+    # rows stacked only when a solution needs them (with_torque_rows)
     out.torque = (T, ha, setup.tau_pos, setup.tau_neg)
     return out
 
 
+def with_torque_rows(problem: "Problem") -> "Problem":
+    """The whole problem: ``G`` and ``h`` with the torque-limit rows after the pyramids'."""
+    P, q, G, hin, A, b, lb = problem
+    nc = problem.n_cone
+    T, ha, tp, tn = problem.torque
+    out = Problem((P, q, np.vstack([G[:nc], T, -T]), np.concatenate([hin[:nc], tp - ha, tn + ha]), A, b, lb),
+                  nc, problem.sizes)
+    out.torque = problem.torque
+    return out
+
+
 class Problem(tuple):
-    """``(P, q, G, h, A, b, lb)`` of one QP (a tuple, for ``qpsolvers.solve_qp(*problem)``),
-    ``n_cone``: the rows of ``G`` before it are the friction pyramids, the rest the torque limits,
-    and ``sizes``: ``(nv, nf, ns)``, the variables' blocks ``x = [qdd, f, w]``."""
+    """``(P, q, G, h, A, b, lb)`` of one QP (a tuple, for ``qpsolvers.solve_qp(*problem)``).
+
+    ``n_cone``: the rows of ``G`` before it are the friction pyramids, any after it the torque
+    limits (from :func:`assemble`, ``G`` holds the pyramids only and :func:`with_torque_rows`
+    adds the limits); ``sizes``: ``(nv, nf, ns)``, the variables' blocks ``x = [qdd, f, w]``;
+    ``torque``: ``(T, h_a, tau_pos, tau_neg)`` with ``tau = T x + h_a`` (None for a plain
+    problem)."""
 
     def __new__(cls, parts, n_cone: int | None = None, sizes: tuple | None = None):
         self = super().__new__(cls, parts)
         self.n_cone = n_cone
         self.sizes = sizes
+        self.torque = None
         return self
 
 
@@ -316,6 +332,8 @@ def solve(problem, solver: str = DEFAULT_SOLVER, initvals=None, condensed: bool 
         if x is not None and not _within_limits(problem, x):
             x = None
     if x is None:
+        if getattr(problem, "torque", None) is not None and len(G) == nc:
+            P, q, G, hin, A, b, lb = with_torque_rows(problem)
         x = _backend(solver, P, q, G, hin, A, b, lb, initvals)
     if x is None or not np.all(np.isfinite(x)):
         raise SimulationError(f"the whole-body controller's QP ({solver}) found no solution")
@@ -331,7 +349,7 @@ def _within_limits(problem, x: np.ndarray) -> bool:
         return not np.any(G[nc:] @ x > hin[nc:] + 1e-9 * (1.0 + np.abs(hin[nc:])))
     T, ha, tp, tn = tq
     tau = T @ x + ha
-    return bool(np.all(tau <= tp + 1e-9 * (1.0 + np.abs(tp - ha))) and np.all(-tau <= tn + 1e-9 * (1.0 + np.abs(tn + ha))))
+    return bool((tau <= tp * (1.0 + 1e-9) + 1e-9).all() and (tau >= -tn * (1.0 + 1e-9) - 1e-9).all())
 
 
 def _backend(solver, P, q, G, hin, A, b, lb, initvals):
