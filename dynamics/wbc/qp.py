@@ -150,7 +150,8 @@ def assemble(setup: QPSetup, M: np.ndarray, h: np.ndarray, Jc: np.ndarray, tasks
         A[:, nv + nf:] = -np.eye(6)
     b = -h[root]
     G_f, lb = _cone_rows(nv, nf, ns, setup.mu)
-    out = Problem((P, q, G_f, np.zeros(len(G_f)), A, b, lb), len(G_f), (nv, nf, ns))
+    # (copies: the cached rows are read-only, and some backends (daqp) take only writable arrays)
+    out = Problem((P, q, G_f.copy(), np.zeros(len(G_f)), A, b, lb.copy()), len(G_f), (nv, nf, ns))
     # the torque-limit rows T x <= tau_pos - h_a, -T x <= tau_neg + h_a: kept as T and h_a, the
     # rows stacked only when a solution needs them (with_torque_rows)
     out.torque = (T, ha, setup.tau_pos, setup.tau_neg)
@@ -241,7 +242,7 @@ def condense(problem: Problem):
     H = 0.5 * (H + H.T)
     g = HG[:, 0] + q[F]
     nc = problem.n_cone
-    reduced = (H, g, G[:nc, F], hin[:nc], lb[F])
+    reduced = (H, g, np.ascontiguousarray(G[:nc, F]), hin[:nc], lb[F].copy())
     u0, U1 = V[:, 0], V[:, 1:]
 
     def lift(f: np.ndarray) -> np.ndarray:
