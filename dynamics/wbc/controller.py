@@ -406,13 +406,13 @@ def run_wbc(fm, qref: np.ndarray, schedule: ContactSchedule, *, gains: WBCGains 
                     bi = pt_bi[fi, pj]
                     used = np.unique(bi)
                     loc = ploc_all[fi, pj][:, :, None]
-                    bid = ubody[bi]
+                    pt_body = ubody[bi]  # (not bid: the push loop above uses that name)
                 if len(fi):
                     for u in used:
                         mujoco.mj_jacBody(m, d, JPs[u], JRs[u], ubody[u])
                         mujoco.mj_jacDot(m, d, JDPs[u], JDRs[u], d.xpos[ubody[u]], ubody[u])
-                    r = (d.xmat[bid].reshape(-1, 3, 3) @ loc)[..., 0]  # (K, 3)
-                    p = d.xpos[bid] + r
+                    r = (d.xmat[pt_body].reshape(-1, 3, 3) @ loc)[..., 0]  # (K, 3)
+                    p = d.xpos[pt_body] + r
                     # point Jacobians jp - [r]x jr; their drift jdp v + (jdr v) x r + w x (w x r)
                     jr = JRs[bi]
                     Jc = (JPs[bi] - skew_rows(r) @ jr).reshape(-1, nv)
