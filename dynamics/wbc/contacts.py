@@ -194,10 +194,11 @@ def derive_schedule(figure, times: np.ndarray, poses: np.ndarray, *, height: flo
     overlap : float
         ... and that foot stays planted this long after the landing (double support), s.
     level : float
-        A point is planted only within this of its foot's lowest point at that sample, m: the
-        points the foot stands on. A toe whose lowest point sits 2 cm above a flat sole (the
-        default man's) is below ``height`` but not on the floor; loaded in the controller's plan,
-        its planned force never came and the toe joint's torque bent it 12-17 degrees.
+        ... and only at the floor (no higher than this, m) or within this of its foot's lowest
+        point at that sample (a clip keyed above the floor): the points the foot stands on. A toe
+        whose lowest point sits 2 cm above a flat sole (the demo's man) is below ``height`` but
+        not on the floor; loaded in the controller's plan, its planned force never came and the
+        toe joint's torque bent it 12-17 degrees.
 
     Returns
     -------
@@ -225,7 +226,9 @@ def derive_schedule(figure, times: np.ndarray, poses: np.ndarray, *, height: flo
             vc[0], vc[-1] = vc[1], vc[-2]
         low = (pts[..., 2] < height) & (vc < speed)
         stance[:, k] = _merge_short(low.any(axis=1), n_min)
-        on = low & (pts[..., 2] <= pts[..., 2].min(axis=1, keepdims=True) + level)
+        # ... and at the floor, or within `level` of the foot's lowest point (a clip keyed above the floor)
+        z = pts[..., 2]
+        on = low & ((z <= level) | (z <= z.min(axis=1, keepdims=True) + level))
         for j in range(low.shape[1]):
             points[:, k, j] = _merge_short(on[:, j], n_min) & stance[:, k]
         bare = stance[:, k] & ~points[:, k].any(axis=1)  # merged into stance with no point low: the sole
