@@ -7,15 +7,17 @@ the same model, and the QP backends on the controller's own problems.
 * bare: ``mj_step`` over the same number of steps from the same state with the controller's
   recorded torques replayed through ``qfrc_applied`` (the same physics without the controller).
   ``overhead_vs_bare_step`` = WBC CPU time / bare CPU time.
-* QP backends: every ``QP_EVERY``-th QP of the run, assembled again and solved by each
-  ``qpsolvers`` backend installed (daqp, proxqp, osqp, quadprog); median ms per QP and the largest
-  deviation from daqp's solution (a backend that does not converge shows here).
+* QP backends: every ``QP_EVERY``-th QP of the run (the run's own assembly recorded), solved by
+  each ``qpsolvers`` backend installed (daqp, proxqp, osqp, quadprog) two ways: ``solvers_whole``,
+  the whole problem (the torque-limit rows included) handed to the backend; ``solvers_condensed``,
+  what the run does (``dynamics.wbc.qp.solve``: condensed onto the contact forces, the backend on
+  that small QP, the whole problem only when a torque limit is passed). Median ms per QP and the
+  largest deviation from daqp's solution of the whole problem (a backend that does not converge
+  shows here).
 
 Timings are process CPU time (the machine is shared; wall time counts other people's work);
 ``REPEAT`` runs, best taken. The controller runs its QPs on one BLAS thread (threadpoolctl, see
-``dynamics.wbc.controller``); the backend comparison below solves each recorded QP whole (the
-torque-limit rows included), while the run's own ``qp_ms`` adds those rows only when a solution
-needs them. ``load_average`` (1 min) is printed with the figures. The last stdout line is one
+``dynamics.wbc.controller``); so does the backend comparison. ``load_average`` (1 min) is printed with the figures. The last stdout line is one
 JSON object.
 
 Run: ``python bench/control.py``
@@ -34,10 +36,12 @@ sys.path[:] = [p for p in sys.path if os.path.abspath(p or os.curdir) != _HERE]
 import mujoco
 import numpy as np
 import qpsolvers
+from threadpoolctl import threadpool_limits
 
 from dynamics.model import build_model
 from dynamics.simulate import track
-from dynamics.wbc import controller
+from dynamics.wbc import controller, qp
+from kinematics.errors import SimulationError
 from kinetoscope.scene import load_scene
 
 SECONDS = 2.0
@@ -68,6 +72,7 @@ def main() -> None:
     res = track(fm, poses, fps=scene.fps, duration=SECONDS)
     controller.assemble = orig
     problems = [p for p in problems if p is not None]
+    blas1 = threadpool_limits(limits=1, user_api="blas")
     wbc_cpu = []
     for _ in range(REPEAT):
         t0 = clock()
@@ -92,26 +97,39 @@ def main() -> None:
         bare_cpu.append(clock() - t0)
         m.opt.disableflags = old
     qp_ms = np.asarray(res.controller["qp_ms"])
-    solvers = {}
-    ref = [qpsolvers.solve_qp(*p[:6], p[6], None, solver="daqp") for p in problems]
+    solvers, condensed = {}, {}
+    whole = [qp.with_torque_rows(p) for p in problems]
+    ref = [qpsolvers.solve_qp(*p[:6], p[6], None, solver="daqp") for p in whole]
     for name in [s for s in ("daqp", "proxqp", "osqp", "quadprog") if s in qpsolvers.available_solvers]:
+        kw = {"eps_abs": 1e-6, "eps_rel": 1e-6, "max_iter": 20000} if name == "osqp" else {}
+        # the whole problem (torque-limit rows included), as a plain QP
         ts, dev, fails = [], 0.0, 0
-        for p, xr in zip(problems, ref):
+        for p, xr in zip(whole, ref):
             P, q, G, h, A, b, lb = p
-            kw = {"eps_abs": 1e-6, "eps_rel": 1e-6, "max_iter": 20000} if name == "osqp" else {}
-            if name == "quadprog":  # no bound arguments: the f_z >= 0 bounds as rows
-                fin = np.isfinite(lb)
-                G2, h2 = np.vstack([G, -np.eye(len(q))[fin]]), np.concatenate([h, -lb[fin]])
-                t0 = clock(); x = qpsolvers.solve_qp(P, q, G2, h2, A, b, solver=name); ts.append(clock() - t0)
-            else:
-                t0 = clock(); x = qpsolvers.solve_qp(P, q, G, h, A, b, lb, None, solver=name, **kw)
-                ts.append(clock() - t0)
+            t0 = clock(); x = qpsolvers.solve_qp(P, q, G, h, A, b, lb, None, solver=name, **kw); ts.append(clock() - t0)
             if x is None:
                 fails += 1
             else:
                 dev = max(dev, float(np.abs(x - xr).max()))
         solvers[name] = {"qp_ms_median": round(1e3 * float(np.median(ts)), 3), "max_dev_from_daqp": dev,
                          "failed": fails}
+        # what the run does (dynamics.wbc.qp.solve): condensed onto the contact forces, the
+        # backend on that small QP, the whole problem only if a torque limit is passed
+        ts, dev, fails = [], 0.0, 0
+        for p, xr in zip(problems, ref):
+            t0 = clock()
+            try:
+                x = qp.solve(p, name)
+            except SimulationError:
+                x = None
+            ts.append(clock() - t0)
+            if x is None:
+                fails += 1
+            else:
+                dev = max(dev, float(np.abs(x - xr).max()))
+        condensed[name] = {"qp_ms_median": round(1e3 * float(np.median(ts)), 3), "max_dev_from_daqp": dev,
+                           "failed": fails}
+    blas1.unregister()
     e = np.degrees(res.poses - res.reference_poses)[:, fm.pose_map.act_dof]
     wbc = min(wbc_cpu)
     bare = min(bare_cpu)
@@ -121,8 +139,9 @@ def main() -> None:
            "wbc_cpu_s": round(wbc, 3), "bare_cpu_s": round(bare, 4),
            "wbc_realtime_factor": round(sim_s / wbc, 3), "bare_realtime_factor": round(sim_s / bare, 2),
            "qp_ms_median": round(float(np.median(qp_ms)), 3), "qp_solver": res.controller["solver"],
-           "overhead_vs_bare_step": round(wbc / bare, 2), "solvers": solvers,
-           "qp_size": [int(problems[0][0].shape[0]), int(problems[0][2].shape[0]), int(problems[0][4].shape[0])]}
+           "overhead_vs_bare_step": round(wbc / bare, 2), "solvers_whole": solvers, "solvers_condensed": condensed,
+           "qp_size": [int(whole[0][0].shape[0]), int(whole[0][2].shape[0]), int(whole[0][4].shape[0])],
+           "condensed_size": [int(problems[0].sizes[1]), int(problems[0].n_cone)]}
     print(json.dumps(out))
 
 
