@@ -36,8 +36,6 @@ KNOWN = {
     ("kinematics/ik/analytic.py", "4x slower"),
     ("kinematics/ik/analytic.py", "320 against 72 µs"),
     ("kinematics/ik/single.py", "0.9 against 1.4 µs"),
-    ("dynamics/wbc/qp.py", "0.68-0.86 ms per QP"),
-    ("dynamics/wbc/controller.py", "10x more"),
 }
 
 

@@ -13,7 +13,8 @@ recommended) the controller reads the state, builds
   clip's joint trajectory (reference acceleration + PD, the root's orientation included),
   angular momentum about the CoM damped,
 
-solves the QP, and applies ``tau = M_a qdd + h_a - J_a^T f`` through ``qfrc_applied`` (the
+solves the QP (the fingers' accelerations prescribed, :mod:`dynamics.wbc.prescribed`), and applies
+``tau = M_a qdd + h_a - J_a^T f`` through ``qfrc_applied`` (the
 position servos are switched off), held until the next control step. Once the figure has fallen
 (pelvis below half its start height, or a body other than the feet and hands on the floor) the
 controller lets go: the rest of the run is passive. The physics' own soft
@@ -139,7 +140,7 @@ def elliptic_cones(model):
 
 
 def cross3(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """``a x b`` for two 3-vectors (``np.cross`` costs ~10x more on this size)."""
+    """``a x b`` for two 3-vectors (``np.cross``'s overhead dominates on this size)."""
     return np.array([a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]])
 
 

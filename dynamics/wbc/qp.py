@@ -1,7 +1,8 @@
 """One control step's quadratic program: assembled from the equations of motion, the contacts and
 the weighted tasks, solved through ``qpsolvers``.
 
-Variables ``x = [qdd (nv), f (3 nc), w (6, optional slack)]``. The torques are eliminated: the
+Variables ``x = [qdd (nv), f (3 nc), w (6, optional slack)]`` (the controller's ``nv`` leaves the
+prescribed fingers out, :mod:`dynamics.wbc.prescribed`). The torques are eliminated: the
 actuated rows of the equations of motion give ``tau = M_a qdd + h_a - J_a^T f`` (affine in ``x``),
 so the torque limits and the torque regulariser are written on ``x`` and ``tau`` is recovered
 after the solve. The root's six rows are the equality ``M_r qdd + h_r = J_r^T f (+ w)``: what
@@ -9,7 +10,9 @@ makes the motion physical (with ``w``, the "cheat" slack, heavily penalised).
 
 Cost ``sum_k || sqrt(W_k) (A_k qdd - b_k) ||^2 + eps_tau ||tau||^2 + eps_f ||f||^2 + W_s ||w||^2``.
 Inequalities: a four-sided friction pyramid per contact point (``|f_x|, |f_y| <= mu f_z / sqrt 2``,
-``f_z >= 0``) and ``-tau_neg <= tau <= tau_pos``.
+``f_z >= 0``) and ``-tau_neg <= tau <= tau_pos``. :func:`solve` first solves the problem
+without the torque limits condensed onto ``f`` (:func:`condense`) and the whole problem only
+when that solution passes a limit.
 """
 
 from __future__ import annotations
@@ -25,10 +28,9 @@ from kinematics.errors import SimulationError, unknown_name
 
 __all__ = ["Task", "QPSetup", "Problem", "assemble", "condense", "with_torque_rows", "solve", "SOLVERS", "DEFAULT_SOLVER"]
 
-#: Backends tried by bench/control.py. The default is the fastest that converged on the
-#: controller's own problems (83 variables, 138 inequalities, 6 equalities), measured here:
-#: quadprog 0.68-0.86 ms per QP, daqp 1.2-1.3 ms (same solutions to 3e-10), proxqp 2.1-2.3 ms, osqp 11-13 ms
-#: (neither converged to the same solution at their default tolerances); see docs/physics.md.
+#: Backends tried by bench/control.py. The default is the fastest that reached daqp's solution
+#: of the whole problem on the controller's own (condensed) problems; the figures are in
+#: bench/RESULTS.md, the choice in docs/physics.md.
 SOLVERS = ("quadprog", "daqp", "proxqp", "osqp")
 DEFAULT_SOLVER = "quadprog"
 
