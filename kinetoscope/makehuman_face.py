@@ -230,9 +230,12 @@ class FaceOnBody:
         if self.mode == "replace":
             self._hidden = self._replace_cut(bv, aligned, part)
             self._ties = None
+            self.fitted = aligned
         else:
             self._hidden = None
-            self._ties = self._correspond(bv, aligned, part, mesh, head_w)
+            # the rig's rest skin warped onto MakeHuman's face, for the ties only
+            self.fitted = self._warped(aligned, part, faces, bv, head_w)
+            self._ties = self._correspond(bv, self.fitted, part, mesh, head_w)
 
     # -- set-up ----------------------------------------------------------------------------
     def _brows_on_skin(self, aligned, part, faces, bv, head_w):
@@ -271,6 +274,29 @@ class FaceOnBody:
             out[brow] = on_mh + n * (np.maximum(height, 0.0) + _BROW_PROUD)[:, None] - q
         return out
 
+    def _warped(self, aligned, part, faces, bv, head_w):
+        """The rig's vertices (N, 3), head bind frame, its skin carried onto MakeHuman's face by
+        :func:`kinetoscope.face_warp.face_warp` through the landmarks both faces share; the
+        other parts as ``aligned``."""
+        from figures.makehuman import data as mh_data
+
+        from . import face_warp
+        assets = mh_data.load()
+        eyes = {s: self._bind_r.T @ (self.body.eye_centres[s] - self._bind_c) for s in ("left", "right")}
+        radius = float(np.mean([np.linalg.norm(self.body.vertices[assets.eyes[s]] - self.body.eye_centres[s],
+                                               axis=1).mean() for s in ("left", "right")]))
+        head = head_w > 0.5
+        dst = face_warp.makehuman_face_landmarks(bv, head, np.asarray(self.body.skin.faces), eyes, radius)
+        skin = part == 0
+        src = face_warp.rig_face_landmarks(aligned, skin, faces, self.model)
+        # the skull behind the face stays where the per-axis fit put it
+        anchors = aligned[skin & (aligned[:, 0] < src["eye_left"][0] - 0.07)][::25]
+        warp = face_warp.face_warp(src, dst, anchors)
+        out = aligned.copy()
+        out[skin] = warp(aligned[skin])
+        self.landmarks = dst
+        return out
+
     def _replace_cut(self, bv, aligned, part):
         """MakeHuman triangles hidden under the rig head (above the rig's neck bottom)."""
         skin = aligned[part == 0]
@@ -302,6 +328,7 @@ class FaceOnBody:
         tot = np.zeros(len(bv))
         np.add.at(tot, assets.weight_vertex, assets.weight_value)
         lower = w_jaw / np.maximum(tot, 1e-12) > 0.5
+        self.lower_face = lower
         tri_idx = np.zeros(len(cand), dtype=np.int64)
         dist = np.full(len(cand), np.inf)
         bary = np.zeros((len(cand), 3))
