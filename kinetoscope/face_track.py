@@ -150,7 +150,7 @@ def face_track(scene, times: np.ndarray, poses: np.ndarray, world: np.ndarray) -
         if getattr(scene.figure, "surface", None) is not None:
             # on the MakeHuman head the eyes are drawn a little off the rig's: aim from there
             from .makehuman_face import face_on_body
-            local = local - face_on_body(scene.figure, api.model).eye_offset()
+            local = face_on_body(scene.figure, api.model).gaze_target(local)
         for k, axis in enumerate("xyz"):
             channels[f"face.gaze_target_{axis}"] = _sampled(t, local[:, k])
         channels.setdefault("face.gaze_weight", Channel([Key(0.0, 1.0)]))

@@ -192,6 +192,7 @@ class FaceOnBody:
         rest = np.asarray(self.model.rest if hasattr(self.model, "rest") else mesh.vertices, float)
         self._rest = rest
         aligned = rest * self.scale + self.shift  # rig -> head bind frame
+        self.aligned = aligned
         sk = self.body.skeleton
         self._head = sk.joint_index("head")
         w = sk.fk(self.body.bind_pose)
@@ -208,15 +209,18 @@ class FaceOnBody:
             keep_v = np.ones(len(rest), bool)
         else:
             keep_v = np.isin(part, [PARTS.index(p) for p in EYE_PARTS])
-        # each eye (ball and lids) moves as a unit so its centre is MakeHuman's eyeball centre
+        # every rig vertex is drawn at face_vertex * vertex_scale + shift + _part_shift (head bind
+        # frame): the per-axis fit, but each eye scaled uniformly and moved (_fit_eyes)
+        self.vertex_scale = np.tile(self.scale, (len(rest), 1))
         self._part_shift = np.zeros((len(rest), 3))
+        self._eyes = None
         if self.mode == "transfer":
-            for s in ("left", "right"):
-                ball = part == PARTS.index(f"eyeball_{s}")
-                target = self._bind_r.T @ (self.body.eye_centres[s] - self._bind_c)
-                d = target - aligned[ball].mean(axis=0)
+            self._eyes = self._fit_eyes(aligned, part)
+            for s, (k, c_rig, c_draw) in self._eyes.items():
                 for p in (f"eyeball_{s}", f"upper_lid_{s}", f"lower_lid_{s}"):
-                    self._part_shift[part == PARTS.index(p)] = d
+                    sel = part == PARTS.index(p)
+                    self.vertex_scale[sel] = k
+                    self._part_shift[sel] = c_draw - k * c_rig - self.shift
         # the MakeHuman side, in the head's bind frame
         bv = (self.body.skin.vertices - self._bind_c) @ self._bind_r
         head_w = np.where(self.body.skin.joints == self._head, self.body.skin.weights, 0).sum(axis=1)
@@ -238,6 +242,39 @@ class FaceOnBody:
             self._ties = self._correspond(bv, self.fitted, part, mesh, head_w)
 
     # -- set-up ----------------------------------------------------------------------------
+    def _fit_eyes(self, aligned, part):
+        """side -> (k, rig eye centre (3,) in the rig's frame, drawn centre (3,) head bind frame).
+
+        Each eye (ball and lids) is drawn as the rig's, scaled uniformly by ``k`` about its
+        centre, so the eyeball stays round (the per-axis scale would squash it) and the gaze
+        keeps its direction; ``k`` is MakeHuman's eye separation over the rig's, so one gaze
+        target serves both eyes (:meth:`gaze_target`). The centre goes onto MakeHuman's eyeball
+        centre, moved forward by the difference of the radii: the rig's cornea is where
+        MakeHuman's is, at the rim of its lids (an eye sunk behind them reads as a slit)."""
+        from face.mesh import PARTS
+
+        from figures.makehuman import data as mh_data
+        assets = mh_data.load()
+        rig_eyes = {("left" if e.side > 0 else "right"): e for e in getattr(self.model.mesh, "eyes", ())}
+        rest = self._rest
+        centre, radius, mh, mh_r = {}, {}, {}, {}
+        for s in ("left", "right"):
+            ball = part == PARTS.index(f"eyeball_{s}")
+            if s in rig_eyes:
+                centre[s], radius[s] = np.asarray(rig_eyes[s].centre, float), float(rig_eyes[s].radius)
+            else:  # a user's mesh: the ball's bounding box
+                lo, hi = rest[ball].min(axis=0), rest[ball].max(axis=0)
+                centre[s], radius[s] = 0.5 * (lo + hi), float(0.5 * np.max(hi - lo))
+            mh[s] = self._bind_r.T @ (self.body.eye_centres[s] - self._bind_c)
+            helper = self.body.vertices[assets.eyes[s]]
+            mh_r[s] = float(np.linalg.norm(helper - self.body.eye_centres[s], axis=1).mean())
+        k = float((mh["left"][1] - mh["right"][1]) / (centre["left"][1] - centre["right"][1]))
+        out = {}
+        for s in ("left", "right"):
+            forward = np.array([max(mh_r[s] - k * radius[s], 0.0), 0.0, 0.0])
+            out[s] = (k, centre[s], mh[s] + forward)
+        return out
+
     def _brows_on_skin(self, aligned, part, faces, bv, head_w):
         """Shifts (N, 3), head bind frame, that lay each brow vertex on MakeHuman's skin: the
         closest point of the MakeHuman head, out along its (interpolated) normal by the height
@@ -423,7 +460,7 @@ class FaceOnBody:
     def parts_points(self, face_vertices: np.ndarray, world: np.ndarray) -> np.ndarray:
         """World points (F, N, 3) of every rig vertex on the body (the drawn parts' triangles are
         :attr:`parts_faces`)."""
-        local = face_vertices * self.scale + self.shift + self._part_shift
+        local = face_vertices * self.vertex_scale + self.shift + self._part_shift
         r, c = self._head_frames(world)
         rel = r @ self._bind_r.T
         # head bind frame -> world at the bind pose -> carried by the head's motion
@@ -439,12 +476,17 @@ class FaceOnBody:
                             self.parts_colors)
         return body, parts
 
-    def eye_offset(self) -> np.ndarray:
-        """(3,) where the drawn eyes are, less where the rig has them, in the rig's face frame
-        (metres): both eyes are moved alike onto MakeHuman's eyeball centres, so a gaze target
-        moved by this offset makes the drawn eyes look exactly at the target."""
-        ball = self.model.mesh.part_mask("eyeball_left")
-        return self._part_shift[ball][0] / self.scale
+    def gaze_target(self, local: np.ndarray) -> np.ndarray:
+        """The point (..., 3) the rig's eyes must aim at, in the rig's face frame, for the drawn
+        eyes to look exactly at ``local`` (..., 3): a point carried into the rig's face frame by
+        :meth:`gaze_frame` (what ``face_track`` does with a scene's gaze target). The drawn eyes
+        are the rig's scaled by ``k`` about moved centres (see ``_fit_eyes``), so the aim is the
+        rig's eye centre plus the drawn eye's direction to the target."""
+        local = np.asarray(local, float)
+        if self._eyes is None:
+            return local
+        k, c_rig, c_draw = self._eyes["left"]
+        return c_rig + (local * self.scale + self.shift - c_draw) / k
 
     def gaze_frame(self, world: np.ndarray) -> np.ndarray:
         """World transforms (F, 4, 4) of the rig's face frame on the body (for gaze targets)."""

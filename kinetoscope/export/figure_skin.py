@@ -65,4 +65,4 @@ def body_face(face, figure, model):
     r, c = bind[0, head, :3, :3], bind[0, head, :3, 3]
     neutral = (drawn - c) @ r                                                   # head frame
     return replace(face, neutral=neutral, faces=np.asarray(fob.parts_faces, np.int64),
-                   targets=np.asarray(face.targets, float) * fob.scale, mount=np.eye(4))
+                   targets=np.asarray(face.targets, float) * fob.vertex_scale, mount=np.eye(4))

@@ -43,18 +43,27 @@ def _in_head(d, head_r):
 
 
 # (controls, landmark, where it is drawn: MakeHuman "skin" or the rig "part", min fraction kept)
-# KNOWN REGRESSION (session 6, open in issue 16): since the MakeHuman body carries its sex
-# targets (the default man), the smile keeps 48 % of the rig's mouth-corner motion (70-120 %
-# on the neutral body of session 5); the bound is the measured value until the transfer's ties
-# are refitted to the morphed face.
-CASES = [({"au12": 1.0}, "mouth_corner_left", "skin", 0.45),
-         ({"au12": 1.0}, "mouth_corner_right", "skin", 0.45),
+CASES = [({"au12": 1.0}, "mouth_corner_left", "skin", 0.7),
+         ({"au12": 1.0}, "mouth_corner_right", "skin", 0.7),
          ({"viseme_aa": 1.0}, "chin", "skin", 0.7),
          ({"viseme_aa": 1.0}, "lower_lip", "skin", 0.7),
          ({"au1": 1.0, "au2": 1.0}, "brow_middle_left", "skin", 0.5),
          ({"au1": 1.0, "au2": 1.0}, "brow_middle_left", "part", 0.95),
          ({"blink": 1.0}, "upper_lid_left", "part", 0.95),
          ({"blink": 1.0}, "upper_lid_right", "part", 0.95)]
+
+
+def _skin_vertex(fig, model, fob, vi):
+    """The MakeHuman vertex drawn at rig vertex ``vi``: the nearest to the rig's rest vertex as
+    fitted onto the head (``fob.fitted``), among MakeHuman's lower face (the vertices MakeHuman
+    gives to the jaw) for a rig vertex on the jaw, else among the rest (at the lip seam both
+    lips are within a millimetre)."""
+    sk = fig.skeleton
+    w0 = sk.fk(fig.surface.bind_pose)[sk.joint_index("head")]
+    bind = (fig.surface.skin.vertices - w0[:3, 3]) @ w0[:3, :3]
+    d = np.linalg.norm(bind - fob.fitted[vi], axis=1)
+    d[fob.lower_face != (np.asarray(model.mesh.jaw_weight)[vi] > 0.5)] = np.inf
+    return int(np.argmin(d))
 
 
 @pytest.mark.parametrize(("controls", "landmark", "where", "kept"), CASES,
@@ -64,18 +73,15 @@ def test_expression_moves_the_surface_figures_face(rigged, controls, landmark, w
     body0, parts0, rig0 = drawn({})
     body1, parts1, rig1 = drawn(controls)
     vi = model.mesh.landmarks[landmark]
-    want = (rig1[vi] - rig0[vi]) * fob.scale            # the rig's own motion, at the head's size
+    # the rig's own motion, at the head's size (each eye is drawn scaled uniformly)
+    want = (rig1[vi] - rig0[vi]) * (fob.vertex_scale[vi] if where == "part" else fob.scale)
     assert np.linalg.norm(want) > 0.004                 # the expression does move the landmark
     if where == "part":
         # the rig part (lid, brow) is drawn: its triangles are in the drawn set
         assert np.any(fob.parts_faces == vi)
         got = _in_head(parts1[vi] - parts0[vi], head_r)
     else:
-        # the MakeHuman vertex nearest the landmark fitted onto the head
-        sk = fig.skeleton
-        w0 = sk.fk(fig.surface.bind_pose)[sk.joint_index("head")]
-        bind = (fig.surface.skin.vertices - w0[:3, 3]) @ w0[:3, :3]
-        k = np.argmin(np.linalg.norm(bind - (rig0[vi] * fob.scale + fob.shift), axis=1))
+        k = _skin_vertex(fig, model, fob, vi)
         got = _in_head(body1[k] - body0[k], head_r)
     cos = got @ want / (np.linalg.norm(got) * np.linalg.norm(want))
     assert cos > 0.95, (got, want)                      # same direction, in the turned head
@@ -116,3 +122,60 @@ def test_the_brows_lie_on_the_makehuman_skin(rigged):
         height = np.einsum("ij,ij->i", q - on, n)
         assert height.min() > 0.0, height.min()
         assert dist.max() < 0.010, dist.max()
+
+
+@pytest.mark.parametrize(("sex", "age", "height"), [("female", 25, 1.65), ("male", 10, 1.40),
+                                                    ("male", 90, 1.70), ("female", 90, 1.60)])
+def test_the_smile_and_the_jaw_move_every_persons_face(sex, age, height):
+    """The ties are made to the rig warped onto each morphed face, so the woman, the child and
+    the old people keep the rig's mouth-corner and chin motion as the man does (the bound the
+    neutral body of session 5 met; the man's unwarped ties kept 48 %)."""
+    from figures import human
+    fig = human.build(height=height, sex=sex, age=age, surface="makehuman")
+    model = default_model()
+    fob = face_on_body(fig, model)
+    world = fig.skeleton.fk(fig.surface.bind_pose)[None]
+    skinned = fig.surface.deform(world)
+    rest = deform({}, model=model)[None]
+    for controls, landmarks in (({"au12": 1.0}, ("mouth_corner_left", "mouth_corner_right")),
+                                ({"viseme_aa": 1.0}, ("chin", "lower_lip"))):
+        moved = deform(controls, model=model)[None]
+        body0 = fob.skin_points(skinned, rest, world)[0]
+        body1 = fob.skin_points(skinned, moved, world)[0]
+        head_r = world[0, fig.skeleton.joint_index("head"), :3, :3]
+        for name in landmarks:
+            vi = model.mesh.landmarks[name]
+            want = (moved[0, vi] - rest[0, vi]) * fob.scale
+            k = _skin_vertex(fig, model, fob, vi)
+            got = _in_head(body1[k] - body0[k], head_r)
+            assert got @ want / (np.linalg.norm(got) * np.linalg.norm(want)) > 0.95, (name, got, want)
+            assert 0.7 <= np.linalg.norm(got) / np.linalg.norm(want) <= 1.2, (name, got, want)
+
+
+def test_the_fitted_rig_lies_on_the_makehuman_face(rigged):
+    """The warp carries the rig's rest skin onto MakeHuman's face: most of the face's vertices
+    (in front of the eyes, from the menton to 3 cm above the eyes) are within the transfer's
+    full-strength distance (10 mm) of the fitted rig skin (trimesh's closest points, the
+    oracle), where the per-axis fit alone leaves about a quarter; and the landmarks the warp
+    goes through are met."""
+    import trimesh
+    fig, model, fob, _head_r, _drawn = rigged
+    sk = fig.skeleton
+    w0 = sk.fk(fig.surface.bind_pose)[sk.joint_index("head")]
+    bind = (fig.surface.skin.vertices - w0[:3, 3]) @ w0[:3, :3]
+    faces = np.asarray(model.mesh.faces)
+    skin = model.mesh.part_mask("skin")
+    rig_skin = faces[np.all(skin[faces], axis=1)]
+    lm = fob.landmarks
+    face = ((bind[:, 0] > lm["eye_left"][0])
+            & (bind[:, 2] < lm["eye_left"][2] + 0.03) & (bind[:, 2] > lm["menton"][2]))
+    face &= np.where(fig.surface.skin.joints == sk.joint_index("head"), fig.surface.skin.weights, 0).sum(1) > 0.5
+    near = {}
+    for name, pts in (("fitted", fob.fitted), ("per-axis", fob.aligned)):
+        _, d, _ = trimesh.proximity.closest_point(trimesh.Trimesh(pts, rig_skin, process=False), bind[face])
+        near[name] = float(np.mean(d < 0.010))
+    assert near["fitted"] > 0.8 > 0.4 > near["per-axis"], near
+    for name in ("mouth_corner_left", "mouth_corner_right", "chin", "nose_tip"):
+        got = fob.fitted[model.mesh.landmarks[name]]
+        want = lm[{"chin": "menton"}.get(name, name)]
+        assert np.linalg.norm(got - want) < 1e-4, (name, got, want)
