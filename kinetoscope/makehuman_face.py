@@ -47,6 +47,10 @@ _FADE = (0.010, 0.030)  # m: full transfer within 10 mm of the rig's skin, none 
 _SMOOTH = 6  # neighbour-averaging passes over the transferred field
 _LIP_BAND = 0.008  # m: half height of the coloured lips about the mouth line
 _BROW_PROUD = 0.0008  # m: the brows stand this far off MakeHuman's skin
+_LID_REACH = 0.025  # m: MakeHuman vertices this near an eyeball centre may be moved to open the lids
+_LID_BAND = 0.5  # rad: beyond the rim, the lids' stretch fades out over this angle
+_LID_MAX = 0.3  # rad: the most a lid vertex turns about the eye's centre
+_LID_BINS = 36  # azimuth bins of the rims
 
 
 def _mh_landmarks(body) -> dict[str, np.ndarray]:
@@ -240,6 +244,7 @@ class FaceOnBody:
             # the rig's rest skin warped onto MakeHuman's face, for the ties only
             self.fitted = self._warped(aligned, part, faces, bv, head_w)
             self._ties = self._correspond(bv, self.fitted, part, mesh, head_w)
+        self.lid_vertices, self.lid_offsets = self._lids_opened(bv, head_w, part)
 
     # -- set-up ----------------------------------------------------------------------------
     def _fit_eyes(self, aligned, part):
@@ -333,6 +338,59 @@ class FaceOnBody:
         out[skin] = warp(aligned[skin])
         self.landmarks = dst
         return out
+
+    def _lids_opened(self, bv, head_w, part):
+        """MakeHuman's lid skin moved onto the rig's lid margins at rest: (vertex indices (n,),
+        offsets (n, 3), head bind frame). Empty in replace mode.
+
+        MakeHuman's eye opening is narrower than the rig's (its upper lid edge sits about 4 mm
+        lower): over the rig's eyeball it would show a slit with the iris half hidden. About
+        MakeHuman's eyeball centre, in spherical angles from the forward axis, each lid vertex's
+        angle ``theta`` at azimuth ``phi`` is stretched so that the rim (the skin's smallest
+        ``theta`` at that azimuth) lands on the rig's drawn margin (its lids' smallest
+        ``theta``), the stretch fading out over :data:`_LID_BAND` radians beyond the rim; the
+        distance from the centre is kept, so the lid stays on its curve."""
+        from face.mesh import PARTS
+        if self._eyes is None:
+            return np.zeros(0, np.int64), np.zeros((0, 3))
+        rest = self._rest * self.vertex_scale + self.shift + self._part_shift   # drawn, at rest
+        bins = np.linspace(-np.pi, np.pi, _LID_BINS + 1)
+        centres = 0.5 * (bins[1:] + bins[:-1])
+        verts, offs = [], []
+        for s in ("left", "right"):
+            c = self._bind_r.T @ (self.body.eye_centres[s] - self._bind_c)
+
+            def angles(p, c=c):
+                q = p - c
+                r = np.linalg.norm(q, axis=1)
+                return r, np.arccos(np.clip(q[:, 0] / r, -1, 1)), np.arctan2(q[:, 2], q[:, 1])
+
+            near = np.flatnonzero((head_w > 0.5) & (np.linalg.norm(bv - c, axis=1) < _LID_REACH)
+                                  & (bv[:, 0] > c[0]))
+            r_mh, th_mh, ph_mh = angles(bv[near])
+            lids = np.isin(part, [PARTS.index(f"upper_lid_{s}"), PARTS.index(f"lower_lid_{s}")])
+            _, th_rig, ph_rig = angles(rest[lids])
+
+            def rim(th, ph):
+                """Smallest theta per azimuth bin, periodic linear interpolation."""
+                b = np.clip(np.digitize(ph, bins) - 1, 0, _LID_BINS - 1)
+                lo = np.full(_LID_BINS, np.nan)
+                np.fmin.at(lo, b, th)
+                ok = np.isfinite(lo)
+                return lambda x: np.interp(x, centres[ok], lo[ok], period=2 * np.pi)
+
+            want = rim(th_rig, ph_rig)(ph_mh)
+            have = rim(th_mh, ph_mh)(ph_mh)
+            out = have + _LID_BAND
+            inside = th_mh < out
+            stretched = out - (out - th_mh) * (out - want) / np.maximum(out - have, 1e-6)
+            new = np.where(inside, np.clip(stretched, th_mh - _LID_MAX, th_mh + _LID_MAX), th_mh)
+            q = np.column_stack([np.cos(new), np.sin(new) * np.cos(ph_mh), np.sin(new) * np.sin(ph_mh)])
+            moved = c + r_mh[:, None] * q
+            keep = inside & (np.abs(new - th_mh) > 1e-6)
+            verts.append(near[keep])
+            offs.append(moved[keep] - bv[near[keep]])
+        return np.concatenate(verts), np.concatenate(offs)
 
     def _replace_cut(self, bv, aligned, part):
         """MakeHuman triangles hidden under the rig head (above the rig's neck bottom)."""
@@ -451,6 +509,8 @@ class FaceOnBody:
         out = skin_points.copy()
         # the bind frame's axes are the head frame's: turn the displacement with the head
         out[:, t["vertex"]] += np.einsum("fij,fvj->fvi", rel @ self._bind_r, d)
+        # the lids opened onto the rig's margins, at every frame
+        out[:, self.lid_vertices] += np.einsum("fij,vj->fvi", rel @ self._bind_r, self.lid_offsets)
         return out
 
     def skin_faces(self, faces: np.ndarray) -> np.ndarray:

@@ -88,15 +88,56 @@ def test_expression_moves_the_surface_figures_face(rigged, controls, landmark, w
     assert kept <= np.linalg.norm(got) / np.linalg.norm(want) <= 1.2, (got, want)
 
 
-def test_neutral_face_leaves_the_body_as_skinned(rigged):
-    """The oracle of the comparison above: no expression, no displacement of the body."""
-    fig, _model, _fob, _head_r, drawn = rigged
+def test_neutral_face_leaves_the_body_as_skinned_but_for_the_opened_lids(rigged):
+    """The oracle of the comparison above: no expression, no displacement of the body, except
+    the lids opened onto the rig's margins: only vertices within 25 mm of an eyeball centre, by
+    at most 7.5 mm (0.3 rad at 25 mm), turned with the head."""
+    fig, _model, fob, head_r, drawn = rigged
     body0, _, _ = drawn({})
     sk = fig.skeleton
     pose = np.array(fig.surface.bind_pose, float)
     for name, value in HEAD_TURN.items():
         pose[sk.dof_index(name)] += value
-    assert np.allclose(body0, fig.surface.deform(sk.fk(pose)[None])[0], atol=1e-9)
+    skinned = fig.surface.deform(sk.fk(pose)[None])[0]
+    moved = np.flatnonzero(np.linalg.norm(body0 - skinned, axis=1) > 1e-9)
+    assert set(moved) <= set(fob.lid_vertices.tolist()) and len(moved) > 50
+    w0 = sk.fk(fig.surface.bind_pose)[sk.joint_index("head")]
+    bind = (fig.surface.skin.vertices - w0[:3, 3]) @ w0[:3, :3]
+    eyes = np.array([w0[:3, :3].T @ (fig.surface.eye_centres[s] - w0[:3, 3]) for s in ("left", "right")])
+    assert np.linalg.norm(bind[moved, None] - eyes[None], axis=2).min(axis=1).max() < 0.025
+    got = (body0 - skinned)[fob.lid_vertices] @ head_r          # back in the head's axes
+    assert np.allclose(got, fob.lid_offsets, atol=1e-9)
+    assert np.linalg.norm(fob.lid_offsets, axis=1).max() < 0.0075
+
+
+def test_the_lids_open_as_wide_as_the_rigs(rigged):
+    """Above and below each pupil, MakeHuman's lid rim (the skin nearest the eye's forward axis
+    there, in angle about the eyeball centre) is on the rig's drawn lid margin within 0.05 rad
+    (about 1 mm), where MakeHuman's own upper rim reaches 0.08 rad or more nearer the pupil."""
+    fig, model, fob, _head_r, _drawn = rigged
+    sk = fig.skeleton
+    w0 = sk.fk(fig.surface.bind_pose)[sk.joint_index("head")]
+    bind = (fig.surface.skin.vertices - w0[:3, 3]) @ w0[:3, :3]
+    opened = bind.copy()
+    opened[fob.lid_vertices] += fob.lid_offsets
+    drawn_rest = fob.parts_points(deform({}, model=model)[None], sk.fk(fig.surface.bind_pose)[None])[0]
+    drawn_rest = (drawn_rest - w0[:3, 3]) @ w0[:3, :3]
+    head = np.where(fig.surface.skin.joints == sk.joint_index("head"), fig.surface.skin.weights, 0).sum(1) > 0.5
+    for s in ("left", "right"):
+        c = w0[:3, :3].T @ (fig.surface.eye_centres[s] - w0[:3, 3])
+
+        def theta(p, up):
+            q = p - c
+            phi = np.arctan2(q[:, 2], q[:, 1])
+            col = np.abs(phi - (np.pi / 2 if up else -np.pi / 2)) < 0.25   # above / below the pupil
+            th = np.arccos(np.clip(q[:, 0] / np.linalg.norm(q, axis=1), -1, 1))
+            return th[col & (q[:, 0] > 0) & (np.linalg.norm(q, axis=1) < 0.025)].min()
+
+        for up, lid in ((True, f"upper_lid_{s}"), (False, f"lower_lid_{s}")):
+            margin = theta(drawn_rest[model.mesh.part_mask(lid)], up)
+            assert abs(theta(opened[head], up) - margin) < 0.05, (s, up)
+        # MakeHuman's own upper lid reaches nearer the pupil (smaller angle): the slit it was
+        assert theta(drawn_rest[model.mesh.part_mask(f"upper_lid_{s}")], True) - theta(bind[head], True) > 0.08
 
 
 def test_the_brows_lie_on_the_makehuman_skin(rigged):
