@@ -7,15 +7,19 @@ Two ways were built and compared on pictures (``docs/makehuman.md``):
     The MakeHuman head stays; the face rig's displacements (expressions, Waters muscles, the jaw,
     visemes) are carried onto MakeHuman's face vertices. The rig's skin, in its face frame, is
     aligned to the MakeHuman head by a per-axis scale and a shift fitted on landmarks (the eyes,
-    chin, nose tip, crown and the back of the head). Each MakeHuman head vertex is tied to the
-    nearest point of the aligned rig skin (a triangle and barycentric weights; lower-lip and chin
+    chin, nose tip, crown and the back of the head), then warped onto MakeHuman's face
+    (:mod:`kinetoscope.face_warp`: a thin-plate spline through landmarks found alike on both
+    faces; :attr:`FaceOnBody.fitted`), so that a morphed face (the man's stands up to 2 cm in
+    front of the rig's) finds the rig close by. Each MakeHuman head vertex is tied to the
+    nearest point of the warped rig skin (a triangle and barycentric weights; lower-lip and chin
     vertices only to the rig's jaw region, the rest only outside it, so the lips do not tear
-    where they touch); its displacement is the rig's, interpolated there, scaled by the same
-    per-axis scale, faded out from 10 mm to 30 mm from the rig's skin, and
+    where they touch); its displacement is the rig's, interpolated there, scaled by the per-axis
+    scale, faded out from 10 mm to 30 mm from the rig's skin, and
     smoothed over the body mesh (six passes of neighbour averaging, upper and lower face apart)
     so it has no cracks. The lips and the inside of the mouth take the rig's colours. The rig's eyeballs and
-    eyelids (gaze, pupils, blinks), teeth and tongue are drawn in the eye sockets and the mouth,
-    each eye moved so its centre is MakeHuman's eyeball centre.
+    eyelids (gaze, pupils, blinks), teeth and tongue are drawn in the eye sockets and the mouth;
+    each eye is the rig's scaled uniformly about its centre, the cornea where MakeHuman's is, and
+    MakeHuman's lids are opened onto the rig's lid margins (:attr:`FaceOnBody.lid_offsets`).
 ``"replace"``
     The MakeHuman head is cut off above the neck and the whole rig head drawn in its place,
     aligned the same way.
@@ -228,8 +232,11 @@ class FaceOnBody:
         # the MakeHuman side, in the head's bind frame
         bv = (self.body.skin.vertices - self._bind_c) @ self._bind_r
         head_w = np.where(self.body.skin.joints == self._head, self.body.skin.weights, 0).sum(axis=1)
-        if self.mode == "transfer":  # the brows sit on MakeHuman's brow, not sunk in it
-            self._part_shift += self._brows_on_skin(aligned, part, faces, bv, head_w)
+        self.lid_vertices, self.lid_offsets = self._lids_opened(bv, head_w, part)
+        if self.mode == "transfer":  # the brows sit on MakeHuman's brow (lids opened), not sunk in it
+            opened = bv.copy()
+            opened[self.lid_vertices] += self.lid_offsets
+            self._part_shift += self._brows_on_skin(aligned, part, faces, opened, head_w)
         # the track keeps every rig vertex (so rig vertex numbers and landmarks stay valid for
         # whoever reads it); only the drawn parts' triangles reference them
         self.parts_faces = faces[np.all(keep_v[faces], axis=1)]
@@ -244,7 +251,6 @@ class FaceOnBody:
             # the rig's rest skin warped onto MakeHuman's face, for the ties only
             self.fitted = self._warped(aligned, part, faces, bv, head_w)
             self._ties = self._correspond(bv, self.fitted, part, mesh, head_w)
-        self.lid_vertices, self.lid_offsets = self._lids_opened(bv, head_w, part)
 
     # -- set-up ----------------------------------------------------------------------------
     def _fit_eyes(self, aligned, part):
