@@ -32,8 +32,9 @@ import numpy as np
 __all__ = ["outer_midline", "profile_landmarks", "front_hits", "makehuman_face_landmarks",
            "rig_face_landmarks", "face_warp", "SIDE_POINTS"]
 
-#: ray-cast landmarks: name -> (y as a multiple of the eye's |y|, height as a multiple of the
-#: eyes-to-mouth height above the lip seam: 1 is the eyes' height, 0 the mouth's)
+#: ray-cast landmarks: name -> (y as a multiple of the eye's distance from the midline, height
+#: as a multiple of the eyes-to-mouth height above the lip seam: 1 is the eyes' height, 0 the
+#: mouth's)
 SIDE_POINTS = {"cheek": (1.0, 0.55), "cheek_low": (1.45, 0.0), "jaw": (0.75, -0.45),
                "temple": (1.25, 1.35), "brow": (0.8, 1.3), "cheekbone": (1.35, 0.72)}
 _MID = 0.0008  # m: |y| of a midline vertex
@@ -44,7 +45,7 @@ _DEPTHS = {"chin_0": -0.3, "chin_1": -0.45, "chin_2": -0.6, "bridge": 1.1, "fore
 
 
 def outer_midline(v: np.ndarray, cand: np.ndarray) -> np.ndarray:
-    """Indices of the midline vertices (|y| < 0.8 mm) among ``cand`` on the face's outer
+    """Indices of the midline vertices (within 0.8 mm of y = 0) among ``cand`` on the face's outer
     profile: none of the other midline vertices within 2 mm of its height stands more than 3 mm
     in front of it (the lips' inner folds and the mouth's inside are behind the lips).
 

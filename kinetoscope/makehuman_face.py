@@ -263,7 +263,6 @@ class FaceOnBody:
         centre, moved forward by the difference of the radii: the rig's cornea is where
         MakeHuman's is, at the rim of its lids (an eye sunk behind them reads as a slit)."""
         from face.mesh import PARTS
-
         from figures.makehuman import data as mh_data
         assets = mh_data.load()
         rig_eyes = {("left" if e.side > 0 else "right"): e for e in getattr(self.model.mesh, "eyes", ())}

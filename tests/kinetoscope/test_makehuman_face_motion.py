@@ -126,7 +126,7 @@ def test_the_lids_open_as_wide_as_the_rigs(rigged):
     for s in ("left", "right"):
         c = w0[:3, :3].T @ (fig.surface.eye_centres[s] - w0[:3, 3])
 
-        def theta(p, up):
+        def theta(p, up, c=c):
             q = p - c
             phi = np.arctan2(q[:, 2], q[:, 1])
             col = np.abs(phi - (np.pi / 2 if up else -np.pi / 2)) < 0.25   # above / below the pupil
@@ -215,7 +215,8 @@ def test_the_fitted_rig_lies_on_the_makehuman_face(rigged):
     for name, pts in (("fitted", fob.fitted), ("per-axis", fob.aligned)):
         _, d, _ = trimesh.proximity.closest_point(trimesh.Trimesh(pts, rig_skin, process=False), bind[face])
         near[name] = float(np.mean(d < 0.010))
-    assert near["fitted"] > 0.8 > 0.4 > near["per-axis"], near
+    assert near["fitted"] > 0.8, near
+    assert near["per-axis"] < 0.4, near
     for name in ("mouth_corner_left", "mouth_corner_right", "chin", "nose_tip"):
         got = fob.fitted[model.mesh.landmarks[name]]
         want = lm[{"chin": "menton"}.get(name, name)]
