@@ -349,7 +349,8 @@ class FaceOnBody:
         offsets (n, 3), head bind frame). Empty in replace mode.
 
         MakeHuman's eye opening is narrower than the rig's (its upper lid edge sits about 4 mm
-        lower): over the rig's eyeball it would show a slit with the iris half hidden. About
+        lower): over the rig's eyeball it would show a slit with the iris half hidden. The upper
+        lid is opened (weighted by the sine of the azimuth, nothing at the corners). About
         MakeHuman's eyeball centre, in spherical angles from the forward axis, each lid vertex's
         angle ``theta`` at azimuth ``phi`` is stretched so that the rim (the skin's smallest
         ``theta`` at that azimuth) lands on the rig's drawn margin (its lids' smallest
@@ -389,7 +390,10 @@ class FaceOnBody:
             out = have + _LID_BAND
             inside = th_mh < out
             stretched = out - (out - th_mh) * (out - want) / np.maximum(out - have, 1e-6)
-            new = np.where(inside, np.clip(stretched, th_mh - _LID_MAX, th_mh + _LID_MAX), th_mh)
+            # the upper lid only (fading to nothing at the corners): MakeHuman's lower lid is
+            # already at the rig's margin, and moving it creases the skin under the eye
+            upper = np.clip(np.sin(ph_mh), 0.0, 1.0)
+            new = th_mh + upper * (np.where(inside, np.clip(stretched, th_mh - _LID_MAX, th_mh + _LID_MAX), th_mh) - th_mh)
             q = np.column_stack([np.cos(new), np.sin(new) * np.cos(ph_mh), np.sin(new) * np.sin(ph_mh)])
             moved = c + r_mh[:, None] * q
             keep = inside & (np.abs(new - th_mh) > 1e-6)
