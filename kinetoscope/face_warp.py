@@ -29,6 +29,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from kinematics.errors import KinetoscopeError
+
 __all__ = ["outer_midline", "profile_landmarks", "front_hits", "makehuman_face_landmarks",
            "rig_face_landmarks", "face_warp", "SIDE_POINTS"]
 
@@ -67,7 +69,8 @@ def _arg(v, idx, lo, hi, sign):
     """The vertex of ``idx`` with height in [lo, hi] most forward (sign +1) or deepest (-1)."""
     sel = idx[(v[idx, 2] >= lo) & (v[idx, 2] <= hi)]
     if not len(sel):
-        raise ValueError(f"no profile vertex between heights {lo:.3f} and {hi:.3f} m")
+        raise KinetoscopeError(f"face warp: no vertex on the face's midline profile between heights "
+                               f"{lo:.3f} and {hi:.3f} m (head frame); the mesh is not a face facing +X")
     return v[sel[np.argmax(sign * v[sel, 0])]]
 
 
