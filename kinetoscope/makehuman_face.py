@@ -7,15 +7,19 @@ Two ways were built and compared on pictures (``docs/makehuman.md``):
     The MakeHuman head stays; the face rig's displacements (expressions, Waters muscles, the jaw,
     visemes) are carried onto MakeHuman's face vertices. The rig's skin, in its face frame, is
     aligned to the MakeHuman head by a per-axis scale and a shift fitted on landmarks (the eyes,
-    chin, nose tip, crown and the back of the head). Each MakeHuman head vertex is tied to the
-    nearest point of the aligned rig skin (a triangle and barycentric weights; lower-lip and chin
+    chin, nose tip, crown and the back of the head), then warped onto MakeHuman's face
+    (:mod:`kinetoscope.face_warp`: a thin-plate spline through landmarks found alike on both
+    faces; :attr:`FaceOnBody.fitted`), so that a morphed face (the man's stands up to 2 cm in
+    front of the rig's) finds the rig close by. Each MakeHuman head vertex is tied to the
+    nearest point of the warped rig skin (a triangle and barycentric weights; lower-lip and chin
     vertices only to the rig's jaw region, the rest only outside it, so the lips do not tear
-    where they touch); its displacement is the rig's, interpolated there, scaled by the same
-    per-axis scale, faded out from 10 mm to 30 mm from the rig's skin, and
+    where they touch); its displacement is the rig's, interpolated there, scaled by the per-axis
+    scale, faded out from 10 mm to 30 mm from the rig's skin, and
     smoothed over the body mesh (six passes of neighbour averaging, upper and lower face apart)
     so it has no cracks. The lips and the inside of the mouth take the rig's colours. The rig's eyeballs and
-    eyelids (gaze, pupils, blinks), teeth and tongue are drawn in the eye sockets and the mouth,
-    each eye moved so its centre is MakeHuman's eyeball centre.
+    eyelids (gaze, pupils, blinks), teeth and tongue are drawn in the eye sockets and the mouth;
+    each eye is the rig's scaled uniformly about its centre, the cornea where MakeHuman's is, and
+    MakeHuman's lids are opened onto the rig's lid margins (:attr:`FaceOnBody.lid_offsets`).
 ``"replace"``
     The MakeHuman head is cut off above the neck and the whole rig head drawn in its place,
     aligned the same way.
@@ -47,6 +51,10 @@ _FADE = (0.010, 0.030)  # m: full transfer within 10 mm of the rig's skin, none 
 _SMOOTH = 6  # neighbour-averaging passes over the transferred field
 _LIP_BAND = 0.008  # m: half height of the coloured lips about the mouth line
 _BROW_PROUD = 0.0008  # m: the brows stand this far off MakeHuman's skin
+_LID_REACH = 0.025  # m: MakeHuman vertices this near an eyeball centre may be moved to open the lids
+_LID_BAND = 0.5  # rad: beyond the rim, the lids' stretch fades out over this angle
+_LID_MAX = 0.3  # rad: the most a lid vertex turns about the eye's centre
+_LID_BINS = 36  # azimuth bins of the rims
 
 
 def _mh_landmarks(body) -> dict[str, np.ndarray]:
@@ -192,6 +200,7 @@ class FaceOnBody:
         rest = np.asarray(self.model.rest if hasattr(self.model, "rest") else mesh.vertices, float)
         self._rest = rest
         aligned = rest * self.scale + self.shift  # rig -> head bind frame
+        self.aligned = aligned
         sk = self.body.skeleton
         self._head = sk.joint_index("head")
         w = sk.fk(self.body.bind_pose)
@@ -208,20 +217,26 @@ class FaceOnBody:
             keep_v = np.ones(len(rest), bool)
         else:
             keep_v = np.isin(part, [PARTS.index(p) for p in EYE_PARTS])
-        # each eye (ball and lids) moves as a unit so its centre is MakeHuman's eyeball centre
+        # every rig vertex is drawn at face_vertex * vertex_scale + shift + _part_shift (head bind
+        # frame): the per-axis fit, but each eye scaled uniformly and moved (_fit_eyes)
+        self.vertex_scale = np.tile(self.scale, (len(rest), 1))
         self._part_shift = np.zeros((len(rest), 3))
+        self._eyes = None
         if self.mode == "transfer":
-            for s in ("left", "right"):
-                ball = part == PARTS.index(f"eyeball_{s}")
-                target = self._bind_r.T @ (self.body.eye_centres[s] - self._bind_c)
-                d = target - aligned[ball].mean(axis=0)
+            self._eyes = self._fit_eyes(aligned, part)
+            for s, (k, c_rig, c_draw) in self._eyes.items():
                 for p in (f"eyeball_{s}", f"upper_lid_{s}", f"lower_lid_{s}"):
-                    self._part_shift[part == PARTS.index(p)] = d
+                    sel = part == PARTS.index(p)
+                    self.vertex_scale[sel] = k
+                    self._part_shift[sel] = c_draw - k * c_rig - self.shift
         # the MakeHuman side, in the head's bind frame
         bv = (self.body.skin.vertices - self._bind_c) @ self._bind_r
         head_w = np.where(self.body.skin.joints == self._head, self.body.skin.weights, 0).sum(axis=1)
-        if self.mode == "transfer":  # the brows sit on MakeHuman's brow, not sunk in it
-            self._part_shift += self._brows_on_skin(aligned, part, faces, bv, head_w)
+        self.lid_vertices, self.lid_offsets = self._lids_opened(bv, head_w, part)
+        if self.mode == "transfer":  # the brows sit on MakeHuman's brow (lids opened), not sunk in it
+            opened = bv.copy()
+            opened[self.lid_vertices] += self.lid_offsets
+            self._part_shift += self._brows_on_skin(aligned, part, faces, opened, head_w)
         # the track keeps every rig vertex (so rig vertex numbers and landmarks stay valid for
         # whoever reads it); only the drawn parts' triangles reference them
         self.parts_faces = faces[np.all(keep_v[faces], axis=1)]
@@ -230,11 +245,46 @@ class FaceOnBody:
         if self.mode == "replace":
             self._hidden = self._replace_cut(bv, aligned, part)
             self._ties = None
+            self.fitted = aligned
         else:
             self._hidden = None
-            self._ties = self._correspond(bv, aligned, part, mesh, head_w)
+            # the rig's rest skin warped onto MakeHuman's face, for the ties only
+            self.fitted = self._warped(aligned, part, faces, bv, head_w)
+            self._ties = self._correspond(bv, self.fitted, part, mesh, head_w)
 
     # -- set-up ----------------------------------------------------------------------------
+    def _fit_eyes(self, aligned, part):
+        """side -> (k, rig eye centre (3,) in the rig's frame, drawn centre (3,) head bind frame).
+
+        Each eye (ball and lids) is drawn as the rig's, scaled uniformly by ``k`` about its
+        centre, so the eyeball stays round (the per-axis scale would squash it) and the gaze
+        keeps its direction; ``k`` is MakeHuman's eye separation over the rig's, so one gaze
+        target serves both eyes (:meth:`gaze_target`). The centre goes onto MakeHuman's eyeball
+        centre, moved forward by the difference of the radii: the rig's cornea is where
+        MakeHuman's is, at the rim of its lids (an eye sunk behind them reads as a slit)."""
+        from face.mesh import PARTS
+        from figures.makehuman import data as mh_data
+        assets = mh_data.load()
+        rig_eyes = {("left" if e.side > 0 else "right"): e for e in getattr(self.model.mesh, "eyes", ())}
+        rest = self._rest
+        centre, radius, mh, mh_r = {}, {}, {}, {}
+        for s in ("left", "right"):
+            ball = part == PARTS.index(f"eyeball_{s}")
+            if s in rig_eyes:
+                centre[s], radius[s] = np.asarray(rig_eyes[s].centre, float), float(rig_eyes[s].radius)
+            else:  # a user's mesh: the ball's bounding box
+                lo, hi = rest[ball].min(axis=0), rest[ball].max(axis=0)
+                centre[s], radius[s] = 0.5 * (lo + hi), float(0.5 * np.max(hi - lo))
+            mh[s] = self._bind_r.T @ (self.body.eye_centres[s] - self._bind_c)
+            helper = self.body.vertices[assets.eyes[s]]
+            mh_r[s] = float(np.linalg.norm(helper - self.body.eye_centres[s], axis=1).mean())
+        k = float((mh["left"][1] - mh["right"][1]) / (centre["left"][1] - centre["right"][1]))
+        out = {}
+        for s in ("left", "right"):
+            forward = np.array([max(mh_r[s] - k * radius[s], 0.0), 0.0, 0.0])
+            out[s] = (k, centre[s], mh[s] + forward)
+        return out
+
     def _brows_on_skin(self, aligned, part, faces, bv, head_w):
         """Shifts (N, 3), head bind frame, that lay each brow vertex on MakeHuman's skin: the
         closest point of the MakeHuman head, out along its (interpolated) normal by the height
@@ -271,6 +321,86 @@ class FaceOnBody:
             out[brow] = on_mh + n * (np.maximum(height, 0.0) + _BROW_PROUD)[:, None] - q
         return out
 
+    def _warped(self, aligned, part, faces, bv, head_w):
+        """The rig's vertices (N, 3), head bind frame, its skin carried onto MakeHuman's face by
+        :func:`kinetoscope.face_warp.face_warp` through the landmarks both faces share; the
+        other parts as ``aligned``."""
+        from figures.makehuman import data as mh_data
+
+        from . import face_warp
+        assets = mh_data.load()
+        eyes = {s: self._bind_r.T @ (self.body.eye_centres[s] - self._bind_c) for s in ("left", "right")}
+        radius = float(np.mean([np.linalg.norm(self.body.vertices[assets.eyes[s]] - self.body.eye_centres[s],
+                                               axis=1).mean() for s in ("left", "right")]))
+        head = head_w > 0.5
+        dst = face_warp.makehuman_face_landmarks(bv, head, np.asarray(self.body.skin.faces), eyes, radius)
+        skin = part == 0
+        src = face_warp.rig_face_landmarks(aligned, skin, faces, self.model)
+        # the skull behind the face stays where the per-axis fit put it
+        anchors = aligned[skin & (aligned[:, 0] < src["eye_left"][0] - 0.07)][::25]
+        warp = face_warp.face_warp(src, dst, anchors)
+        out = aligned.copy()
+        out[skin] = warp(aligned[skin])
+        self.landmarks = dst
+        return out
+
+    def _lids_opened(self, bv, head_w, part):
+        """MakeHuman's lid skin moved onto the rig's lid margins at rest: (vertex indices (n,),
+        offsets (n, 3), head bind frame). Empty in replace mode.
+
+        MakeHuman's eye opening is narrower than the rig's (its upper lid edge sits about 4 mm
+        lower): over the rig's eyeball it would show a slit with the iris half hidden. The upper
+        lid is opened (weighted by the sine of the azimuth, nothing at the corners). About
+        MakeHuman's eyeball centre, in spherical angles from the forward axis, each lid vertex's
+        angle ``theta`` at azimuth ``phi`` is stretched so that the rim (the skin's smallest
+        ``theta`` at that azimuth) lands on the rig's drawn margin (its lids' smallest
+        ``theta``), the stretch fading out over :data:`_LID_BAND` radians beyond the rim; the
+        distance from the centre is kept, so the lid stays on its curve."""
+        from face.mesh import PARTS
+        if self._eyes is None:
+            return np.zeros(0, np.int64), np.zeros((0, 3))
+        rest = self._rest * self.vertex_scale + self.shift + self._part_shift   # drawn, at rest
+        bins = np.linspace(-np.pi, np.pi, _LID_BINS + 1)
+        centres = 0.5 * (bins[1:] + bins[:-1])
+        verts, offs = [], []
+        for s in ("left", "right"):
+            c = self._bind_r.T @ (self.body.eye_centres[s] - self._bind_c)
+
+            def angles(p, c=c):
+                q = p - c
+                r = np.linalg.norm(q, axis=1)
+                return r, np.arccos(np.clip(q[:, 0] / r, -1, 1)), np.arctan2(q[:, 2], q[:, 1])
+
+            near = np.flatnonzero((head_w > 0.5) & (np.linalg.norm(bv - c, axis=1) < _LID_REACH)
+                                  & (bv[:, 0] > c[0]))
+            r_mh, th_mh, ph_mh = angles(bv[near])
+            lids = np.isin(part, [PARTS.index(f"upper_lid_{s}"), PARTS.index(f"lower_lid_{s}")])
+            _, th_rig, ph_rig = angles(rest[lids])
+
+            def rim(th, ph):
+                """Smallest theta per azimuth bin, periodic linear interpolation."""
+                b = np.clip(np.digitize(ph, bins) - 1, 0, _LID_BINS - 1)
+                lo = np.full(_LID_BINS, np.nan)
+                np.fmin.at(lo, b, th)
+                ok = np.isfinite(lo)
+                return lambda x: np.interp(x, centres[ok], lo[ok], period=2 * np.pi)
+
+            want = rim(th_rig, ph_rig)(ph_mh)
+            have = rim(th_mh, ph_mh)(ph_mh)
+            out = have + _LID_BAND
+            inside = th_mh < out
+            stretched = out - (out - th_mh) * (out - want) / np.maximum(out - have, 1e-6)
+            # the upper lid only (fading to nothing at the corners): MakeHuman's lower lid is
+            # already at the rig's margin, and moving it creases the skin under the eye
+            upper = np.clip(np.sin(ph_mh), 0.0, 1.0)
+            new = th_mh + upper * (np.where(inside, np.clip(stretched, th_mh - _LID_MAX, th_mh + _LID_MAX), th_mh) - th_mh)
+            q = np.column_stack([np.cos(new), np.sin(new) * np.cos(ph_mh), np.sin(new) * np.sin(ph_mh)])
+            moved = c + r_mh[:, None] * q
+            keep = inside & (np.abs(new - th_mh) > 1e-6)
+            verts.append(near[keep])
+            offs.append(moved[keep] - bv[near[keep]])
+        return np.concatenate(verts), np.concatenate(offs)
+
     def _replace_cut(self, bv, aligned, part):
         """MakeHuman triangles hidden under the rig head (above the rig's neck bottom)."""
         skin = aligned[part == 0]
@@ -302,6 +432,7 @@ class FaceOnBody:
         tot = np.zeros(len(bv))
         np.add.at(tot, assets.weight_vertex, assets.weight_value)
         lower = w_jaw / np.maximum(tot, 1e-12) > 0.5
+        self.lower_face = lower
         tri_idx = np.zeros(len(cand), dtype=np.int64)
         dist = np.full(len(cand), np.inf)
         bary = np.zeros((len(cand), 3))
@@ -387,6 +518,8 @@ class FaceOnBody:
         out = skin_points.copy()
         # the bind frame's axes are the head frame's: turn the displacement with the head
         out[:, t["vertex"]] += np.einsum("fij,fvj->fvi", rel @ self._bind_r, d)
+        # the lids opened onto the rig's margins, at every frame
+        out[:, self.lid_vertices] += np.einsum("fij,vj->fvi", rel @ self._bind_r, self.lid_offsets)
         return out
 
     def skin_faces(self, faces: np.ndarray) -> np.ndarray:
@@ -396,7 +529,7 @@ class FaceOnBody:
     def parts_points(self, face_vertices: np.ndarray, world: np.ndarray) -> np.ndarray:
         """World points (F, N, 3) of every rig vertex on the body (the drawn parts' triangles are
         :attr:`parts_faces`)."""
-        local = face_vertices * self.scale + self.shift + self._part_shift
+        local = face_vertices * self.vertex_scale + self.shift + self._part_shift
         r, c = self._head_frames(world)
         rel = r @ self._bind_r.T
         # head bind frame -> world at the bind pose -> carried by the head's motion
@@ -412,12 +545,17 @@ class FaceOnBody:
                             self.parts_colors)
         return body, parts
 
-    def eye_offset(self) -> np.ndarray:
-        """(3,) where the drawn eyes are, less where the rig has them, in the rig's face frame
-        (metres): both eyes are moved alike onto MakeHuman's eyeball centres, so a gaze target
-        moved by this offset makes the drawn eyes look exactly at the target."""
-        ball = self.model.mesh.part_mask("eyeball_left")
-        return self._part_shift[ball][0] / self.scale
+    def gaze_target(self, local: np.ndarray) -> np.ndarray:
+        """The point (..., 3) the rig's eyes must aim at, in the rig's face frame, for the drawn
+        eyes to look exactly at ``local`` (..., 3): a point carried into the rig's face frame by
+        :meth:`gaze_frame` (what ``face_track`` does with a scene's gaze target). The drawn eyes
+        are the rig's scaled by ``k`` about moved centres (see ``_fit_eyes``), so the aim is the
+        rig's eye centre plus the drawn eye's direction to the target."""
+        local = np.asarray(local, float)
+        if self._eyes is None:
+            return local
+        k, c_rig, c_draw = self._eyes["left"]
+        return c_rig + (local * self.scale + self.shift - c_draw) / k
 
     def gaze_frame(self, world: np.ndarray) -> np.ndarray:
         """World transforms (F, 4, 4) of the rig's face frame on the body (for gaze targets)."""
