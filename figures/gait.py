@@ -185,8 +185,9 @@ def foot_targets(figure, side: str, t: np.ndarray, p: GaitParams, x0: float = 0.
             out[n] = (R @ (rest[n] - piv)[:, None])[..., 0] + piv
         Rt = _ry(toe_pitch)
         out["tip"] = out["ball"] + (Rt @ (rest["tip"] - rest["ball"])[:, None])[..., 0]
-        for n in out:
-            out[n] = out[n] + np.stack([dx, np.zeros_like(dx), np.zeros_like(dx)], -1)
+        shift = np.stack([dx, np.zeros_like(dx), np.zeros_like(dx)], -1)
+        for n, pts in out.items():
+            out[n] = pts + shift
         return out
 
     n = len(t)
@@ -451,8 +452,8 @@ def walk_cycle(figure, base: np.ndarray, times: np.ndarray, p: GaitParams = Gait
     for s in ("left", "right"):
         got = {"ankle": W[:, sk.joint_index(f"{s}_ankle"), :3, 3], "ball": W[:, sk.joint_index(f"{s}_toe"), :3, 3]}
         got["heel"], got["tip"] = np.moveaxis(sk.site_positions(Q, [f"{s}_heel", f"{s}_toe_tip"]), 1, 0)
-        for m in got:
-            err = max(err, float(np.linalg.norm(got[m] - feet[s][m], axis=1).max()))
+        for m, pos in got.items():
+            err = max(err, float(np.linalg.norm(pos - feet[s][m], axis=1).max()))
     knees = Q[:, [sk.dof_index(f"{s}_knee.flexion") for s in ("left", "right")]]
     info.update(com=com, com_plan=c_plan, cop=np.stack([_periodic_interp(times, tf, cop_f[:, j], p.cycle, drift[j])
                                                         for j in range(2)], 1),

@@ -25,12 +25,13 @@ from .scene import load_scene
 __all__ = ["gait_blocks", "rewrite_walk", "main"]
 
 
-def gait_blocks(scene, params: GaitParams = GaitParams(), x0: float = -2.6) -> tuple[dict, dict]:
+def gait_blocks(scene, params: GaitParams | None = None, x0: float = -2.6) -> tuple[dict, dict]:
     """The YAML text of each gait DOF's key block, ``{dof: text}``, and the gait's info.
 
     Translations are offsets from the scene's base pose; ``pelvis.tx`` uses ``cycle_offset``
     extrapolation (each cycle advances two steps), the others ``cycle``.
     """
+    params = GaitParams() if params is None else params
     sk = scene.figure.skeleton
     base = scene.base_pose()
     keys, info = walk_keys(scene.figure, scene.keyed_poses, params, x0=x0)
@@ -50,22 +51,22 @@ def gait_blocks(scene, params: GaitParams = GaitParams(), x0: float = -2.6) -> t
     return out, info
 
 
-def rewrite_walk(path, params: GaitParams = GaitParams(), x0: float = -2.6) -> dict:
+def rewrite_walk(path, params: GaitParams | None = None, x0: float = -2.6) -> dict:
     """Rewrite the gait DOFs' key blocks of the scene file ``path`` (atomic write); a DOF the
     file does not key yet is added at the end of ``keys:``. Returns the gait's info."""
     path = Path(path)
     scene = load_scene(path)
     blocks, info = gait_blocks(scene, params, x0)
     text = path.read_text()
-    if not re.search(r"^keys:\s*$", text, flags=re.M):
+    if not re.search(r"^keys:\s*$", text, flags=re.MULTILINE):
         raise SceneError(f"{path}: no top-level 'keys:' block to write the gait into")
     for dof, block in blocks.items():
         # a block: the "  dof:" line and the lines indented deeper (or comments) after it
-        pat = re.compile(rf"^  {re.escape(dof)}:.*\n(?:(?:    .*|\s*)\n)*?(?=^  \S|^\S|\Z)", flags=re.M)
+        pat = re.compile(rf"^  {re.escape(dof)}:.*\n(?:(?:    .*|\s*)\n)*?(?=^  \S|^\S|\Z)", flags=re.MULTILINE)
         if pat.search(text):
-            text = pat.sub(lambda _m: block, text, count=1)
+            text = pat.sub(lambda _m, block=block: block, text, count=1)
         else:
-            m = re.search(r"^keys:\s*\n(?:  .*\n)*", text, flags=re.M)
+            m = re.search(r"^keys:\s*\n(?:  .*\n)*", text, flags=re.MULTILINE)
             text = text[:m.end()] + block + text[m.end():]
     with atomic_path(path, verify=False) as tmp:
         Path(tmp).write_text(text)

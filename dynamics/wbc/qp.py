@@ -22,7 +22,9 @@ from functools import lru_cache
 
 import numpy as np
 import qpsolvers
-from scipy.linalg.lapack import dgesv as _gesv, dpotrf as _potrf, dpotrs as _potrs
+from scipy.linalg.lapack import dgesv as _gesv
+from scipy.linalg.lapack import dpotrf as _potrf
+from scipy.linalg.lapack import dpotrs as _potrs
 
 from kinematics.errors import SimulationError, unknown_name
 
@@ -160,7 +162,7 @@ def assemble(setup: QPSetup, M: np.ndarray, h: np.ndarray, Jc: np.ndarray, tasks
     return out
 
 
-def with_torque_rows(problem: "Problem") -> "Problem":
+def with_torque_rows(problem: Problem) -> Problem:
     """The whole problem: ``G`` and ``h`` with the torque-limit rows after the pyramids'."""
     P, q, G, hin, A, b, lb = problem
     nc = problem.n_cone
@@ -347,7 +349,7 @@ def _within_limits(problem, x: np.ndarray) -> bool:
     """Whether ``x`` keeps every torque-limit row (``-tau_neg <= tau <= tau_pos``, to 1e-9 relative)."""
     tq = getattr(problem, "torque", None)
     if tq is None:
-        P, q, G, hin, A, b, lb = problem
+        G, hin = problem[2], problem[3]
         nc = problem.n_cone
         return not np.any(G[nc:] @ x > hin[nc:] + 1e-9 * (1.0 + np.abs(hin[nc:])))
     T, ha, tp, tn = tq

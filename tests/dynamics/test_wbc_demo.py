@@ -178,6 +178,6 @@ def test_condensed_qp_has_the_whole_qps_optimum(fm_hands, state, slack, limit):
     if limit > 1e3:  # nothing binds: the condensed optimum is the whole one
         assert np.abs(lift(f) - ref).max() <= 1e-6 * scale
     else:  # some limit binds: the condensed optimum passes it, and solve() went to the whole problem
-        T, ha, tp, tn = prob.torque
+        T, ha = prob.torque[:2]
         assert (np.abs(T @ lift(f) + ha) > limit + 1e-6).any()
         assert (np.abs(T @ x + ha) <= limit + 1e-6).all()

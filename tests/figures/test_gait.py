@@ -7,7 +7,14 @@ import pytest
 from scipy.integrate import solve_ivp
 
 from figures import human
-from figures.gait import GaitParams, body_com, cop_path, foot_targets, lip_com, walk_cycle
+from figures.gait import (
+    GaitParams,
+    body_com,
+    cop_path,
+    foot_targets,
+    lip_com,
+    walk_cycle,
+)
 from kinematics.errors import LimitError
 
 P = GaitParams()
@@ -32,7 +39,7 @@ def test_feet_planted_in_stance_and_double_support(fig):
     # the fraction of the time with both feet down is the parameter (two phases a cycle)
     assert both.mean() == pytest.approx(P.double_support, abs=0.005)
     assert not (~feet["left"]["stance"] & ~feet["right"]["stance"]).any()  # a walk: no flight
-    for s, f in feet.items():
+    for f in feet.values():
         st = f["stance"]
         runs = np.flatnonzero(np.diff(np.concatenate([[0], st.astype(int), [0]])))
         full = [(a, b) for a, b in zip(runs[::2], runs[1::2]) if a > 0 and b < len(t)]
@@ -103,7 +110,7 @@ def test_walk_cycle_feet_reach_and_com_on_plan(fig, cycle):
     worst = 0.0
     for k in range(len(t)):
         pts = []
-        for s, f in info["feet"].items():
+        for f in info["feet"].values():
             if f["stance"][k]:
                 for m in ("heel", "ball", "tip"):
                     for dy in (-0.035, 0.035):
