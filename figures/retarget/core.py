@@ -416,12 +416,20 @@ def retarget(source, joint_map="cmu", *, figure=None, height: float = 1.75, mass
         Wr[:, j] = Wr[:, p] @ EulerAxes(sk.dof_axis[idx]).to_matrix(dec.angles)
 
     # ---- range of motion
-    rom_report = _rom_report(sk, Q)
+    # the pelvis turns freely (+-180 deg): a subject turning past 180 deg keeps turning, so its
+    # free rotations stay unwrapped (wrapped into +-180 they would jump a full turn in one
+    # frame, and every curve through them would spin the figure round); the figure's limits on
+    # them are widened to cover the turn, and a turn is not a range-of-motion violation
+    free = np.flatnonzero((sk.dof_joint == 0) & ~sk.dof_is_translation
+                          & (sk.lower <= -np.pi + 1e-9) & (sk.upper >= np.pi - 1e-9))
+    Q[:, free] = np.unwrap(Q[:, free], axis=0)
+    rom_report = {k: v for k, v in _rom_report(sk, Q).items() if sk.dof_index(k) not in set(free.tolist())}
     if rom == "clamp":
-        # the pelvis turns freely (+-180 deg): a turn past it is the same rotation, wrapped
-        free = np.flatnonzero((sk.dof_joint == 0) & ~sk.dof_is_translation
-                              & (sk.lower <= -np.pi + 1e-9) & (sk.upper >= np.pi - 1e-9))
-        Q[:, free] = np.mod(Q[:, free] + np.pi, 2.0 * np.pi) - np.pi
+        if free.size and (Q[:, free].min() < -np.pi or Q[:, free].max() > np.pi):
+            wide = np.zeros(sk.n_dofs, bool)
+            wide[free] = True
+            sk = _extended(sk, np.where(wide, Q, sk.defaults[None]))
+            figure = dataclasses.replace(figure, skeleton=sk)
         Q = np.clip(Q, sk.lower, sk.upper)
     elif rom == "extend":
         sk = _extended(sk, Q)

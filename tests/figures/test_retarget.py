@@ -135,7 +135,26 @@ def test_clamp_keeps_every_frame_in_limits(clamped):
     rom = out.report["rom"]
     assert rom and all(v["frames"] > 0 for v in rom.values())
     default = human.build().skeleton
-    np.testing.assert_array_equal(out.figure.skeleton.lower, default.lower)
+    sk = out.figure.skeleton
+    # only the pelvis's free rotations may be widened (to carry a turn past 180 deg unwrapped)
+    free = (sk.dof_joint == 0) & ~sk.dof_is_translation & (default.lower <= -np.pi + 1e-9)
+    np.testing.assert_array_equal(sk.lower[~free], default.lower[~free])
+    np.testing.assert_array_equal(sk.upper[~free], default.upper[~free])
+
+
+def test_clamp_keeps_the_root_rotation_unwrapped(clamped):
+    # the pelvis yaw was wrapped into (-180, 180] by the clamp: pymo_walk's turns then jumped a
+    # full turn in one frame (at 5.66 s and 7.17 s); the root's rotation is one rotation, so the
+    # frame-to-frame change of each of its angles stays what the source's turning gives
+    src, out = clamped
+    sk = out.figure.skeleton
+    rot = np.flatnonzero((sk.dof_joint == 0) & ~sk.dof_is_translation)
+    assert np.abs(np.diff(out.poses[:, rot], axis=0)).max() < np.pi / 4
+    # and the pelvis frame's own frame-to-frame turn (from FK, not the angles) is as small
+    R = np.asarray(sk.fk(out.poses))[:, 0, :3, :3]
+    turn = np.arccos(np.clip((np.einsum("fij,fij->f", R[1:], R[:-1]) - 1) / 2, -1, 1))
+    assert turn.max() < np.pi / 4
+    assert out.report["rom"].keys().isdisjoint(sk.dofs[i] for i in rot)
 
 
 def test_clamp_reports_the_holds_the_limits_prevent(clamped):
