@@ -53,6 +53,7 @@ from .plan import cop_reference, dcm_plan
 from .prescribed import Prescribed, finger_dofs
 from .qp import DEFAULT_SOLVER, QPSetup, Task, assemble, solve
 from .support import ShrunkPolygon, convex_hull
+from .timewarp import PhaseClock
 
 __all__ = ["run_wbc", "reference_derivatives", "fall_check", "held_points", "strength_table", "HANDS_AND_FEET"]
 
@@ -325,6 +326,10 @@ def run_wbc(fm, qref: np.ndarray, schedule: ContactSchedule, *, gains: WBCGains 
     kp = np.full(nv, g.posture_kp); kd = np.full(nv, g.kd("posture"))
     kp[root], kd[root] = g.root_kp, g.kd("root")
 
+    # the reference's phase: the clock, or advanced by the capture point (gains.time_warp)
+    clock = (PhaseClock(com_ref[:, :2] + cd_ref[:, :2] / omega0, cd_ref[:, :2], h, g.time_warp)
+             if g.time_warp > 0 else None)
+    PH = np.arange(n + 1, dtype=float)
     Jcom = np.zeros((3, nv)); H = np.zeros((3, nv))
     fm.reset()
     d.qpos[:] = qref[0]
@@ -380,25 +385,28 @@ def run_wbc(fm, qref: np.ndarray, schedule: ContactSchedule, *, gains: WBCGains 
                 mujoco.mj_fullM(m, d, M)
                 hvec = d.qfrc_bias - d.qfrc_passive
                 v = d.qvel
-                stance = schedule.stance[k]
                 mujoco.mj_jacSubtreeCom(m, d, Jcom, 1)
                 c = d.subtree_com[1]
                 cd = Jcom @ v
                 xi_now = c[:2] + cd[:2] / omega0
-                xi_ref_k = com_ref[k, :2] + cd_ref[k, :2] / omega0
+                # kr: the reference sample tracked; s scales its velocities (s**2 accelerations)
+                kr, s = (k, 1.0) if clock is None else clock.advance(xi_now, n_sub * h)
+                s2 = s * s
+                stance = schedule.stance[kr]
+                xi_ref_k = com_ref[kr, :2] + s * cd_ref[kr, :2] / omega0
                 tasks = []
                 for i in np.flatnonzero(~stance):
                     if g.w_swing > 0:
                         # where the keys put the foot relative to the capture point, from ours:
                         # a lagging or drifting body steps where it needs to (foot placement)
-                        target = sw_p[k, i].copy()
+                        target = sw_p[kr, i].copy()
                         target[:2] += g.step_gain * (xi_now - xi_ref_k)
-                        tasks.append(swing_task(m, d, g, k, fbody[i], col[i].centre, target, sw_R[k, i],
-                                                sw_v[k, i], sw_a[k, i], JP[fbody[i]], JR[fbody[i]],
+                        tasks.append(swing_task(m, d, g, kr, fbody[i], col[i].centre, target, sw_R[kr, i],
+                                                s * sw_v[kr, i], s2 * sw_a[kr, i], JP[fbody[i]], JR[fbody[i]],
                                                 JDP[fbody[i]], JDR[fbody[i]], v))
                 # the points loaded in this QP: the planted ones of the stance feet (and, without
                 # roll_off, every point held since its foot's stance began: a flat-footed walk)
-                mask = planted[k] & stance[:, None]
+                mask = planted[kr] & stance[:, None]
                 if not g.roll_off:
                     mask |= hold_on & stance[:, None]
                 if (mask != hold_on).any():  # a point landed or let go: new support polygon
@@ -432,22 +440,22 @@ def run_wbc(fm, qref: np.ndarray, schedule: ContactSchedule, *, gains: WBCGains 
                     pts_xy = ()
                 hold_on = mask
                 # joint trajectory (root orientation included; root translation left to the CoM)
-                mujoco.mj_differentiatePos(m, err, 1.0, d.qpos, qref[k])
-                a_post = aref[k] + kp * err + kd * (vref[k] - v)
+                mujoco.mj_differentiatePos(m, err, 1.0, d.qpos, qref[kr])
+                a_post = s2 * aref[kr] + kp * err + kd * (s * vref[kr] - v)
                 tasks.append(Task(None, a_post, wpost))
                 # centre of mass
                 cdd = np.empty(3)
-                cdd[2] = cdd_ref[k, 2] + g.com_z_kp * (com_ref[k, 2] - c[2]) + g.kd("com_z") * (cd_ref[k, 2] - cd[2])
+                cdd[2] = s2 * cdd_ref[kr, 2] + g.com_z_kp * (com_ref[kr, 2] - c[2]) + g.kd("com_z") * (s * cd_ref[kr, 2] - cd[2])
                 if len(pts_xy):
                     xi, xi_ref = xi_now, xi_ref_k
-                    p_ref = com_ref[k, :2] - cdd_ref[k, :2] / omega0 ** 2
+                    p_ref = com_ref[kr, :2] - s2 * cdd_ref[kr, :2] / omega0 ** 2
                     if hull is None:  # the polygon of the held (landed) feet: changes at touch-down / lift-off
                         hull = convex_hull(pts_xy)
                         poly_in, poly = ShrunkPolygon(hull, SETTLED_SHRINK), ShrunkPolygon(hull, 0.8)
                     # while every foot stays planted for SETTLED_S, the keys' capture point and centre
                     # of pressure must be over the feet (a lean past the toes cannot be balanced):
                     # they are clipped into the polygon; before a step they may lead the feet
-                    if settled[k]:
+                    if settled[kr]:
                         # (the capture point well inside: the centre of pressure needs room to steer it)
                         xi_ref = poly_in.clip(xi_ref)
                         p_ref = poly_in.clip(p_ref)
@@ -491,6 +499,8 @@ def run_wbc(fm, qref: np.ndarray, schedule: ContactSchedule, *, gains: WBCGains 
                 ratio = np.abs(tau) / np.where(tau >= 0, limits[:, 1], limits[:, 0]) * g.torque_multiple
             APP[k, act] = tau
             TR[k] = ratio
+            if clock is not None:
+                PH[k + 1] = clock.phase
             PF[k] = pf
             if control:
                 mujoco.mj_step2(m, d)
@@ -530,5 +540,5 @@ def run_wbc(fm, qref: np.ndarray, schedule: ContactSchedule, *, gains: WBCGains 
     res.controller = {"name": "wbc", "solver": solver, "qp_ms": np.asarray(qp_ms), "qp_failures": failures,
                       "planned_force": PF, "torque_ratio": TR, "schedule": schedule,
                       "control_rate_hz": 1.0 / (n_sub * h), "gains": g,
-                      "com_ref": com_ref[:n + 1]}
+                      "com_ref": com_ref[:n + 1], "phase": PH[:n + 1]}
     return res

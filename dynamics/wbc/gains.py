@@ -59,6 +59,10 @@ class WBCGains:
         motion and balance need more than the isometric figure, see docs/physics.md).
     control_rate : float
         QPs per second (torques held between them), Hz.
+    time_warp : float
+        0: the reference runs on the clock. > 0: its phase is advanced by the capture point's
+        progress along the planned walk, with this catch-up time constant, s
+        (:mod:`dynamics.wbc.timewarp`): a body behind its keys is waited for.
     prescribe_fingers : bool
         True: the fingers' accelerations are their posture task's and the QP is solved over the
         other DOFs (:mod:`dynamics.wbc.prescribed`; exact, and the QP 40 variables smaller);
@@ -89,6 +93,7 @@ class WBCGains:
     w_angmom: float = 0.05
     torque_multiple: float = 2.0
     control_rate: float = 250.0
+    time_warp: float = 0.0
     prescribe_fingers: bool = True
 
     def __post_init__(self):
