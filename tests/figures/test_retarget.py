@@ -146,7 +146,7 @@ def test_clamp_keeps_the_root_rotation_unwrapped(clamped):
     # the pelvis yaw was wrapped into (-180, 180] by the clamp: pymo_walk's turns then jumped a
     # full turn in one frame (at 5.66 s and 7.17 s); the root's rotation is one rotation, so the
     # frame-to-frame change of each of its angles stays what the source's turning gives
-    src, out = clamped
+    _src, out = clamped
     sk = out.figure.skeleton
     rot = np.flatnonzero((sk.dof_joint == 0) & ~sk.dof_is_translation)
     assert np.abs(np.diff(out.poses[:, rot], axis=0)).max() < np.pi / 4
