@@ -22,6 +22,7 @@ from functools import lru_cache
 
 import numpy as np
 import qpsolvers
+import quadprog
 from scipy.linalg.lapack import dgesv as _gesv, dpotrf as _potrf, dpotrs as _potrs
 
 from kinematics.errors import SimulationError, unknown_name
@@ -153,7 +154,9 @@ def assemble(setup: QPSetup, M: np.ndarray, h: np.ndarray, Jc: np.ndarray, tasks
     b = -h[root]
     G_f, lb = _cone_rows(nv, nf, ns, setup.mu)
     # (copies: the cached rows are read-only, and some backends (daqp) take only writable arrays)
-    out = Problem((P, q, G_f.copy(), np.zeros(len(G_f)), A, b, lb.copy()), len(G_f), (nv, nf, ns))
+    # (the cached rows are read-only: with_torque_rows and the backends other than quadprog copy them)
+    out = Problem((P, q, G_f, np.zeros(len(G_f)), A, b, lb), len(G_f), (nv, nf, ns))
+    out.mu = setup.mu
     # the torque-limit rows T x <= tau_pos - h_a, -T x <= tau_neg + h_a: kept as T and h_a, the
     # rows stacked only when a solution needs them (with_torque_rows)
     out.torque = (T, ha, setup.tau_pos, setup.tau_neg)
@@ -165,9 +168,10 @@ def with_torque_rows(problem: "Problem") -> "Problem":
     P, q, G, hin, A, b, lb = problem
     nc = problem.n_cone
     T, ha, tp, tn = problem.torque
-    out = Problem((P, q, np.vstack([G[:nc], T, -T]), np.concatenate([hin[:nc], tp - ha, tn + ha]), A, b, lb),
-                  nc, problem.sizes)
+    out = Problem((P, q, np.vstack([G[:nc], T, -T]), np.concatenate([hin[:nc], tp - ha, tn + ha]), A, b,
+                   np.array(lb)), nc, problem.sizes)
     out.torque = problem.torque
+    out.mu = problem.mu
     return out
 
 
@@ -185,6 +189,7 @@ class Problem(tuple):
         self.n_cone = n_cone
         self.sizes = sizes
         self.torque = None
+        self.mu = None
         return self
 
 
@@ -244,7 +249,10 @@ def condense(problem: Problem):
     H = 0.5 * (H + H.T)
     g = HG[:, 0] + q[F]
     nc = problem.n_cone
-    reduced = (H, g, np.ascontiguousarray(G[:nc, F]), hin[:nc], lb[F].copy())
+    # the reduced pyramid rows and bounds depend only on the number of points (cached, read-only)
+    Gf, lbf = _cone_rows(0, nf, 0, problem.mu) if getattr(problem, "mu", None) is not None else \
+        (np.ascontiguousarray(G[:nc, F]), lb[F].copy())
+    reduced = (H, g, Gf, hin[:nc], lbf)
     u0, U1 = V[:, 0], V[:, 1:]
 
     def lift(f: np.ndarray) -> np.ndarray:
@@ -291,6 +299,37 @@ def _bound_rows(lb: np.ndarray):
 
 
 _BOUND_ROWS: dict = {}
+
+
+def _quadprog(P, q, G, hin, A, b, lb):
+    """quadprog on ``min 1/2 x'Px + q'x, Gx <= h, Ax = b, x >= lb`` (the finite bounds as rows),
+    called directly: what ``qpsolvers.solve_qp(..., solver="quadprog")`` does (its constraint
+    matrix ``C = -[A; G; bound rows]^T``) without its checks and wrapping, which cost as much as
+    the solve on the controller's 24-variable problems. ``C`` is cached for a problem whose
+    constraint rows are the cached pyramids (no equalities). None when quadprog finds none."""
+    rows, fin = _bound_rows(lb)
+    if A is None and not G.flags.writeable:  # cached pyramid rows (condense): C cached with them
+        key = (id(G), id(rows))
+        hit = _QP_C.get(key)
+        if hit is None or hit[0] is not G or hit[1] is not rows:
+            hit = _QP_C[key] = (G, rows, -np.vstack([G, rows]).T)
+            if len(_QP_C) > 64:
+                _QP_C.pop(next(iter(_QP_C)))
+        C, meq = hit[2], 0
+        bq = -np.concatenate([hin, -lb[fin]])
+    elif A is None:
+        C, meq = -np.vstack([G, rows]).T, 0
+        bq = -np.concatenate([hin, -lb[fin]])
+    else:
+        C, meq = -np.vstack([A, G, rows]).T, A.shape[0]
+        bq = -np.concatenate([b, hin, -lb[fin]])
+    try:
+        return quadprog.solve_qp(P, -q, C, bq, meq)[0]
+    except ValueError:  # "constraints are inconsistent, no solution"
+        return None
+
+
+_QP_C: dict = {}
 
 
 def solve(problem, solver: str = DEFAULT_SOLVER, initvals=None, condensed: bool = True) -> np.ndarray:
@@ -352,13 +391,29 @@ def _within_limits(problem, x: np.ndarray) -> bool:
         return not np.any(G[nc:] @ x > hin[nc:] + 1e-9 * (1.0 + np.abs(hin[nc:])))
     T, ha, tp, tn = tq
     tau = T @ x + ha
-    return bool((tau <= tp * (1.0 + 1e-9) + 1e-9).all() and (tau >= -tn * (1.0 + 1e-9) - 1e-9).all())
+    up, lo = _limit_band(tp, tn)
+    return bool((tau <= up).all() and (tau >= lo).all())
+
+
+def _limit_band(tp: np.ndarray, tn: np.ndarray):
+    """The torque bounds with their 1e-9 tolerance, ``(upper, lower)`` (cached per pair of limit
+    arrays: a run has one)."""
+    hit = _BAND.get(id(tp))
+    if hit is None or hit[0] is not tp or hit[1] is not tn:
+        hit = _BAND[id(tp)] = (tp, tn, tp * (1.0 + 1e-9) + 1e-9, -tn * (1.0 + 1e-9) - 1e-9)
+        if len(_BAND) > 16:
+            _BAND.pop(next(iter(_BAND)))
+    return hit[2], hit[3]
+
+
+_BAND: dict = {}
 
 
 def _backend(solver, P, q, G, hin, A, b, lb, initvals):
     """One ``qpsolvers.solve_qp`` call (quadprog: the finite lower bounds as rows; it takes none)."""
     if solver == "quadprog":
-        rows, fin = _bound_rows(lb)
-        return qpsolvers.solve_qp(P, q, np.vstack([G, rows]), np.concatenate([hin, -lb[fin]]), A, b, solver=solver)
+        return _quadprog(P, q, G, hin, A, b, lb)
+    if not lb.flags.writeable:  # (daqp takes only writable arrays)
+        lb = lb.copy()
     kw = dict(eps_abs=1e-6, eps_rel=1e-6, max_iter=20000, polish=True) if solver == "osqp" else {}
     return qpsolvers.solve_qp(P, q, G, hin, A, b, lb, None, solver=solver, initvals=initvals, **kw)
