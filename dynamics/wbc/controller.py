@@ -122,6 +122,39 @@ def skew_rows(r: np.ndarray) -> np.ndarray:
     return S
 
 
+def _inertia_product() -> np.ndarray:
+    """``E`` (60, 6): ``(crb (10,) outer cdof (6,)).ravel() @ E`` is MuJoCo's ``mju_mulInertVec``
+    (a 10-number com-based inertia times a spatial motion vector [angular, linear])."""
+    E = np.zeros((10, 6, 6))  # (inertia entry, motion entry, result entry)
+    # result 0..2 (angular): I w + c x v ; result 3..5 (linear): m v - c x w
+    for (r, p, c, sgn) in ((0, 0, 0, 1), (0, 3, 1, 1), (0, 4, 2, 1), (0, 8, 4, -1), (0, 7, 5, 1),
+                           (1, 3, 0, 1), (1, 1, 1, 1), (1, 5, 2, 1), (1, 8, 3, 1), (1, 6, 5, -1),
+                           (2, 4, 0, 1), (2, 5, 1, 1), (2, 2, 2, 1), (2, 7, 3, -1), (2, 6, 4, 1),
+                           (3, 8, 1, 1), (3, 7, 2, -1), (3, 9, 3, 1),
+                           (4, 6, 2, 1), (4, 8, 0, -1), (4, 9, 4, 1),
+                           (5, 7, 0, 1), (5, 6, 1, -1), (5, 9, 5, 1)):
+        E[p, c, r] = sgn
+    return E.reshape(60, 6)
+
+
+_INERT_VEC = _inertia_product()
+
+
+def momentum_rows(m, d) -> tuple[np.ndarray, np.ndarray]:
+    """The centroidal momentum matrix of a model whose bodies all hang from body 1 (one free
+    tree): ``(H, Jcom)``, ``(3, nv)`` each, what ``mj_angmomMat(m, d, H, 1)`` and
+    ``mj_jacSubtreeCom(m, d, Jcom, 1)`` give, from the position stage's ``crb`` and ``cdof``.
+
+    Column ``j`` of the subtree's spatial momentum matrix is the composite inertia of DOF j's
+    body (everything it carries) times its motion axis, both in MuJoCo's frame at the subtree's
+    centre of mass: one product instead of MuJoCo's per-body Jacobians (angmomMat cost 0.14 ms
+    a call here, this about a tenth of it).
+    """
+    X = d.crb[m.dof_bodyid][:, :, None] * d.cdof[:, None, :]  # (nv, 10, 6)
+    A = X.reshape(len(X), 60) @ _INERT_VEC  # (nv, 6): [angular about the CoM, linear momentum]
+    return np.ascontiguousarray(A[:, :3].T), A[:, 3:].T / m.body_subtreemass[1]
+
+
 @contextmanager
 def elliptic_cones(model):
     """MuJoCo's elliptic friction cones for the run (the model's cone type restored after).
@@ -146,7 +179,7 @@ def cross3(a: np.ndarray, b: np.ndarray) -> np.ndarray:
 
 def cross_rows(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     """Row-wise ``a x b`` for ``(K, 3)`` arrays (either may be one 3-vector)."""
-    out = np.empty(np.broadcast_shapes(np.shape(a), np.shape(b)))
+    out = np.empty(a.shape if a.ndim >= b.ndim else b.shape)  # (np.broadcast_shapes: its cost was the call's)
     out[..., 0] = a[..., 1] * b[..., 2] - a[..., 2] * b[..., 1]
     out[..., 1] = a[..., 2] * b[..., 0] - a[..., 0] * b[..., 2]
     out[..., 2] = a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]
@@ -326,6 +359,7 @@ def run_wbc(fm, qref: np.ndarray, schedule: ContactSchedule, *, gains: WBCGains 
     kp[root], kd[root] = g.root_kp, g.kd("root")
 
     Jcom = np.zeros((3, nv)); H = np.zeros((3, nv))
+    one_tree = bool((m.body_rootid[1:] == 1).all())  # (momentum_rows: every body below the root)
     fm.reset()
     d.qpos[:] = qref[0]
     d.qvel[:] = vref[0]
@@ -381,7 +415,11 @@ def run_wbc(fm, qref: np.ndarray, schedule: ContactSchedule, *, gains: WBCGains 
                 hvec = d.qfrc_bias - d.qfrc_passive
                 v = d.qvel
                 stance = schedule.stance[k]
-                mujoco.mj_jacSubtreeCom(m, d, Jcom, 1)
+                if one_tree:
+                    H, Jcom = momentum_rows(m, d)
+                else:
+                    mujoco.mj_jacSubtreeCom(m, d, Jcom, 1)
+                    mujoco.mj_angmomMat(m, d, H, 1)
                 c = d.subtree_com[1]
                 cd = Jcom @ v
                 xi_now = c[:2] + cd[:2] / omega0
@@ -456,7 +494,6 @@ def run_wbc(fm, qref: np.ndarray, schedule: ContactSchedule, *, gains: WBCGains 
                     tasks.append(Task(Jcom, cdd, g.w_com))  # (consumed by this step's assembly)
                 else:  # flight: only the height plan is meaningful (ballistic anyway)
                     tasks.append(Task(Jcom[2:], cdd[2:], g.w_com))
-                mujoco.mj_angmomMat(m, d, H, 1)
                 tasks.append(Task(H, -g.angmom_kd * (H @ v), g.w_angmom))
                 key = mask.tobytes()
                 if key != prev_stance:

@@ -63,6 +63,8 @@ class Prescribed:
         r = setup.root
         if not mask[r].all():
             raise LimitError("prescribed accelerations: the root's six rows cannot be prescribed")
+        self._kk = np.ix_(self.keep, self.keep)
+        self._kp = np.ix_(self.keep, self.fixed)
         pos = np.full(nv, -1)
         pos[self.keep] = np.arange(len(self.keep))
         in_keep = mask[setup.act]
@@ -74,20 +76,20 @@ class Prescribed:
     def reduce(self, M: np.ndarray, h: np.ndarray, Jc: np.ndarray, tasks: list, a_fixed: np.ndarray):
         """The reduced problem's ``(M, h, Jc, tasks)`` (for :func:`dynamics.wbc.qp.assemble` with
         :attr:`setup`) given the prescribed accelerations ``a_fixed`` ``(K,)``, rad/s^2."""
-        k = self.keep
-        a_pad = np.zeros(len(h))  # the prescribed accelerations in a full vector: A a_pad = A_P a_fixed
-        a_pad[self.fixed] = a_fixed
-        Mk = M[k]
-        M_r = Mk[:, k]
-        h_r = h[k] + Mk @ a_pad
+        k, P = self.keep, self.fixed
+        # the prescribed accelerations enter each row block as A_P a_fixed (one gather per matrix)
+        M_r = M[self._kk]
+        h_r = h[k] + M[self._kp] @ a_fixed
         Jc_r = Jc[:, k]
         out = []
         for t in tasks:
             if t.A is None:
                 w = t.weight[k] if np.ndim(t.weight) else t.weight
                 out.append(Task(None, t.b[k], w))
-            else:  # (the stance feet's task is Jc itself: gathered once)
-                out.append(Task(Jc_r if t.A is Jc else t.A[:, k], t.b - t.A @ a_pad, t.weight))
+            elif t.A is Jc:  # (the stance feet's task is Jc itself: gathered once)
+                out.append(Task(Jc_r, t.b - Jc[:, P] @ a_fixed, t.weight))
+            else:
+                out.append(Task(t.A[:, k], t.b - t.A[:, P] @ a_fixed, t.weight))
         return M_r, h_r, Jc_r, out
 
     def lift(self, qdd_keep: np.ndarray, a_fixed: np.ndarray) -> np.ndarray:
