@@ -122,22 +122,22 @@ def skew_rows(r: np.ndarray) -> np.ndarray:
     return S
 
 
-def _inertia_product() -> np.ndarray:
-    """``E`` (60, 6): ``(crb (10,) outer cdof (6,)).ravel() @ E`` is MuJoCo's ``mju_mulInertVec``
-    (a 10-number com-based inertia times a spatial motion vector [angular, linear])."""
-    E = np.zeros((10, 6, 6))  # (inertia entry, motion entry, result entry)
-    # result 0..2 (angular): I w + c x v ; result 3..5 (linear): m v - c x w
-    for (r, p, c, sgn) in ((0, 0, 0, 1), (0, 3, 1, 1), (0, 4, 2, 1), (0, 8, 4, -1), (0, 7, 5, 1),
-                           (1, 3, 0, 1), (1, 1, 1, 1), (1, 5, 2, 1), (1, 8, 3, 1), (1, 6, 5, -1),
-                           (2, 4, 0, 1), (2, 5, 1, 1), (2, 2, 2, 1), (2, 7, 3, -1), (2, 6, 4, 1),
-                           (3, 8, 1, 1), (3, 7, 2, -1), (3, 9, 3, 1),
-                           (4, 6, 2, 1), (4, 8, 0, -1), (4, 9, 4, 1),
-                           (5, 7, 0, 1), (5, 6, 1, -1), (5, 9, 5, 1)):
-        E[p, c, r] = sgn
-    return E.reshape(60, 6)
+def _inertia_map() -> tuple[np.ndarray, np.ndarray]:
+    """MuJoCo's ``mju_mulInertVec`` as a gather: the (6, 6) matrix of a 10-number com-based
+    inertia ``i`` is ``i[IDX] * SGN`` (raveled row-major; result [angular, linear] = matrix @
+    motion [angular, linear]): ``I w + c x v`` over ``m v - c x w``."""
+    idx = np.zeros((6, 6), int); sgn = np.zeros((6, 6))
+    for (r, p, c, s) in ((0, 0, 0, 1), (0, 3, 1, 1), (0, 4, 2, 1), (0, 8, 4, -1), (0, 7, 5, 1),
+                         (1, 3, 0, 1), (1, 1, 1, 1), (1, 5, 2, 1), (1, 8, 3, 1), (1, 6, 5, -1),
+                         (2, 4, 0, 1), (2, 5, 1, 1), (2, 2, 2, 1), (2, 7, 3, -1), (2, 6, 4, 1),
+                         (3, 8, 1, 1), (3, 7, 2, -1), (3, 9, 3, 1),
+                         (4, 6, 2, 1), (4, 8, 0, -1), (4, 9, 4, 1),
+                         (5, 7, 0, 1), (5, 6, 1, -1), (5, 9, 5, 1)):
+        idx[r, c], sgn[r, c] = p, s
+    return idx.ravel(), sgn.ravel()
 
 
-_INERT_VEC = _inertia_product()
+_INERT_IDX, _INERT_SGN = _inertia_map()
 
 
 def momentum_rows(m, d) -> tuple[np.ndarray, np.ndarray]:
@@ -147,11 +147,11 @@ def momentum_rows(m, d) -> tuple[np.ndarray, np.ndarray]:
 
     Column ``j`` of the subtree's spatial momentum matrix is the composite inertia of DOF j's
     body (everything it carries) times its motion axis, both in MuJoCo's frame at the subtree's
-    centre of mass: one product instead of MuJoCo's per-body Jacobians (angmomMat cost 0.14 ms
-    a call here, this about a tenth of it).
+    centre of mass: one product instead of MuJoCo's per-body Jacobians (angmomMat and
+    jacSubtreeCom took 2.7 times its CPU time here).
     """
-    X = d.crb[m.dof_bodyid][:, :, None] * d.cdof[:, None, :]  # (nv, 10, 6)
-    A = X.reshape(len(X), 60) @ _INERT_VEC  # (nv, 6): [angular about the CoM, linear momentum]
+    Mi = (d.crb[m.dof_bodyid][:, _INERT_IDX] * _INERT_SGN).reshape(-1, 6, 6)  # (nv, 6, 6)
+    A = (Mi @ d.cdof[:, :, None])[..., 0]  # (nv, 6): [angular about the CoM, linear momentum]
     return np.ascontiguousarray(A[:, :3].T), A[:, 3:].T / m.body_subtreemass[1]
 
 
