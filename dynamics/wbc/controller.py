@@ -341,7 +341,8 @@ def run_wbc(fm, qref: np.ndarray, schedule: ContactSchedule, *, gains: WBCGains 
     ubody = np.unique(np.concatenate(pbody))
     pt_bi = np.searchsorted(ubody, np.stack(pbody))  # (B, P): each point's body among ubody
     ploc_all = np.stack(ploc)  # (B, P, 3)
-    JPs, JRs, JDPs, JDRs = (np.zeros((len(ubody), 3, nv)) for _ in range(4))
+    J4 = np.zeros((4, len(ubody), 3, nv))  # one block: their velocity products in one call
+    JPs, JRs, JDPs, JDRs = J4
     JP, JR, JDP, JDR = ({int(b): J[u] for u, b in enumerate(ubody)} for J in (JPs, JRs, JDPs, JDRs))
     act = fm.pose_map.act_dofadr
     limits = strength_limits(fm.actuated_dofs, float(fm.figure.mass), strength_table()) * g.torque_multiple
@@ -455,14 +456,14 @@ def run_wbc(fm, qref: np.ndarray, schedule: ContactSchedule, *, gains: WBCGains 
                     # point Jacobians jp - [r]x jr; their drift jdp v + (jdr v) x r + w x (w x r)
                     jr = JRs[bi]
                     Jc = (JPs[bi] - skew_rows(r) @ jr).reshape(-1, nv)
-                    w_b = (jr @ v)
+                    jpv, w_b, jdpv, jdrv = (J4 @ v)[:, bi]  # (K, 3) each
                     wr = cross_rows(w_b, r)
-                    drift = (JDPs @ v)[bi] + cross_rows((JDRs @ v)[bi], r) + cross_rows(w_b, wr)
+                    drift = jdpv + cross_rows(jdrv, r) + cross_rows(w_b, wr)
                     new = mask & ~hold_on
                     if new.any():  # where each point landed
                         hold_pos[new] = p[new[fi, pj]]
                     ph = hold_pos[fi, pj]
-                    a_star = g.foot_kp * (ph - p) - kd_foot * ((JPs @ v)[bi] + wr) - drift  # (Jpt v = jp v + w x r)
+                    a_star = g.foot_kp * (ph - p) - kd_foot * (jpv + wr) - drift  # (Jpt v = jp v + w x r)
                     pts_xy = ph[:, :2]
                     tasks.append(Task(Jc, a_star.ravel(), g.w_foot))  # one task: one product in the assembly
                 else:

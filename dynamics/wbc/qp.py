@@ -127,13 +127,13 @@ def assemble(setup: QPSetup, M: np.ndarray, h: np.ndarray, Jc: np.ndarray, tasks
             q[:nv] -= w * t.b
             continue
         r1 = r0 + len(t.b)
-        if np.ndim(w) == 0:
-            Z[r0:r1, :nv] = np.sqrt(w) * t.A
-            q[:nv] -= (w * t.b) @ t.A
+        if isinstance(w, float):
+            Z[r0:r1, :nv] = t.A
+            Z[r0:r1, :nv] *= w ** 0.5
         else:
             w = np.broadcast_to(w, t.b.shape)
             Z[r0:r1, :nv] = np.sqrt(w)[:, None] * t.A
-            q[:nv] -= (w * t.b) @ t.A
+        q[:nv] -= (w * t.b) @ t.A
         r0 = r1
     se = np.sqrt(setup.eps_tau)
     Z[r0:] = se * T
