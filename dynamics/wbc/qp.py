@@ -413,7 +413,8 @@ def _backend(solver, P, q, G, hin, A, b, lb, initvals):
     """One ``qpsolvers.solve_qp`` call (quadprog: the finite lower bounds as rows; it takes none)."""
     if solver == "quadprog":
         return _quadprog(P, q, G, hin, A, b, lb)
-    if not lb.flags.writeable:  # (daqp takes only writable arrays)
-        lb = lb.copy()
+    # (daqp takes only writable arrays; the cached pyramid rows and bounds are read-only)
+    G = G if G.flags.writeable else np.array(G)
+    lb = lb if lb.flags.writeable else np.array(lb)
     kw = dict(eps_abs=1e-6, eps_rel=1e-6, max_iter=20000, polish=True) if solver == "osqp" else {}
     return qpsolvers.solve_qp(P, q, G, hin, A, b, lb, None, solver=solver, initvals=initvals, **kw)

@@ -53,3 +53,21 @@ def test_direct_quadprog_matches_qpsolvers():
     np.testing.assert_allclose(x, ref, atol=1e-8)
     # infeasible: None, not an exception
     assert qp._quadprog(P, g, np.array(G), h, np.eye(nf)[2:3], np.array([-1.0]), lb) is None
+
+
+@pytest.mark.parametrize("solver", ["daqp", "proxqp"])
+def test_condensed_backends_take_the_cached_rows(solver):
+    # the condensed QP hands the cached (read-only) pyramid rows to the backend: every backend
+    # must accept them (daqp refused read-only buffers) and reach quadprog's solution
+    import qpsolvers
+    if solver not in qpsolvers.available_solvers:
+        pytest.skip(f"{solver} not installed")
+    rng = np.random.default_rng(4)
+    nf = 12
+    G, lb = qp._cone_rows(0, nf, 0, 0.7)
+    B = rng.normal(size=(nf, nf))
+    P = B @ B.T + np.eye(nf)
+    g = rng.normal(size=nf)
+    x = qp._backend(solver, P, g, G, np.zeros(len(G)), None, None, lb, None)
+    ref = qp._quadprog(P, g, G, np.zeros(len(G)), None, None, lb)
+    np.testing.assert_allclose(x, ref, atol=1e-5)
