@@ -154,8 +154,8 @@ def assemble(setup: QPSetup, M: np.ndarray, h: np.ndarray, Jc: np.ndarray, tasks
     b = -h[root]
     G_f, lb = _cone_rows(nv, nf, ns, setup.mu)
     # (copies: the cached rows are read-only, and some backends (daqp) take only writable arrays)
-    # (the cached rows are read-only: with_torque_rows and the backends other than quadprog copy them)
-    out = Problem((P, q, G_f, np.zeros(len(G_f)), A, b, lb), len(G_f), (nv, nf, ns))
+    # (copies: the cached rows are read-only, and some backends (daqp) take only writable arrays)
+    out = Problem((P, q, G_f.copy(), np.zeros(len(G_f)), A, b, lb.copy()), len(G_f), (nv, nf, ns))
     out.mu = setup.mu
     # the torque-limit rows T x <= tau_pos - h_a, -T x <= tau_neg + h_a: kept as T and h_a, the
     # rows stacked only when a solution needs them (with_torque_rows)
@@ -214,6 +214,12 @@ def condense(problem: Problem):
     lift : callable
         ``lift(f)`` -> the whole ``x``.
     """
+    return _condense(problem, cached=False)
+
+
+def _condense(problem: Problem, cached: bool):
+    """:func:`condense`; ``cached``: the reduced pyramid rows and bounds are the cached
+    read-only arrays (:func:`solve`'s path: quadprog's constraint matrix is cached with them)."""
     P, q, G, hin, A, b, lb = problem
     nv, nf, ns = problem.sizes
     n = nv + nf + ns
@@ -250,8 +256,10 @@ def condense(problem: Problem):
     g = HG[:, 0] + q[F]
     nc = problem.n_cone
     # the reduced pyramid rows and bounds depend only on the number of points (cached, read-only)
-    Gf, lbf = _cone_rows(0, nf, 0, problem.mu) if getattr(problem, "mu", None) is not None else \
-        (np.ascontiguousarray(G[:nc, F]), lb[F].copy())
+    if cached and getattr(problem, "mu", None) is not None:
+        Gf, lbf = _cone_rows(0, nf, 0, problem.mu)
+    else:
+        Gf, lbf = np.ascontiguousarray(G[:nc, F]), lb[F].copy()
     reduced = (H, g, Gf, hin[:nc], lbf)
     u0, U1 = V[:, 0], V[:, 1:]
 
@@ -364,7 +372,7 @@ def solve(problem, solver: str = DEFAULT_SOLVER, initvals=None, condensed: bool 
     x = None
     if nc is not None:
         if condensed and getattr(problem, "sizes", None) is not None:
-            (H, g, Gf, hf, lbf), lift = condense(problem)
+            (H, g, Gf, hf, lbf), lift = _condense(problem, cached=True)
             nv, nf = problem.sizes[:2]
             iv = None if initvals is None or len(initvals) != len(q) else initvals[nv:nv + nf]
             f = _backend(solver, H, g, Gf, hf, None, None, lbf, iv)
