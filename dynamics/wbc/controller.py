@@ -123,6 +123,39 @@ def skew_rows(r: np.ndarray) -> np.ndarray:
     return S
 
 
+def _inertia_map() -> tuple[np.ndarray, np.ndarray]:
+    """MuJoCo's ``mju_mulInertVec`` as a gather: the (6, 6) matrix of a 10-number com-based
+    inertia ``i`` is ``i[IDX] * SGN`` (raveled row-major; result [angular, linear] = matrix @
+    motion [angular, linear]): ``I w + c x v`` over ``m v - c x w``."""
+    idx = np.zeros((6, 6), int); sgn = np.zeros((6, 6))
+    for (r, p, c, s) in ((0, 0, 0, 1), (0, 3, 1, 1), (0, 4, 2, 1), (0, 8, 4, -1), (0, 7, 5, 1),
+                         (1, 3, 0, 1), (1, 1, 1, 1), (1, 5, 2, 1), (1, 8, 3, 1), (1, 6, 5, -1),
+                         (2, 4, 0, 1), (2, 5, 1, 1), (2, 2, 2, 1), (2, 7, 3, -1), (2, 6, 4, 1),
+                         (3, 8, 1, 1), (3, 7, 2, -1), (3, 9, 3, 1),
+                         (4, 6, 2, 1), (4, 8, 0, -1), (4, 9, 4, 1),
+                         (5, 7, 0, 1), (5, 6, 1, -1), (5, 9, 5, 1)):
+        idx[r, c], sgn[r, c] = p, s
+    return idx.ravel(), sgn.ravel()
+
+
+_INERT_IDX, _INERT_SGN = _inertia_map()
+
+
+def momentum_rows(m, d) -> tuple[np.ndarray, np.ndarray]:
+    """The centroidal momentum matrix of a model whose bodies all hang from body 1 (one free
+    tree): ``(H, Jcom)``, ``(3, nv)`` each, what ``mj_angmomMat(m, d, H, 1)`` and
+    ``mj_jacSubtreeCom(m, d, Jcom, 1)`` give, from the position stage's ``crb`` and ``cdof``.
+
+    Column ``j`` of the subtree's spatial momentum matrix is the composite inertia of DOF j's
+    body (everything it carries) times its motion axis, both in MuJoCo's frame at the subtree's
+    centre of mass: one product instead of MuJoCo's per-body Jacobians (angmomMat and
+    jacSubtreeCom took 2.7 times its CPU time here).
+    """
+    Mi = (d.crb[m.dof_bodyid][:, _INERT_IDX] * _INERT_SGN).reshape(-1, 6, 6)  # (nv, 6, 6)
+    A = (Mi @ d.cdof[:, :, None])[..., 0]  # (nv, 6): [angular about the CoM, linear momentum]
+    return np.ascontiguousarray(A[:, :3].T), A[:, 3:].T / m.body_subtreemass[1]
+
+
 @contextmanager
 def elliptic_cones(model):
     """MuJoCo's elliptic friction cones for the run (the model's cone type restored after).
@@ -147,7 +180,7 @@ def cross3(a: np.ndarray, b: np.ndarray) -> np.ndarray:
 
 def cross_rows(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     """Row-wise ``a x b`` for ``(K, 3)`` arrays (either may be one 3-vector)."""
-    out = np.empty(np.broadcast_shapes(np.shape(a), np.shape(b)))
+    out = np.empty(a.shape if a.ndim >= b.ndim else b.shape)  # (np.broadcast_shapes: its cost was the call's)
     out[..., 0] = a[..., 1] * b[..., 2] - a[..., 2] * b[..., 1]
     out[..., 1] = a[..., 2] * b[..., 0] - a[..., 0] * b[..., 2]
     out[..., 2] = a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]
@@ -309,7 +342,8 @@ def run_wbc(fm, qref: np.ndarray, schedule: ContactSchedule, *, gains: WBCGains 
     ubody = np.unique(np.concatenate(pbody))
     pt_bi = np.searchsorted(ubody, np.stack(pbody))  # (B, P): each point's body among ubody
     ploc_all = np.stack(ploc)  # (B, P, 3)
-    JPs, JRs, JDPs, JDRs = (np.zeros((len(ubody), 3, nv)) for _ in range(4))
+    J4 = np.zeros((4, len(ubody), 3, nv))  # one block: their velocity products in one call
+    JPs, JRs, JDPs, JDRs = J4
     JP, JR, JDP, JDR = ({int(b): J[u] for u, b in enumerate(ubody)} for J in (JPs, JRs, JDPs, JDRs))
     act = fm.pose_map.act_dofadr
     limits = strength_limits(fm.actuated_dofs, float(fm.figure.mass), strength_table()) * g.torque_multiple
@@ -331,6 +365,7 @@ def run_wbc(fm, qref: np.ndarray, schedule: ContactSchedule, *, gains: WBCGains 
              if g.time_warp > 0 else None)
     PH = np.arange(n + 1, dtype=float)
     Jcom = np.zeros((3, nv)); H = np.zeros((3, nv))
+    one_tree = bool((m.body_rootid[1:] == 1).all())  # (momentum_rows: every body below the root)
     fm.reset()
     d.qpos[:] = qref[0]
     d.qvel[:] = vref[0]
@@ -385,7 +420,11 @@ def run_wbc(fm, qref: np.ndarray, schedule: ContactSchedule, *, gains: WBCGains 
                 mujoco.mj_fullM(m, d, M)
                 hvec = d.qfrc_bias - d.qfrc_passive
                 v = d.qvel
-                mujoco.mj_jacSubtreeCom(m, d, Jcom, 1)
+                if one_tree:
+                    H, Jcom = momentum_rows(m, d)
+                else:
+                    mujoco.mj_jacSubtreeCom(m, d, Jcom, 1)
+                    mujoco.mj_angmomMat(m, d, H, 1)
                 c = d.subtree_com[1]
                 cd = Jcom @ v
                 xi_now = c[:2] + cd[:2] / omega0
@@ -425,14 +464,14 @@ def run_wbc(fm, qref: np.ndarray, schedule: ContactSchedule, *, gains: WBCGains 
                     # point Jacobians jp - [r]x jr; their drift jdp v + (jdr v) x r + w x (w x r)
                     jr = JRs[bi]
                     Jc = (JPs[bi] - skew_rows(r) @ jr).reshape(-1, nv)
-                    w_b = (jr @ v)
+                    jpv, w_b, jdpv, jdrv = (J4 @ v)[:, bi]  # (K, 3) each
                     wr = cross_rows(w_b, r)
-                    drift = (JDPs @ v)[bi] + cross_rows((JDRs @ v)[bi], r) + cross_rows(w_b, wr)
+                    drift = jdpv + cross_rows(jdrv, r) + cross_rows(w_b, wr)
                     new = mask & ~hold_on
                     if new.any():  # where each point landed
                         hold_pos[new] = p[new[fi, pj]]
                     ph = hold_pos[fi, pj]
-                    a_star = g.foot_kp * (ph - p) - kd_foot * ((JPs @ v)[bi] + wr) - drift  # (Jpt v = jp v + w x r)
+                    a_star = g.foot_kp * (ph - p) - kd_foot * (jpv + wr) - drift  # (Jpt v = jp v + w x r)
                     pts_xy = ph[:, :2]
                     tasks.append(Task(Jc, a_star.ravel(), g.w_foot))  # one task: one product in the assembly
                 else:
@@ -464,7 +503,6 @@ def run_wbc(fm, qref: np.ndarray, schedule: ContactSchedule, *, gains: WBCGains 
                     tasks.append(Task(Jcom, cdd, g.w_com))  # (consumed by this step's assembly)
                 else:  # flight: only the height plan is meaningful (ballistic anyway)
                     tasks.append(Task(Jcom[2:], cdd[2:], g.w_com))
-                mujoco.mj_angmomMat(m, d, H, 1)
                 tasks.append(Task(H, -g.angmom_kd * (H @ v), g.w_angmom))
                 key = mask.tobytes()
                 if key != prev_stance:
