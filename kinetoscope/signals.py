@@ -11,12 +11,19 @@ be swallowed by that library, and the command would go on. The signal is therefo
 remembered: long loops call :func:`check` once per frame, which raises it again, and the CLI's
 last line of defence reports any error that escapes while a signal is pending as the interruption
 it is.
+
+When the signal lands where Python cannot raise (an at-fork hook as a render starts its encoder
+process, a finaliser), Python reports the exception as "Exception ignored in ..." with a traceback
+on stderr. Within :func:`handling` such an unraisable :class:`Interrupted` is dropped silently
+(``sys.unraisablehook``): it is remembered, and :func:`check` or the CLI raises it again where it
+can unwind, so the user sees one line, not a traceback.
 """
 
 from __future__ import annotations
 
 import contextlib
 import signal
+import sys
 import threading
 
 __all__ = ["Interrupted", "HANDLED", "handling", "check", "pending", "exit_status", "describe"]
@@ -39,6 +46,18 @@ def _handler(signum, frame):
     global _pending
     _pending = int(signum)
     raise Interrupted(signum)
+
+
+def _drop_unraisable_interrupt(previous_hook):
+    """An unraisable-exception hook that drops :class:`Interrupted` (remembered in ``_pending``)
+    and hands everything else to ``previous_hook``."""
+
+    def hook(unraisable):
+        if isinstance(unraisable.exc_value, Interrupted):
+            return
+        previous_hook(unraisable)
+
+    return hook
 
 
 def pending() -> int | None:
@@ -76,6 +95,8 @@ def handling():
         yield
         return
     previous = {}
+    previous_hook = sys.unraisablehook
+    sys.unraisablehook = _drop_unraisable_interrupt(previous_hook)
     for s in HANDLED:
         try:
             previous[s] = signal.signal(s, _handler)
@@ -86,3 +107,4 @@ def handling():
     finally:
         for s, h in previous.items():
             signal.signal(s, h)
+        sys.unraisablehook = previous_hook

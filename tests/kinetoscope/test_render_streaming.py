@@ -215,3 +215,33 @@ def test_a_signal_swallowed_by_a_callback_still_stops_the_loop():
             signals.check()
     assert got.value.signum == signal.SIGTERM
     assert signal.getsignal(signal.SIGTERM) == signal.SIG_DFL  # the handler is put back
+
+
+def test_an_unraisable_interrupt_is_dropped_and_other_unraisables_are_not(monkeypatch):
+    """A signal landing where Python cannot raise (an at-fork hook as the encoder starts, a
+    finaliser) printed "Exception ignored in ..." and a traceback above the one line (seen in CI
+    on SIGINT); within handling() that Interrupted is dropped (it is remembered for check()), and
+    any other unraisable exception still reaches the hook that was there before."""
+    import gc
+    import sys
+
+    from kinetoscope import signals
+
+    seen = []
+    monkeypatch.setattr(sys, "unraisablehook", lambda u: seen.append(type(u.exc_value)))
+
+    class Raises:
+        def __init__(self, exc):
+            self.exc = exc
+
+        def __del__(self):
+            raise self.exc
+
+    with signals.handling():
+        Raises(signals.Interrupted(signal.SIGINT))
+        Raises(ValueError("not a signal"))
+        gc.collect()
+    assert seen == [ValueError]
+    Raises(signals.Interrupted(signal.SIGINT))  # outside the block the previous hook is back
+    gc.collect()
+    assert seen == [ValueError, signals.Interrupted]
