@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["lowest_points", "floor_lift", "com_positions", "sole_boxes", "SOLE_HALF_THICKNESS"]
+__all__ = ["lowest_points", "floor_lift", "stand_on_floor", "com_positions", "sole_boxes", "SOLE_HALF_THICKNESS"]
 
 #: Half thickness of the flat sole box under each foot (see :func:`sole_boxes`), m.
 SOLE_HALF_THICKNESS = 0.004
@@ -96,6 +96,29 @@ def floor_lift(figure, poses) -> float:
     poses : array_like, shape (F, D) or (D,)
     """
     return float(max(0.0, -np.min(lowest_points(figure, poses))))
+
+
+def stand_on_floor(figure, pose, sink: float = 0.001) -> np.ndarray:
+    """A copy of ``pose`` with the root lowered so its lowest segment is ``sink`` into the floor.
+
+    The start of a standing run: the soles a millimetre in, so the figure is in contact from the
+    first step (no drop onto the floor).
+
+    Parameters
+    ----------
+    figure : Figure
+        Must have a ``pelvis.tz`` DOF.
+    pose : array_like, shape (D,)
+    sink : float
+        Metres below the floor for the lowest point.
+
+    Returns
+    -------
+    ndarray, shape (D,)
+    """
+    q = np.array(pose, dtype=float)
+    q[figure.skeleton.dof_index("pelvis.tz")] -= lowest_points(figure, q).min() + sink
+    return q
 
 
 def com_positions(figure, poses) -> np.ndarray:

@@ -19,7 +19,7 @@ from functools import lru_cache
 
 import numpy as np
 
-from dynamics.ground import lowest_points
+from dynamics.ground import stand_on_floor
 from dynamics.model import build_model
 from dynamics.stepping import Push
 from dynamics.wbc.run import track_wbc
@@ -36,9 +36,7 @@ def _model(height: float, mass: float, build: str):
     """(model, standing pose) of one figure, built once per worker process."""
     fig = human.build(height=height, mass=mass, build=build)
     fm = build_model(fig)
-    pose = fig.pose("relaxed_stand").copy()
-    # the soles a millimetre into the floor: standing in contact from the first step
-    pose[fig.skeleton.dof_index("pelvis.tz")] -= lowest_points(fig, pose).min() + 0.001
+    pose = stand_on_floor(fig, fig.pose("relaxed_stand"))  # in contact from the first step
     return fm, pose
 
 

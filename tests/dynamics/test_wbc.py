@@ -5,7 +5,7 @@ import mujoco
 import numpy as np
 import pytest
 
-from dynamics.ground import lowest_points
+from dynamics.ground import stand_on_floor
 from dynamics.simulate import Push, track
 from dynamics.wbc import (
     ContactOverride,
@@ -22,9 +22,7 @@ from kinematics.errors import LimitError, UnknownNameError
 
 
 def _standing(figure, sink=0.001):
-    pose = figure.pose("relaxed_stand").copy()
-    pose[figure.skeleton.dof_index("pelvis.tz")] -= lowest_points(figure, pose).min() + sink
-    return pose
+    return stand_on_floor(figure, figure.pose("relaxed_stand"), sink)
 
 
 def _feet_xy(res, figure):

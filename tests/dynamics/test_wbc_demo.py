@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 import qpsolvers
 
-from dynamics.ground import lowest_points
+from dynamics.ground import stand_on_floor
 from dynamics.model import build_model
 from dynamics.simulate import track
 from dynamics.wbc import derive_schedule, feet_of
@@ -18,9 +18,7 @@ from kinematics.data import data_path
 
 
 def _standing(figure, sink=0.001):
-    pose = figure.pose("relaxed_stand").copy()
-    pose[figure.skeleton.dof_index("pelvis.tz")] -= lowest_points(figure, pose).min() + sink
-    return pose
+    return stand_on_floor(figure, figure.pose("relaxed_stand"), sink)
 
 
 def _sole_points(figure, poses):

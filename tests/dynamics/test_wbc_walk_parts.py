@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 from dynamics.bounds import floor_penetration, start_lift
-from dynamics.ground import lowest_points
+from dynamics.ground import lowest_points, stand_on_floor
 from dynamics.simulate import passive
 from dynamics.wbc import derive_schedule, feet_of
 from dynamics.wbc.controller import smooth_path
@@ -13,9 +13,7 @@ from kinematics.errors import LimitError, SimulationError
 
 
 def _standing(figure, sink=0.001):
-    pose = figure.pose("relaxed_stand").copy()
-    pose[figure.skeleton.dof_index("pelvis.tz")] -= lowest_points(figure, pose).min() + sink
-    return pose
+    return stand_on_floor(figure, figure.pose("relaxed_stand"), sink)
 
 
 def test_feet_have_sole_corners_and_a_toe_point(figure):
