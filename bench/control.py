@@ -50,6 +50,29 @@ QP_EVERY = 10
 clock = time.process_time
 
 
+def _solve_or_none(problem, name):
+    """``qp.solve`` with its failure as None (counted, not raised)."""
+    try:
+        return qp.solve(problem, name)
+    except SimulationError:
+        return None
+
+
+def _timed(problems, ref, solve_one) -> dict:
+    """Median CPU time of ``solve_one`` over ``problems``, its largest deviation from ``ref``
+    (daqp on the whole problems) and its failures (None)."""
+    ts, dev, fails = [], 0.0, 0
+    for p, xr in zip(problems, ref):
+        t0 = clock()
+        x = solve_one(p)
+        ts.append(clock() - t0)
+        if x is None:
+            fails += 1
+        else:
+            dev = max(dev, float(np.abs(x - xr).max()))
+    return {"qp_ms_median": round(1e3 * float(np.median(ts)), 3), "max_dev_from_daqp": dev, "failed": fails}
+
+
 def main() -> None:
     root = os.path.dirname(_HERE)
     scene = load_scene(os.path.join(root, "data", "scenes", "demo.yaml"))
@@ -103,32 +126,11 @@ def main() -> None:
     for name in [s for s in ("daqp", "proxqp", "osqp", "quadprog") if s in qpsolvers.available_solvers]:
         kw = {"eps_abs": 1e-6, "eps_rel": 1e-6, "max_iter": 20000} if name == "osqp" else {}
         # the whole problem (torque-limit rows included), as a plain QP
-        ts, dev, fails = [], 0.0, 0
-        for p, xr in zip(whole, ref):
-            P, q, G, h, A, b, lb = p
-            t0 = clock(); x = qpsolvers.solve_qp(P, q, G, h, A, b, lb, None, solver=name, **kw); ts.append(clock() - t0)
-            if x is None:
-                fails += 1
-            else:
-                dev = max(dev, float(np.abs(x - xr).max()))
-        solvers[name] = {"qp_ms_median": round(1e3 * float(np.median(ts)), 3), "max_dev_from_daqp": dev,
-                         "failed": fails}
+        solvers[name] = _timed(whole, ref, lambda p, name=name, kw=kw: qpsolvers.solve_qp(
+            *p[:7], None, solver=name, **kw))
         # what the run does (dynamics.wbc.qp.solve): condensed onto the contact forces, the
         # backend on that small QP, the whole problem only if a torque limit is passed
-        ts, dev, fails = [], 0.0, 0
-        for p, xr in zip(problems, ref):
-            t0 = clock()
-            try:
-                x = qp.solve(p, name)
-            except SimulationError:
-                x = None
-            ts.append(clock() - t0)
-            if x is None:
-                fails += 1
-            else:
-                dev = max(dev, float(np.abs(x - xr).max()))
-        condensed[name] = {"qp_ms_median": round(1e3 * float(np.median(ts)), 3), "max_dev_from_daqp": dev,
-                           "failed": fails}
+        condensed[name] = _timed(problems, ref, lambda p, name=name: _solve_or_none(p, name))
     blas1.unregister()
     e = np.degrees(res.poses - res.reference_poses)[:, fm.pose_map.act_dof]
     wbc = min(wbc_cpu)
