@@ -12,12 +12,13 @@ from __future__ import annotations
 
 import argparse
 import re
+import sys
 from pathlib import Path
 
 import numpy as np
 
 from figures.gait import GAIT_DOFS, GaitParams, walk_keys
-from kinematics.errors import SceneError
+from kinematics.errors import KinetoscopeError, SceneError
 from kinematics.files import atomic_path
 
 from .scene import load_scene
@@ -70,7 +71,7 @@ def rewrite_walk(path, params: GaitParams | None = None, x0: float = -2.6) -> di
             text = text[:m.end()] + block + text[m.end():]
     with atomic_path(path, verify=False) as tmp:
         Path(tmp).write_text(text)
-    load_scene(path)  # it still reads
+        load_scene(tmp)  # it still reads (before the rename: a scene that does not is not written)
     return info
 
 
@@ -79,7 +80,11 @@ def main(argv=None) -> int:
     ap.add_argument("scene")
     ap.add_argument("--x0", type=float, default=-2.6, help="the right ankle's x at the first heel strike, m")
     a = ap.parse_args(argv)
-    info = rewrite_walk(a.scene, GaitParams(), a.x0)
+    try:
+        info = rewrite_walk(a.scene, GaitParams(), a.x0)
+    except KinetoscopeError as e:  # bad input: one line, exit 2 (as the CLI)
+        print(f"walk_keys: {e}", file=sys.stderr)
+        return 2
     print(f"{a.scene}: gait keys written (foot IK error {1e3 * info['ik_error_m']:.2f} mm, "
           f"stance knee at least {np.degrees(info['knee_min']):.1f} deg)")
     return 0

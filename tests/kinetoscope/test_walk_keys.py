@@ -36,3 +36,14 @@ def test_rewrite_plays_the_gait_and_keeps_the_rest(tmp_path):
     np.testing.assert_allclose(q[:, arm], before.keyed_poses(t)[:, arm], atol=1e-12)
     tx = after.keyed_poses(np.array([0.3, 0.3 + p.cycle]))[:, sk.dof_index("pelvis.tx")]
     assert tx[1] - tx[0] == pytest.approx(2 * p.step, abs=1e-4)
+
+
+def test_bad_scene_is_one_line_exit_2_and_left_as_it_was(tmp_path, capsys):
+    path = tmp_path / "walk.yaml"
+    text = "figure: {height: 1.7}\nnot_keys: 1\n"
+    path.write_text(text)
+    assert wk.main([str(path)]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "not_keys" in err[0] and "walk.yaml:2" in err[0]
+    assert path.read_text() == text
+    assert [p.name for p in tmp_path.iterdir()] == ["walk.yaml"]  # no temporary left
